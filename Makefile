@@ -1,0 +1,116 @@
+# rtdyn - one non-recursive Makefile; module fragments live in mk/*.mk.
+#
+#   make                  build the core library and programs (build/<variant>/)
+#   make test             build and run every test (installs what it lacks)
+#   make SCALAR=f32       the same sources with float (f64 default; struct for the operator check)
+#   make CC=clang         the same with clang
+#   make test SAN=1       the tests under AddressSanitizer and UndefinedBehaviorSanitizer
+#   make bench            ns per call of each algorithm (a report, no thresholds)
+#   make stack            worst stack bytes per core function (from -fstack-usage)
+#
+# Variants build into separate folders, so f64, f32, clang and sanitizer builds never mix.
+
+SCALAR ?= f64
+SAN ?= 0
+CC := $(if $(filter default,$(origin CC)),gcc,$(CC))
+PYTHON ?= python3
+
+ifeq ($(filter $(SCALAR),f64 f32 struct q16),)
+$(error SCALAR must be f64, f32, struct or q16, not '$(SCALAR)')
+endif
+
+CC_NAME := $(notdir $(firstword $(CC)))
+IS_CLANG := $(if $(findstring clang,$(CC_NAME)),1,)
+VARIANT := $(SCALAR)$(if $(IS_CLANG),-clang,)$(if $(filter 1,$(SAN)),-san,)
+B := build/$(VARIANT)
+
+SCALAR_DEF := -DRTD_SCALAR_$(shell echo $(SCALAR) | tr a-z A-Z)=1
+
+# The core: portable C11, strictest warnings, no heap, no OS. -fstack-usage feeds `make stack`;
+# gcc's call graph (-fcallgraph-info) feeds the no-recursion check.
+WARN := -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow \
+        -Wstrict-prototypes -Wmissing-prototypes -Wcast-qual -Wundef -Wvla
+OPT ?= -O2
+CORE_CFLAGS := -std=c11 $(OPT) -g $(WARN) $(SCALAR_DEF) -Iinclude -fstack-usage \
+               $(if $(IS_CLANG),,-fcallgraph-info=su)
+SANITIZE := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+SAN_FLAGS := $(if $(filter 1,$(SAN)),$(SANITIZE))
+# Programs and tests: hosted C, still strict, but tests compute in double by design.
+APP_CFLAGS := -std=gnu11 $(OPT) -g -Wall -Wextra -Werror -Wshadow $(SCALAR_DEF) -Iinclude $(SAN_FLAGS)
+LDLIBS := -lm
+
+CORE_SRC := $(wildcard src/core/*.c) $(wildcard src/models/*.c)
+CORE_OBJ := $(CORE_SRC:%.c=$(B)/obj/%.o)
+LIB := $(B)/librtd.a
+
+.PHONY: all lib test test-unit check-core check-struct check-heap check-recursion stack bench deps clean help
+.DEFAULT_GOAL := all
+.SECONDARY:
+
+# Fragments add programs to ALL_TARGETS and test steps to TEST_STEPS.
+ALL_TARGETS := $(LIB)
+TEST_STEPS :=
+include $(sort $(wildcard mk/*.mk))
+
+all: $(ALL_TARGETS)
+lib: $(LIB)
+
+$(B)/obj/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CORE_CFLAGS) $(SAN_FLAGS) -MMD -MP -c $< -o $@
+
+$(LIB): $(CORE_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+-include $(CORE_OBJ:.o=.d)
+
+# ---------------------------------------------------------------- checks of the core
+# The struct scalar: any raw arithmetic operator on a real fails to compile.
+check-struct:
+	@$(MAKE) --no-print-directory SCALAR=struct CC=$(CC) build/struct/.syntax-ok
+build/struct/.syntax-ok: $(CORE_SRC) $(wildcard include/rtd/*.h)
+	@mkdir -p $(dir $@)
+	@for f in $(CORE_SRC); do $(CC) $(CORE_CFLAGS) -fsyntax-only $$f || exit 1; done
+	@echo "check-struct: $(words $(CORE_SRC)) core files compile with a struct scalar: no raw operator on a real"
+	@touch $@
+
+# Both compilers build the core with -Werror.
+check-core: $(LIB)
+	@tools/ensure-deps clang
+	@$(MAKE) --no-print-directory CC=clang SCALAR=$(SCALAR) lib
+	@echo "check-core: gcc and clang build the core with $(WARN)"
+
+# No heap: the core's objects may reference only these external symbols.
+CORE_ALLOWED_SYMS := sin cos sincos sqrt sinf cosf sincosf sqrtf memcpy memset
+check-heap: $(LIB)
+	@$(PYTHON) tools/check-core-symbols $(LIB) $(CORE_ALLOWED_SYMS)
+
+# No recursion, direct or indirect, from gcc's call graph of every core file.
+check-recursion: $(LIB)
+	@$(PYTHON) tools/check-callgraph --no-recursion $(CORE_OBJ:.o=.ci)
+
+stack: $(LIB)
+	@$(PYTHON) tools/check-callgraph --stack $(CORE_OBJ:.o=.ci)
+
+deps:
+	@tools/ensure-deps cmocka
+
+# ---------------------------------------------------------------- the test command
+# One command for everything: the core checks, the unit tests in every scalar and under the
+# sanitizers, then each fragment's steps.
+test: deps
+	@rm -rf build/test-results
+	@$(MAKE) --no-print-directory check-struct
+	@$(MAKE) --no-print-directory SCALAR=f64 check-core check-heap check-recursion stack
+	@$(MAKE) --no-print-directory SCALAR=f64 test-unit
+	@$(MAKE) --no-print-directory SCALAR=f32 test-unit
+	@$(MAKE) --no-print-directory SCALAR=f64 SAN=1 test-unit
+	$(if $(TEST_STEPS),@$(MAKE) --no-print-directory SCALAR=f64 $(TEST_STEPS))
+	@$(PYTHON) tools/test-summary build/test-results
+	
+clean:
+	rm -rf build
+
+help:
+	@sed -n '2,12p' Makefile

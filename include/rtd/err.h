@@ -1,0 +1,38 @@
+/*
+ * rtd/err.h - error codes of set-up, configuration and I/O calls.
+ *
+ * 0 is success, every failure is a negative code with a one-line text for humans
+ * (rtd_err_str). Hot-path functions (dynamics, a control step) have no failure modes on
+ * validated input and return nothing. Thread safety: rtd_err_str is pure.
+ */
+#ifndef RTD_ERR_H
+#define RTD_ERR_H
+
+#if defined(__GNUC__)
+#define RTD_MUST_USE __attribute__((warn_unused_result))
+#else
+#define RTD_MUST_USE
+#endif
+
+typedef enum {
+    RTD_OK = 0,
+    RTD_E_ARG = -1,             /* a null pointer or an argument out of its domain */
+    RTD_E_TOO_MANY_LINKS = -2,  /* more links than RTD_MAX_LINKS, or none */
+    RTD_E_PARENT = -3,          /* parent index not below the link's own index */
+    RTD_E_JOINT_TYPE = -4,      /* joint type not revolute or prismatic */
+    RTD_E_MASS = -5,            /* mass negative or not finite */
+    RTD_E_INERTIA = -6,         /* inertia not positive semi-definite */
+    RTD_E_TRIANGLE = -7,        /* principal moments violate the triangle inequality */
+    RTD_E_LIMITS = -8,          /* a lower limit above its upper limit, or a negative bound */
+    RTD_E_ROTATION = -9,        /* a fixed rotation that is not orthonormal with det +1 */
+    RTD_E_TOOL = -10,           /* tool frame on a link that does not exist */
+    RTD_E_NOT_FINITE = -11,     /* a parameter is NaN or infinite */
+    RTD_E_FRICTION = -12,       /* negative armature, damping or Coulomb friction */
+    RTD_E_MASSLESS = -13,       /* a subtree that carries no mass or inertia at all */
+    RTD_E__COUNT_NEG = -14
+} rtd_err_t;
+
+/* One line, no trailing newline, never NULL. */
+const char *rtd_err_str(int err);
+
+#endif /* RTD_ERR_H */

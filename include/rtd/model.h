@@ -1,0 +1,89 @@
+/*
+ * rtd/model.h - a fixed-base robot as a static link table.
+ *
+ * A model is const data that can live in flash (Featherstone's model: parent[], joint type,
+ * fixed transform, inertia; plus the drive-side parameters Pinocchio also keeps in its Model).
+ * Links are numbered 0..n-1; link i is moved by joint i; parent[i] < i, -1 for the base. Every
+ * link has exactly one moving joint: fixed joints are merged into their parent body by the
+ * generator (tools/rtd-urdf2c), so n is the number of degrees of freedom.
+ *
+ * Frames. The frame of link i is its joint frame after the joint has moved: its origin on the
+ * joint axis, its z axis the axis. The fixed part of the joint, from the parent link's frame to
+ * the joint frame at q = 0, is (E, p): E = parentRjoint (columns are the joint frame's axes in
+ * parent coordinates), p the joint frame's origin in parent coordinates. Then
+ *   revolute:  parentRlink = E Rz(q), origin p
+ *   prismatic: parentRlink = E,       origin p + q E e_z
+ * Any other axis direction is folded into E by the generator.
+ *
+ * Units: SI, no suffix (m, kg, kg m^2, rad or m, N m or N). Inertia is about the centre of
+ * mass, in link coordinates, stored as the matrix entries (rtd/vec.h, rtd_sym3_t).
+ *
+ * Friction (lecture eq. 8.1, R qd, plus Coulomb):
+ *   tau_f = damping qd + coulomb qd / sqrt(qd^2 + coulomb_v^2)
+ * The smooth sign function is continuous at zero velocity, so an integrator stays well behaved;
+ * coulomb_v (rad/s or m/s, model-wide) sets where it reaches about 70 % of its full value.
+ *
+ * Validate a table once at start-up with rtd_model_check(); the algorithms only assume it.
+ */
+#ifndef RTD_MODEL_H
+#define RTD_MODEL_H
+
+#include "rtd/err.h"
+#include "rtd/vec.h"
+
+#ifndef RTD_MAX_LINKS
+#define RTD_MAX_LINKS 16
+#endif
+
+typedef enum {
+    RTD_JOINT_REVOLUTE = 0,
+    RTD_JOINT_PRISMATIC = 1
+} rtd_joint_type_t;
+
+/* rtd_link_t.flags */
+#define RTD_LINK_CONTINUOUS 0x01u /* no position limits (q_min, q_max are not enforced) */
+
+typedef struct {
+    const char *name;      /* the joint's name, as the generator found it */
+    int16_t parent;        /* index of the parent link, -1 for the base; < own index */
+    uint8_t type;          /* rtd_joint_type_t */
+    uint8_t flags;         /* RTD_LINK_* */
+    rtd_mat3_t E;          /* parentRjoint at q = 0 */
+    rtd_vec3_t p;          /* joint origin in parent coordinates, m */
+    rtd_real_t mass;       /* kg */
+    rtd_vec3_t com;        /* centre of mass in link coordinates, m */
+    rtd_sym3_t inertia;    /* about the centre of mass, link coordinates, kg m^2 */
+    rtd_real_t armature;   /* rotor inertia reflected to the joint, kg m^2 (or kg) */
+    rtd_real_t damping;    /* viscous friction, N m s/rad (or N s/m) */
+    rtd_real_t coulomb;    /* Coulomb friction, N m (or N) */
+    rtd_real_t q_min, q_max;           /* hard position limits */
+    rtd_real_t q_soft_min, q_soft_max; /* soft limits, inside the hard ones */
+    rtd_real_t qd_max;     /* velocity limit, > 0 */
+    rtd_real_t tau_max;    /* torque (force) limit, > 0 */
+} rtd_link_t;
+
+typedef struct {
+    const char *name;
+    uint16_t n;                 /* number of links (= joints = degrees of freedom) */
+    const rtd_link_t *links;
+    rtd_vec3_t gravity;         /* in base coordinates, m/s^2, e.g. (0, 0, -9.81) */
+    rtd_real_t coulomb_v;       /* smoothing velocity of the Coulomb term, > 0 */
+    int16_t tool_link;          /* link the tool frame is fixed to, -1 for none */
+    rtd_mat3_t tool_R;          /* linkRtool */
+    rtd_vec3_t tool_p;          /* tool origin in link coordinates */
+} rtd_model_t;
+
+/*
+ * Validate a model. Returns RTD_OK or the first error found; *bad_link (if not NULL) receives
+ * the index of the offending link, or -1 when the error is not a link's. Checks: 1 <= n <=
+ * RTD_MAX_LINKS; parent ordering; joint type; every number finite; fixed rotations orthonormal
+ * with determinant +1 (tolerance scaled to the scalar); mass >= 0; inertia positive
+ * semi-definite and its principal moments obeying the triangle inequality; armature, damping,
+ * Coulomb >= 0; q_min <= q_soft_min <= q_soft_max <= q_max unless continuous; qd_max > 0 and
+ * tau_max > 0; coulomb_v > 0; no moving subtree without any mass, inertia or armature;
+ * tool_link < n.
+ * Memory: none. O(n). Any thread.
+ */
+RTD_MUST_USE rtd_err_t rtd_model_check(const rtd_model_t *model, int *bad_link);
+
+#endif /* RTD_MODEL_H */

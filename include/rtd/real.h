@@ -1,0 +1,122 @@
+/*
+ * rtd/real.h - the scalar of the core.
+ *
+ * One source, several scalars. The build defines exactly one of
+ *   RTD_SCALAR_F64     double (default)
+ *   RTD_SCALAR_F32     float
+ *   RTD_SCALAR_STRUCT  a struct around a double: compile-only check that no core file applies a
+ *                      raw arithmetic operator to a real (it would not compile)
+ *   RTD_SCALAR_Q16     fixed point (see rtd/q16.h, when that scalar is built)
+ *
+ * Core code touches reals only through the operations below; the small vector layer (rtd/vec.h)
+ * hides most of them, so the algorithms read as vector algebra.
+ *
+ * Constants: RTD_C(x) in static initialisers (it is an aggregate initialiser in the struct build),
+ * RTD_K(x) inside expressions. Both take a floating literal and are evaluated at compile time.
+ *
+ * Memory: none. Thread safety: pure functions.
+ */
+#ifndef RTD_REAL_H
+#define RTD_REAL_H
+
+#include <stdint.h>
+
+#if !defined(RTD_SCALAR_F64) && !defined(RTD_SCALAR_F32) && !defined(RTD_SCALAR_STRUCT) && \
+    !defined(RTD_SCALAR_Q16)
+#define RTD_SCALAR_F64 1
+#endif
+
+#if defined(RTD_SCALAR_F64) || defined(RTD_SCALAR_STRUCT)
+#define RTD_REAL_DOUBLE_BASED 1
+#endif
+
+#if defined(RTD_SCALAR_F64)
+/* ---------------------------------------------------------------- double */
+#include <math.h>
+typedef double rtd_real_t;
+#define RTD_SCALAR_NAME "f64"
+#define RTD_C(x) (x)
+#define RTD_K(x) (x)
+#define RTD_REAL_EPS 2.220446049250313e-16
+static inline rtd_real_t rtd_add(rtd_real_t a, rtd_real_t b) { return a + b; }
+static inline rtd_real_t rtd_sub(rtd_real_t a, rtd_real_t b) { return a - b; }
+static inline rtd_real_t rtd_mul(rtd_real_t a, rtd_real_t b) { return a * b; }
+static inline rtd_real_t rtd_div(rtd_real_t a, rtd_real_t b) { return a / b; }
+static inline rtd_real_t rtd_neg(rtd_real_t a) { return -a; }
+static inline int rtd_lt(rtd_real_t a, rtd_real_t b) { return a < b; }
+static inline int rtd_le(rtd_real_t a, rtd_real_t b) { return a <= b; }
+static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a); }
+static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return sqrt(a); }
+static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { *s = sin(a); *c = cos(a); }
+static inline rtd_real_t rtd_from_double(double a) { return a; }
+static inline double rtd_to_double(rtd_real_t a) { return a; }
+
+#elif defined(RTD_SCALAR_F32)
+/* ----------------------------------------------------------------- float */
+#include <math.h>
+typedef float rtd_real_t;
+#define RTD_SCALAR_NAME "f32"
+#define RTD_C(x) ((float)(x))
+#define RTD_K(x) ((float)(x))
+#define RTD_REAL_EPS 1.1920929e-7
+static inline rtd_real_t rtd_add(rtd_real_t a, rtd_real_t b) { return a + b; }
+static inline rtd_real_t rtd_sub(rtd_real_t a, rtd_real_t b) { return a - b; }
+static inline rtd_real_t rtd_mul(rtd_real_t a, rtd_real_t b) { return a * b; }
+static inline rtd_real_t rtd_div(rtd_real_t a, rtd_real_t b) { return a / b; }
+static inline rtd_real_t rtd_neg(rtd_real_t a) { return -a; }
+static inline int rtd_lt(rtd_real_t a, rtd_real_t b) { return a < b; }
+static inline int rtd_le(rtd_real_t a, rtd_real_t b) { return a <= b; }
+static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a); }
+static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return sqrtf(a); }
+static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { *s = sinf(a); *c = cosf(a); }
+static inline rtd_real_t rtd_from_double(double a) { return (float)a; }
+static inline double rtd_to_double(rtd_real_t a) { return (double)a; }
+
+#elif defined(RTD_SCALAR_STRUCT)
+/* ------------------------------------------------ struct (compile-only) */
+#include <math.h>
+typedef struct { double v; } rtd_real_t;
+#define RTD_SCALAR_NAME "struct"
+#define RTD_C(x) { (x) }
+#define RTD_K(x) ((rtd_real_t){ (x) })
+#define RTD_REAL_EPS 2.220446049250313e-16
+static inline rtd_real_t rtd_add(rtd_real_t a, rtd_real_t b) { return RTD_K(a.v + b.v); }
+static inline rtd_real_t rtd_sub(rtd_real_t a, rtd_real_t b) { return RTD_K(a.v - b.v); }
+static inline rtd_real_t rtd_mul(rtd_real_t a, rtd_real_t b) { return RTD_K(a.v * b.v); }
+static inline rtd_real_t rtd_div(rtd_real_t a, rtd_real_t b) { return RTD_K(a.v / b.v); }
+static inline rtd_real_t rtd_neg(rtd_real_t a) { return RTD_K(-a.v); }
+static inline int rtd_lt(rtd_real_t a, rtd_real_t b) { return a.v < b.v; }
+static inline int rtd_le(rtd_real_t a, rtd_real_t b) { return a.v <= b.v; }
+static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a.v); }
+static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return RTD_K(sqrt(a.v)); }
+static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { s->v = sin(a.v); c->v = cos(a.v); }
+static inline rtd_real_t rtd_from_double(double a) { return RTD_K(a); }
+static inline double rtd_to_double(rtd_real_t a) { return a.v; }
+
+#elif defined(RTD_SCALAR_Q16)
+#include "rtd/q16.h"
+#endif
+
+/* Derived operations, written once for every scalar. */
+static inline rtd_real_t rtd_zero(void) { return RTD_K(0.0); }
+static inline rtd_real_t rtd_one(void) { return RTD_K(1.0); }
+static inline rtd_real_t rtd_sq(rtd_real_t a) { return rtd_mul(a, a); }
+static inline int rtd_gt(rtd_real_t a, rtd_real_t b) { return rtd_lt(b, a); }
+static inline int rtd_ge(rtd_real_t a, rtd_real_t b) { return rtd_le(b, a); }
+static inline int rtd_is_zero(rtd_real_t a) { return !rtd_lt(a, rtd_zero()) && !rtd_gt(a, rtd_zero()); }
+static inline rtd_real_t rtd_abs(rtd_real_t a) { return rtd_lt(a, rtd_zero()) ? rtd_neg(a) : a; }
+static inline rtd_real_t rtd_min(rtd_real_t a, rtd_real_t b) { return rtd_lt(b, a) ? b : a; }
+static inline rtd_real_t rtd_max(rtd_real_t a, rtd_real_t b) { return rtd_lt(a, b) ? b : a; }
+static inline rtd_real_t rtd_clamp(rtd_real_t x, rtd_real_t lo, rtd_real_t hi)
+{
+    return rtd_min(rtd_max(x, lo), hi);
+}
+/* a*b + c: one place to switch to a fused or saturating form per scalar. */
+static inline rtd_real_t rtd_madd(rtd_real_t a, rtd_real_t b, rtd_real_t c) { return rtd_add(rtd_mul(a, b), c); }
+/* a*b - c*d, the shape of every cross-product component. */
+static inline rtd_real_t rtd_mdiff(rtd_real_t a, rtd_real_t b, rtd_real_t c, rtd_real_t d)
+{
+    return rtd_sub(rtd_mul(a, b), rtd_mul(c, d));
+}
+
+#endif /* RTD_REAL_H */

@@ -1,0 +1,22 @@
+# Unit tests of the core: one cmocka executable per tests/test_*.c, built and run per variant.
+# Shared test helpers (tests/support/*.c) link into every test.
+
+UNIT_SRC := $(wildcard tests/test_*.c)
+UNIT_BIN := $(UNIT_SRC:tests/%.c=$(B)/tests/%)
+SUPPORT_SRC := $(wildcard tests/support/*.c)
+SUPPORT_OBJ := $(SUPPORT_SRC:%.c=$(B)/obj/%.o)
+TEST_CFLAGS := $(APP_CFLAGS) -Itests/support
+
+$(B)/obj/tests/%.o: tests/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(TEST_CFLAGS) -MMD -MP -c $< -o $@
+
+$(B)/tests/%: $(B)/obj/tests/%.o $(SUPPORT_OBJ) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(SAN_FLAGS) $^ -o $@ -lcmocka $(LDLIBS)
+
+-include $(UNIT_SRC:tests/%.c=$(B)/obj/tests/%.d) $(SUPPORT_OBJ:.o=.d)
+
+.PHONY: test-unit
+test-unit: $(UNIT_BIN)
+	@tools/run-tests $(VARIANT) $(UNIT_BIN)

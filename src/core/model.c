@@ -1,0 +1,186 @@
+/* Model validation, done once at start-up so that the algorithms need no checks of their own. */
+#include <stddef.h>
+
+#include "rtd/model.h"
+
+const char *rtd_err_str(const int err)
+{
+    switch (err) {
+    case RTD_OK: return "ok";
+    case RTD_E_ARG: return "invalid argument";
+    case RTD_E_TOO_MANY_LINKS: return "link count is zero or above RTD_MAX_LINKS";
+    case RTD_E_PARENT: return "parent index is not below the link's own index";
+    case RTD_E_JOINT_TYPE: return "joint type is neither revolute nor prismatic";
+    case RTD_E_MASS: return "mass is negative";
+    case RTD_E_INERTIA: return "inertia tensor is not positive semi-definite";
+    case RTD_E_TRIANGLE: return "principal moments of inertia violate the triangle inequality";
+    case RTD_E_LIMITS: return "limits out of order (need q_min <= q_soft_min <= q_soft_max <= q_max, qd_max > 0, tau_max > 0)";
+    case RTD_E_ROTATION: return "fixed rotation is not orthonormal with determinant +1";
+    case RTD_E_TOOL: return "tool frame is fixed to a link that does not exist";
+    case RTD_E_NOT_FINITE: return "a parameter is not finite";
+    case RTD_E_FRICTION: return "armature, damping or Coulomb friction is negative, or coulomb_v is not positive";
+    case RTD_E_MASSLESS: return "a moving subtree has no mass, inertia or armature (singular mass matrix)";
+    default: return "unknown error";
+    }
+}
+
+/* Relative tolerance of the checks: loose enough for tables printed with a few digits, tight
+ * enough to catch a wrong sign or a swapped row. */
+#define TOL RTD_K(1e-9 + 1000.0 * RTD_REAL_EPS)
+
+static int finite_v3(const rtd_vec3_t v) { return rtd_isfinite(v.x) && rtd_isfinite(v.y) && rtd_isfinite(v.z); }
+
+static int finite_m3(const rtd_mat3_t *R)
+{
+    for (int r = 0; r < 3; r++) {
+        if (!finite_v3(rtd_v3(R->m[r][0], R->m[r][1], R->m[r][2]))) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int near(const rtd_real_t a, const rtd_real_t b, const rtd_real_t tol) { return rtd_le(rtd_abs(rtd_sub(a, b)), tol); }
+
+static int is_rotation(const rtd_mat3_t *R)
+{
+    const rtd_mat3_t Rt = rtd_m3_transpose(R);
+    const rtd_mat3_t P = rtd_m3_mul(&Rt, R);
+    for (int r = 0; r < 3; r++) {
+        for (int c = 0; c < 3; c++) {
+            if (!near(P.m[r][c], r == c ? rtd_one() : rtd_zero(), TOL)) {
+                return 0;
+            }
+        }
+    }
+    /* det = c0 . (c1 x c2) */
+    const rtd_real_t det = rtd_v3_dot(rtd_m3_col(R, 0), rtd_v3_cross(rtd_m3_col(R, 1), rtd_m3_col(R, 2)));
+    return rtd_gt(det, rtd_zero());
+}
+
+/* Positive semi-definite by all principal minors, each allowed a small negative part scaled by
+ * the tensor's size (a PSD test by leading minors alone would pass diag(1, 0, -1)). */
+static int is_psd(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, const rtd_real_t xy,
+                  const rtd_real_t xz, const rtd_real_t yz)
+{
+    const rtd_real_t s = rtd_add(rtd_add(rtd_abs(a), rtd_abs(b)), rtd_abs(c));
+    const rtd_real_t t1 = rtd_neg(rtd_mul(TOL, s));
+    const rtd_real_t t2 = rtd_mul(t1, s);
+    const rtd_real_t t3 = rtd_mul(t2, s);
+    if (rtd_lt(a, t1) || rtd_lt(b, t1) || rtd_lt(c, t1)) {
+        return 0;
+    }
+    if (rtd_lt(rtd_mdiff(a, b, xy, xy), t2) || rtd_lt(rtd_mdiff(a, c, xz, xz), t2) ||
+        rtd_lt(rtd_mdiff(b, c, yz, yz), t2)) {
+        return 0;
+    }
+    const rtd_real_t det = rtd_add(rtd_sub(rtd_mul(a, rtd_mdiff(b, c, yz, yz)), rtd_mul(xy, rtd_mdiff(xy, c, yz, xz))),
+                                   rtd_mul(xz, rtd_mdiff(xy, yz, b, xz)));
+    return !rtd_lt(det, t3);
+}
+
+static rtd_err_t check_link(const rtd_model_t *model, const int i)
+{
+    const rtd_link_t *L = &model->links[i];
+    if (L->parent < -1 || L->parent >= i) {
+        return RTD_E_PARENT;
+    }
+    if (L->type != RTD_JOINT_REVOLUTE && L->type != RTD_JOINT_PRISMATIC) {
+        return RTD_E_JOINT_TYPE;
+    }
+    const rtd_sym3_t *I = &L->inertia;
+    const rtd_real_t scalars[] = { L->mass, I->xx, I->yy, I->zz, I->xy, I->xz, I->yz, L->armature, L->damping,
+                                   L->coulomb, L->qd_max, L->tau_max };
+    for (unsigned k = 0; k < sizeof scalars / sizeof scalars[0]; k++) {
+        if (!rtd_isfinite(scalars[k])) {
+            return RTD_E_NOT_FINITE;
+        }
+    }
+    if (!finite_m3(&L->E) || !finite_v3(L->p) || !finite_v3(L->com)) {
+        return RTD_E_NOT_FINITE;
+    }
+    if (!(L->flags & RTD_LINK_CONTINUOUS)) {
+        const rtd_real_t lim[] = { L->q_min, L->q_soft_min, L->q_soft_max, L->q_max };
+        for (unsigned k = 0; k < 4; k++) {
+            if (!rtd_isfinite(lim[k])) {
+                return RTD_E_NOT_FINITE;
+            }
+            if (k > 0 && rtd_lt(lim[k], lim[k - 1])) {
+                return RTD_E_LIMITS;
+            }
+        }
+    }
+    if (!rtd_gt(L->qd_max, rtd_zero()) || !rtd_gt(L->tau_max, rtd_zero())) {
+        return RTD_E_LIMITS;
+    }
+    if (!is_rotation(&L->E)) {
+        return RTD_E_ROTATION;
+    }
+    if (rtd_lt(L->mass, rtd_zero())) {
+        return RTD_E_MASS;
+    }
+    if (!is_psd(I->xx, I->yy, I->zz, I->xy, I->xz, I->yz)) {
+        return RTD_E_INERTIA;
+    }
+    /* Triangle inequality of the principal moments <=> the second moment of the mass
+     * distribution, tr(I)/2 E - I, is positive semi-definite: no eigen-decomposition needed. */
+    const rtd_real_t half_tr = rtd_mul(RTD_K(0.5), rtd_add(rtd_add(I->xx, I->yy), I->zz));
+    if (!is_psd(rtd_sub(half_tr, I->xx), rtd_sub(half_tr, I->yy), rtd_sub(half_tr, I->zz), rtd_neg(I->xy),
+                rtd_neg(I->xz), rtd_neg(I->yz))) {
+        return RTD_E_TRIANGLE;
+    }
+    if (rtd_lt(L->armature, rtd_zero()) || rtd_lt(L->damping, rtd_zero()) || rtd_lt(L->coulomb, rtd_zero())) {
+        return RTD_E_FRICTION;
+    }
+    return RTD_OK;
+}
+
+rtd_err_t rtd_model_check(const rtd_model_t *model, int *bad_link)
+{
+    int dummy;
+    int *const bad = bad_link ? bad_link : &dummy;
+    *bad = -1;
+    if (model == NULL || model->links == NULL) {
+        return RTD_E_ARG;
+    }
+    const int n = model->n;
+    if (n < 1 || n > RTD_MAX_LINKS) {
+        return RTD_E_TOO_MANY_LINKS;
+    }
+    if (!finite_v3(model->gravity) || !rtd_isfinite(model->coulomb_v) || !finite_m3(&model->tool_R) ||
+        !finite_v3(model->tool_p)) {
+        return RTD_E_NOT_FINITE;
+    }
+    if (!rtd_gt(model->coulomb_v, rtd_zero())) {
+        return RTD_E_FRICTION;
+    }
+    if (model->tool_link < -1 || model->tool_link >= n) {
+        return RTD_E_TOOL;
+    }
+    if (model->tool_link >= 0 && !is_rotation(&model->tool_R)) {
+        return RTD_E_ROTATION;
+    }
+    for (int i = 0; i < n; i++) {
+        const rtd_err_t e = check_link(model, i);
+        if (e != RTD_OK) {
+            *bad = i;
+            return e;
+        }
+    }
+    /* Each joint must move something: accumulate mass, inertia and armature from the leaves. */
+    rtd_real_t carried[RTD_MAX_LINKS];
+    for (int i = 0; i < n; i++) {
+        const rtd_link_t *L = &model->links[i];
+        carried[i] = rtd_add(rtd_add(L->mass, L->armature), rtd_add(rtd_add(L->inertia.xx, L->inertia.yy), L->inertia.zz));
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        if (!rtd_gt(carried[i], rtd_zero())) {
+            *bad = i;
+            return RTD_E_MASSLESS;
+        }
+        if (model->links[i].parent >= 0) {
+            carried[model->links[i].parent] = rtd_add(carried[model->links[i].parent], carried[i]);
+        }
+    }
+    return RTD_OK;
+}
