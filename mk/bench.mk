@@ -1,0 +1,21 @@
+# make bench: ns per call of every core algorithm, one bench program per model (a report, never a
+# test: no thresholds). Models generated from URDF add themselves through BENCH_MODELS in their
+# own fragment as NAME:SYMBOL:HEADER:SOURCE (SOURCE empty for tables inside librtd.a).
+BENCH_MODELS += arm5:rtd_model_arm5:rtd/models.h: lecture_2link:rtd_model_lecture_2link:rtd/models.h:
+BENCH_CFLAGS := -std=gnu11 $(OPT) -Wall -Wextra -Werror $(SCALAR_DEF) -Iinclude
+
+bench_field = $(word $(2),$(subst :, ,$(1)))
+define bench_rule
+$(B)/bench/bench-$(call bench_field,$(1),1): tools/bench/bench.c $(LIB) $(call bench_field,$(1),4)
+	@mkdir -p $$(dir $$@)
+	$$(CC) $$(BENCH_CFLAGS) $(BENCH_EXTRA_CFLAGS_$(call bench_field,$(1),1)) -DBENCH_MODEL=$(call bench_field,$(1),2) \
+	  '-DBENCH_HEADER="$(call bench_field,$(1),3)"' $$(filter %.c,$$^) $(LIB) -o $$@ $(LDLIBS)
+endef
+$(foreach m,$(BENCH_MODELS),$(eval $(call bench_rule,$(m))))
+BENCH_BINS = $(foreach m,$(BENCH_MODELS),$(B)/bench/bench-$(call bench_field,$(m),1))
+
+.PHONY: bench
+bench: $(BENCH_BINS)
+	@uname -srm; grep -m1 'model name' /proc/cpuinfo || true; $(CC) --version | head -n 1
+	@echo "flags: $(BENCH_CFLAGS)"
+	@for b in $(BENCH_BINS); do $$b $(BENCH_ROUNDS) || exit 1; done
