@@ -71,7 +71,7 @@ check-struct:
 	@$(MAKE) --no-print-directory SCALAR=struct CC=$(CC) build/struct/.syntax-ok
 build/struct/.syntax-ok: $(CORE_SRC) $(wildcard include/rtd/*.h)
 	@mkdir -p $(dir $@)
-	@for f in $(CORE_SRC); do $(CC) $(CORE_CFLAGS) -fsyntax-only $$f || exit 1; done
+	@for f in $(CORE_SRC); do $(CC) $(filter-out -fstack-usage -fcallgraph-info%,$(CORE_CFLAGS)) -fsyntax-only $$f || exit 1; done
 	@echo "check-struct: $(words $(CORE_SRC)) core files compile with a struct scalar: no raw operator on a real"
 	@touch $@
 
