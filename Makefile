@@ -7,6 +7,7 @@
 #   make test SAN=1       the tests under AddressSanitizer and UndefinedBehaviorSanitizer
 #   make bench            ns per call of each algorithm (a report, no thresholds)
 #   make stack            worst stack bytes per core function (from -fstack-usage)
+#   make V=1 ...          show every command
 #
 # Variants build into separate folders, so f64, f32, clang and sanitizer builds never mix.
 
@@ -14,6 +15,7 @@ SCALAR ?= f64
 SAN ?= 0
 CC := $(if $(filter default,$(origin CC)),gcc,$(CC))
 PYTHON ?= python3
+Q := $(if $(V),,@)
 
 ifeq ($(filter $(SCALAR),f64 f32 struct q16),)
 $(error SCALAR must be f64, f32, struct or q16, not '$(SCALAR)')
@@ -57,11 +59,13 @@ lib: $(LIB)
 
 $(B)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CORE_CFLAGS) $(SAN_FLAGS) -MMD -MP -c $< -o $@
+	@echo '  CC      $<'
+	$(Q)$(CC) $(CORE_CFLAGS) $(SAN_FLAGS) -MMD -MP -c $< -o $@
 
 $(LIB): $(CORE_OBJ)
 	@rm -f $@
-	ar rcs $@ $^
+	@echo '  AR      $@'
+	$(Q)ar rcs $@ $^
 
 -include $(CORE_OBJ:.o=.d)
 
@@ -69,10 +73,12 @@ $(LIB): $(CORE_OBJ)
 # The struct scalar: any raw arithmetic operator on a real fails to compile.
 check-struct:
 	@$(MAKE) --no-print-directory SCALAR=struct CC=$(CC) build/struct/.syntax-ok
-build/struct/.syntax-ok: $(CORE_SRC) $(wildcard include/rtd/*.h)
+build/struct/.syntax-ok: $(CORE_SRC) $(wildcard include/rtd/*.h) tests/struct/raw_operator.c
 	@mkdir -p $(dir $@)
 	@for f in $(CORE_SRC); do $(CC) $(filter-out -fstack-usage -fcallgraph-info%,$(CORE_CFLAGS)) -fsyntax-only $$f || exit 1; done
-	@echo "check-struct: $(words $(CORE_SRC)) core files compile with a struct scalar: no raw operator on a real"
+	@if $(CC) $(filter-out -fstack-usage -fcallgraph-info%,$(CORE_CFLAGS)) -fsyntax-only tests/struct/raw_operator.c 2>/dev/null; then \
+	  echo "check-struct: tests/struct/raw_operator.c compiled: the struct scalar no longer catches raw operators"; exit 1; fi
+	@echo "check-struct: $(words $(CORE_SRC)) core files compile with a struct scalar: no raw operator on a real (and a file with one is rejected)"
 	@touch $@
 
 # Both compilers build the core with -Werror.

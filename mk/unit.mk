@@ -5,15 +5,17 @@ UNIT_SRC := $(wildcard tests/test_*.c)
 UNIT_BIN := $(UNIT_SRC:tests/%.c=$(B)/tests/%)
 SUPPORT_SRC := $(wildcard tests/support/*.c)
 SUPPORT_OBJ := $(SUPPORT_SRC:%.c=$(B)/obj/%.o)
-TEST_CFLAGS := $(APP_CFLAGS) -Itests/support
+TEST_CFLAGS := $(APP_CFLAGS) -Itests/support -I.
 
 $(B)/obj/tests/%.o: tests/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(TEST_CFLAGS) -MMD -MP -c $< -o $@
+	@echo '  CC      $<'
+	$(Q)$(CC) $(TEST_CFLAGS) -MMD -MP -c $< -o $@
 
 $(B)/tests/%: $(B)/obj/tests/%.o $(SUPPORT_OBJ) $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(SAN_FLAGS) $^ -o $@ -lcmocka $(LDLIBS)
+	@echo '  LD      $@'
+	$(Q)$(CC) $(SAN_FLAGS) $(filter-out $(LIB),$^) $(LIB) -o $@ -lcmocka $(LDLIBS)
 
 -include $(UNIT_SRC:tests/%.c=$(B)/obj/tests/%.d) $(SUPPORT_OBJ:.o=.d)
 
