@@ -1,6 +1,7 @@
 /*
  * The lecture's 2-link planar arm with point masses against its closed form, written here from
  * the textbook equations, sharing nothing with the core but the table's constants.
+ * rtd-test: q16 (also built for the fixed-point scalar; tolerances per scalar with TOLQ)
  */
 #include <math.h>
 #include <stdio.h>
@@ -68,11 +69,11 @@ static void test_two_link_rnea_crba_match_closed_form(void **state)
         to_double(tau, rtau, 2);
         to_double(M, rM, 4);
         for (int i = 0; i < 2; i++) {
-            assert_near_rel(tau[i], tau_ref[i], TOL(1e-12, 2e-5));
+            assert_near_rel(tau[i], tau_ref[i], TOLQ(1e-12, 2e-5, 1e-3));
             worst_tau = fmax(worst_tau, fabs(tau[i] - tau_ref[i]) / fmax(1, fabs(tau_ref[i])));
         }
         for (int i = 0; i < 4; i++) {
-            assert_near_rel(M[i], M_ref[i], TOL(1e-12, 2e-6));
+            assert_near_rel(M[i], M_ref[i], TOLQ(1e-12, 2e-6, 2e-4));
             worst_M = fmax(worst_M, fabs(M[i] - M_ref[i]) / fmax(1, fabs(M_ref[i])));
         }
     }
@@ -93,16 +94,16 @@ static void test_two_link_gravity_and_fk(void **state)
         to_real(rq, q, 2);
         rtd_gravity(m, &ws, rq, rg);
         to_double(g, rg, 2);
-        assert_near_rel(g[0], g_ref[0], TOL(1e-12, 2e-5));
-        assert_near_rel(g[1], g_ref[1], TOL(1e-12, 2e-5));
+        assert_near_rel(g[0], g_ref[0], TOLQ(1e-12, 2e-5, 1e-3));
+        assert_near_rel(g[1], g_ref[1], TOLQ(1e-12, 2e-5, 1e-3));
 
         rtd_pose_t tool;
         rtd_fk(m, &ws, rq, &tool);
-        assert_near(rtd_to_double(tool.p.x), a.a1 * cos(q[0]) + a.a2 * cos(q[0] + q[1]), TOL(1e-14, 1e-6));
-        assert_near(rtd_to_double(tool.p.y), a.a1 * sin(q[0]) + a.a2 * sin(q[0] + q[1]), TOL(1e-14, 1e-6));
-        assert_near(rtd_to_double(tool.p.z), 0.0, TOL(1e-14, 1e-6));
-        assert_near(rtd_to_double(tool.R.m[0][0]), cos(q[0] + q[1]), TOL(1e-14, 1e-6));
-        assert_near(rtd_to_double(tool.R.m[1][0]), sin(q[0] + q[1]), TOL(1e-14, 1e-6));
+        assert_near(rtd_to_double(tool.p.x), a.a1 * cos(q[0]) + a.a2 * cos(q[0] + q[1]), TOLQ(1e-14, 1e-6, 1e-4));
+        assert_near(rtd_to_double(tool.p.y), a.a1 * sin(q[0]) + a.a2 * sin(q[0] + q[1]), TOLQ(1e-14, 1e-6, 1e-4));
+        assert_near(rtd_to_double(tool.p.z), 0.0, TOLQ(1e-14, 1e-6, 1e-4));
+        assert_near(rtd_to_double(tool.R.m[0][0]), cos(q[0] + q[1]), TOLQ(1e-14, 1e-6, 1e-4));
+        assert_near(rtd_to_double(tool.R.m[1][0]), sin(q[0] + q[1]), TOLQ(1e-14, 1e-6, 1e-4));
     }
 }
 

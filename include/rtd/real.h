@@ -6,7 +6,7 @@
  *   RTD_SCALAR_F32     float
  *   RTD_SCALAR_STRUCT  a struct around a double: compile-only check that no core file applies a
  *                      raw arithmetic operator to a real (it would not compile)
- *   RTD_SCALAR_Q16     fixed point (see rtd/q16.h, when that scalar is built)
+ *   RTD_SCALAR_Q16     fixed point, int32 Q16.16 (rtd/q16.h: scaling, rounding, saturation)
  *
  * Core code touches reals only through the operations below; the small vector layer (rtd/vec.h)
  * hides most of them, so the algorithms read as vector algebra.
@@ -142,12 +142,15 @@ static inline rtd_real_t rtd_clamp(rtd_real_t x, rtd_real_t lo, rtd_real_t hi)
 {
     return rtd_min(rtd_max(x, lo), hi);
 }
-/* a*b + c: one place to switch to a fused or saturating form per scalar. */
+#if !defined(RTD_REAL_HAS_FUSED)
+/* a*b + c: one place to switch to a fused or saturating form per scalar (rtd/q16.h has its own,
+ * fused with one rounding, and defines RTD_REAL_HAS_FUSED). */
 static inline rtd_real_t rtd_madd(rtd_real_t a, rtd_real_t b, rtd_real_t c) { return rtd_add(rtd_mul(a, b), c); }
 /* a*b - c*d, the shape of every cross-product component. */
 static inline rtd_real_t rtd_mdiff(rtd_real_t a, rtd_real_t b, rtd_real_t c, rtd_real_t d)
 {
     return rtd_sub(rtd_mul(a, b), rtd_mul(c, d));
 }
+#endif
 
 #endif /* RTD_REAL_H */

@@ -14,11 +14,17 @@
 
 #include "rtd/real.h"
 
-/* A tolerance per scalar: TOL(f64 value, f32 value). */
+/* A tolerance per scalar: TOL(f64 value, f32 value), or TOLQ(f64, f32, q16) in a test that also
+ * runs in the fixed-point build. Only files carrying the marker line "rtd-test: q16" are built
+ * for SCALAR=q16 (mk/unit.mk); there TOL is not defined, so each of their tolerances is stated. */
 #if defined(RTD_SCALAR_F32)
 #define TOL(f64, f32) (f32)
+#define TOLQ(f64, f32, q16) (f32)
+#elif defined(RTD_SCALAR_Q16)
+#define TOLQ(f64, f32, q16) (q16)
 #else
 #define TOL(f64, f32) (f64)
+#define TOLQ(f64, f32, q16) (f64)
 #endif
 
 /* The seed of this run: $RTD_SEED if set, else from the clock; printed as "seed N" so that

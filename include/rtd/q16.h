@@ -1,0 +1,181 @@
+/*
+ * rtd/q16.h - the fixed-point scalar of the core (RTD_SCALAR_Q16), included by rtd/real.h.
+ *
+ * Format: a real x is the int32 value round(x 2^F), F = RTD_Q_FRAC fractional bits, 16 by
+ * default (Q16.16, CMSIS-style name "q16"): resolution 2^-16 = 1.53e-5, range +-32767.99998.
+ * `-DRTD_Q_FRAC=20` gives Q12.20 (9.5e-7, +-2048) from the same source; `make accuracy` measures
+ * both (see README, "Fixed point").
+ *
+ * The range is symmetric: every operation returns a value in [-RTD_Q_MAX, +RTD_Q_MAX] with
+ * RTD_Q_MAX = INT32_MAX, so negation never overflows. The two rails are the "saturated" values:
+ * an operation whose exact result lies outside the range returns the rail of its sign and
+ * increments a diagnostics counter (rtd_q16_diag_get); it never wraps. rtd_isfinite() is false
+ * on a rail, so a saturated result, or a model parameter too large for the format, is caught by
+ * the same checks that catch an infinity in floating point (rtd_model_check: RTD_E_NOT_FINITE).
+ * INT32_MIN is never produced; given as an operand, it is treated as the number it is.
+ *
+ * Rounding: every operation computes its exact result in 64 bits (products of two int32 need
+ * 62 bits) and rounds once to the nearest representable value, ties away from zero (symmetric:
+ * f(-x) = -f(x)). Rounding is done on magnitudes: no right shift of a negative value (which
+ * C leaves implementation-defined) and no left shift of a negative value (undefined).
+ *
+ * Scaling and overflow of each operation (a, b, c, d in the format, E the exact result):
+ *   rtd_add, rtd_sub   E = a +- b, exact; saturates when |E| > max            (counter: add)
+ *   rtd_neg            E = -a, exact; saturates only for INT32_MIN             (counter: add)
+ *   rtd_mul            E = a b 2^-F, 64-bit product, one rounding              (counter: mul)
+ *   rtd_madd(a, b, c)  E = a b + c: fused, both terms in 64 bits, one rounding (counter: mul)
+ *   rtd_mdiff          E = a b - c d: fused, one rounding                      (counter: mul)
+ *   rtd_div            E = a 2^F / b, 64-bit dividend, one rounding; b = 0 gives the rail of
+ *                      a's sign (0 for a = 0) and counts                       (counter: div)
+ *   rtd_sqrt           E = sqrt(a 2^F), exact integer square root rounded to nearest; never
+ *                      overflows; a < 0 gives 0 and counts                     (counter: sqrt)
+ *   rtd_sincos         sin and cos of the angle a 2^-F rad, any a (a quarter-wave table of 512
+ *                      intervals with linear interpolation in Q1.30, the angle reduced modulo
+ *                      2 pi in 32-bit turns); error at most 0.6 LSB of the result for
+ *                      |a| <= 1000 rad (tests/test_q16.c measures it); never saturates
+ *   rtd_lt, rtd_le     exact integer comparisons
+ *   rtd_isfinite       false on the rails (and INT32_MIN), true elsewhere
+ *   rtd_from_double    round to nearest; outside the range or NaN gives the rail (0 for NaN)
+ *                      and counts                                          (counter: convert)
+ *                      (uses double arithmetic: for hosts and tests, never called by the core)
+ *   rtd_to_double      exact
+ *   RTD_C(x), RTD_K(x) the same rounding and saturation as rtd_from_double, folded at compile
+ *                      time (x must be a constant expression); they never count
+ *
+ * Diagnostics: the counters are the only state of the scalar layer, one set per program (a
+ * per-call context would have to be threaded through every operation of the core and change
+ * every signature). They are written only on saturation, never on the normal path. Concurrent
+ * callers may lose increments of one another (plain read-modify-write), but a counter that saw
+ * a saturation never reads 0 until it is reset. Read them with rtd_q16_diag_get and clear them
+ * with rtd_q16_diag_reset, e.g. once per control cycle from the supervisor.
+ *
+ * Memory: the counters (20 bytes) and a 2 KB sine table in read-only data. No heap.
+ */
+#ifndef RTD_Q16_H
+#define RTD_Q16_H
+
+#include <stdint.h>
+
+#ifndef RTD_Q_FRAC
+#define RTD_Q_FRAC 16
+#endif
+#if RTD_Q_FRAC < 14 || RTD_Q_FRAC > 24
+#error "RTD_Q_FRAC must be between 14 and 24"
+#endif
+
+typedef int32_t rtd_real_t;
+#if RTD_Q_FRAC == 16
+#define RTD_SCALAR_NAME "q16"
+#else
+#define RTD_SCALAR_NAME "q" RTD_Q_STR_(RTD_Q_FRAC)
+#endif
+#define RTD_Q_STR_(x) RTD_Q_STR2_(x)
+#define RTD_Q_STR2_(x) #x
+
+#define RTD_Q_MAX INT32_MAX
+#define RTD_Q_ONE ((int64_t)1 << RTD_Q_FRAC)
+#define RTD_Q_SCALE ((double)(1L << RTD_Q_FRAC))
+/* One LSB, in double (compile-time constant). */
+#define RTD_REAL_EPS (1.0 / RTD_Q_SCALE)
+
+/* Compile-time conversion: round to nearest (ties away from zero), saturate to the rails. */
+#define RTD_Q_CONST_(x)                                                                        \
+    ((x) * RTD_Q_SCALE >= 2147483646.5    ? (int32_t)2147483647                                \
+     : (x) * RTD_Q_SCALE <= -2147483646.5 ? (int32_t)-2147483647                               \
+                                          : (int32_t)((x) * RTD_Q_SCALE + ((x) < 0 ? -0.5 : 0.5)))
+#define RTD_C(x) RTD_Q_CONST_(x)
+#define RTD_K(x) RTD_Q_CONST_(x)
+
+typedef struct {
+    uint32_t add;     /* add, sub, neg */
+    uint32_t mul;     /* mul, madd, mdiff */
+    uint32_t div;     /* quotient out of range, or division by zero */
+    uint32_t sqrt;    /* square root of a negative number */
+    uint32_t convert; /* rtd_from_double out of range or NaN */
+} rtd_q16_diag_t;
+
+enum { RTD_Q16_ADD, RTD_Q16_MUL, RTD_Q16_DIV, RTD_Q16_SQRT, RTD_Q16_CONVERT };
+
+/* Copy the counters into *out. Any thread (see the note on concurrency above). */
+void rtd_q16_diag_get(rtd_q16_diag_t *out);
+/* Clear the counters. */
+void rtd_q16_diag_reset(void);
+/* Sum of all counters: 0 when nothing has saturated since the last reset. */
+uint32_t rtd_q16_diag_total(void);
+
+/* The slow paths, out of line (src/core/q16.c). */
+void rtd_q16_saturated(int kind);
+rtd_real_t rtd_q16_div(rtd_real_t a, rtd_real_t b);
+rtd_real_t rtd_q16_sqrt(rtd_real_t a);
+void rtd_q16_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c);
+
+static inline rtd_real_t rtd_q16_sat(const int64_t v, const int kind)
+{
+    if (v > RTD_Q_MAX) {
+        rtd_q16_saturated(kind);
+        return RTD_Q_MAX;
+    }
+    if (v < -(int64_t)RTD_Q_MAX) {
+        rtd_q16_saturated(kind);
+        return -RTD_Q_MAX;
+    }
+    return (rtd_real_t)v;
+}
+
+/* p 2^-F rounded to nearest, ties away from zero, computed on the magnitude. |p| < 2^63. */
+static inline int64_t rtd_q16_round(const int64_t p)
+{
+    const uint64_t m = p < 0 ? (uint64_t)0 - (uint64_t)p : (uint64_t)p;
+    const int64_t r = (int64_t)((m + ((uint64_t)1 << (RTD_Q_FRAC - 1))) >> RTD_Q_FRAC);
+    return p < 0 ? -r : r;
+}
+
+static inline rtd_real_t rtd_add(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sat((int64_t)a + b, RTD_Q16_ADD); }
+static inline rtd_real_t rtd_sub(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sat((int64_t)a - b, RTD_Q16_ADD); }
+static inline rtd_real_t rtd_neg(const rtd_real_t a) { return rtd_q16_sat(-(int64_t)a, RTD_Q16_ADD); }
+static inline rtd_real_t rtd_mul(const rtd_real_t a, const rtd_real_t b)
+{
+    return rtd_q16_sat(rtd_q16_round((int64_t)a * b), RTD_Q16_MUL);
+}
+static inline rtd_real_t rtd_div(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_div(a, b); }
+static inline int rtd_lt(const rtd_real_t a, const rtd_real_t b) { return a < b; }
+static inline int rtd_le(const rtd_real_t a, const rtd_real_t b) { return a <= b; }
+static inline int rtd_isfinite(const rtd_real_t a) { return a > -RTD_Q_MAX && a < RTD_Q_MAX; }
+static inline rtd_real_t rtd_sqrt(const rtd_real_t a) { return rtd_q16_sqrt(a); }
+static inline void rtd_sincos(const rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { rtd_q16_sincos(a, s, c); }
+
+/* Fused forms used by rtd/real.h in place of its generic madd / mdiff. |a b| <= 2^62 and
+ * |c 2^F| <= 2^55, so neither sum can overflow 64 bits. */
+#define RTD_REAL_HAS_FUSED 1
+static inline rtd_real_t rtd_madd(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c)
+{
+    return rtd_q16_sat(rtd_q16_round((int64_t)a * b + (int64_t)c * RTD_Q_ONE), RTD_Q16_MUL);
+}
+static inline rtd_real_t rtd_mdiff(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, const rtd_real_t d)
+{
+    return rtd_q16_sat(rtd_q16_round((int64_t)a * b - (int64_t)c * d), RTD_Q16_MUL);
+}
+
+static inline rtd_real_t rtd_from_double(const double x)
+{
+    if (!(x == x)) {
+        rtd_q16_saturated(RTD_Q16_CONVERT);
+        return 0;
+    }
+    const double v = x * RTD_Q_SCALE;
+    if (v >= 2147483646.5 || v <= -2147483646.5) { /* would round onto a rail */
+        rtd_q16_saturated(RTD_Q16_CONVERT);
+        return v > 0 ? RTD_Q_MAX : -RTD_Q_MAX;
+    }
+    int64_t t = (int64_t)v; /* toward zero, then round on the exact remainder */
+    const double rest = v - (double)t;
+    if (rest >= 0.5) {
+        t++;
+    } else if (rest <= -0.5) {
+        t--;
+    }
+    return rtd_q16_sat(t, RTD_Q16_CONVERT);
+}
+static inline double rtd_to_double(const rtd_real_t a) { return (double)a / RTD_Q_SCALE; }
+
+#endif /* RTD_Q16_H */
