@@ -29,7 +29,20 @@ typedef enum {
     RTD_E_NOT_FINITE = -11,     /* a parameter is NaN or infinite */
     RTD_E_FRICTION = -12,       /* negative armature, damping or Coulomb friction */
     RTD_E_MASSLESS = -13,       /* a subtree that carries no mass or inertia at all */
-    RTD_E__COUNT_NEG = -14
+    RTD_E__COUNT_NEG = -14,
+    /* CAN (rtd/mit.h, rtd/can.h): a block of its own, so other modules can append above. */
+    RTD_E_CAN_CONFIG = -30,     /* a CAN joint or bus configuration is invalid */
+    RTD_E_CAN_BUS_LOAD = -31,   /* a bus would carry more than the configured load limit */
+    RTD_E_CAN_NO_CAN = -32,     /* the kernel has no CAN (EAFNOSUPPORT, EPROTONOSUPPORT) */
+    RTD_E_CAN_NO_IFACE = -33,   /* no such CAN interface (ENODEV), or its name is too long */
+    RTD_E_CAN_DOWN = -34,       /* the interface is down (ENETDOWN) */
+    RTD_E_CAN_TX_FULL = -35,    /* the transmit queue is full (ENOBUFS): frame dropped */
+    RTD_E_CAN_AGAIN = -36,      /* the socket would block (EAGAIN): frame dropped */
+    RTD_E_CAN_PERM = -37,       /* not permitted (EPERM, EACCES) */
+    RTD_E_CAN_FRAME = -38,      /* the kernel refused the frame (EINVAL: length, flags) */
+    RTD_E_CAN_FILTER = -39,     /* more receive ids than the filter holds */
+    RTD_E_CAN_RESOURCE = -40,   /* out of descriptors or kernel memory (EMFILE, ENFILE, ENOMEM) */
+    RTD_E_CAN_IO = -41          /* any other socket error, or a short read or write */
 } rtd_err_t;
 
 /* One line, no trailing newline, never NULL. */

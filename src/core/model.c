@@ -20,6 +20,18 @@ const char *rtd_err_str(const int err)
     case RTD_E_NOT_FINITE: return "a parameter is not finite";
     case RTD_E_FRICTION: return "armature, damping or Coulomb friction is negative, or coulomb_v is not positive";
     case RTD_E_MASSLESS: return "a moving subtree has no mass, inertia or armature (singular mass matrix)";
+    case RTD_E_CAN_CONFIG: return "invalid CAN joint configuration (ids, bus, reply length, sign or ranges)";
+    case RTD_E_CAN_BUS_LOAD: return "a CAN bus would be loaded above its configured limit";
+    case RTD_E_CAN_NO_CAN: return "the kernel has no CAN support (AF_CAN socket not supported)";
+    case RTD_E_CAN_NO_IFACE: return "no such CAN interface";
+    case RTD_E_CAN_DOWN: return "the CAN interface is down (ENETDOWN)";
+    case RTD_E_CAN_TX_FULL: return "CAN transmit queue full (ENOBUFS): no drive acknowledges? frame dropped";
+    case RTD_E_CAN_AGAIN: return "CAN socket would block (EAGAIN): frame dropped";
+    case RTD_E_CAN_PERM: return "not permitted to open or configure the CAN socket";
+    case RTD_E_CAN_FRAME: return "the kernel refused the CAN frame (EINVAL)";
+    case RTD_E_CAN_FILTER: return "more CAN receive ids than the filter holds";
+    case RTD_E_CAN_RESOURCE: return "out of descriptors or kernel memory for a CAN socket";
+    case RTD_E_CAN_IO: return "CAN socket I/O error";
     default: return "unknown error";
     }
 }
