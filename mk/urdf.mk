@@ -1,0 +1,116 @@
+# URDF models: the generator (tools/rtd-urdf2c), `make model`, one evaluator rtd-dyn per model,
+# and the reference tests against Pinocchio.
+#
+#   make model URDF=path [NAME=name] [TIP=link] [LOCK=joint[=value],...] [URDF2C_FLAGS=...]
+#
+# generates build/models/NAME/rtd_model_NAME.c and .h (NAME defaults to the file's base name,
+# made a C identifier) and builds build/models/NAME/rtd-dyn (other variants:
+# build/models/NAME/VARIANT/rtd-dyn; SCALAR=struct only syntax-checks the table).
+#
+# Linking a generated model into another program (the bench does): compile
+# build/models/NAME/rtd_model_NAME.c with the program, add -Ibuild/models/NAME, include
+# "rtd_model_NAME.h", and use the const rtd_model_t rtd_model_NAME (validate it once with
+# rtd_model_check). Several models link into one program: each has its own symbol.
+#
+# The reference tests (test-urdf, part of `make test`) install PyPI's pin (Pinocchio) and
+# example-robot-data in a git-ignored venv under build/ (once; the stamp file caches it), build
+# rtd-dyn for example-robot-data's UR5 and double pendulum, and run tests/urdf/run_tests.py:
+# Pinocchio comparisons, the URDF corpus tests/urdf/*.urdf, rejections, rtd-dyn's input handling.
+
+URDF2C := tools/rtd-urdf2c
+URDF_VENV := build/venv-pin
+URDF_VENV_OK := $(URDF_VENV)/.installed
+URDF_VENV_PY := $(URDF_VENV)/bin/python
+URDF_PIP_PKGS := pin==4.1.0 example-robot-data==6.0.0
+URDF_PYVER := $(shell $(PYTHON) -c 'import sys; print("%d.%d" % sys.version_info[:2])')
+ERD_ROBOTS := $(URDF_VENV)/lib/python$(URDF_PYVER)/site-packages/cmeel.prefix/share/example-robot-data/robots
+UR5_URDF := $(ERD_ROBOTS)/ur_description/urdf/ur5_robot.urdf
+DP_URDF := $(ERD_ROBOTS)/double_pendulum_description/urdf/double_pendulum.urdf
+# The tip of each: UR5's tool flange; the pendulum's exporter wrote 0 for every limit.
+UR5_OPTS := --tip tool0
+DP_OPTS := --tip link2 --fill-limits 10,10
+
+$(URDF_VENV_OK):
+	@tools/ensure-deps venv
+	@echo '  VENV    $(URDF_VENV): $(URDF_PIP_PKGS)'
+	$(Q)rm -rf $(URDF_VENV) && $(PYTHON) -m venv $(URDF_VENV)
+	$(Q)$(URDF_VENV)/bin/pip install --quiet --disable-pip-version-check $(URDF_PIP_PKGS)
+	$(Q)touch $@
+$(UR5_URDF) $(DP_URDF): | $(URDF_VENV_OK)
+
+# The evaluator of model $(1) in this variant (the struct variant: a syntax-check stamp).
+urdf_dyn = build/models/$(1)/$(if $(filter f64,$(VARIANT)),,$(VARIANT)/)$(if $(filter struct,$(SCALAR)),.syntax-ok,rtd-dyn)
+URDF_MODEL_CFLAGS := $(filter-out -fstack-usage -fcallgraph-info%,$(CORE_CFLAGS)) $(SAN_FLAGS)
+
+# $(1) model name, $(2) URDF path, $(3) the name of a variable holding the generator's options.
+define urdf_model_rules
+build/models/$(1)/options: urdf-force
+	@mkdir -p $$(@D)
+	@echo '$(2) $$($(3))' | cmp -s - $$@ || echo '$(2) $$($(3))' > $$@
+build/models/$(1)/rtd_model_$(1).c: $(2) $(URDF2C) build/models/$(1)/options
+	@echo '  URDF2C  $(2) -> $$@'
+	$(Q)$(PYTHON) $(URDF2C) $(2) --name $(1) -o $$@ $$($(3))
+build/models/$(1)/rtd_model_$(1).h: build/models/$(1)/rtd_model_$(1).c
+	@test -f $$@
+build/models/$(1)/$(VARIANT)/rtd_model_$(1).o: build/models/$(1)/rtd_model_$(1).c build/models/$(1)/rtd_model_$(1).h
+	@mkdir -p $$(@D)
+	@echo '  CC      $$<'
+	$(Q)$(CC) $(URDF_MODEL_CFLAGS) -c $$< -o $$@
+ifeq ($(SCALAR),struct)
+$(call urdf_dyn,$(1)): build/models/$(1)/rtd_model_$(1).c build/models/$(1)/rtd_model_$(1).h
+	@mkdir -p $$(@D)
+	$(Q)$(CC) $(URDF_MODEL_CFLAGS) -fsyntax-only $$<
+	@touch $$@
+else
+$(call urdf_dyn,$(1)): src/app/rtd-dyn.c build/models/$(1)/$(VARIANT)/rtd_model_$(1).o $(LIB)
+	@mkdir -p $$(@D)
+	@echo '  LD      $$@'
+	$(Q)$(CC) $(APP_CFLAGS) -Ibuild/models/$(1) '-DRTD_MODEL_HEADER="rtd_model_$(1).h"' \
+	  -DRTD_MODEL_SYM=rtd_model_$(1) $$< build/models/$(1)/$(VARIANT)/rtd_model_$(1).o $(LIB) -o $$@ $(LDLIBS)
+endif
+endef
+
+.PHONY: model urdf-force test-urdf
+urdf-force:
+
+ifneq ($(URDF),)
+NAME ?= $(subst -,_,$(subst .,_,$(basename $(notdir $(URDF)))))
+ifeq ($(shell echo '$(NAME)' | grep -E '^[A-Za-z_][A-Za-z0-9_]*$$'),)
+$(error NAME='$(NAME)' must be a C identifier (letters, digits, _))
+endif
+MODEL_OPTS := $(if $(TIP),--tip $(TIP)) $(if $(LOCK),--lock $(LOCK)) $(URDF2C_FLAGS)
+$(eval $(call urdf_model_rules,$(NAME),$(URDF),MODEL_OPTS))
+model: $(call urdf_dyn,$(NAME))
+	@echo "model: $(call urdf_dyn,$(NAME)) (symbol rtd_model_$(NAME) in build/models/$(NAME)/rtd_model_$(NAME).c)"
+else
+model:
+	@echo "usage: make model URDF=path [NAME=name] [TIP=link] [LOCK=joint[=value],...] [URDF2C_FLAGS=...]" >&2
+	@exit 2
+endif
+
+# The two reference robots (skipped when `make model` builds one of the same name).
+ifneq ($(NAME),ur5)
+$(eval $(call urdf_model_rules,ur5,$(UR5_URDF),UR5_OPTS))
+endif
+ifneq ($(NAME),double_pendulum)
+$(eval $(call urdf_model_rules,double_pendulum,$(DP_URDF),DP_OPTS))
+endif
+
+TEST_STEPS += test-urdf
+test-urdf: $(URDF_VENV_OK) $(LIB) $(call urdf_dyn,ur5) $(call urdf_dyn,double_pendulum)
+	$(Q)$(URDF_VENV_PY) tests/urdf/run_tests.py --make '$(MAKE)' --robots $(ERD_ROBOTS) \
+	  --results build/test-results/urdf
+
+# make bench: the bench harness (mk/bench.mk, tools/bench/bench.c) runs on both reference robots.
+URDF_BENCH_MODELS := ur5:rtd_model_ur5:rtd_model_ur5.h:build/models/ur5/rtd_model_ur5.c \
+  double_pendulum:rtd_model_double_pendulum:rtd_model_double_pendulum.h:build/models/double_pendulum/rtd_model_double_pendulum.c
+BENCH_EXTRA_CFLAGS_ur5 := -Ibuild/models/ur5
+BENCH_EXTRA_CFLAGS_double_pendulum := -Ibuild/models/double_pendulum
+ifneq ($(wildcard tools/bench/bench.c),)
+BENCH_MODELS += $(URDF_BENCH_MODELS)
+# mk/bench.mk is read before this file and has made its rules already: make ours the same way.
+ifdef bench_rule
+$(foreach m,$(URDF_BENCH_MODELS),$(eval $(call bench_rule,$(m))))
+bench: $(foreach m,$(URDF_BENCH_MODELS),$(B)/bench/bench-$(call bench_field,$(m),1))
+endif
+endif

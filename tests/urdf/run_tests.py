@@ -1,0 +1,388 @@
+#!/usr/bin/env python3
+"""The URDF reference tests (mk/urdf.mk runs them with the venv's Python, Pinocchio installed).
+
+1. example-robot-data's UR5 and double pendulum: rtd-dyn's rnea, gravity, crba, aba and the tool
+   frame's placement against Pinocchio over random states within the joint limits (relative
+   error at most 1e-9 in double), and info against the URDF.
+2. The corpus tests/urdf/feature_*.urdf: each is generated with `make model` (f64, f32, struct),
+   checked against its own expectations, and compared with Pinocchio like the robots.
+3. The rejections tests/urdf/reject_*.urdf and bad command lines of rtd-urdf2c: exit status 1
+   (2 for usage), a message naming the file, the element and the reason, nothing written.
+4. rtd-dyn's input handling: bad lines, usage errors.
+
+Each corpus file states what it expects in a comment: <!-- rtd-test: key=value ... -->.
+The seed is printed ("seed N"); RTD_SEED=N replays it. Counts go to --results as "PASSED FAILED".
+"""
+import argparse
+import math
+import os
+import re
+import shlex
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+import pinocchio as pin
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+URDF2C = os.path.join(ROOT, "tools", "rtd-urdf2c")
+TOL = 1e-9
+ALGOS = ("rnea", "gravity", "crba", "aba", "fk")
+
+passed, failed = 0, 0
+worst = {}  # (robot, algo) -> largest relative error
+
+
+def report(ok, name, detail=""):
+    global passed, failed
+    if ok:
+        passed += 1
+        print(f"ok    urdf {name}{': ' + detail if detail else ''}")
+    else:
+        failed += 1
+        print(f"FAIL  urdf {name}: {detail}")
+
+
+def run(cmd, stdin=None):
+    return subprocess.run(cmd, input=stdin, capture_output=True, text=True, cwd=ROOT)
+
+
+# ---------------------------------------------------------------- rtd-dyn and Pinocchio side by side
+class Robot:
+    """rtd-dyn for one model and the Pinocchio model of the same URDF, joints matched by name."""
+
+    def __init__(self, name, dyn, pin_model, tip):
+        self.name, self.dyn, self.model, self.tip = name, dyn, pin_model, tip
+        self.data = pin_model.createData()
+        out = run([dyn, "info"])
+        if out.returncode != 0:
+            raise RuntimeError(f"{dyn} info failed: {out.stderr}")
+        self.joints = []
+        for line in out.stdout.splitlines():
+            jn, jt, lo, hi, vel, eff = line.split()
+            self.joints.append((jn, jt, float(lo), float(hi), float(vel), float(eff)))
+        self.n = len(self.joints)
+        self.jid = [pin_model.getJointId(j[0]) for j in self.joints]
+        self.iq = [pin_model.joints[k].idx_q for k in self.jid]
+        self.nq = [pin_model.joints[k].nq for k in self.jid]
+        self.iv = [pin_model.joints[k].idx_v for k in self.jid]
+        self.fid = pin_model.getFrameId(tip)
+
+    def sample(self, rng, count):
+        lo = np.array([j[2] if math.isfinite(j[2]) else -math.pi for j in self.joints])
+        hi = np.array([j[3] if math.isfinite(j[3]) else math.pi for j in self.joints])
+        vel = np.array([j[4] for j in self.joints])
+        eff = np.array([j[5] for j in self.joints])
+        q = rng.uniform(lo, hi, (count, self.n))
+        qd = rng.uniform(-vel, vel, (count, self.n))
+        qdd = rng.uniform(-10.0, 10.0, (count, self.n))
+        tau = rng.uniform(-eff, eff, (count, self.n))
+        return q, qd, qdd, tau
+
+    def pin_q(self, q):
+        out = np.zeros(self.model.nq)
+        for i in range(self.n):
+            if self.nq[i] == 2:  # a continuous joint in Pinocchio: (cos, sin)
+                out[self.iq[i]], out[self.iq[i] + 1] = math.cos(q[i]), math.sin(q[i])
+            else:
+                out[self.iq[i]] = q[i]
+        return out
+
+    def pin_v(self, v):
+        out = np.zeros(self.model.nv)
+        for i in range(self.n):
+            out[self.iv[i]] = v[i]
+        return out
+
+    def from_pin_v(self, v):
+        return np.array([v[self.iv[i]] for i in range(self.n)])
+
+    def reference(self, algo, q, qd, qdd, tau):
+        m, d = self.model, self.data
+        pq = self.pin_q(q)
+        if algo == "rnea":
+            return self.from_pin_v(pin.rnea(m, d, pq, self.pin_v(qd), self.pin_v(qdd)))
+        if algo == "gravity":
+            return self.from_pin_v(pin.computeGeneralizedGravity(m, d, pq))
+        if algo == "aba":
+            return self.from_pin_v(pin.aba(m, d, pq, self.pin_v(qd), self.pin_v(tau)))
+        if algo == "crba":
+            M = pin.crba(m, d, pq)
+            M = np.triu(M) + np.triu(M, 1).T
+            return np.array([[M[self.iv[r], self.iv[c]] for c in range(self.n)] for r in range(self.n)]).ravel()
+        pin.framesForwardKinematics(m, d, pq)
+        X = d.oMf[self.fid]
+        return np.concatenate([X.translation, X.rotation.ravel()])
+
+    def inputs(self, algo, q, qd, qdd, tau):
+        return {"rnea": (q, qd, qdd), "gravity": (q,), "crba": (q,), "aba": (q, qd, tau), "fk": (q,)}[algo]
+
+    def compare(self, algo, states, flags=(), ref_fn=None):
+        """Largest relative error (infinity norm per state) of rtd-dyn ALGO against Pinocchio."""
+        q, qd, qdd, tau = states
+        lines = []
+        for k in range(len(q)):
+            vals = np.concatenate(self.inputs(algo, q[k], qd[k], qdd[k], tau[k]))
+            lines.append(" ".join(repr(float(v)) for v in vals))
+        out = run([self.dyn, *flags, algo], "\n".join(lines) + "\n")
+        if out.returncode != 0:
+            return math.inf, f"rtd-dyn {algo} exit {out.returncode}: {out.stderr.strip()[:200]}"
+        rows = out.stdout.splitlines()
+        if len(rows) != len(q):
+            return math.inf, f"{len(rows)} result lines for {len(q)} states"
+        err, where = 0.0, -1
+        for k, row in enumerate(rows):
+            got = np.array([float(x) for x in row.split()])
+            want = (ref_fn or self.reference)(algo, q[k], qd[k], qdd[k], tau[k])
+            if got.shape != want.shape:
+                return math.inf, f"state {k}: {got.size} numbers, expected {want.size}"
+            scale = max(np.max(np.abs(want)), 1e-300)
+            e = np.max(np.abs(got - want)) / scale
+            if not e <= err:
+                err, where = e, k
+        return err, f"worst state {where}"
+
+
+def compare_all(robot, rng, count, label, algos=ALGOS):
+    states = robot.sample(rng, count)
+    for algo in algos:
+        err, detail = robot.compare(algo, states)
+        worst[(label, algo)] = err
+        report(err <= TOL, f"{label} {algo} vs pinocchio ({count} states)", f"max rel err {err:.3g} ({detail})")
+
+
+# ---------------------------------------------------------------- the corpus
+def directives(path):
+    with open(path) as f:
+        text = f.read()
+    m = re.search(r"<!--\s*rtd-test:(.*?)-->", text, re.S)
+    if not m:
+        raise RuntimeError(f"{path}: no <!-- rtd-test: ... --> comment")
+    out = {}
+    for item in shlex.split(m.group(1)):
+        k, _, v = item.partition("=")
+        out[k] = v
+    return out
+
+
+def make_model(make, path, name, d, scalar="f64"):
+    cmd = shlex.split(make) + ["--no-print-directory", "-s", "model", f"URDF={path}", f"NAME={name}", f"SCALAR={scalar}"]
+    if d.get("tip"):
+        cmd.append(f"TIP={d['tip']}")
+    if d.get("lock"):
+        cmd.append(f"LOCK={d['lock']}")
+    if d.get("opts"):
+        cmd.append(f"URDF2C_FLAGS={d['opts']}")
+    return run(cmd)
+
+
+def table_values(source, field):
+    """Every `.field = RTD_C(x)` of a generated source, in link order."""
+    with open(source) as f:
+        return [float(x) for x in re.findall(r"\." + field + r" = RTD_C\(([^)]*)\)", f.read())]
+
+
+def pin_model_for(path, d, robot_joint_names):
+    """Pinocchio's model of a corpus file (its stand-in file if it names one), reduced by the
+    locked joints at their values."""
+    src = os.path.join(HERE, d["pinocchio-file"]) if d.get("pinocchio-file") else path
+    model = pin.buildModelFromUrdf(src)
+    if d.get("lock"):
+        q0 = pin.neutral(model)
+        ids = []
+        for item in d["lock"].split(","):
+            jn, _, v = item.partition("=")
+            jid = model.getJointId(jn)
+            ids.append(jid)
+            j = model.joints[jid]
+            if j.nq == 2:
+                q0[j.idx_q], q0[j.idx_q + 1] = math.cos(float(v or 0)), math.sin(float(v or 0))
+            else:
+                q0[j.idx_q] = float(v or 0)
+        model = pin.buildReducedModel(model, ids, q0)
+    return model
+
+
+def test_feature(make, path, rng, count):
+    stem = os.path.splitext(os.path.basename(path))[0]
+    name = "t_" + stem.replace("-", "_")
+    d = directives(path)
+    out = make_model(make, path, name, d)
+    report(out.returncode == 0, f"{stem} generates and builds", out.stderr.strip()[-300:])
+    if out.returncode != 0:
+        return
+    dyn = os.path.join(ROOT, "build", "models", name, "rtd-dyn")
+    info = run([dyn, "info"])
+    rows = [line.split() for line in info.stdout.splitlines()]
+    if "joints" in d:
+        got = ",".join(r[0] for r in rows)
+        report(got == d["joints"], f"{stem} joint order", f"got {got}, expected {d['joints']}")
+    if "types" in d:
+        got = ",".join(r[1] for r in rows)
+        report(got == d["types"], f"{stem} joint types", f"got {got}, expected {d['types']}")
+    source = os.path.join(ROOT, "build", "models", name, f"rtd_model_{name}.c")
+    for field in ("q_soft_min", "q_soft_max", "q_min", "q_max", "damping", "coulomb", "mass"):
+        if field in d:
+            want = [float(x) for x in d[field].split(",")]
+            got = table_values(source, field)
+            ok = len(got) == len(want) and all(abs(a - b) <= 1e-12 * max(1, abs(b)) for a, b in zip(got, want))
+            report(ok, f"{stem} table {field}", f"got {got}, expected {want}")
+    for scalar in ("f32", "struct"):
+        o = make_model(make, path, name, d, scalar)
+        ok = o.returncode == 0
+        detail = o.stderr.strip()[-300:]
+        if ok and scalar == "f32":
+            i32 = run([os.path.join(ROOT, "build", "models", name, "f32", "rtd-dyn"), "info"])
+            ok, detail = i32.returncode == 0, i32.stderr.strip() or "rtd_model_check passes in f32"
+        report(ok, f"{stem} builds with SCALAR={scalar}", detail)
+    if d.get("pinocchio", "yes") == "no":
+        return
+    robot = Robot(stem, dyn, pin_model_for(path, d, [r[0] for r in rows]), d.get("tip") or d["pin-tip"])
+    compare_all(robot, rng, count, stem)
+    if d.get("friction") == "yes":
+        states = robot.sample(rng, count)
+        damping, coulomb = table_values(source, "damping"), table_values(source, "coulomb")
+        cv = float(re.search(r"\.coulomb_v = RTD_C\(([^)]*)\)", open(source).read()).group(1))
+
+        def with_friction(algo, q, qd, qdd, tau):
+            f = np.array([damping[i] * qd[i] + coulomb[i] * qd[i] / math.sqrt(qd[i] ** 2 + cv ** 2)
+                          for i in range(robot.n)])
+            if algo == "rnea":
+                return robot.reference("rnea", q, qd, qdd, tau) + f
+            return robot.reference("aba", q, qd, qdd, tau - f)
+
+        for algo in ("rnea", "aba"):
+            err, detail = robot.compare(algo, states, ("--friction",), with_friction)
+            report(err <= TOL, f"{stem} {algo} --friction vs pinocchio + damping + smooth Coulomb",
+                   f"max rel err {err:.3g} ({detail})")
+
+
+def test_rejection(path):
+    stem = os.path.splitext(os.path.basename(path))[0]
+    d = directives(path)
+    with tempfile.TemporaryDirectory() as tmp:
+        src = os.path.join(tmp, "out.c")
+        rel = os.path.relpath(path, ROOT)
+        out = run([sys.executable, URDF2C, rel, "-o", src, *shlex.split(d.get("opts", ""))])
+        msg = out.stderr.strip()
+        wrote = os.listdir(tmp)
+    want_rc = int(d.get("status", "1"))
+    problems = []
+    if out.returncode != want_rc:
+        problems.append(f"exit {out.returncode}, expected {want_rc}")
+    if wrote:
+        problems.append(f"wrote {wrote}")
+    if d.get("file", "yes") == "yes" and not re.search(re.escape(rel) + r":(\d+:)? ", msg):
+        problems.append("message does not name the file")
+    if "line" in d and f"{rel}:{d['line']}:" not in msg:
+        problems.append(f"message does not name line {d['line']}")
+    if d["element"] not in msg:
+        problems.append(f"message does not name the element {d['element']!r}")
+    if d["reason"].lower() not in msg.lower():
+        problems.append(f"message does not give the reason {d['reason']!r}")
+    if "Traceback" in msg:
+        problems.append("a Python traceback")
+    report(not problems, f"{stem} rejected", "; ".join(problems) + f" [{msg}]" if problems else msg)
+
+
+# ---------------------------------------------------------------- rtd-dyn's own input handling
+def test_dyn_cli(dyn):
+    n = 6
+    good = " ".join(["0.1"] * n)
+    five = " ".join(["0.1"] * (n - 1))
+    lines = [good, five, five + " x", five + " nan", five + " 1e999", "", good, good + " 0.1"]
+    out = run([dyn, "gravity"], "\n".join(lines) + "\n")
+    rows = out.stdout.splitlines()
+    errs = out.stderr.splitlines()
+    ok = (out.returncode == 1 and len(rows) == 2 and rows[0] == rows[1] and len(rows[0].split()) == n and
+          [re.search(r"line (\d+)", e).group(1) for e in errs] == ["2", "3", "4", "5", "6", "8"])
+    report(ok, "rtd-dyn bad lines: message per line number, no output for them, exit 1",
+           f"exit {out.returncode}, {len(rows)} rows, stderr {errs}")
+    report("5 numbers, need 6" in out.stderr and "'x'" in out.stderr and "'nan' is not finite" in out.stderr
+           and "more than 6 numbers" in out.stderr and "0 numbers" in out.stderr,
+           "rtd-dyn bad lines: each message says what is wrong", out.stderr.replace("\n", " | "))
+    for args, what in (([], "no mode"), (["bogus"], "unknown mode"), (["--fast", "rnea"], "unknown option"),
+                       (["rnea", "crba"], "more than one mode")):
+        o = run([dyn, *args], "")
+        report(o.returncode == 2 and "usage:" in o.stderr and what in o.stderr and not o.stdout,
+               f"rtd-dyn usage error: {what}", f"exit {o.returncode}, stderr {o.stderr.strip()!r}")
+    o = run([dyn, "info"], "garbage\n")
+    report(o.returncode == 0 and len(o.stdout.splitlines()) == n, "rtd-dyn info reads no input",
+           f"exit {o.returncode}")
+    o = run([dyn, "crba"], good + "\n")
+    report(o.returncode == 0 and len(o.stdout.split()) == n * n, "rtd-dyn crba writes n*n numbers",
+           f"{len(o.stdout.split())} numbers")
+    o = run([dyn, "fk"], good + "\n")
+    report(o.returncode == 0 and len(o.stdout.split()) == 12, "rtd-dyn fk writes 12 numbers",
+           f"{len(o.stdout.split())} numbers")
+
+
+def test_urdf2c_cli(ur5):
+    cases = [
+        (["--lock", "no_such_joint"], 1, "--lock no_such_joint", "no joint of this name"),
+        (["--lock", "elbow_joint=abc"], 2, "--lock", "not a number"),
+        (["--lock", "ee_fixed_joint"], 1, "joint 'ee_fixed_joint'", "fixed joint"),
+        (["--lock", "elbow_joint=4"], 1, "joint 'elbow_joint'", "outside the limits"),
+        (["--tip", "no_such_link"], 1, "--tip no_such_link", "no link of this name"),
+        (["--tip", "base"], 1, "link 'base'", "fixed to the base"),
+        (["--fill-limits", "1"], 2, "--fill-limits", "VELOCITY,EFFORT"),
+        (["--max-links", "4"], 1, "robot 'ur5'", "more than RTD_MAX_LINKS"),
+        (["--bogus"], 2, "", "unrecognized arguments"),
+    ]
+    for args, rc, element, reason in cases:
+        with tempfile.TemporaryDirectory() as tmp:
+            out = run([sys.executable, URDF2C, ur5, "-o", os.path.join(tmp, "x.c"), *args])
+            wrote = os.listdir(tmp)
+        ok = out.returncode == rc and element in out.stderr and reason in out.stderr and not wrote
+        report(ok, f"rtd-urdf2c {' '.join(args)} rejected", out.stderr.strip().replace("\n", " | ")[:300])
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--make", default="make")
+    ap.add_argument("--robots", required=True, help="example-robot-data's robots folder")
+    ap.add_argument("--results", required=True)
+    ap.add_argument("--states", type=int, default=1000)
+    ap.add_argument("--corpus-states", type=int, default=200)
+    args = ap.parse_args()
+    seed = int(os.environ.get("RTD_SEED") or np.random.SeedSequence().entropy % 2**32)
+    print(f"urdf: seed {seed}")
+    rng = np.random.default_rng(seed)
+
+    ur5 = os.path.join(args.robots, "ur_description/urdf/ur5_robot.urdf")
+    dp = os.path.join(args.robots, "double_pendulum_description/urdf/double_pendulum.urdf")
+    for name, path, tip in (("ur5", ur5, "tool0"), ("double_pendulum", dp, "link2")):
+        dyn = os.path.join(ROOT, "build", "models", name, "rtd-dyn")
+        model = pin.buildModelFromUrdf(path)
+        report(np.all(model.armature == 0), f"{name}: Pinocchio's model has no armature (its rnea adds it)",
+               f"armature {model.armature}")
+        robot = Robot(name, dyn, model, tip)
+        names = [model.names[k] for k in robot.jid]
+        report(names == [j[0] for j in robot.joints] and robot.n == model.nv,
+               f"{name} info: the same moving joints as Pinocchio", f"{[j[0] for j in robot.joints]}")
+        compare_all(robot, rng, args.states, name)
+
+    test_dyn_cli(os.path.join(ROOT, "build", "models", "ur5", "rtd-dyn"))
+    test_urdf2c_cli(ur5)
+    for f in sorted(os.listdir(HERE)):
+        if f.startswith("feature_") and f.endswith(".urdf"):
+            test_feature(args.make, os.path.join(HERE, f), rng, args.corpus_states)
+    for f in sorted(os.listdir(HERE)):
+        if f.startswith("reject_") and (f.endswith(".urdf") or f.endswith(".xacro")):
+            test_rejection(os.path.join(HERE, f))
+
+    print("urdf: largest relative errors against Pinocchio:")
+    for (label, algo), err in worst.items():
+        if label in ("ur5", "double_pendulum"):
+            print(f"  {label:16s} {algo:8s} {err:.3g}")
+    print(f"urdf: {passed} passed, {failed} failed")
+    os.makedirs(os.path.dirname(args.results), exist_ok=True)
+    with open(args.results, "w") as f:
+        f.write(f"{passed} {failed}\n")
+    return 1 if failed or not passed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
