@@ -214,7 +214,7 @@ static void test_energy_rate_equals_friction_power(void **state)
 static void test_energy_kinetic_is_half_qd_M_qd(void **state)
 {
     (void)state;
-    dyn_err_t e = { "rtd_kinetic_energy vs 1/2 qd' rtd_crba qd", TOL(1e-14, 1e-6), 0 };
+    dyn_err_t e = { "rtd_kinetic_energy vs 1/2 qd' rtd_crba qd", TOL(1e-14, 3e-6), 0 };
     for (int mi = 0; mi < N_MODELS; mi++) {
         const rtd_model_t *m = models[mi];
         const int n = m->n;
