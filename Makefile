@@ -8,6 +8,9 @@
 #   make bench            ns per call of each algorithm (a report, no thresholds)
 #   make stack            worst stack bytes per core function (from -fstack-usage)
 #   make V=1 ...          show every command
+#   make SCALAR=q16       fixed point Q16.16; QFRAC=20 for Q12.20 (into build/q16-f20/)
+#   make accuracy         f32 and fixed-point torque errors against f64 (a report)
+#   make mcu              Cortex-M4F and Cortex-M0 builds: sizes, stack, instruction counts
 #
 # Variants build into separate folders, so f64, f32, clang and sanitizer builds never mix.
 
@@ -23,10 +26,13 @@ endif
 
 CC_NAME := $(notdir $(firstword $(CC)))
 IS_CLANG := $(if $(findstring clang,$(CC_NAME)),1,)
-VARIANT := $(SCALAR)$(if $(IS_CLANG),-clang,)$(if $(filter 1,$(SAN)),-san,)
+# QFRAC: fractional bits of the fixed-point scalar (16 = Q16.16, the default; e.g. 20 = Q12.20).
+QFRAC ?= 16
+QFRAC_TAG := $(if $(and $(filter q16,$(SCALAR)),$(filter-out 16,$(QFRAC))),-f$(QFRAC),)
+VARIANT := $(SCALAR)$(QFRAC_TAG)$(if $(IS_CLANG),-clang,)$(if $(filter 1,$(SAN)),-san,)
 B := build/$(VARIANT)
 
-SCALAR_DEF := -DRTD_SCALAR_$(shell echo $(SCALAR) | tr a-z A-Z)=1
+SCALAR_DEF := -DRTD_SCALAR_$(shell echo $(SCALAR) | tr a-z A-Z)=1 $(if $(QFRAC_TAG),-DRTD_Q_FRAC=$(QFRAC))
 
 # The core: portable C11, strictest warnings, no heap, no OS. -fstack-usage feeds `make stack`;
 # gcc's call graph (-fcallgraph-info) feeds the no-recursion check.

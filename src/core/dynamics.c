@@ -35,13 +35,26 @@ static void placements(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
     }
 }
 
+/* The smooth sign qd / sqrt(qd^2 + v0^2) of rtd/model.h, written so that no square of a small
+ * number is formed: in fixed point qd^2 and v0^2 = 1e-4 would keep only a few LSBs (Q16.16:
+ * 1.5e-5), which cost up to 3 % of the Coulomb term near zero velocity. Both branches are the
+ * same function; the squared ratio is at most 1. */
+static rtd_real_t smooth_sign(const rtd_real_t qd, const rtd_real_t v0)
+{
+    if (rtd_le(rtd_abs(qd), v0)) {
+        const rtd_real_t x = rtd_div(qd, v0);
+        return rtd_div(x, rtd_sqrt(rtd_add(rtd_sq(x), rtd_one())));
+    }
+    const rtd_real_t r = rtd_div(v0, qd);
+    const rtd_real_t s = rtd_div(rtd_one(), rtd_sqrt(rtd_add(rtd_sq(r), rtd_one())));
+    return rtd_lt(qd, rtd_zero()) ? rtd_neg(s) : s;
+}
+
 void rtd_friction(const rtd_model_t *model, const rtd_real_t *qd, rtd_real_t *tau_f)
 {
-    const rtd_real_t v0sq = rtd_sq(model->coulomb_v);
     for (int i = 0; i < model->n; i++) {
         const rtd_link_t *L = &model->links[i];
-        const rtd_real_t smooth_sign = rtd_div(qd[i], rtd_sqrt(rtd_add(rtd_sq(qd[i]), v0sq)));
-        tau_f[i] = rtd_madd(L->damping, qd[i], rtd_mul(L->coulomb, smooth_sign));
+        tau_f[i] = rtd_madd(L->damping, qd[i], rtd_mul(L->coulomb, smooth_sign(qd[i], model->coulomb_v)));
     }
 }
 
