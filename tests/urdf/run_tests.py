@@ -138,7 +138,9 @@ class Robot:
             want = (ref_fn or self.reference)(algo, q[k], qd[k], qdd[k], tau[k])
             if got.shape != want.shape:
                 return math.inf, f"state {k}: {got.size} numbers, expected {want.size}"
-            scale = max(np.max(np.abs(want)), 1e-300)
+            # relative to the result's size; where the reference vanishes (a joint that gravity
+            # cannot turn) the floor makes it an absolute error of 1e-15
+            scale = max(np.max(np.abs(want)), 1e-6)
             e = np.max(np.abs(got - want)) / scale
             if not e <= err:
                 err, where = e, k
@@ -167,6 +169,12 @@ def directives(path):
     return out
 
 
+def opts_of(d):
+    """Generator options of a directive: written without their leading -- (an XML comment
+    cannot hold --)."""
+    return " ".join("--" + o for o in d.get("opts", "").split())
+
+
 def make_model(make, path, name, d, scalar="f64"):
     cmd = shlex.split(make) + ["--no-print-directory", "-s", "model", f"URDF={path}", f"NAME={name}", f"SCALAR={scalar}"]
     if d.get("tip"):
@@ -174,7 +182,7 @@ def make_model(make, path, name, d, scalar="f64"):
     if d.get("lock"):
         cmd.append(f"LOCK={d['lock']}")
     if d.get("opts"):
-        cmd.append(f"URDF2C_FLAGS={d['opts']}")
+        cmd.append(f"URDF2C_FLAGS={opts_of(d)}")
     return run(cmd)
 
 
@@ -184,11 +192,9 @@ def table_values(source, field):
         return [float(x) for x in re.findall(r"\." + field + r" = RTD_C\(([^)]*)\)", f.read())]
 
 
-def pin_model_for(path, d, robot_joint_names):
-    """Pinocchio's model of a corpus file (its stand-in file if it names one), reduced by the
-    locked joints at their values."""
-    src = os.path.join(HERE, d["pinocchio-file"]) if d.get("pinocchio-file") else path
-    model = pin.buildModelFromUrdf(src)
+def pin_model_for(path, d):
+    """Pinocchio's model of a corpus file, reduced by the locked joints at their values."""
+    model = pin.buildModelFromUrdf(path)
     if d.get("lock"):
         q0 = pin.neutral(model)
         ids = []
@@ -239,7 +245,7 @@ def test_feature(make, path, rng, count):
         report(ok, f"{stem} builds with SCALAR={scalar}", detail)
     if d.get("pinocchio", "yes") == "no":
         return
-    robot = Robot(stem, dyn, pin_model_for(path, d, [r[0] for r in rows]), d.get("tip") or d["pin-tip"])
+    robot = Robot(stem, dyn, pin_model_for(path, d), d.get("tip") or d["pin-tip"])
     compare_all(robot, rng, count, stem)
     if d.get("friction") == "yes":
         states = robot.sample(rng, count)
@@ -265,7 +271,7 @@ def test_rejection(path):
     with tempfile.TemporaryDirectory() as tmp:
         src = os.path.join(tmp, "out.c")
         rel = os.path.relpath(path, ROOT)
-        out = run([sys.executable, URDF2C, rel, "-o", src, *shlex.split(d.get("opts", ""))])
+        out = run([sys.executable, URDF2C, rel, "-o", src, *shlex.split(opts_of(d))])
         msg = out.stderr.strip()
         wrote = os.listdir(tmp)
     want_rc = int(d.get("status", "1"))

@@ -1,0 +1,26 @@
+<?xml version="1.0"?>
+<!-- a joint whose child link does not exist -->
+<!-- rtd-test: element="joint 'j2'" reason="unknown child link 'l9'" -->
+<robot name="bad">
+  <link name="base"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/>
+    <child link="link1"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.5" upper="2.5" effort="50" velocity="3"/>
+  </joint>
+  <link name="link1">
+    <inertial>
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
+      <mass value="1.0"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
+    </inertial>
+  </link>
+  <joint name="j2" type="revolute">
+    <parent link="link1"/>
+    <child link="l9"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-2.5" upper="2.5" effort="50" velocity="3"/>
+  </joint>
+</robot>
