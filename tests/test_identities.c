@@ -155,6 +155,9 @@ static void test_identities_forward_dynamics_null_arguments(void **state)
         rtd_rnea(m, &ws, s.rq, s.rqd, NULL, NULL, 0, a);
         rtd_rnea(m, &ws, s.rq, s.rqd, zero, w0, 0, b);
         for (int i = 0; i < n; i++) DYN_CHECK(&e, rtd_to_double(a[i]), rtd_to_double(b[i]));
+        rtd_rnea(m, &ws, s.rq, NULL, s.rqdd, NULL, RTD_DYN_FRICTION, a);
+        rtd_rnea(m, &ws, s.rq, zero, s.rqdd, NULL, RTD_DYN_FRICTION, b);
+        for (int i = 0; i < n; i++) DYN_CHECK(&e, rtd_to_double(a[i]), rtd_to_double(b[i]));
     }
     dyn_report(&e);
 }

@@ -20,14 +20,14 @@ typedef enum {
     RTD_E_TOO_MANY_LINKS = -2,  /* more links than RTD_MAX_LINKS, or none */
     RTD_E_PARENT = -3,          /* parent index not below the link's own index */
     RTD_E_JOINT_TYPE = -4,      /* joint type not revolute or prismatic */
-    RTD_E_MASS = -5,            /* mass negative or not finite */
+    RTD_E_MASS = -5,            /* mass negative (a non-finite one is RTD_E_NOT_FINITE) */
     RTD_E_INERTIA = -6,         /* inertia not positive semi-definite */
     RTD_E_TRIANGLE = -7,        /* principal moments violate the triangle inequality */
     RTD_E_LIMITS = -8,          /* a lower limit above its upper limit, or a negative bound */
     RTD_E_ROTATION = -9,        /* a fixed rotation that is not orthonormal with det +1 */
     RTD_E_TOOL = -10,           /* tool frame on a link that does not exist */
     RTD_E_NOT_FINITE = -11,     /* a parameter is NaN or infinite */
-    RTD_E_FRICTION = -12,       /* negative armature, damping or Coulomb friction */
+    RTD_E_FRICTION = -12,       /* negative armature, damping or Coulomb friction; coulomb_v <= 0 */
     RTD_E_MASSLESS = -13,       /* a subtree that carries no mass or inertia at all */
     RTD_E__COUNT_NEG = -14,
     /* CAN (rtd/mit.h, rtd/can.h): a block of its own, so other modules can append above. */
