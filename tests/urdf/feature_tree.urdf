@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- a two-branch tree (joint names in an order different from the file's, as Pinocchio sorts them) with the tool frame on one branch -->
-<!-- rtd-test: tip=left_hand joints=torso,z_left_shoulder,z_left_elbow,a_right_shoulder,a_right_elbow -->
+<!-- a two-branch tree (joint names in an order different from the file's, as Pinocchio sorts them) with the tool frame on one branch, and armature on two joints -->
+<!-- rtd-test: tip=left_hand joints=torso,z_left_shoulder,z_left_elbow,a_right_shoulder,a_right_elbow opts="armature=torso=0.1,a_right_elbow=0.02" -->
 <robot name="tree">
   <link name="base"/>
   <joint name="torso" type="revolute">

@@ -29,6 +29,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 URDF2C = os.path.join(ROOT, "tools", "rtd-urdf2c")
 TOL = 1e-9
+TOL_F32 = 1e-4
 ALGOS = ("rnea", "gravity", "crba", "aba", "fk")
 
 passed, failed = 0, 0
@@ -193,7 +194,8 @@ def table_values(source, field):
 
 
 def pin_model_for(path, d):
-    """Pinocchio's model of a corpus file, reduced by the locked joints at their values."""
+    """Pinocchio's model of a corpus file, reduced by the locked joints at their values, with the
+    armature the generator was given."""
     model = pin.buildModelFromUrdf(path)
     if d.get("lock"):
         q0 = pin.neutral(model)
@@ -208,6 +210,11 @@ def pin_model_for(path, d):
             else:
                 q0[j.idx_q] = float(v or 0)
         model = pin.buildReducedModel(model, ids, q0)
+    for o in d.get("opts", "").split():
+        if o.startswith("armature="):
+            for item in o[len("armature="):].split(","):
+                jn, _, v = item.partition("=")
+                model.armature[model.joints[model.getJointId(jn)].idx_v] = float(v)
     return model
 
 
@@ -325,6 +332,34 @@ def test_dyn_cli(dyn):
            f"{len(o.stdout.split())} numbers")
 
 
+def test_generated_files(ur5, dp):
+    """The output is a function of the input alone, and two models link into one program."""
+    with tempfile.TemporaryDirectory() as tmp:
+        texts = []
+        for k in range(2):
+            src = os.path.join(tmp, f"run{k}", "m.c")
+            out = run([sys.executable, URDF2C, ur5, "--tip", "tool0", "--name", "ur5", "-o", src])
+            texts.append(open(src).read() + open(src[:-2] + ".h").read() if out.returncode == 0 else out.stderr)
+        report(texts[0] == texts[1], "rtd-urdf2c writes the same files for the same input")
+        prog = os.path.join(tmp, "two.c")
+        with open(prog, "w") as f:
+            f.write('#include <stdio.h>\n#include "rtd/dynamics.h"\n#include "rtd_model_ur5.h"\n'
+                    '#include "rtd_model_double_pendulum.h"\n'
+                    "int main(void) {\n"
+                    "    const rtd_model_t *m[2] = { &rtd_model_ur5, &rtd_model_double_pendulum };\n"
+                    "    for (int k = 0; k < 2; k++) {\n"
+                    "        if (rtd_model_check(m[k], 0) != RTD_OK) return 1;\n"
+                    '        printf("%s %d\\n", m[k]->name, m[k]->n);\n'
+                    "    }\n    return 0;\n}\n")
+        exe = os.path.join(tmp, "two")
+        cc = run(["gcc", "-std=c11", "-Wall", "-Werror", "-Iinclude", "-Ibuild/models/ur5", "-Ibuild/models/double_pendulum",
+                  prog, "build/models/ur5/rtd_model_ur5.c", "build/models/double_pendulum/rtd_model_double_pendulum.c",
+                  "build/f64/librtd.a", "-lm", "-o", exe])
+        out = run([exe]) if cc.returncode == 0 else cc
+        report(out.returncode == 0 and out.stdout.split() == ["ur5", "6", "double_pendulum", "2"],
+               "two generated models link into one program", (out.stdout + out.stderr).strip()[:300])
+
+
 def test_urdf2c_cli(ur5):
     cases = [
         (["--lock", "no_such_joint"], 1, "--lock no_such_joint", "no joint of this name"),
@@ -336,6 +371,9 @@ def test_urdf2c_cli(ur5):
         (["--fill-limits", "1"], 2, "--fill-limits", "VELOCITY,EFFORT"),
         (["--max-links", "4"], 1, "robot 'ur5'", "more than RTD_MAX_LINKS"),
         (["--bogus"], 2, "", "unrecognized arguments"),
+        (["--armature", "elbow_joint=-1"], 2, "--armature", "negative"),
+        (["--armature", "no_such_joint=1"], 1, "--armature no_such_joint", "no joint of this name"),
+        (["--armature", "wrist_1_joint=0.1", "--lock", "wrist_1_joint"], 1, "joint 'wrist_1_joint'", "does not move"),
     ]
     for args, rc, element, reason in cases:
         with tempfile.TemporaryDirectory() as tmp:
@@ -370,7 +408,22 @@ def main():
                f"{name} info: the same moving joints as Pinocchio", f"{[j[0] for j in robot.joints]}")
         compare_all(robot, rng, args.states, name)
 
+    # The float build against the same reference: a report of its accuracy, with a loose bound.
+    out = run(shlex.split(args.make) + ["--no-print-directory", "-s", "SCALAR=f32", "build/models/ur5/f32/rtd-dyn"])
+    if out.returncode != 0:
+        report(False, "ur5 builds with SCALAR=f32", out.stderr.strip()[-300:])
+    else:
+        model = pin.buildModelFromUrdf(ur5)
+        robot = Robot("ur5", os.path.join(ROOT, "build", "models", "ur5", "f32", "rtd-dyn"), model, "tool0")
+        states = robot.sample(rng, args.states)
+        for algo in ALGOS:
+            err, detail = robot.compare(algo, states)
+            worst[("ur5 f32", algo)] = err
+            report(err <= TOL_F32, f"ur5 f32 {algo} vs pinocchio ({args.states} states)",
+                   f"max rel err {err:.3g} ({detail})")
+
     test_dyn_cli(os.path.join(ROOT, "build", "models", "ur5", "rtd-dyn"))
+    test_generated_files(ur5, dp)
     test_urdf2c_cli(ur5)
     for f in sorted(os.listdir(HERE)):
         if f.startswith("feature_") and f.endswith(".urdf"):
@@ -381,7 +434,7 @@ def main():
 
     print("urdf: largest relative errors against Pinocchio:")
     for (label, algo), err in worst.items():
-        if label in ("ur5", "double_pendulum"):
+        if label in ("ur5", "double_pendulum", "ur5 f32"):
             print(f"  {label:16s} {algo:8s} {err:.3g}")
     print(f"urdf: {passed} passed, {failed} failed")
     os.makedirs(os.path.dirname(args.results), exist_ok=True)
