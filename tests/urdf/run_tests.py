@@ -4,7 +4,7 @@
 1. example-robot-data's UR5 and double pendulum: rtd-dyn's rnea, gravity, crba, aba and the tool
    frame's placement against Pinocchio over random states within the joint limits (relative
    error at most 1e-9 in double), and info against the URDF.
-2. The corpus tests/urdf/feature_*.urdf: each is generated with `make model` (f64, f32, struct),
+2. The corpus tests/urdf/feature_*.urdf: each is generated with `make model` (f64, f32, q16, struct),
    checked against its own expectations, and compared with Pinocchio like the robots.
 3. The rejections tests/urdf/reject_*.urdf and bad command lines of rtd-urdf2c: exit status 1
    (2 for usage), a message naming the file, the element and the reason, nothing written.
@@ -242,13 +242,13 @@ def test_feature(make, path, rng, count):
             got = table_values(source, field)
             ok = len(got) == len(want) and all(abs(a - b) <= 1e-12 * max(1, abs(b)) for a, b in zip(got, want))
             report(ok, f"{stem} table {field}", f"got {got}, expected {want}")
-    for scalar in ("f32", "struct"):
+    for scalar in ("f32", "q16", "struct"):
         o = make_model(make, path, name, d, scalar)
         ok = o.returncode == 0
         detail = o.stderr.strip()[-300:]
-        if ok and scalar == "f32":
-            i32 = run([os.path.join(ROOT, "build", "models", name, "f32", "rtd-dyn"), "info"])
-            ok, detail = i32.returncode == 0, i32.stderr.strip() or "rtd_model_check passes in f32"
+        if ok and scalar != "struct":
+            info = run([os.path.join(ROOT, "build", "models", name, scalar, "rtd-dyn"), "info"])
+            ok, detail = info.returncode == 0, info.stderr.strip() or f"rtd_model_check passes in {scalar}"
         report(ok, f"{stem} builds with SCALAR={scalar}", detail)
     if d.get("pinocchio", "yes") == "no":
         return
