@@ -74,6 +74,9 @@ endef
 urdf-force:
 
 ifneq ($(URDF),)
+ifeq ($(wildcard $(URDF)),)
+$(error URDF=$(URDF): no such file)
+endif
 NAME ?= $(subst -,_,$(subst .,_,$(basename $(notdir $(URDF)))))
 ifeq ($(shell echo '$(NAME)' | grep -E '^[A-Za-z_][A-Za-z0-9_]*$$'),)
 $(error NAME='$(NAME)' must be a C identifier (letters, digits, _))

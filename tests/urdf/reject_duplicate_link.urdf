@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- two links of one name -->
-<!-- rtd-test: element="link 'link1'" reason="a second link of this name" -->
+<!-- rtd-test: line=20 element="link 'link1'" reason="a second link of this name" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a floating joint -->
-<!-- rtd-test: element="joint 'free'" reason="floating joints are not supported" -->
+<!-- rtd-test: line=20 element="joint 'free'" reason="floating joints are not supported" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- an inertia tensor with a negative eigenvalue -->
-<!-- rtd-test: element="<inertia> of link 'l2'" reason="not positive semi-definite" -->
+<!-- rtd-test: line=31 element="<inertia> of link 'l2'" reason="not positive semi-definite" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- principal moments with Ixx + Iyy < Izz -->
-<!-- rtd-test: element="<inertia> of link 'l2'" reason="triangle inequality" -->
+<!-- rtd-test: line=31 element="<inertia> of link 'l2'" reason="triangle inequality" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

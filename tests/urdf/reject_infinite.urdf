@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a number that overflows a double -->
-<!-- rtd-test: element="<mass> of link 'l2'" reason='value="1e999" is not finite' -->
+<!-- rtd-test: line=30 element="<mass> of link 'l2'" reason='value="1e999" is not finite' -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

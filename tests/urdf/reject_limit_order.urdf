@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- lower above upper -->
-<!-- rtd-test: element="<limit> of joint 'j2'" reason="lower 1 is above upper -1" -->
+<!-- rtd-test: line=25 element="<limit> of joint 'j2'" reason="lower 1 is above upper -1" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

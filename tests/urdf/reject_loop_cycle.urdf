@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- two links each the other's child: a cycle not reachable from the root -->
-<!-- rtd-test: element="joint 'ja'" reason="the joints form a loop" -->
+<!-- rtd-test: line=34 element="joint 'ja'" reason="the joints form a loop" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a closed chain: link l2 has two parent joints -->
-<!-- rtd-test: element="joint 'close'" reason="closed loop" -->
+<!-- rtd-test: line=48 element="joint 'close'" reason="closed loop" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

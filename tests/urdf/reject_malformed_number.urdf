@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a malformed number -->
-<!-- rtd-test: element="<origin> of joint 'j2'" reason="'0.1.2' is not a number" -->
+<!-- rtd-test: line=23 element="<origin> of joint 'j2'" reason="'0.1.2' is not a number" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a moving link with no inertial, nor any fixed to it -->
-<!-- rtd-test: element="link 'l2'" reason="has no mass" -->
+<!-- rtd-test: line=27 element="link 'l2'" reason="has no mass" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a mimic joint that is not locked -->
-<!-- rtd-test: element="joint 'j2'" reason="mimic joints are not supported" -->
+<!-- rtd-test: line=26 element="joint 'j2'" reason="mimic joints are not supported" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- NaN -->
-<!-- rtd-test: element="<limit> of joint 'j2'" reason='effort="nan" is not a number' -->
+<!-- rtd-test: line=25 element="<limit> of joint 'j2'" reason='effort="nan" is not a number' -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

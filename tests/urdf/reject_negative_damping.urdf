@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- negative damping -->
-<!-- rtd-test: element="<dynamics> of joint 'j2'" reason="must not be negative" -->
+<!-- rtd-test: line=26 element="<dynamics> of joint 'j2'" reason="must not be negative" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

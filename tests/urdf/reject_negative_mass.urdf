@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a negative mass -->
-<!-- rtd-test: element="<mass> of link 'l2'" reason="mass -1 is negative" -->
+<!-- rtd-test: line=30 element="<mass> of link 'l2'" reason="mass -1 is negative" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a prismatic joint without <limit> -->
-<!-- rtd-test: element="joint 'j2'" reason="needs a <limit" -->
+<!-- rtd-test: line=20 element="joint 'j2'" reason="needs a <limit" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- nothing moves -->
-<!-- rtd-test: element="robot 'bad'" reason="has no moving joint" -->
+<!-- rtd-test: line=4 element="robot 'bad'" reason="has no moving joint" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="fixed">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a joint from a link to itself -->
-<!-- rtd-test: element="joint 'j2'" reason="its own parent" -->
+<!-- rtd-test: line=20 element="joint 'j2'" reason="its own parent" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

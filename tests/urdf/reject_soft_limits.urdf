@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- soft limits outside the hard ones -->
-<!-- rtd-test: element="<safety_controller> of joint 'j2'" reason="are not inside the limits" -->
+<!-- rtd-test: line=26 element="<safety_controller> of joint 'j2'" reason="are not inside the limits" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- two trees in one file -->
-<!-- rtd-test: element="link 'other_base'" reason="several root links (base, other_base)" -->
+<!-- rtd-test: line=20 element="link 'other_base'" reason="several root links (base, other_base)" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

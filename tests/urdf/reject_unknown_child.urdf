@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a joint whose child link does not exist -->
-<!-- rtd-test: element="joint 'j2'" reason="unknown child link 'l9'" -->
+<!-- rtd-test: line=22 element="joint 'j2'" reason="unknown child link 'l9'" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

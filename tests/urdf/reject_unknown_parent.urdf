@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a joint whose parent link does not exist -->
-<!-- rtd-test: element="joint 'j2'" reason="unknown parent link 'nowhere'" -->
+<!-- rtd-test: line=21 element="joint 'j2'" reason="unknown parent link 'nowhere'" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

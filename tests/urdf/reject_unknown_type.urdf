@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a joint type URDF does not have -->
-<!-- rtd-test: element="joint 'ball'" reason="unknown joint type 'spherical'" -->
+<!-- rtd-test: line=20 element="joint 'ball'" reason="unknown joint type 'spherical'" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- xacro input -->
-<!-- rtd-test: element="<xacro:property>" reason="expand it first" -->
+<!-- rtd-test: line=5 element="<xacro:property>" reason="expand it first" -->
 <robot name="bad">
   <xacro:property name="len" value="0.3"/>
   <link name="base"/>

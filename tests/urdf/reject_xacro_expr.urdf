@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a xacro expression in an expanded-looking file -->
-<!-- rtd-test: element="<origin> attribute xyz=" reason="expand it first" -->
+<!-- rtd-test: line=23 element="<origin> attribute xyz=" reason="expand it first" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

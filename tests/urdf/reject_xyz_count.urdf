@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a vector with two numbers -->
-<!-- rtd-test: element="<axis> of joint 'j2'" reason='needs 3 numbers, has 2' -->
+<!-- rtd-test: line=24 element="<axis> of joint 'j2'" reason='needs 3 numbers, has 2' -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a zero axis -->
-<!-- rtd-test: element="<axis> of joint 'j2'" reason="the axis is zero" -->
+<!-- rtd-test: line=24 element="<axis> of joint 'j2'" reason="the axis is zero" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- lower = upper = 0 (defaults) without the option fill-limits -->
-<!-- rtd-test: element="<limit> of joint 'j2'" reason="the joint cannot move" -->
+<!-- rtd-test: line=25 element="<limit> of joint 'j2'" reason="the joint cannot move" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

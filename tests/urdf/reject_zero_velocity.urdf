@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a velocity limit of 0 without the option fill-limits -->
-<!-- rtd-test: element="<limit> of joint 'j2'" reason="velocity limit is 0" -->
+<!-- rtd-test: line=25 element="<limit> of joint 'j2'" reason="velocity limit is 0" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

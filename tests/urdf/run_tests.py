@@ -14,8 +14,13 @@ Each corpus file states what it expects in a comment: <!-- rtd-test: key=value .
 The seed is printed ("seed N"); RTD_SEED=N replays it. Counts go to --results as "PASSED FAILED".
 """
 import argparse
+import contextlib
+import importlib.machinery
+import importlib.util
+import io
 import math
 import os
+import random
 import re
 import shlex
 import subprocess
@@ -300,6 +305,55 @@ def test_rejection(path):
     report(not problems, f"{stem} rejected", "; ".join(problems) + f" [{msg}]" if problems else msg)
 
 
+def test_mutations(seed, count):
+    """Corpus files with attributes garbled or removed and lines dropped or repeated: the generator
+    must end with 0 or with a FILE:...: message and status 1, never with a Python exception."""
+    loader = importlib.machinery.SourceFileLoader("rtd_urdf2c", URDF2C)
+    spec = importlib.util.spec_from_loader("rtd_urdf2c", loader)
+    gen = importlib.util.module_from_spec(spec)
+    loader.exec_module(gen)
+    rng = random.Random(seed)
+    files = [os.path.join(HERE, f) for f in sorted(os.listdir(HERE)) if f.endswith(".urdf")]
+    junk = ["", "x", "1e999", "-1", "0", "nan", " ", "1 2", "1 2 3 4", "<", "&amp;", "${a}", "1..2", "-0", "0x10"]
+    problems, accepted = [], 0
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "m.urdf")
+        for k in range(count):
+            with open(rng.choice(files)) as f:
+                text = f.read()
+            for _ in range(rng.randint(1, 3)):
+                attrs = list(re.finditer(r'(\w+)="([^"]*)"', text))
+                lines = text.split("\n")
+                op = rng.random()
+                if op < 0.5 and attrs:
+                    m = rng.choice(attrs)
+                    text = text[:m.start(2)] + rng.choice(junk) + text[m.end(2):]
+                elif op < 0.7 and attrs:
+                    m = rng.choice(attrs)
+                    text = text[:m.start()] + text[m.end():]
+                elif op < 0.85:
+                    del lines[rng.randrange(len(lines))]
+                    text = "\n".join(lines)
+                else:
+                    lines.insert(rng.randrange(len(lines)), rng.choice(lines))
+                    text = "\n".join(lines)
+            with open(path, "w") as f:
+                f.write(text)
+            err = io.StringIO()
+            try:
+                with contextlib.redirect_stderr(err):
+                    rc = gen.main([path, "-o", os.path.join(tmp, "o.c"), "--fill-limits", "1,1"])
+            except Exception as e:  # noqa: BLE001 - any exception is the failure looked for
+                problems.append(f"mutation {k}: {type(e).__name__}: {e}")
+                continue
+            if rc == 0:
+                accepted += 1
+            elif rc != 1 or not err.getvalue().startswith(f"rtd-urdf2c: {path}"):
+                problems.append(f"mutation {k}: exit {rc}: {err.getvalue().strip()[:200]}")
+    report(not problems, f"rtd-urdf2c on {count} mutated corpus files: a message or a table, never a crash",
+           "; ".join(problems[:3]) or f"{accepted} accepted, {count - accepted} rejected with a message")
+
+
 # ---------------------------------------------------------------- rtd-dyn's own input handling
 def test_dyn_cli(dyn):
     n = 6
@@ -431,6 +485,8 @@ def main():
     for f in sorted(os.listdir(HERE)):
         if f.startswith("reject_") and (f.endswith(".urdf") or f.endswith(".xacro")):
             test_rejection(os.path.join(HERE, f))
+
+    test_mutations(seed, 500)
 
     print("urdf: largest relative errors against Pinocchio:")
     for (label, algo), err in worst.items():
