@@ -1,0 +1,72 @@
+# CAN: the SocketCAN transport (src/linux/can.c, rtd/can.h) on top of the core's MIT codec
+# (src/core/mit.c, tested by tests/test_mit.c with the unit tests), its seam tests on the host
+# (tests/can/), the tests on real vcan (tests/vcan/, run by tools/vcan-run: in a network
+# namespace where the kernel has vcan, otherwise in a QEMU guest), and the DBC (tools/rtd-dbc)
+# checked by Python's cantools against a candump log of the vcan run.
+#
+#   make test-can    all of it (one step of `make test`)
+#   make dbc         build/can/mit-example.dbc, the DBC of an example joint table
+
+CAN_OBJ := $(B)/obj/src/linux/can.o
+CAN_LIB := $(B)/librtd-can.a
+CAN_TEST_BIN := $(patsubst tests/can/%.c,$(B)/tests/can/%,$(wildcard tests/can/test_*.c))
+VCAN_TEST_BIN := $(patsubst tests/vcan/%.c,$(B)/tests/vcan/%,$(wildcard tests/vcan/test_*.c))
+CAN_VENV := build/venv-can
+# (mk/unit.mk is read after this file: its SUPPORT_OBJ is not set yet)
+CAN_SUPPORT_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(wildcard tests/support/*.c))
+CANTOOLS_VERSION := 45.1.0
+CAN_EXAMPLE_JOINTS := --joint 1:AK80_9:0:8 --joint 2:AK80_9:0:8 --joint 3:AK80_9:0:8
+
+ALL_TARGETS += $(CAN_LIB)
+
+$(CAN_OBJ): src/linux/can.c
+	@mkdir -p $(dir $@)
+	@echo '  CC      $<'
+	$(Q)$(CC) $(APP_CFLAGS) -Wconversion -MMD -MP -c $< -o $@
+
+$(CAN_LIB): $(CAN_OBJ)
+	@rm -f $@
+	@echo '  AR      $@'
+	$(Q)ar rcs $@ $^
+
+-include $(CAN_OBJ:.o=.d)
+
+# Test programs in subfolders link the transport too (the stem is shorter than unit.mk's, so
+# these rules win for tests/can/ and tests/vcan/).
+$(B)/tests/can/%: $(B)/obj/tests/can/%.o $(CAN_SUPPORT_OBJ) $(CAN_LIB) $(LIB)
+	@mkdir -p $(dir $@)
+	@echo '  LD      $@'
+	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ -lcmocka $(LDLIBS)
+$(B)/tests/vcan/%: $(B)/obj/tests/vcan/%.o $(CAN_SUPPORT_OBJ) $(CAN_LIB) $(LIB)
+	@mkdir -p $(dir $@)
+	@echo '  LD      $@'
+	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ -lcmocka $(LDLIBS)
+
+-include $(patsubst $(B)/tests/%,$(B)/obj/tests/%.d,$(CAN_TEST_BIN) $(VCAN_TEST_BIN))
+
+$(CAN_VENV)/.ok:
+	@tools/ensure-deps venv
+	@rm -rf $(CAN_VENV)
+	$(PYTHON) -m venv $(CAN_VENV)
+	$(CAN_VENV)/bin/pip install -q --disable-pip-version-check cantools==$(CANTOOLS_VERSION)
+	@touch $@
+
+build/can/mit-example.dbc: tools/rtd-dbc include/rtd/mit.h
+	@mkdir -p $(dir $@)
+	$(PYTHON) tools/rtd-dbc $(CAN_EXAMPLE_JOINTS) -o $@
+
+.PHONY: dbc test-can
+dbc: build/can/mit-example.dbc
+
+# Host seam tests, then the vcan tests (namespace or VM), then the DBC checks of the vcan
+# run's candump log. Each part writes its counts into build/test-results/.
+test-can: $(CAN_TEST_BIN) $(VCAN_TEST_BIN) $(CAN_VENV)/.ok build/can/mit-example.dbc
+	@status=0; \
+	tools/run-tests can $(CAN_TEST_BIN) || status=1; \
+	rm -f build/vcan/candump.log build/vcan/expected.jsonl; \
+	tools/vcan-run $(VCAN_TEST_BIN) || status=1; \
+	$(CAN_VENV)/bin/python tools/check-dbc-log --dbc-tool tools/rtd-dbc --example build/can/mit-example.dbc \
+	    --results build/test-results/can-dbc build/vcan/expected.jsonl build/vcan/candump.log || status=1; \
+	exit $$status
+
+TEST_STEPS += test-can
