@@ -1,0 +1,390 @@
+/* The simulated arm and drives on the bus: command rounds, replies, faults, the frame log. */
+#include "sim.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *const fault_names[RTD_SIM_FAULT__COUNT] = {
+    "drop", "delay", "stale", "corrupt", "short", "rtr", "eff", "flood", "drive-error", "over-temp", "silent",
+    "restart", "jump",
+};
+
+static uint64_t next_u64(rtd_sim_t *s)
+{
+    s->rng ^= s->rng >> 12;
+    s->rng ^= s->rng << 25;
+    s->rng ^= s->rng >> 27;
+    return s->rng * 0x2545F4914F6CDD1Dull;
+}
+static double uniform01(rtd_sim_t *s) { return (double)(next_u64(s) >> 11) / 9007199254740992.0; }
+static double gaussian(rtd_sim_t *s)
+{
+    const double u = uniform01(s) + 1e-300, v = uniform01(s);
+    return sqrt(-2 * log(u)) * cos(2 * M_PI * v);
+}
+
+void rtd_sim_init(rtd_sim_t *s, const rtd_model_t *model, const rtd_mit_joint_t *joints, const double *q0,
+                  uint64_t seed)
+{
+    memset(s, 0, sizeof *s);
+    s->model = model;
+    s->n = model->n;
+    memcpy(s->joints, joints, sizeof joints[0] * (size_t)s->n);
+    rtd_sim_plant_init(&s->plant, model, q0);
+    for (int i = 0; i < s->n; i++) {
+        rtd_sim_drive_init(&s->drive[i], rtd_to_double(joints[i].range.t_max));
+    }
+    s->period = 1e-3;
+    s->rng = seed ^ 0x9E3779B97F4A7C15ull;
+    if (s->rng == 0) {
+        s->rng = 1;
+    }
+}
+
+int rtd_sim_add_fault(rtd_sim_t *s, const rtd_sim_fault_t *f)
+{
+    if (s->n_faults >= RTD_SIM_MAX_FAULTS || f->kind < 0 || f->kind >= RTD_SIM_FAULT__COUNT ||
+        f->joint < -1 || f->joint >= s->n || !(f->t1 >= f->t0) || !(f->prob >= 0 && f->prob <= 1)) {
+        return -1;
+    }
+    s->faults[s->n_faults++] = *f;
+    return 0;
+}
+
+static int parse_double(const char *v, double *out)
+{
+    char *end;
+    errno = 0;
+    const double x = strtod(v, &end);
+    if (end == v || *end != '\0' || errno != 0 || !isfinite(x)) {
+        return -1;
+    }
+    *out = x;
+    return 0;
+}
+
+int rtd_sim_parse_fault(const char *text, int n_joints, rtd_sim_fault_t *f, char *err, size_t errlen)
+{
+    char buf[256];
+    if (strlen(text) >= sizeof buf) {
+        snprintf(err, errlen, "fault description longer than %zu characters", sizeof buf - 1);
+        return -1;
+    }
+    strcpy(buf, text);
+    memset(f, 0, sizeof *f);
+    f->joint = -1;
+    f->t1 = INFINITY;
+    f->prob = 1;
+    f->kind = RTD_SIM_FAULT__COUNT;
+    char *save = NULL;
+    char *word = strtok_r(buf, " \t", &save);
+    if (!word) {
+        snprintf(err, errlen, "empty fault description");
+        return -1;
+    }
+    for (int k = 0; k < RTD_SIM_FAULT__COUNT; k++) {
+        if (strcmp(word, fault_names[k]) == 0) {
+            f->kind = (rtd_sim_fault_kind_t)k;
+        }
+    }
+    if (f->kind == RTD_SIM_FAULT__COUNT) {
+        snprintf(err, errlen, "unknown fault '%s' (drop delay stale corrupt short rtr eff flood drive-error "
+                 "over-temp silent restart jump)", word);
+        return -1;
+    }
+    switch (f->kind) { /* defaults of the parameter */
+    case RTD_SIM_FAULT_SHORT: f->value = 3; break;
+    case RTD_SIM_FAULT_FLOOD: f->value = 20; break;
+    case RTD_SIM_FAULT_DRIVE_ERROR: f->value = RTD_MIT_DRIVE_OVER_CURRENT; break;
+    case RTD_SIM_FAULT_OVER_TEMP: f->value = 120; break;
+    case RTD_SIM_FAULT_DELAY: f->value = 0.005; break;
+    case RTD_SIM_FAULT_JUMP: f->value = 0.5; break;
+    default: break;
+    }
+    while ((word = strtok_r(NULL, " \t", &save)) != NULL) {
+        char *eq = strchr(word, '=');
+        if (!eq) {
+            snprintf(err, errlen, "'%s': expected key=value (joint, from, to, p, value)", word);
+            return -1;
+        }
+        *eq = '\0';
+        const char *key = word, *val = eq + 1;
+        double x;
+        if (strcmp(key, "joint") == 0) {
+            if (strcmp(val, "all") == 0) {
+                f->joint = -1;
+                continue;
+            }
+            if (parse_double(val, &x) || x != floor(x) || x < 0 || x >= n_joints) {
+                snprintf(err, errlen, "joint=%s: not 'all' or a joint index 0..%d", val, n_joints - 1);
+                return -1;
+            }
+            f->joint = (int)x;
+        } else if (strcmp(key, "from") == 0 || strcmp(key, "to") == 0 || strcmp(key, "p") == 0 ||
+                   strcmp(key, "value") == 0) {
+            if (parse_double(val, &x)) {
+                snprintf(err, errlen, "%s=%s: not a finite number", key, val);
+                return -1;
+            }
+            if (key[0] == 'f') f->t0 = x;
+            else if (key[0] == 't') f->t1 = x;
+            else if (key[0] == 'p') f->prob = x;
+            else f->value = x;
+        } else {
+            snprintf(err, errlen, "unknown key '%s' (joint, from, to, p, value)", key);
+            return -1;
+        }
+    }
+    if (!(f->t1 >= f->t0)) {
+        snprintf(err, errlen, "to=%g is before from=%g", f->t1, f->t0);
+        return -1;
+    }
+    if (!(f->prob >= 0 && f->prob <= 1)) {
+        snprintf(err, errlen, "p=%g: a probability is between 0 and 1", f->prob);
+        return -1;
+    }
+    if (f->kind == RTD_SIM_FAULT_SHORT && !(f->value >= 0 && f->value < 6 && f->value == floor(f->value))) {
+        snprintf(err, errlen, "short: value=%g must be a length 0..5", f->value);
+        return -1;
+    }
+    if ((f->kind == RTD_SIM_FAULT_DELAY || f->kind == RTD_SIM_FAULT_FLOOD) && !(f->value >= 0)) {
+        snprintf(err, errlen, "%s: value=%g must not be negative", fault_names[f->kind], f->value);
+        return -1;
+    }
+    return 0;
+}
+
+int rtd_sim_load_script(rtd_sim_t *s, const char *path, char *err, size_t errlen)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) {
+        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+        return -1;
+    }
+    char line[512], msg[256];
+    int lineno = 0;
+    while (fgets(line, sizeof line, fp)) {
+        lineno++;
+        char *hash = strchr(line, '#');
+        if (hash) *hash = '\0';
+        line[strcspn(line, "\r\n")] = '\0';
+        const char *p = line + strspn(line, " \t");
+        if (*p == '\0') continue;
+        rtd_sim_fault_t f;
+        if (rtd_sim_parse_fault(p, s->n, &f, msg, sizeof msg) || rtd_sim_add_fault(s, &f)) {
+            snprintf(err, errlen, "%s:%d: %s", path, lineno, msg[0] ? msg : "too many faults");
+            fclose(fp);
+            return -1;
+        }
+        msg[0] = '\0';
+    }
+    fclose(fp);
+    return 0;
+}
+
+static const rtd_sim_fault_t *active(rtd_sim_t *s, rtd_sim_fault_kind_t kind, int joint, double t)
+{
+    for (int k = 0; k < s->n_faults; k++) {
+        const rtd_sim_fault_t *f = &s->faults[k];
+        if (f->kind == kind && (f->joint < 0 || f->joint == joint) && t >= f->t0 && t < f->t1) {
+            return f;
+        }
+    }
+    return NULL;
+}
+
+/* Faults that change a drive's state when their window opens. */
+static void apply_state_faults(rtd_sim_t *s, double t)
+{
+    for (int k = 0; k < s->n_faults; k++) {
+        rtd_sim_fault_t *f = &s->faults[k];
+        if (f->started || t < f->t0) continue;
+        f->started = 1;
+        for (int j = 0; j < s->n; j++) {
+            if (f->joint >= 0 && f->joint != j) continue;
+            if (f->kind == RTD_SIM_FAULT_RESTART) {
+                const double t_max = s->drive[j].t_max;
+                rtd_sim_drive_init(&s->drive[j], t_max);
+            } else if (f->kind == RTD_SIM_FAULT_DRIVE_ERROR) {
+                s->drive[j].error = (uint8_t)f->value;
+            } else if (f->kind == RTD_SIM_FAULT_OVER_TEMP) {
+                s->drive[j].temp_c = f->value;
+            }
+        }
+    }
+}
+
+static int silent(rtd_sim_t *s, int j, double t)
+{
+    return active(s, RTD_SIM_FAULT_SILENT, j, t) || active(s, RTD_SIM_FAULT_RESTART, j, t);
+}
+
+static void push(rtd_sim_t *s, const rtd_can_frame_t *f, double due)
+{
+    if (s->n_out >= RTD_SIM_OUT_QUEUE) {
+        s->queue_overflow++;
+        return;
+    }
+    s->out[s->n_out].frame = *f;
+    s->out[s->n_out].due = due;
+    s->n_out++;
+}
+
+static void reply(rtd_sim_t *s, int j, double t)
+{
+    if (silent(s, j, t)) return;
+    const rtd_sim_fault_t *f;
+    if ((f = active(s, RTD_SIM_FAULT_DROP, j, t)) && uniform01(s) < f->prob) return;
+    double q = s->plant.q[j], qd = s->plant.qd[j];
+    if (s->noise_q > 0) q += s->noise_q * gaussian(s);
+    if (s->noise_qd > 0) qd += s->noise_qd * gaussian(s);
+    if ((f = active(s, RTD_SIM_FAULT_JUMP, j, t)) && uniform01(s) < f->prob) q += f->value;
+    const rtd_sim_drive_t *d = &s->drive[j];
+    const double temp = fmax(-128, fmin(127, round(d->temp_c)));
+    rtd_can_frame_t fr;
+    rtd_mit_pack_reply(&s->joints[j], rtd_from_double(q), rtd_from_double(qd), rtd_from_double(d->tau),
+                       (int16_t)temp, d->error, &fr);
+    if ((f = active(s, RTD_SIM_FAULT_STALE, j, t)) && s->has_last_reply[j] && uniform01(s) < f->prob) {
+        fr = s->last_reply[j];
+    } else {
+        s->last_reply[j] = fr;
+        s->has_last_reply[j] = 1;
+    }
+    if ((f = active(s, RTD_SIM_FAULT_CORRUPT, j, t)) && uniform01(s) < f->prob) {
+        for (int b = 1; b < 6; b++) fr.data[b] = (uint8_t)next_u64(s);
+    }
+    if ((f = active(s, RTD_SIM_FAULT_SHORT, j, t)) && uniform01(s) < f->prob) fr.len = (uint8_t)f->value;
+    if ((f = active(s, RTD_SIM_FAULT_RTR, j, t)) && uniform01(s) < f->prob) {
+        fr.flags |= RTD_CAN_FLAG_RTR;
+        fr.len = 0;
+    }
+    if ((f = active(s, RTD_SIM_FAULT_EFF, j, t)) && uniform01(s) < f->prob) fr.flags |= RTD_CAN_FLAG_EFF;
+    double due = t;
+    if ((f = active(s, RTD_SIM_FAULT_DELAY, j, t)) && uniform01(s) < f->prob) due += f->value;
+    push(s, &fr, due);
+}
+
+static void flood(rtd_sim_t *s, double t)
+{
+    const rtd_sim_fault_t *f = active(s, RTD_SIM_FAULT_FLOOD, -1, t);
+    if (!f) return;
+    for (int k = 0; k < (int)f->value; k++) {
+        rtd_can_frame_t fr;
+        memset(&fr, 0, sizeof fr);
+        fr.id = 0x700u + (uint32_t)(next_u64(s) % 0x80u); /* ids no drive or host of ours uses */
+        fr.bus = s->joints[k % s->n].bus;
+        fr.len = 8;
+        for (int b = 0; b < 8; b++) fr.data[b] = (uint8_t)next_u64(s);
+        push(s, &fr, t);
+    }
+}
+
+/* Integrate from the plant's time to t, the drive law evaluated at every substep. */
+void rtd_sim_advance(rtd_sim_t *s, double t)
+{
+    double dt = t - s->plant.t;
+    if (!(dt > 0)) return;
+    const double t_end = t;
+    const int steps = (int)ceil(dt / s->plant.substep - 1e-9);
+    const double h = dt / steps;
+    for (int k = 0; k < steps; k++) {
+        double tau[RTD_MAX_LINKS];
+        for (int j = 0; j < s->n; j++) {
+            tau[j] = rtd_sim_drive_update(&s->drive[j], s->plant.t, h, s->plant.q[j], s->plant.qd[j]);
+        }
+        rtd_sim_plant_step(&s->plant, h, tau);
+    }
+    s->plant.t = t_end;
+}
+
+static void log_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t, int j, const rtd_mit_cmd_t *cmd,
+                      int special)
+{
+    if (!s->log) return;
+    fprintf(s->log, "%.6f %u %03X %u ", t, f->bus, (unsigned)f->id, f->len);
+    for (unsigned b = 0; b < f->len && b < 8; b++) fprintf(s->log, "%02X", f->data[b]);
+    if (f->len == 0) fputc('-', s->log);
+    if (j >= 0) {
+        fprintf(s->log, " cmd %d %.9g %.9g %.9g %.9g %.9g\n", j, rtd_to_double(cmd->q), rtd_to_double(cmd->qd),
+                rtd_to_double(cmd->kp), rtd_to_double(cmd->kd), rtd_to_double(cmd->tau));
+    } else if (j == RTD_MIT_REJECT_SPECIAL) {
+        fprintf(s->log, " special %s\n", special == RTD_MIT_ENTER_MOTOR_MODE ? "enter"
+                                       : special == RTD_MIT_EXIT_MOTOR_MODE ? "exit" : "zero");
+    } else {
+        fprintf(s->log, " reject %d\n", j);
+    }
+}
+
+void rtd_sim_on_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t)
+{
+    s->frames_in++;
+    apply_state_faults(s, t);
+    rtd_mit_cmd_t cmd;
+    rtd_mit_special_t special = RTD_MIT_SET_ZERO;
+    int j = rtd_mit_decode_cmd(s->joints, s->n, f, &cmd, NULL, &special, &s->diag);
+    log_frame(s, f, t, j, &cmd, (int)special);
+    if (j == RTD_MIT_REJECT_SPECIAL) { /* which joint: the frame's id */
+        j = -1;
+        for (int k = 0; k < s->n; k++) {
+            if (s->joints[k].can_id == f->id && s->joints[k].bus == f->bus) j = k;
+        }
+        if (j < 0) return;
+        if (!s->lockstep) rtd_sim_advance(s, t);
+        if (!silent(s, j, t)) {
+            if (special == RTD_MIT_ENTER_MOTOR_MODE) rtd_sim_drive_enter(&s->drive[j], s->plant.t);
+            else if (special == RTD_MIT_EXIT_MOTOR_MODE) rtd_sim_drive_exit(&s->drive[j]);
+        }
+    } else if (j >= 0) {
+        if (!s->lockstep) rtd_sim_advance(s, t);
+        if (!silent(s, j, t)) {
+            rtd_sim_drive_command(&s->drive[j], s->lockstep ? s->plant.t : t, rtd_to_double(cmd.q),
+                                  rtd_to_double(cmd.qd), rtd_to_double(cmd.kp), rtd_to_double(cmd.kd),
+                                  rtd_to_double(cmd.tau));
+        }
+    } else {
+        return; /* not ours or malformed: a real drive ignores it */
+    }
+    if (!s->lockstep) {
+        reply(s, j, t);
+        return;
+    }
+    s->round_mask |= 1u << j;
+    if (s->round_mask != (1u << s->n) - 1u) return;
+    /* A complete round: one period of physics, then every drive answers with the new state. */
+    s->round_mask = 0;
+    s->rounds++;
+    rtd_sim_advance(s, s->plant.t + s->period);
+    for (int k = 0; k < s->n; k++) reply(s, k, t);
+    flood(s, t);
+}
+
+int rtd_sim_take(rtd_sim_t *s, double t, rtd_can_frame_t *out, int max)
+{
+    int taken = 0, kept = 0;
+    for (int k = 0; k < s->n_out; k++) {
+        if (s->out[k].due <= t && taken < max) {
+            out[taken++] = s->out[k].frame;
+        } else {
+            s->out[kept++] = s->out[k];
+        }
+    }
+    s->n_out = kept;
+    s->frames_out += (uint64_t)taken;
+    return taken;
+}
+
+int rtd_sim_open_log(rtd_sim_t *s, const char *path)
+{
+    s->log = fopen(path, "w");
+    if (!s->log) return -1;
+    fprintf(s->log, "# time_s bus id len data kind joint q qd kp kd tau (cmd) | special | reject reason\n");
+    return 0;
+}
+
+void rtd_sim_close_log(rtd_sim_t *s)
+{
+    if (s->log) fclose(s->log);
+    s->log = NULL;
+}
