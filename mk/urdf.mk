@@ -102,6 +102,7 @@ endif
 TEST_STEPS += test-urdf
 test-urdf: $(URDF_VENV_OK) $(LIB) $(call urdf_dyn,ur5) $(call urdf_dyn,double_pendulum)
 	$(Q)$(URDF_VENV_PY) tests/urdf/run_tests.py --make '$(MAKE)' --robots $(ERD_ROBOTS) \
+	  --variant-suffix='$(patsubst $(SCALAR)%,%,$(VARIANT))' --cc '$(CC)' --cflags='$(SAN_FLAGS)' --lib $(LIB) \
 	  --results build/test-results/urdf
 
 # make bench: the bench harness (mk/bench.mk, tools/bench/bench.c) runs on both reference robots.

@@ -38,6 +38,13 @@ TOL_F32 = 1e-4
 ALGOS = ("rnea", "gravity", "crba", "aba", "fk")
 
 passed, failed = 0, 0
+VARIANT_SUFFIX = ""  # "-clang", "-san": the build variant that make runs this step in
+
+
+def dyn_path(name, scalar="f64"):
+    """build/models/NAME/[VARIANT/]rtd-dyn, as mk/urdf.mk lays it out."""
+    variant = scalar + VARIANT_SUFFIX
+    return os.path.join(ROOT, "build", "models", name, *([] if variant == "f64" else [variant]), "rtd-dyn")
 worst = {}  # (robot, algo) -> largest relative error
 
 
@@ -231,7 +238,7 @@ def test_feature(make, path, rng, count):
     report(out.returncode == 0, f"{stem} generates and builds", out.stderr.strip()[-300:])
     if out.returncode != 0:
         return
-    dyn = os.path.join(ROOT, "build", "models", name, "rtd-dyn")
+    dyn = dyn_path(name)
     info = run([dyn, "info"])
     rows = [line.split() for line in info.stdout.splitlines()]
     if "joints" in d:
@@ -252,7 +259,7 @@ def test_feature(make, path, rng, count):
         ok = o.returncode == 0
         detail = o.stderr.strip()[-300:]
         if ok and scalar != "struct":
-            info = run([os.path.join(ROOT, "build", "models", name, scalar, "rtd-dyn"), "info"])
+            info = run([dyn_path(name, scalar), "info"])
             ok, detail = info.returncode == 0, info.stderr.strip() or f"rtd_model_check passes in {scalar}"
         report(ok, f"{stem} builds with SCALAR={scalar}", detail)
     if d.get("pinocchio", "yes") == "no":
@@ -386,7 +393,7 @@ def test_dyn_cli(dyn):
            f"{len(o.stdout.split())} numbers")
 
 
-def test_generated_files(ur5, dp):
+def test_generated_files(ur5, cc, cflags, lib):
     """The output is a function of the input alone, and two models link into one program."""
     with tempfile.TemporaryDirectory() as tmp:
         texts = []
@@ -406,9 +413,10 @@ def test_generated_files(ur5, dp):
                     '        printf("%s %d\\n", m[k]->name, m[k]->n);\n'
                     "    }\n    return 0;\n}\n")
         exe = os.path.join(tmp, "two")
-        cc = run(["gcc", "-std=c11", "-Wall", "-Werror", "-Iinclude", "-Ibuild/models/ur5", "-Ibuild/models/double_pendulum",
+        cc = run([*shlex.split(cc), *shlex.split(cflags), "-std=c11", "-Wall", "-Werror", "-Iinclude",
+                  "-Ibuild/models/ur5", "-Ibuild/models/double_pendulum",
                   prog, "build/models/ur5/rtd_model_ur5.c", "build/models/double_pendulum/rtd_model_double_pendulum.c",
-                  "build/f64/librtd.a", "-lm", "-o", exe])
+                  lib, "-lm", "-o", exe])
         out = run([exe]) if cc.returncode == 0 else cc
         report(out.returncode == 0 and out.stdout.split() == ["ur5", "6", "double_pendulum", "2"],
                "two generated models link into one program", (out.stdout + out.stderr).strip()[:300])
@@ -444,7 +452,13 @@ def main():
     ap.add_argument("--results", required=True)
     ap.add_argument("--states", type=int, default=1000)
     ap.add_argument("--corpus-states", type=int, default=200)
+    ap.add_argument("--variant-suffix", default="")
+    ap.add_argument("--cc", default="gcc")
+    ap.add_argument("--cflags", default="")
+    ap.add_argument("--lib", default="build/f64/librtd.a")
     args = ap.parse_args()
+    global VARIANT_SUFFIX
+    VARIANT_SUFFIX = args.variant_suffix
     seed = int(os.environ.get("RTD_SEED") or np.random.SeedSequence().entropy % 2**32)
     print(f"urdf: seed {seed}")
     rng = np.random.default_rng(seed)
@@ -452,7 +466,7 @@ def main():
     ur5 = os.path.join(args.robots, "ur_description/urdf/ur5_robot.urdf")
     dp = os.path.join(args.robots, "double_pendulum_description/urdf/double_pendulum.urdf")
     for name, path, tip in (("ur5", ur5, "tool0"), ("double_pendulum", dp, "link2")):
-        dyn = os.path.join(ROOT, "build", "models", name, "rtd-dyn")
+        dyn = dyn_path(name)
         model = pin.buildModelFromUrdf(path)
         report(np.all(model.armature == 0), f"{name}: Pinocchio's model has no armature (its rnea adds it)",
                f"armature {model.armature}")
@@ -463,12 +477,13 @@ def main():
         compare_all(robot, rng, args.states, name)
 
     # The float build against the same reference: a report of its accuracy, with a loose bound.
-    out = run(shlex.split(args.make) + ["--no-print-directory", "-s", "SCALAR=f32", "build/models/ur5/f32/rtd-dyn"])
+    f32_dyn = dyn_path("ur5", "f32")
+    out = run(shlex.split(args.make) + ["--no-print-directory", "-s", "SCALAR=f32", os.path.relpath(f32_dyn, ROOT)])
     if out.returncode != 0:
         report(False, "ur5 builds with SCALAR=f32", out.stderr.strip()[-300:])
     else:
         model = pin.buildModelFromUrdf(ur5)
-        robot = Robot("ur5", os.path.join(ROOT, "build", "models", "ur5", "f32", "rtd-dyn"), model, "tool0")
+        robot = Robot("ur5", f32_dyn, model, "tool0")
         states = robot.sample(rng, args.states)
         for algo in ALGOS:
             err, detail = robot.compare(algo, states)
@@ -476,8 +491,8 @@ def main():
             report(err <= TOL_F32, f"ur5 f32 {algo} vs pinocchio ({args.states} states)",
                    f"max rel err {err:.3g} ({detail})")
 
-    test_dyn_cli(os.path.join(ROOT, "build", "models", "ur5", "rtd-dyn"))
-    test_generated_files(ur5, dp)
+    test_dyn_cli(dyn_path("ur5"))
+    test_generated_files(ur5, args.cc, args.cflags, args.lib)
     test_urdf2c_cli(ur5)
     for f in sorted(os.listdir(HERE)):
         if f.startswith("feature_") and f.endswith(".urdf"):
