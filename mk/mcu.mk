@@ -25,7 +25,12 @@ mcu_chip = $(word 1,$(subst -, ,$(1)))
 mcu_scalar = $(word 2,$(subst -, ,$(1)))
 # The core: the host's strict flags, plus sections for --gc-sections; -fno-math-errno lets the
 # M4F use its vsqrt instruction (the core never reads errno).
-MCU_CORE_CFLAGS = -std=c11 -O2 -g $(WARN) -DRTD_SCALAR_$(shell echo $(call mcu_scalar,$(1)) | tr a-z A-Z)=1 \
+# -O2 on the M4F (speed); -Os on the M0: its parts have 16-32 KB of RAM and 128-256 KB of flash,
+# and -O2's inlining of the fixed-point operations costs 5x the code (105 KB) and 3x the stack
+# (3.4 KB for rtd_rnea) for 15 % fewer instructions (README, "Cortex-M").
+mcu_opt_m4f ?= -O2
+mcu_opt_m0 ?= -Os
+MCU_CORE_CFLAGS = -std=c11 $(mcu_opt_$(call mcu_chip,$(1))) -g $(WARN) -DRTD_SCALAR_$(shell echo $(call mcu_scalar,$(1)) | tr a-z A-Z)=1 \
                   $(mcu_cpu_$(call mcu_chip,$(1))) -Iinclude -ffunction-sections -fdata-sections \
                   -fno-math-errno -fstack-usage -fcallgraph-info=su
 MCU_APP_CFLAGS = -std=gnu11 -O2 -g -Wall -Wextra -Werror -DRTD_SCALAR_$(shell echo $(call mcu_scalar,$(1)) | tr a-z A-Z)=1 \

@@ -104,6 +104,9 @@ void rtd_q16_diag_reset(void);
 uint32_t rtd_q16_diag_total(void);
 
 /* The slow paths, out of line (src/core/q16.c). */
+#if defined(__GNUC__)
+__attribute__((cold))
+#endif
 void rtd_q16_saturated(int kind);
 rtd_real_t rtd_q16_div(rtd_real_t a, rtd_real_t b);
 rtd_real_t rtd_q16_sqrt(rtd_real_t a);
