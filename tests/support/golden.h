@@ -29,8 +29,8 @@ extern const int rtd_golden_count;
  * Mass matrix (kg m^2) and tool position (m): absolute.
  * The q16 bound, 1/10 LSB, is about three times the worst torque error `make accuracy` measures
  * over 10,000 states per model (0.035 LSB, README "Fixed point"), and ten times below the goal
- * of one LSB; M and the tool position get about four times their measured worst (1.2e-4 kg m^2,
- * 5.7e-5 m). f32 is held to 1/100 LSB (measured 1e-4), f64 to 1e-6 LSB.
+ * of one LSB; M and the tool position get 2.5 and 3.5 times their measured worst (1.96e-4 kg m^2
+ * on the UR5, 5.8e-5 m on arm5). f32 is held to 1/100 LSB (measured 1e-3 at most), f64 to 1e-6 LSB.
  */
 #if defined(RTD_SCALAR_Q16)
 #define RTD_GOLDEN_TAU_LSB 0.1
