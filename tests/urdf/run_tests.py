@@ -132,8 +132,9 @@ class Robot:
     def inputs(self, algo, q, qd, qdd, tau):
         return {"rnea": (q, qd, qdd), "gravity": (q,), "crba": (q,), "aba": (q, qd, tau), "fk": (q,)}[algo]
 
-    def compare(self, algo, states, flags=(), ref_fn=None):
-        """Largest relative error (infinity norm per state) of rtd-dyn ALGO against Pinocchio."""
+    def compare(self, algo, states, flags=(), ref_fn=None, floor=1e-6):
+        """Largest relative error (infinity norm per state) of rtd-dyn ALGO against Pinocchio;
+        below `floor` the reference's size counts as `floor` (an absolute error there)."""
         q, qd, qdd, tau = states
         lines = []
         for k in range(len(q)):
@@ -152,8 +153,8 @@ class Robot:
             if got.shape != want.shape:
                 return math.inf, f"state {k}: {got.size} numbers, expected {want.size}"
             # relative to the result's size; where the reference vanishes (a joint that gravity
-            # cannot turn) the floor makes it an absolute error of 1e-15
-            scale = max(np.max(np.abs(want)), 1e-6)
+            # cannot turn) the floor makes it an absolute error (1e-15 in double)
+            scale = max(np.max(np.abs(want)), floor)
             e = np.max(np.abs(got - want)) / scale
             if not e <= err:
                 err, where = e, k
@@ -486,7 +487,9 @@ def main():
         robot = Robot("ur5", f32_dyn, model, "tool0")
         states = robot.sample(rng, args.states)
         for algo in ALGOS:
-            err, detail = robot.compare(algo, states)
+            # float's rounding is relative to the arm's typical sizes, not to a result that
+            # happens to be small in one pose: errors relative to max(|result|, 1)
+            err, detail = robot.compare(algo, states, floor=1.0)
             worst[("ur5 f32", algo)] = err
             report(err <= TOL_F32, f"ur5 f32 {algo} vs pinocchio ({args.states} states)",
                    f"max rel err {err:.3g} ({detail})")
