@@ -6,6 +6,8 @@
  * emulated Cortex-M chips (tools/mcu/).
  */
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "golden.h"
 #include "rtd_test.h"
@@ -29,10 +31,46 @@ static void test_q16_golden_all_models_within_tolerance(void **state)
     }
 }
 
+/* The check itself can fail: one torque moved by 0.15 LSB (above the 0.1 LSB bound) and one
+ * mass-matrix entry by 1e-3 (above 5e-4) are each caught, at the right state. */
+static void test_q16_golden_check_catches_a_wrong_value(void **state)
+{
+    (void)state;
+    static rtd_ws_t ws;
+    const rtd_golden_t *gd = &rtd_golden[0];
+    const int n = gd->model->n;
+    double *tau = malloc(sizeof(double) * (size_t)(n * gd->count));
+    double *M = malloc(sizeof(double) * (size_t)(n * n * gd->count));
+    assert_non_null(tau);
+    assert_non_null(M);
+    memcpy(tau, gd->tau, sizeof(double) * (size_t)(n * gd->count));
+    memcpy(M, gd->M, sizeof(double) * (size_t)(n * n * gd->count));
+    const double lsb = 2.0 * rtd_to_double(gd->model->links[1].tau_max) / 4095.0;
+    tau[3 * n + 1] += 0.15 * lsb;
+    rtd_golden_t bad = *gd;
+    bad.tau = tau;
+    rtd_golden_result_t r = { 0, 0, 0.0, 0.0, -1, '-' };
+    rtd_golden_check(&bad, &ws, &r);
+    assert_int_equal(r.failed, 1);
+    assert_int_equal(r.worst_state, 3);
+    assert_int_equal(r.worst_what, 't');
+    M[5 * n * n + 2] -= 1e-3;
+    bad.tau = gd->tau;
+    bad.M = M;
+    memset(&r, 0, sizeof r);
+    rtd_golden_check(&bad, &ws, &r);
+    assert_int_equal(r.failed, 1);
+    assert_int_equal(r.worst_state, 5);
+    assert_int_equal(r.worst_what, 'M');
+    free(tau);
+    free(M);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_q16_golden_all_models_within_tolerance),
+        cmocka_unit_test(test_q16_golden_check_catches_a_wrong_value),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
