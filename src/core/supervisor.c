@@ -1,0 +1,175 @@
+/* The safety state machine (rtd/supervisor.h); rows refer to faults-and-safety.md. */
+#include "rtd/supervisor.h"
+
+rtd_sup_params_t rtd_sup_params_default(void)
+{
+    rtd_sup_params_t p;
+    p.miss_stop = 3;
+    p.miss_disable = 20;
+    p.fresh_needed = 10;
+    p.txfail_stop = 3;
+    p.txfail_disable = 20;
+    p.overrun_stop = 3;
+    p.ramp_s = RTD_K(1.0);
+    return p;
+}
+
+void rtd_sup_init(rtd_sup_t *s)
+{
+    s->state = RTD_SUP_INIT;
+    s->faults = 0;
+    s->first_fault = 0;
+    s->consec_miss = 0;
+    s->consec_tx = 0;
+    s->consec_overrun = 0;
+    s->fresh_run = 0;
+    s->hold = 0;
+    s->entering = 0;
+    s->ramp = rtd_zero();
+    s->transitions = 0;
+    s->resets = 0;
+    s->resets_refused = 0;
+}
+
+static uint16_t count(const uint16_t c, const int event)
+{
+    if (!event) {
+        return 0;
+    }
+    return c == UINT16_MAX ? c : (uint16_t)(c + 1u);
+}
+
+/* Every caller changes the state (raise returns early otherwise). */
+static void set_state(rtd_sup_t *s, const rtd_sup_state_t state)
+{
+    s->state = state;
+    s->transitions++;
+}
+
+void rtd_sup_raise(rtd_sup_t *s, const uint32_t fault)
+{
+    s->faults |= fault;
+    if (s->state == RTD_SUP_DISABLED) {
+        return;
+    }
+    /* No torque flows in INIT, so there is nothing to stop under control: disable. */
+    const int disable = (fault & RTD_FAULT__DISABLING) != 0 || s->state == RTD_SUP_INIT;
+    if (s->state == RTD_SUP_SOFT_STOP && !disable) {
+        return;
+    }
+    if (s->first_fault == 0) {
+        s->first_fault = fault;
+    }
+    s->hold = 0;
+    s->entering = 0;
+    set_state(s, disable ? RTD_SUP_DISABLED : RTD_SUP_SOFT_STOP);
+}
+
+void rtd_sup_step(rtd_sup_t *s, const rtd_sup_params_t *p, const rtd_sup_events_t *ev, const rtd_real_t dt)
+{
+    s->hold = 0;
+    s->entering = 0;
+    s->consec_miss = count(s->consec_miss, !ev->all_fresh);
+    s->fresh_run = count(s->fresh_run, ev->all_fresh);
+    s->consec_tx = count(s->consec_tx, ev->tx_refused);
+    s->consec_overrun = count(s->consec_overrun, ev->overrun);
+
+    if (ev->reset) {
+        if (s->state == RTD_SUP_SOFT_STOP || s->state == RTD_SUP_DISABLED) {
+            set_state(s, RTD_SUP_INIT);
+            s->faults = 0;
+            s->first_fault = 0;
+            s->consec_miss = 0;
+            s->consec_tx = 0;
+            s->consec_overrun = 0;
+            s->fresh_run = ev->all_fresh ? 1 : 0; /* this period counts towards the 10 */
+            s->resets++;
+        } else {
+            s->resets_refused++;
+        }
+    }
+
+    /* Faults that act in every state (rows 16, 19, 20, 14, 15; operator requests). */
+    uint32_t f = 0;
+    if (ev->link_down) f |= RTD_FAULT_LINK_DOWN;
+    if (ev->bus_off) f |= RTD_FAULT_BUS_OFF;
+    if (ev->disable) f |= RTD_FAULT_DISABLE_REQ;
+    if (ev->stop) f |= RTD_FAULT_STOP_REQ;
+    if (ev->drive_fault) f |= RTD_FAULT_DRIVE;
+    if (ev->over_temp) f |= RTD_FAULT_OVERTEMP;
+    if (ev->pos_fault) f |= RTD_FAULT_POSITION;
+    if (ev->vel_fault) f |= RTD_FAULT_VELOCITY;
+    /* Faults of a running loop (rows 2-4, 18, 21): in INIT they only delay the start, since
+     * missing replies there are what row 25 waits out. */
+    if (s->state != RTD_SUP_INIT) {
+        if (s->consec_miss >= p->miss_disable) {
+            f |= RTD_FAULT_SILENT;
+        } else if (s->consec_miss >= p->miss_stop) {
+            f |= RTD_FAULT_MISSING;
+        }
+        if (s->consec_tx >= p->txfail_disable) {
+            f |= RTD_FAULT_TX_LONG;
+        } else if (s->consec_tx >= p->txfail_stop) {
+            f |= RTD_FAULT_TX;
+        }
+        if (s->consec_overrun >= p->overrun_stop) {
+            f |= RTD_FAULT_OVERRUN;
+        }
+    }
+    if (f) {
+        rtd_sup_raise(s, f);
+    }
+
+    /* SOFT_STOP and DISABLED only latch (above). */
+    if (s->state == RTD_SUP_INIT) {
+        if (ev->tx_refused) {
+            s->fresh_run = 0; /* the polls did not go out */
+        }
+        if (s->fresh_run >= p->fresh_needed) {
+            set_state(s, RTD_SUP_RUN);
+            s->entering = 1;
+            s->ramp = rtd_zero();
+        }
+    } else if (s->state == RTD_SUP_RUN) {
+        if (!ev->all_fresh) {
+            s->hold = 1; /* row 1: fewer than miss_stop missing periods */
+        } else if (rtd_le(p->ramp_s, rtd_zero())) {
+            s->ramp = rtd_one();
+        } else {
+            s->ramp = rtd_min(rtd_one(), rtd_add(s->ramp, rtd_div(dt, p->ramp_s)));
+        }
+    }
+}
+
+const char *rtd_sup_state_name(const rtd_sup_state_t state)
+{
+    switch (state) {
+    case RTD_SUP_INIT: return "INIT";
+    case RTD_SUP_RUN: return "RUN";
+    case RTD_SUP_SOFT_STOP: return "SOFT_STOP";
+    case RTD_SUP_DISABLED: return "DISABLED";
+    }
+    return "?";
+}
+
+const char *rtd_sup_fault_name(const uint32_t fault)
+{
+    switch (fault) {
+    case 0: return "none";
+    case RTD_FAULT_MISSING: return "missing";
+    case RTD_FAULT_SILENT: return "silent";
+    case RTD_FAULT_NONFINITE: return "nonfinite";
+    case RTD_FAULT_POSITION: return "position";
+    case RTD_FAULT_VELOCITY: return "velocity";
+    case RTD_FAULT_DRIVE: return "drive";
+    case RTD_FAULT_OVERTEMP: return "overtemp";
+    case RTD_FAULT_TX: return "tx";
+    case RTD_FAULT_TX_LONG: return "tx_long";
+    case RTD_FAULT_LINK_DOWN: return "link_down";
+    case RTD_FAULT_BUS_OFF: return "bus_off";
+    case RTD_FAULT_OVERRUN: return "overrun";
+    case RTD_FAULT_STOP_REQ: return "stop_request";
+    case RTD_FAULT_DISABLE_REQ: return "disable_request";
+    default: return "?";
+    }
+}
