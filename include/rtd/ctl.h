@@ -165,7 +165,6 @@ typedef struct {
     uint8_t jump_run[RTD_MAX_LINKS];      /* jump rejections in a row */
     rtd_real_t since[RTD_MAX_LINKS];      /* s since the last accepted reply */
     uint32_t seq[RTD_MAX_LINKS];          /* seq of the last reply looked at */
-    int64_t rx_ns[RTD_MAX_LINKS];         /* its reception time */
     uint8_t fresh[RTD_MAX_LINKS];         /* this period's judgement */
     rtd_ctl_cmd_t prev[RTD_MAX_LINKS];    /* the previous period's commands */
     /* this period's desired state and controller torque (for reports and tests) */

@@ -24,7 +24,7 @@
 typedef struct {
     uint64_t count;
     uint64_t sum;     /* ns, saturating */
-    uint64_t min, max;
+    uint64_t min, max;  /* exact; min is meaningful once count > 0 */
     uint32_t bucket[RTD_TSTATS_BUCKETS];
 } rtd_tstats_t;
 

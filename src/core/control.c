@@ -118,6 +118,12 @@ rtd_err_t rtd_ctl_init(rtd_ctl_t *c, const rtd_model_t *model, const rtd_ctl_par
         return err;
     }
     const int n = model->n;
+    /* Zero every byte first (counters, int64 times, flags): a byte loop, so no 64-bit constant
+     * has to be loaded (see tstats.c). */
+    uint8_t *b = (uint8_t *)c;
+    for (size_t k = 0; k < sizeof *c; k++) {
+        b[k] = 0;
+    }
     c->model = model;
     c->p = *p;
     rtd_sup_init(&c->sup);
@@ -131,8 +137,6 @@ rtd_err_t rtd_ctl_init(rtd_ctl_t *c, const rtd_model_t *model, const rtd_ctl_par
         c->q[j] = c->qd[j] = c->tau_meas[j] = c->temp_c[j] = rtd_zero();
         c->has_temp[j] = c->have_ref[j] = c->jump_run[j] = c->fresh[j] = 0;
         c->since[j] = rtd_zero();
-        c->seq[j] = 0;
-        c->rx_ns[j] = 0;
         c->prev[j].kind = RTD_CMD_NONE;
         c->prev[j].hold = 0;
         c->prev[j].p_des = c->prev[j].v_des = c->prev[j].kp = c->prev[j].kd = c->prev[j].t_ff = rtd_zero();
@@ -144,11 +148,6 @@ rtd_err_t rtd_ctl_init(rtd_ctl_t *c, const rtd_model_t *model, const rtd_ctl_par
         c->win[k] = 0;
     }
     c->win_pos = 0;
-    /* zero every counter */
-    uint8_t *d = (uint8_t *)&c->diag;
-    for (size_t k = 0; k < sizeof c->diag; k++) {
-        d[k] = 0;
-    }
     return RTD_OK;
 }
 
@@ -238,7 +237,6 @@ static int judge(rtd_ctl_t *c, const int j, const rtd_ctl_fb_t *fb, const rtd_ct
     c->tau_meas[j] = fb->tau;
     c->temp_c[j] = fb->temp_c;
     c->has_temp[j] = fb->has_temp;
-    c->rx_ns[j] = fb->rx_ns;
     c->have_ref[j] = 1;
     c->jump_run[j] = 0;
     c->since[j] = rtd_zero();

@@ -22,10 +22,13 @@ static rtd_real_t horner(const rtd_real_t *c, const int d, const rtd_real_t x)
     return y;
 }
 
+/* 1..5 as reals, folded at compile time (no int-to-real conversion at run time). */
+static const rtd_real_t small_int[6] = { RTD_C(0.0), RTD_C(1.0), RTD_C(2.0), RTD_C(3.0), RTD_C(4.0), RTD_C(5.0) };
+
 static void derive(const rtd_real_t *c, const int d, rtd_real_t *out)
 {
     for (int k = 0; k < d; k++) {
-        out[k] = rtd_mul(rtd_from_double((double)(k + 1)), c[k + 1]);
+        out[k] = rtd_mul(small_int[k + 1], c[k + 1]);
     }
 }
 

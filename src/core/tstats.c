@@ -1,14 +1,15 @@
 /* Fixed-histogram timing statistics (rtd/tstats.h). */
+#include <stddef.h>
+
 #include "rtd/tstats.h"
 
+/* All zero bytes: no 64-bit constant to load (which a Cortex-M4F compiler does through its FPU
+ * registers, and the q16 build must not touch the FPU). min is valid once count > 0. */
 void rtd_tstats_reset(rtd_tstats_t *s)
 {
-    s->count = 0;
-    s->sum = 0;
-    s->min = UINT64_MAX;
-    s->max = 0;
-    for (int k = 0; k < RTD_TSTATS_BUCKETS; k++) {
-        s->bucket[k] = 0;
+    uint8_t *b = (uint8_t *)s;
+    for (size_t k = 0; k < sizeof *s; k++) {
+        b[k] = 0;
     }
 }
 
@@ -49,8 +50,8 @@ uint64_t rtd_tstats_bucket_top(const int b)
 void rtd_tstats_add(rtd_tstats_t *s, const uint64_t ns)
 {
     s->count++;
-    s->sum = s->sum + ns < s->sum ? UINT64_MAX : s->sum + ns;
-    if (ns < s->min) s->min = ns;
+    s->sum = s->sum + ns < s->sum ? ~(uint64_t)0 : s->sum + ns;
+    if (s->count == 1 || ns < s->min) s->min = ns;
     if (ns > s->max) s->max = ns;
     uint32_t *b = &s->bucket[rtd_tstats_bucket_of(ns)];
     if (*b != UINT32_MAX) (*b)++;
