@@ -118,6 +118,7 @@ test: deps
 	@$(MAKE) --no-print-directory SCALAR=f64 test-unit
 	@$(MAKE) --no-print-directory SCALAR=f32 test-unit
 	@$(MAKE) --no-print-directory SCALAR=q16 check-core check-heap check-recursion test-unit
+	@$(MAKE) --no-print-directory SCALAR=q16 SAN=1 test-unit
 	@$(MAKE) --no-print-directory SCALAR=f64 SAN=1 test-unit
 	$(if $(TEST_STEPS),@$(MAKE) --no-print-directory SCALAR=f64 $(TEST_STEPS))
 	@$(PYTHON) tools/test-summary build/test-results

@@ -29,16 +29,16 @@ accuracy-bins: $$(foreach n,$$(model_names),$(B)/accuracy/eval-$$(n))
 
 acc_spec = $(1)=build/f64/accuracy/eval-$(1),f32:build/f32/accuracy/eval-$(1),q16:build/q16/accuracy/eval-$(1),q12.20:build/q16-f20/accuracy/eval-$(1)
 accuracy:
-	@$(MAKE) --no-print-directory SCALAR=f64 accuracy-bins
-	@$(MAKE) --no-print-directory SCALAR=f32 accuracy-bins
-	@$(MAKE) --no-print-directory SCALAR=q16 accuracy-bins
-	@$(MAKE) --no-print-directory SCALAR=q16 QFRAC=20 accuracy-bins
+	@$(MAKE) --no-print-directory SCALAR=f64 SAN=0 QFRAC=16 CC=gcc accuracy-bins
+	@$(MAKE) --no-print-directory SCALAR=f32 SAN=0 QFRAC=16 CC=gcc accuracy-bins
+	@$(MAKE) --no-print-directory SCALAR=q16 SAN=0 QFRAC=16 CC=gcc accuracy-bins
+	@$(MAKE) --no-print-directory SCALAR=q16 SAN=0 QFRAC=20 CC=gcc accuracy-bins
 	@$(PYTHON) tools/accuracy/report accuracy $(ACC_STATES) $(ACC_SEED) $(foreach n,$(model_names),$(call acc_spec,$(n)))
 
 # The golden vectors come from the f64 build, whatever the variant that asks for them.
 golden: $(GOLDEN_C)
 $(GOLDEN_C): tools/accuracy/report tools/accuracy/eval.c $(CORE_SRC) $(wildcard include/rtd/*.h) $$(model_sources)
-	@$(MAKE) --no-print-directory SCALAR=f64 accuracy-bins
+	@$(MAKE) --no-print-directory SCALAR=f64 SAN=0 QFRAC=16 CC=gcc accuracy-bins
 	@mkdir -p $(dir $@)
 	@echo '  GEN     $@'
 	$(Q)$(PYTHON) tools/accuracy/report golden $(GOLDEN_STATES) $(GOLDEN_SEED) $@ \
