@@ -26,7 +26,7 @@ mcu_scalar = $(word 2,$(subst -, ,$(1)))
 # The core: the host's strict flags, plus sections for --gc-sections; -fno-math-errno lets the
 # M4F use its vsqrt instruction (the core never reads errno).
 # -O2 on the M4F (speed); -Os on the M0: its parts have 16-32 KB of RAM and 128-256 KB of flash,
-# and -O2's inlining of the fixed-point operations costs 5x the code (105 KB) and 3x the stack
+# and -O2's inlining of the fixed-point operations costs 7x the code (dynamics.o 79 KB) and 3x the stack
 # (3.4 KB for rtd_rnea) for 15 % fewer instructions (README, "Cortex-M").
 mcu_opt_m4f ?= -O2
 mcu_opt_m0 ?= -Os
