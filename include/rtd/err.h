@@ -42,7 +42,15 @@ typedef enum {
     RTD_E_CAN_FRAME = -38,      /* the kernel refused the frame (EINVAL: length, flags) */
     RTD_E_CAN_FILTER = -39,     /* more receive ids than the filter holds */
     RTD_E_CAN_RESOURCE = -40,   /* out of descriptors or kernel memory (EMFILE, ENFILE, ENOMEM) */
-    RTD_E_CAN_IO = -41          /* any other socket error, or a short read or write */
+    RTD_E_CAN_IO = -41,         /* any other socket error, or a short read or write */
+    /* LCM (rtd/lcmio.h): messages in from LCM and the LCM transport. */
+    RTD_E_LCM_DECODE = -50,     /* a message that does not decode (truncated or malformed) */
+    RTD_E_LCM_FINGERPRINT = -51,/* a message of another type or type version (fingerprint) */
+    RTD_E_LCM_SIZE = -52,       /* wrong joint or waypoint count, or bytes past the message */
+    RTD_E_LCM_MODE = -53,       /* an unknown mode in a mode command */
+    RTD_E_LCM_INIT = -54,       /* LCM could not be opened (URL, multicast route) or subscribed */
+    RTD_E_LCM_THREAD = -55,     /* a thread could not be started */
+    RTD_E_LCM_PUBLISH = -56     /* lcm_publish failed (message dropped) */
 } rtd_err_t;
 
 /* One line, no trailing newline, never NULL. */

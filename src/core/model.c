@@ -32,6 +32,13 @@ const char *rtd_err_str(const int err)
     case RTD_E_CAN_FILTER: return "more CAN receive ids than the filter holds";
     case RTD_E_CAN_RESOURCE: return "out of descriptors or kernel memory for a CAN socket";
     case RTD_E_CAN_IO: return "CAN socket I/O error";
+    case RTD_E_LCM_DECODE: return "LCM message does not decode (truncated or malformed)";
+    case RTD_E_LCM_FINGERPRINT: return "LCM message of another type or type version (fingerprint mismatch)";
+    case RTD_E_LCM_SIZE: return "LCM message with a wrong joint or waypoint count, or trailing bytes";
+    case RTD_E_LCM_MODE: return "LCM mode command with an unknown mode";
+    case RTD_E_LCM_INIT: return "LCM could not be opened or subscribed (URL, multicast route?)";
+    case RTD_E_LCM_THREAD: return "a thread for LCM could not be started";
+    case RTD_E_LCM_PUBLISH: return "lcm_publish failed: message dropped";
     default: return "unknown error";
     }
 }
