@@ -1,0 +1,535 @@
+/* LCM around the control loop (rtd/lcmio.h). */
+#define _GNU_SOURCE
+#include "rtd/lcmio.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+_Static_assert(RTD_MAX_LINKS <= RTD_LCM_MAX_JOINTS, "the .lcm types hold 16 joints");
+
+int64_t rtd_lcm_now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+int64_t rtd_lcm_utime(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+static void inc(_Atomic uint32_t *c) { atomic_fetch_add_explicit(c, 1u, memory_order_relaxed); }
+
+static lcm_t *open_lcm(const char *url, const char *who)
+{
+    lcm_t *l = lcm_create(url);
+    if (!l)
+        fprintf(stderr, "%s: cannot open LCM at %s (is multicast routed? e.g. ip route add 224.0.0.0/4 dev lo)\n",
+                who, url ? url : "the default URL (LCM_DEFAULT_URL or udpm://239.255.76.67:7667?ttl=0)");
+    return l;
+}
+
+static void copy_channel(char dst[64], const char *src, const char *dflt)
+{
+    snprintf(dst, 64, "%s", src ? src : dflt);
+}
+
+/* The fingerprint check before decoding: a wrong type is told apart from a broken one. */
+static int fingerprint_is(const void *data, size_t len, int64_t hash)
+{
+    if (len < 8)
+        return 0;
+    const uint8_t *b = data;
+    uint64_t v = 0;
+    for (int i = 0; i < 8; i++)
+        v = (v << 8) | b[i];
+    return (int64_t)v == hash;
+}
+
+/* ================================================================ 1. monitor */
+static int default_publish(void *ctx, lcm_t *lcm, const char *channel, const void *data, unsigned len)
+{
+    (void)ctx;
+    return lcm_publish(lcm, channel, data, len);
+}
+
+rtd_err_t rtd_lcm_mon_open(rtd_lcm_mon_t *m, const rtd_lcm_mon_cfg_t *cfg)
+{
+    if (!m)
+        return RTD_E_ARG;
+    memset(m, 0, sizeof *m);
+    if (cfg)
+        m->cfg = *cfg;
+    if (m->cfg.decim == 0)
+        m->cfg.decim = 1;
+    if (m->cfg.idle_us == 0)
+        m->cfg.idle_us = 1000;
+    if (!m->cfg.publish)
+        m->cfg.publish = default_publish;
+    copy_channel(m->channel, m->cfg.channel, RTD_LCM_CH_STATUS);
+    rtd_err_t e = rtd_ring_init(&m->ring, m->store, sizeof m->store / sizeof m->store[0], RTD_LCM_MON_CAP,
+                                sizeof(rtd_controller_status_t), RTD_RING_DROP_OLDEST);
+    if (e != RTD_OK)
+        return e;
+    m->lcm = open_lcm(m->cfg.url, "monitor");
+    return m->lcm ? RTD_OK : RTD_E_LCM_INIT;
+}
+
+int rtd_lcm_mon_push(rtd_lcm_mon_t *m, const rtd_controller_status_t *snap)
+{
+    return rtd_ring_push(&m->ring, snap);
+}
+
+int rtd_lcm_mon_poll(rtd_lcm_mon_t *m)
+{
+    int published = 0;
+    while (rtd_ring_pop(&m->ring, &m->msg)) {
+        if (m->msg.period < m->next_period) {
+            inc(&m->skipped);
+            continue;
+        }
+        m->next_period = m->msg.period + m->cfg.decim;
+        m->msg.mon_pushed = rtd_ring_pushed(&m->ring);
+        m->msg.mon_dropped = rtd_ring_dropped(&m->ring);
+        m->msg.mon_publish_failed = (int32_t)atomic_load_explicit(&m->publish_failed, memory_order_relaxed);
+        const int len = rtd_controller_status_t_encode(m->buf, 0, (int)sizeof m->buf, &m->msg);
+        if (len < 0 || m->cfg.publish(m->cfg.publish_ctx, m->lcm, m->channel, m->buf, (unsigned)len) != 0) {
+            inc(&m->publish_failed);
+            continue;
+        }
+        inc(&m->published);
+        published++;
+        if (atomic_load_explicit(&m->stop, memory_order_relaxed))
+            break;
+    }
+    return published;
+}
+
+static void *mon_thread(void *arg)
+{
+    rtd_lcm_mon_t *m = arg;
+    const struct timespec idle = { 0, (long)m->cfg.idle_us * 1000L };
+    while (!atomic_load_explicit(&m->stop, memory_order_relaxed)) {
+        if (rtd_lcm_mon_poll(m) == 0)
+            nanosleep(&idle, NULL);
+    }
+    return NULL;
+}
+
+rtd_err_t rtd_lcm_mon_start(rtd_lcm_mon_t *m)
+{
+    if (!m || !m->lcm || m->running)
+        return RTD_E_ARG;
+    atomic_store(&m->stop, 0);
+    if (pthread_create(&m->thread, NULL, mon_thread, m) != 0)
+        return RTD_E_LCM_THREAD;
+    m->running = 1;
+    return RTD_OK;
+}
+
+void rtd_lcm_mon_close(rtd_lcm_mon_t *m)
+{
+    if (!m)
+        return;
+    if (m->running) {
+        atomic_store(&m->stop, 1);
+        pthread_join(m->thread, NULL);
+        m->running = 0;
+    }
+    if (m->lcm)
+        lcm_destroy(m->lcm);
+    m->lcm = NULL;
+}
+
+/* ================================================================ 2. commands */
+void rtd_lcm_cmd_limits_from_model(rtd_lcm_cmd_limits_t *lim, const rtd_model_t *model)
+{
+    memset(lim, 0, sizeof *lim);
+    lim->n = model->n;
+    for (int j = 0; j < model->n && j < RTD_LCM_MAX_JOINTS; j++) {
+        const rtd_link_t *L = &model->links[j];
+        const double lo = rtd_to_double(L->q_soft_min), hi = rtd_to_double(L->q_soft_max);
+        if (!(L->flags & RTD_LINK_CONTINUOUS) && lo < hi) {
+            lim->q_min[j] = lo;
+            lim->q_max[j] = hi;
+        } else { /* a continuous joint: a trajectory still must not wind it up */
+            lim->q_min[j] = -4.0 * M_PI;
+            lim->q_max[j] = 4.0 * M_PI;
+        }
+    }
+}
+
+static void set_where(int *where, int *wp_where, int j, int k)
+{
+    if (where)
+        *where = j;
+    if (wp_where)
+        *wp_where = k;
+}
+
+/* Positions of k-th waypoint row: finite first (every one), then inside the limits. */
+static rtd_err_t check_row(const double *q, const rtd_lcm_cmd_limits_t *lim, int k, int *where, int *wp_where)
+{
+    for (int j = 0; j < lim->n; j++)
+        if (!isfinite(q[j])) {
+            set_where(where, wp_where, j, k);
+            return RTD_E_NOT_FINITE;
+        }
+    for (int j = 0; j < lim->n; j++)
+        if (q[j] < lim->q_min[j] || q[j] > lim->q_max[j]) {
+            set_where(where, wp_where, j, k);
+            return RTD_E_LIMITS;
+        }
+    return RTD_OK;
+}
+
+/* Decode a whole message: -1 from LCM (truncated, malformed) is DECODE, fewer bytes than len
+ * is SIZE (something was appended: not the message the sender encoded). */
+#define DECODE_EXACT(T, data, len, msg)                                                         \
+    do {                                                                                        \
+        if ((len) > (size_t)INT32_MAX)                                                          \
+            return RTD_E_LCM_SIZE;                                                              \
+        const int used_ = T##_decode((data), 0, (int)(len), (msg));                             \
+        if (used_ < 0)                                                                          \
+            return RTD_E_LCM_DECODE;                                                            \
+        if ((size_t)used_ != (len))                                                             \
+            return RTD_E_LCM_SIZE;                                                              \
+    } while (0)
+
+rtd_err_t rtd_lcm_cmd_parse(const rtd_lcm_in_kind_t kind, const void *data, const size_t len,
+                            const rtd_lcm_cmd_limits_t *lim, rtd_lcm_cmd_t *out, int *where, int *wp_where)
+{
+    set_where(where, wp_where, -1, -1);
+    if (!data || !lim || !out || lim->n < 1 || lim->n > RTD_LCM_MAX_JOINTS)
+        return RTD_E_ARG;
+    const int n = lim->n;
+    switch (kind) {
+    case RTD_LCM_IN_TRAJECTORY: {
+        if (!fingerprint_is(data, len, __rtd_trajectory_t_get_hash()))
+            return len < 8 ? RTD_E_LCM_DECODE : RTD_E_LCM_FINGERPRINT;
+        rtd_trajectory_t msg;
+        DECODE_EXACT(rtd_trajectory_t, data, len, &msg);
+        if (msg.n != n || msg.n_wp < 1 || msg.n_wp > RTD_LCM_MAX_WP)
+            return RTD_E_LCM_SIZE;
+        for (int k = 0; k < msg.n_wp; k++) {
+            const rtd_err_t e = check_row(msg.wp[k], lim, k, where, wp_where);
+            if (e != RTD_OK)
+                return e;
+        }
+        out->kind = RTD_LCM_CMD_TRAJ;
+        out->mode = 0;
+        out->n_wp = msg.n_wp;
+        out->seq = msg.seq;
+        out->utime = msg.utime;
+        for (int k = 0; k < msg.n_wp; k++)
+            for (int j = 0; j < n; j++)
+                out->wp[k * n + j] = rtd_from_double(msg.wp[k][j]);
+        return RTD_OK;
+    }
+    case RTD_LCM_IN_SETPOINT: {
+        if (!fingerprint_is(data, len, __rtd_setpoint_t_get_hash()))
+            return len < 8 ? RTD_E_LCM_DECODE : RTD_E_LCM_FINGERPRINT;
+        rtd_setpoint_t msg;
+        DECODE_EXACT(rtd_setpoint_t, data, len, &msg);
+        if (msg.n != n)
+            return RTD_E_LCM_SIZE;
+        const rtd_err_t e = check_row(msg.q, lim, 0, where, wp_where);
+        if (e != RTD_OK)
+            return e;
+        out->kind = RTD_LCM_CMD_TRAJ;
+        out->mode = 0;
+        out->n_wp = 1;
+        out->seq = msg.seq;
+        out->utime = msg.utime;
+        for (int j = 0; j < n; j++)
+            out->wp[j] = rtd_from_double(msg.q[j]);
+        return RTD_OK;
+    }
+    case RTD_LCM_IN_MODE: {
+        if (!fingerprint_is(data, len, __rtd_mode_command_t_get_hash()))
+            return len < 8 ? RTD_E_LCM_DECODE : RTD_E_LCM_FINGERPRINT;
+        rtd_mode_command_t msg;
+        DECODE_EXACT(rtd_mode_command_t, data, len, &msg);
+        if (msg.mode < RTD_MODE_COMMAND_T_ENABLE || msg.mode > RTD_MODE_COMMAND_T_DISABLE)
+            return RTD_E_LCM_MODE;
+        out->kind = RTD_LCM_CMD_MODE;
+        out->mode = (uint8_t)msg.mode;
+        out->n_wp = 0;
+        out->seq = msg.seq;
+        out->utime = msg.utime;
+        return RTD_OK;
+    }
+    }
+    return RTD_E_ARG;
+}
+
+typedef struct {
+    rtd_lcm_cmdin_t *c;
+    rtd_lcm_in_kind_t kind;
+} sub_ctx_t;
+static sub_ctx_t sub_ctx_store[3 * 8]; /* up to 8 receivers per process */
+static _Atomic int sub_ctx_used;
+
+static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    (void)channel;
+    const sub_ctx_t *sc = user;
+    rtd_lcm_cmdin_t *c = sc->c;
+    inc(&c->diag.received);
+    const rtd_err_t e = rtd_lcm_cmd_parse(sc->kind, rbuf->data, rbuf->data_size, &c->cfg.lim, &c->scratch, NULL, NULL);
+    switch (e) {
+    case RTD_OK:
+        if (rtd_ring_push(&c->ring, &c->scratch))
+            inc(&c->diag.accepted);
+        else
+            inc(&c->diag.ring_full);
+        return;
+    case RTD_E_LCM_FINGERPRINT: inc(&c->diag.rej_fingerprint); break;
+    case RTD_E_LCM_SIZE: inc(&c->diag.rej_size); break;
+    case RTD_E_NOT_FINITE: inc(&c->diag.rej_nonfinite); break;
+    case RTD_E_LIMITS: inc(&c->diag.rej_limits); break;
+    case RTD_E_LCM_MODE: inc(&c->diag.rej_mode); break;
+    default: inc(&c->diag.rej_decode); break;
+    }
+    atomic_store_explicit(&c->diag.last_err, (int)e, memory_order_relaxed);
+    atomic_store_explicit(&c->diag.last_kind, (int)sc->kind, memory_order_relaxed);
+}
+
+rtd_err_t rtd_lcm_cmdin_open(rtd_lcm_cmdin_t *c, const rtd_lcm_cmdin_cfg_t *cfg)
+{
+    if (!c || !cfg || cfg->lim.n < 1 || cfg->lim.n > RTD_LCM_MAX_JOINTS)
+        return RTD_E_ARG;
+    for (int j = 0; j < cfg->lim.n; j++)
+        if (!isfinite(cfg->lim.q_min[j]) || !isfinite(cfg->lim.q_max[j]) || !(cfg->lim.q_min[j] <= cfg->lim.q_max[j]))
+            return RTD_E_ARG;
+    memset(c, 0, sizeof *c);
+    c->cfg = *cfg;
+    rtd_err_t e = rtd_ring_init(&c->ring, c->store, sizeof c->store / sizeof c->store[0], RTD_LCM_CMD_CAP,
+                                sizeof(rtd_lcm_cmd_t), RTD_RING_REFUSE_NEW);
+    if (e != RTD_OK)
+        return e;
+    const int slot = atomic_fetch_add(&sub_ctx_used, 3);
+    if (slot + 3 > (int)(sizeof sub_ctx_store / sizeof sub_ctx_store[0]))
+        return RTD_E_ARG;
+    c->lcm = open_lcm(cfg->url, "commands");
+    if (!c->lcm)
+        return RTD_E_LCM_INIT;
+    const char *ch[3] = { cfg->ch_traj ? cfg->ch_traj : RTD_LCM_CH_TRAJECTORY,
+                          cfg->ch_setpoint ? cfg->ch_setpoint : RTD_LCM_CH_SETPOINT,
+                          cfg->ch_mode ? cfg->ch_mode : RTD_LCM_CH_MODE };
+    for (int k = 0; k < 3; k++) {
+        sub_ctx_store[slot + k] = (sub_ctx_t){ c, (rtd_lcm_in_kind_t)k };
+        c->sub[k] = lcm_subscribe(c->lcm, ch[k], on_cmd, &sub_ctx_store[slot + k]);
+        if (!c->sub[k]) {
+            fprintf(stderr, "commands: cannot subscribe to LCM channel '%s'\n", ch[k]);
+            lcm_destroy(c->lcm);
+            c->lcm = NULL;
+            return RTD_E_LCM_INIT;
+        }
+    }
+    return RTD_OK;
+}
+
+int rtd_lcm_cmdin_handle(rtd_lcm_cmdin_t *c, const int timeout_ms)
+{
+    int handled = 0;
+    int wait = timeout_ms;
+    for (;;) {
+        const int r = lcm_handle_timeout(c->lcm, wait);
+        if (r <= 0)
+            break;
+        handled++;
+        wait = 0;
+    }
+    return handled;
+}
+
+static void *cmdin_thread(void *arg)
+{
+    rtd_lcm_cmdin_t *c = arg;
+    while (!atomic_load_explicit(&c->stop, memory_order_relaxed))
+        rtd_lcm_cmdin_handle(c, 50);
+    return NULL;
+}
+
+rtd_err_t rtd_lcm_cmdin_start(rtd_lcm_cmdin_t *c)
+{
+    if (!c || !c->lcm || c->running)
+        return RTD_E_ARG;
+    atomic_store(&c->stop, 0);
+    if (pthread_create(&c->thread, NULL, cmdin_thread, c) != 0)
+        return RTD_E_LCM_THREAD;
+    c->running = 1;
+    return RTD_OK;
+}
+
+int rtd_lcm_cmdin_take(rtd_lcm_cmdin_t *c, rtd_lcm_cmd_t *out) { return rtd_ring_pop(&c->ring, out); }
+
+uint32_t rtd_lcm_cmdin_rejected(const rtd_lcm_cmdin_t *c)
+{
+    return atomic_load(&c->diag.rej_decode) + atomic_load(&c->diag.rej_fingerprint) +
+           atomic_load(&c->diag.rej_size) + atomic_load(&c->diag.rej_nonfinite) +
+           atomic_load(&c->diag.rej_limits) + atomic_load(&c->diag.rej_mode);
+}
+
+void rtd_lcm_cmdin_close(rtd_lcm_cmdin_t *c)
+{
+    if (!c)
+        return;
+    if (c->running) {
+        atomic_store(&c->stop, 1);
+        pthread_join(c->thread, NULL);
+        c->running = 0;
+    }
+    if (c->lcm) {
+        for (int k = 0; k < 3; k++)
+            if (c->sub[k])
+                lcm_unsubscribe(c->lcm, c->sub[k]);
+        lcm_destroy(c->lcm);
+    }
+    c->lcm = NULL;
+}
+
+/* ================================================================ 3. joint transport */
+static int all_finite(const double *x, int n)
+{
+    for (int j = 0; j < n; j++)
+        if (!isfinite(x[j]))
+            return 0;
+    return 1;
+}
+
+static rtd_err_t check_state(const rtd_lcm_joint_t *t, const void *data, size_t len, rtd_joint_state_t *m)
+{
+    if (!fingerprint_is(data, len, __rtd_joint_state_t_get_hash()))
+        return len < 8 ? RTD_E_LCM_DECODE : RTD_E_LCM_FINGERPRINT;
+    DECODE_EXACT(rtd_joint_state_t, data, len, m);
+    if (m->n != t->n)
+        return RTD_E_LCM_SIZE;
+    if (!all_finite(m->q, t->n) || !all_finite(m->qd, t->n) || !all_finite(m->tau, t->n) ||
+        !all_finite(m->temp_c, t->n))
+        return RTD_E_NOT_FINITE;
+    return RTD_OK;
+}
+
+static rtd_err_t check_cmd(const rtd_lcm_joint_t *t, const void *data, size_t len, rtd_joint_command_t *m)
+{
+    if (!fingerprint_is(data, len, __rtd_joint_command_t_get_hash()))
+        return len < 8 ? RTD_E_LCM_DECODE : RTD_E_LCM_FINGERPRINT;
+    DECODE_EXACT(rtd_joint_command_t, data, len, m);
+    if (m->n != t->n)
+        return RTD_E_LCM_SIZE;
+    for (int j = 0; j < t->n; j++)
+        if (m->kind[j] < RTD_JOINT_COMMAND_T_KIND_NONE || m->kind[j] > RTD_JOINT_COMMAND_T_KIND_SET)
+            return RTD_E_LCM_MODE;
+    if (!all_finite(m->p_des, t->n) || !all_finite(m->v_des, t->n) || !all_finite(m->kp, t->n) ||
+        !all_finite(m->kd, t->n) || !all_finite(m->t_ff, t->n))
+        return RTD_E_NOT_FINITE;
+    return RTD_OK;
+}
+
+static void on_joint(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    (void)channel;
+    rtd_lcm_joint_t *t = user;
+    rtd_err_t e;
+    if (t->sim_side) {
+        rtd_joint_command_t m;
+        e = check_cmd(t, rbuf->data, rbuf->data_size, &m);
+        if (e == RTD_OK)
+            t->cmd = m;
+    } else {
+        rtd_joint_state_t m;
+        e = check_state(t, rbuf->data, rbuf->data_size, &m);
+        if (e == RTD_OK)
+            t->state = m;
+    }
+    if (e != RTD_OK) {
+        t->diag.rx_bad++;
+        t->diag.last_err = e;
+        return;
+    }
+    if (t->unread)
+        t->diag.rx_overwritten++;
+    t->unread = 1;
+    t->rx_ns = rtd_lcm_now_ns();
+    t->rx_count++;
+    t->diag.rx_msgs++;
+}
+
+rtd_err_t rtd_lcm_joint_open(rtd_lcm_joint_t *t, const char *url, const int n, const int sim_side)
+{
+    if (!t || n < 1 || n > RTD_LCM_MAX_JOINTS)
+        return RTD_E_ARG;
+    memset(t, 0, sizeof *t);
+    t->n = n;
+    t->sim_side = sim_side ? 1 : 0;
+    copy_channel(t->rx_channel, NULL, sim_side ? RTD_LCM_CH_JOINT_COMMAND : RTD_LCM_CH_JOINT_STATE);
+    copy_channel(t->tx_channel, NULL, sim_side ? RTD_LCM_CH_JOINT_STATE : RTD_LCM_CH_JOINT_COMMAND);
+    t->lcm = open_lcm(url, "joint transport");
+    if (!t->lcm)
+        return RTD_E_LCM_INIT;
+    t->sub = lcm_subscribe(t->lcm, t->rx_channel, on_joint, t);
+    if (!t->sub) {
+        lcm_destroy(t->lcm);
+        t->lcm = NULL;
+        return RTD_E_LCM_INIT;
+    }
+    return RTD_OK;
+}
+
+int rtd_lcm_joint_poll(rtd_lcm_joint_t *t, const int timeout_ms)
+{
+    int wait = timeout_ms;
+    while (lcm_handle_timeout(t->lcm, wait) > 0)
+        wait = 0;
+    const int got = t->unread;
+    t->unread = 0;
+    return got;
+}
+
+static rtd_err_t publish_buf(rtd_lcm_joint_t *t, int len)
+{
+    if (len < 0 || lcm_publish(t->lcm, t->tx_channel, t->buf, (unsigned)len) != 0) {
+        t->diag.tx_fail++;
+        t->diag.last_err = RTD_E_LCM_PUBLISH;
+        return RTD_E_LCM_PUBLISH;
+    }
+    t->diag.tx_msgs++;
+    return RTD_OK;
+}
+
+rtd_err_t rtd_lcm_joint_send_cmd(rtd_lcm_joint_t *t, rtd_joint_command_t *cmd)
+{
+    if (t->sim_side)
+        return RTD_E_ARG;
+    cmd->utime = rtd_lcm_utime();
+    cmd->seq = (int32_t)t->tx_seq++;
+    cmd->n = (int8_t)t->n;
+    return publish_buf(t, rtd_joint_command_t_encode(t->buf, 0, (int)sizeof t->buf, cmd));
+}
+
+rtd_err_t rtd_lcm_joint_send_state(rtd_lcm_joint_t *t, rtd_joint_state_t *st)
+{
+    if (!t->sim_side)
+        return RTD_E_ARG;
+    st->utime = rtd_lcm_utime();
+    st->seq = (int32_t)t->tx_seq++;
+    st->n = (int8_t)t->n;
+    return publish_buf(t, rtd_joint_state_t_encode(t->buf, 0, (int)sizeof t->buf, st));
+}
+
+void rtd_lcm_joint_close(rtd_lcm_joint_t *t)
+{
+    if (!t || !t->lcm)
+        return;
+    lcm_unsubscribe(t->lcm, t->sub);
+    lcm_destroy(t->lcm);
+    t->lcm = NULL;
+}
