@@ -9,6 +9,7 @@
 #include "rtd/dynamics.h"
 #include "rtd/inertia.h"
 #include "rtd/models.h"
+#include "oracle.h"
 #include "rtd_test.h"
 
 typedef struct {
@@ -401,6 +402,77 @@ static void test_model_check_massless_subtree(void **state)
     assert_check(u, RTD_E_MASSLESS, 1);
 }
 
+/* Smallest Cholesky pivot of rtd_crba's M, relative to its largest diagonal entry, over a few
+ * random configurations (the smallest seen). */
+static double relative_min_pivot(const rtd_model_t *m)
+{
+    rtd_ws_t ws;
+    double worst = INFINITY;
+    for (int k = 0; k < 20; k++) {
+        rtd_real_t q[RTD_MAX_LINKS], M[RTD_MAX_LINKS * RTD_MAX_LINKS];
+        double Md[RTD_MAX_LINKS * RTD_MAX_LINKS], dmax = 0;
+        for (int i = 0; i < m->n; i++) q[i] = rtd_from_double(rtd_test_uniform(-1, 1) * (i == 2 ? 0.1 : 2));
+        rtd_crba(m, &ws, q, M);
+        for (int e = 0; e < m->n * m->n; e++) Md[e] = rtd_to_double(M[e]);
+        for (int i = 0; i < m->n; i++) dmax = fmax(dmax, Md[i * m->n + i]);
+        worst = fmin(worst, orc_cholesky(m->n, Md, NULL) / dmax);
+    }
+    return worst;
+}
+
+/*
+ * Tables whose every subtree carries something, yet one joint moves nothing: M is singular
+ * (rtd_fd would divide by zero), so the check must reject them. Each case is shown singular
+ * first, then rejected, then repaired by the smallest change and accepted with M regular.
+ */
+static void test_model_check_joint_that_moves_nothing(void **state)
+{
+    (void)state;
+    const double singular = TOL(1e-12, 1e-5), regular = 1e-6;
+    /* 1. A revolute leaf whose point mass sits on its own axis: the aux link, mass 0.6 kg at
+     *    (0, 0, 0.1) in its frame, no inertia, no armature. */
+    table_t t;
+    ARM5(t);
+    set_inertia(&t, 4, 0, 0, 0, 0, 0, 0);
+    t.links[4].com = rtd_v3(R(0), R(0), R(0.1));
+    t.links[4].armature = R(0);
+    assert_true(relative_min_pivot(&t.m) <= singular);
+    assert_check(t, RTD_E_MASSLESS, 4);
+    set_inertia(&t, 4, 1e-4, 1e-4, 0, 0, 0, 0); /* a rod along the axis: still nothing about z */
+    assert_check(t, RTD_E_MASSLESS, 4);
+    t.links[4].com.x = R(0.01); /* off the axis by 1 cm */
+    assert_check(t, RTD_OK, -1);
+    assert_true(relative_min_pivot(&t.m) > regular);
+    t.links[4].com.x = R(0);
+    set_inertia(&t, 4, 1e-4, 1e-4, 1e-4, 0, 0, 0); /* or some inertia about the axis */
+    assert_check(t, RTD_OK, -1);
+    assert_true(relative_min_pivot(&t.m) > regular);
+
+    /* 2. A prismatic leaf with inertia but no mass: the slide as the last of three links. */
+    ARM5(t);
+    t.m.n = 3;
+    t.m.tool_link = 2;
+    t.links[2].mass = R(0);
+    t.links[2].armature = R(0);
+    assert_true(relative_min_pivot(&t.m) <= singular);
+    assert_check(t, RTD_E_MASSLESS, 2);
+    t.links[2].armature = R(0.5); /* the drive's reflected mass is enough */
+    assert_check(t, RTD_OK, -1);
+    assert_true(relative_min_pivot(&t.m) > regular);
+
+    /* 3. A massless slide whose only child (the wrist) has nothing but its own armature:
+     *    the armature turns with the wrist joint only, the slide moves nothing. */
+    ARM5(t);
+    make_massless(&t, 2);
+    make_massless(&t, 3);
+    t.links[3].armature = R(0.005);
+    assert_true(relative_min_pivot(&t.m) <= singular);
+    assert_check(t, RTD_E_MASSLESS, 2);
+    t.links[3].mass = R(0.1); /* the slide now moves the wrist's mass */
+    assert_check(t, RTD_OK, -1);
+    assert_true(relative_min_pivot(&t.m) > regular);
+}
+
 /* The first error in link order is the one reported. */
 static void test_model_check_reports_first_bad_link(void **state)
 {
@@ -427,6 +499,7 @@ static void test_model_check_error_strings(void **state)
 
 int main(void)
 {
+    rtd_test_seed();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_model_check_shipped_models_pass),
         cmocka_unit_test(test_model_check_null_arguments),
@@ -442,6 +515,7 @@ int main(void)
         cmocka_unit_test(test_model_check_tool_link),
         cmocka_unit_test(test_model_check_friction),
         cmocka_unit_test(test_model_check_massless_subtree),
+        cmocka_unit_test(test_model_check_joint_that_moves_nothing),
         cmocka_unit_test(test_model_check_reports_first_bad_link),
         cmocka_unit_test(test_model_check_error_strings),
     };

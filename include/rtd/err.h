@@ -28,7 +28,7 @@ typedef enum {
     RTD_E_TOOL = -10,           /* tool frame on a link that does not exist */
     RTD_E_NOT_FINITE = -11,     /* a parameter is NaN or infinite */
     RTD_E_FRICTION = -12,       /* negative armature, damping or Coulomb friction; coulomb_v <= 0 */
-    RTD_E_MASSLESS = -13,       /* a subtree that carries no mass or inertia at all */
+    RTD_E_MASSLESS = -13,       /* a joint that moves no mass, inertia or armature */
     RTD_E__COUNT_NEG = -14,
     /* CAN (rtd/mit.h, rtd/can.h): a block of its own, so other modules can append above. */
     RTD_E_CAN_CONFIG = -30,     /* a CAN joint or bus configuration is invalid */

@@ -80,7 +80,9 @@ typedef struct {
  * with determinant +1 (tolerance scaled to the scalar); mass >= 0; inertia positive
  * semi-definite and its principal moments obeying the triangle inequality; armature, damping,
  * Coulomb >= 0; q_min <= q_soft_min <= q_soft_max <= q_max unless continuous; qd_max > 0 and
- * tau_max > 0; coulomb_v > 0; no moving subtree without any mass, inertia or armature;
+ * tau_max > 0; coulomb_v > 0; every joint moves something (RTD_E_MASSLESS): its armature, or
+ * for a prismatic joint mass in its subtree, for a revolute joint its own link's inertia about
+ * the axis (I_zz + m (c_x^2 + c_y^2)) or a body further out with mass or inertia;
  * tool_link < n.
  * Memory: none. O(n). Any thread.
  */

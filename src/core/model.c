@@ -19,7 +19,7 @@ const char *rtd_err_str(const int err)
     case RTD_E_TOOL: return "tool frame is fixed to a link that does not exist";
     case RTD_E_NOT_FINITE: return "a parameter is not finite";
     case RTD_E_FRICTION: return "armature, damping or Coulomb friction is negative, or coulomb_v is not positive";
-    case RTD_E_MASSLESS: return "a moving subtree has no mass, inertia or armature (singular mass matrix)";
+    case RTD_E_MASSLESS: return "a joint moves no mass, inertia or armature (singular mass matrix)";
     case RTD_E_CAN_CONFIG: return "invalid CAN joint configuration (ids, bus, reply length, sign or ranges)";
     case RTD_E_CAN_BUS_LOAD: return "a CAN bus would be loaded above its configured limit";
     case RTD_E_CAN_NO_CAN: return "the kernel has no CAN support (AF_CAN socket not supported)";
@@ -186,19 +186,36 @@ rtd_err_t rtd_model_check(const rtd_model_t *model, int *bad_link)
             return e;
         }
     }
-    /* Each joint must move something: accumulate mass, inertia and armature from the leaves. */
-    rtd_real_t carried[RTD_MAX_LINKS];
+    /* Each joint must move something, or M is singular and rtd_fd divides by zero. A joint
+     * moves its armature; a prismatic joint also the mass of its subtree (the translation moves
+     * all of it); a revolute joint its own link's inertia about the axis, I_zz + m (c_x^2 + c_y^2),
+     * which is fixed in the link's frame, or any body further out with mass or inertia (a
+     * heuristic there: such a body could stay on the axis). Armature further out loads only its
+     * own joint and does not count, nor does inertia without mass on a prismatic joint. */
+    rtd_real_t sub_mass[RTD_MAX_LINKS]; /* mass of the subtree */
+    rtd_real_t beyond[RTD_MAX_LINKS];   /* mass and inertia trace of the bodies further out */
     for (int i = 0; i < n; i++) {
-        const rtd_link_t *L = &model->links[i];
-        carried[i] = rtd_add(rtd_add(L->mass, L->armature), rtd_add(rtd_add(L->inertia.xx, L->inertia.yy), L->inertia.zz));
+        sub_mass[i] = model->links[i].mass;
+        beyond[i] = rtd_zero();
     }
     for (int i = n - 1; i >= 0; i--) {
-        if (!rtd_gt(carried[i], rtd_zero())) {
+        const rtd_link_t *L = &model->links[i];
+        rtd_real_t moved;
+        if (L->type == RTD_JOINT_PRISMATIC) {
+            moved = rtd_add(L->armature, sub_mass[i]);
+        } else {
+            const rtd_real_t r2 = rtd_madd(L->com.x, L->com.x, rtd_mul(L->com.y, L->com.y));
+            moved = rtd_add(rtd_add(L->armature, rtd_madd(L->mass, r2, L->inertia.zz)), beyond[i]);
+        }
+        if (!rtd_gt(moved, rtd_zero())) {
             *bad = i;
             return RTD_E_MASSLESS;
         }
-        if (model->links[i].parent >= 0) {
-            carried[model->links[i].parent] = rtd_add(carried[model->links[i].parent], carried[i]);
+        const int j = L->parent;
+        if (j >= 0) {
+            const rtd_real_t body = rtd_add(L->mass, rtd_add(rtd_add(L->inertia.xx, L->inertia.yy), L->inertia.zz));
+            sub_mass[j] = rtd_add(sub_mass[j], sub_mass[i]);
+            beyond[j] = rtd_add(beyond[j], rtd_add(body, beyond[i]));
         }
     }
     return RTD_OK;
