@@ -23,7 +23,10 @@ LCM_JAVA_CP := /usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar
 LCM_VENV := build/venv-lcm
 MATPLOTLIB_VERSION := 3.9.2
 
-ALL_TARGETS += $(LCM_LIB)
+SIM_LCM_OBJ := $(B)/obj/sim/lcm/sim_lcm.o
+SIM_LCM := $(B)/rtd-sim-lcm
+
+ALL_TARGETS += $(LCM_LIB) $(SIM_LCM)
 
 $(LCM_GEN)/c/.ok: $(LCM_TYPES)
 	@tools/ensure-deps lcm glib pkg-config
@@ -55,6 +58,18 @@ $(LCM_LIB): $(LCM_OBJ) $(LCM_C_OBJ)
 
 -include $(LCM_OBJ:.o=.d)
 
+# The simulator's LCM front end (sim/lcm/, outside sim.mk's wildcard: it needs the LCM types).
+$(B)/obj/sim/lcm/%.o: sim/lcm/%.c $(LCM_GEN)/c/.ok
+	@mkdir -p $(dir $@)
+	@echo '  CC      $<'
+	$(Q)$(CC) $(LCM_CFLAGS) -MMD -MP -c $< -o $@
+
+$(SIM_LCM): $(B)/obj/sim/lcm/rtd-sim-lcm.o $(SIM_LCM_OBJ) $(LCM_LIB) $(B)/libsim.a $(LIB)
+	@echo '  LD      $@'
+	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ $(LCM_LDLIBS) $(LDLIBS)
+
+-include $(B)/obj/sim/lcm/rtd-sim-lcm.d $(SIM_LCM_OBJ:.o=.d)
+
 # (lcm-gen 1.3.1 leaves a parameter unused in every type's array cleanup: the only warning off.)
 
 # tests/lcm/: the stem is shorter than unit.mk's, so these rules win there.
@@ -63,7 +78,7 @@ $(B)/obj/tests/lcm/%.o: tests/lcm/%.c $(LCM_GEN)/c/.ok
 	@echo '  CC      $<'
 	$(Q)$(CC) $(LCM_CFLAGS) -Itests/support -MMD -MP -c $< -o $@
 
-$(B)/tests/lcm/%: $(B)/obj/tests/lcm/%.o $(LCM_SUPPORT_OBJ) $(LCM_LIB) $(B)/libsim.a $(LIB)
+$(B)/tests/lcm/%: $(B)/obj/tests/lcm/%.o $(LCM_SUPPORT_OBJ) $(SIM_LCM_OBJ) $(LCM_LIB) $(B)/libsim.a $(LIB)
 	@mkdir -p $(dir $@)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ -lcmocka $(LCM_LDLIBS) $(LDLIBS)

@@ -53,10 +53,12 @@
 
 #include <lcm/lcm.h>
 
+#include "rtd/ctl.h"
 #include "rtd/err.h"
 #include "rtd/model.h"
 #include "rtd/real.h"
 #include "rtd/ring.h"
+#include "rtd/tstats.h"
 #include "rtd_controller_status_t.h"
 #include "rtd_joint_command_t.h"
 #include "rtd_joint_state_t.h"
@@ -117,8 +119,22 @@ int rtd_lcm_mon_push(rtd_lcm_mon_t *m, const rtd_controller_status_t *snap);
 /* The monitor's work, one pass: pop everything queued, publish the decimated snapshots.
  * Returns how many were published. The thread calls it; a test without the thread may. */
 int rtd_lcm_mon_poll(rtd_lcm_mon_t *m);
-/* Stop the thread (after its current publish), publish nothing more, destroy the lcm_t. */
+/* Stop the thread (after its current publish), publish nothing more, destroy the lcm_t
+ * (a poll after close only drains the ring: its snapshots count as publish_failed). */
 void rtd_lcm_mon_close(rtd_lcm_mon_t *m);
+
+/*
+ * Fill a snapshot from the control context after its step (the loop's thread, inside the
+ * period: O(n), no system call). period: the period's index; utime: the loop's clock, us.
+ * Timing fields and bus loads are left as they are (set them with rtd_lcm_status_timing every
+ * so many periods: a percentile walks the whole histogram); the monitor's fields are the
+ * monitor's. tau_cmd is the t_ff sent this period.
+ */
+void rtd_lcm_status_from_ctl(rtd_controller_status_t *s, const rtd_ctl_t *c, int64_t period, int64_t utime);
+/* p50, p99 and max of the period jitter, compute time and wake-up latency histograms (any may
+ * be NULL: its fields stay). O(histogram), a few microseconds: not every period. */
+void rtd_lcm_status_timing(rtd_controller_status_t *s, const rtd_tstats_t *period, const rtd_tstats_t *compute,
+                           const rtd_tstats_t *latency);
 
 /* ---------------------------------------------------------------- 2. commands */
 typedef enum { RTD_LCM_IN_TRAJECTORY = 0, RTD_LCM_IN_SETPOINT = 1, RTD_LCM_IN_MODE = 2 } rtd_lcm_in_kind_t;
@@ -193,6 +209,11 @@ RTD_MUST_USE rtd_err_t rtd_lcm_cmdin_start(rtd_lcm_cmdin_t *c);
 int rtd_lcm_cmdin_handle(rtd_lcm_cmdin_t *c, int timeout_ms);
 /* The loop: the oldest valid command, if any (1), else 0. Wait-free. */
 int rtd_lcm_cmdin_take(rtd_lcm_cmdin_t *c, rtd_lcm_cmd_t *out);
+/* The loop: put a taken command into the step's input. A trajectory sets in->wp (pointing
+ * into *c, which must live until the step has run) and wp_count; modes set in->reset, stop or
+ * disable (ENABLE is a reset here: the supervisor enters RUN by itself once every joint is
+ * fresh, and leaves a latched stop only by a reset). */
+void rtd_lcm_cmd_apply(const rtd_lcm_cmd_t *c, rtd_ctl_in_t *in);
 /* Rejected messages so far (all reasons). */
 uint32_t rtd_lcm_cmdin_rejected(const rtd_lcm_cmdin_t *c);
 void rtd_lcm_cmdin_close(rtd_lcm_cmdin_t *c);
@@ -242,6 +263,13 @@ int rtd_lcm_joint_poll(rtd_lcm_joint_t *t, int timeout_ms);
 RTD_MUST_USE rtd_err_t rtd_lcm_joint_send_cmd(rtd_lcm_joint_t *t, rtd_joint_command_t *cmd);
 RTD_MUST_USE rtd_err_t rtd_lcm_joint_send_state(rtd_lcm_joint_t *t, rtd_joint_state_t *st);
 void rtd_lcm_joint_close(rtd_lcm_joint_t *t);
+
+/* The controller's side as the loop sees it: after a poll that returned 1, write the newest
+ * state into fb[0..n-1] (seq = rx_count for every joint, rx_ns = the reception time, in
+ * rtd_lcm_now_ns's clock); otherwise leave fb untouched (every joint missing). */
+void rtd_lcm_joint_to_fb(const rtd_lcm_joint_t *t, rtd_ctl_fb_t *fb);
+/* This period's commands as one joint_command_t (kinds map one to one). */
+void rtd_lcm_joint_from_cmd(const rtd_ctl_cmd_t *cmd, int n, rtd_joint_command_t *out);
 
 /* CLOCK_MONOTONIC in ns (the clock of state_rx_ns) and CLOCK_REALTIME in us (utime). */
 int64_t rtd_lcm_now_ns(void);

@@ -9,6 +9,14 @@
 #include <time.h>
 
 _Static_assert(RTD_MAX_LINKS <= RTD_LCM_MAX_JOINTS, "the .lcm types hold 16 joints");
+_Static_assert(RTD_TRAJ_MAX_WP == RTD_LCM_MAX_WP, "trajectory_t holds the planner's waypoints");
+_Static_assert(RTD_CMD_NONE == RTD_JOINT_COMMAND_T_KIND_NONE && RTD_CMD_EXIT == RTD_JOINT_COMMAND_T_KIND_EXIT &&
+                   RTD_CMD_ENTER == RTD_JOINT_COMMAND_T_KIND_ENTER && RTD_CMD_SET == RTD_JOINT_COMMAND_T_KIND_SET,
+               "command kinds map one to one");
+_Static_assert(RTD_SUP_INIT == RTD_CONTROLLER_STATUS_T_STATE_INIT && RTD_SUP_RUN == RTD_CONTROLLER_STATUS_T_STATE_RUN &&
+                   RTD_SUP_SOFT_STOP == RTD_CONTROLLER_STATUS_T_STATE_SOFT_STOP &&
+                   RTD_SUP_DISABLED == RTD_CONTROLLER_STATUS_T_STATE_DISABLED,
+               "supervisor states map one to one");
 
 int64_t rtd_lcm_now_ns(void)
 {
@@ -99,7 +107,7 @@ int rtd_lcm_mon_poll(rtd_lcm_mon_t *m)
         m->msg.mon_dropped = rtd_ring_dropped(&m->ring);
         m->msg.mon_publish_failed = (int32_t)atomic_load_explicit(&m->publish_failed, memory_order_relaxed);
         const int len = rtd_controller_status_t_encode(m->buf, 0, (int)sizeof m->buf, &m->msg);
-        if (len < 0 || m->cfg.publish(m->cfg.publish_ctx, m->lcm, m->channel, m->buf, (unsigned)len) != 0) {
+        if (len < 0 || !m->lcm || m->cfg.publish(m->cfg.publish_ctx, m->lcm, m->channel, m->buf, (unsigned)len) != 0) {
             inc(&m->publish_failed);
             continue;
         }
@@ -145,6 +153,56 @@ void rtd_lcm_mon_close(rtd_lcm_mon_t *m)
     if (m->lcm)
         lcm_destroy(m->lcm);
     m->lcm = NULL;
+}
+
+void rtd_lcm_status_from_ctl(rtd_controller_status_t *s, const rtd_ctl_t *c, const int64_t period,
+                             const int64_t utime)
+{
+    const int n = c->model->n;
+    s->utime = utime;
+    s->period = period;
+    s->state = (int8_t)c->sup.state;
+    s->faults = (int32_t)c->sup.faults;
+    s->first_fault = (int32_t)c->sup.first_fault;
+    s->ramp = rtd_to_double(c->sup.ramp);
+    s->n = (int8_t)n;
+    for (int j = 0; j < n; j++) {
+        s->q[j] = rtd_to_double(c->q[j]);
+        s->qd[j] = rtd_to_double(c->qd[j]);
+        s->q_des[j] = rtd_to_double(c->q_d[j]);
+        s->qd_des[j] = rtd_to_double(c->qd_d[j]);
+        s->tau_cmd[j] = c->prev[j].kind == RTD_CMD_SET ? rtd_to_double(c->prev[j].t_ff) : 0.0;
+        s->tau_meas[j] = rtd_to_double(c->tau_meas[j]);
+        s->fresh[j] = (int8_t)c->fresh[j];
+    }
+    const rtd_ctl_diag_t *d = &c->diag;
+    s->periods = (int64_t)d->periods;
+    s->overruns = (int32_t)d->overruns;
+    s->miss_periods = (int32_t)d->miss_periods;
+    s->hold_periods = (int32_t)d->hold_periods;
+    s->clamped = (int32_t)d->clamped;
+    s->rate_limited = (int32_t)d->rate_limited;
+    s->traj_accepted = (int32_t)d->traj_accepted;
+    s->traj_rejected = (int32_t)d->traj_rejected;
+    s->tx_refused = (int32_t)d->tx_refused;
+    s->good_last100 = (int16_t)d->good_last100;
+}
+
+static void timing3(const rtd_tstats_t *t, int64_t *p50, int64_t *p99, int64_t *max)
+{
+    if (!t)
+        return;
+    *p50 = (int64_t)rtd_tstats_percentile(t, 500000);
+    *p99 = (int64_t)rtd_tstats_percentile(t, 990000);
+    *max = t->count ? (int64_t)t->max : 0;
+}
+
+void rtd_lcm_status_timing(rtd_controller_status_t *s, const rtd_tstats_t *period, const rtd_tstats_t *compute,
+                           const rtd_tstats_t *latency)
+{
+    timing3(period, &s->period_p50_ns, &s->period_p99_ns, &s->period_max_ns);
+    timing3(compute, &s->compute_p50_ns, &s->compute_p99_ns, &s->compute_max_ns);
+    timing3(latency, &s->latency_p50_ns, &s->latency_p99_ns, &s->latency_max_ns);
 }
 
 /* ================================================================ 2. commands */
@@ -369,6 +427,22 @@ rtd_err_t rtd_lcm_cmdin_start(rtd_lcm_cmdin_t *c)
     return RTD_OK;
 }
 
+void rtd_lcm_cmd_apply(const rtd_lcm_cmd_t *c, rtd_ctl_in_t *in)
+{
+    if (c->kind == RTD_LCM_CMD_TRAJ) {
+        in->wp = c->wp;
+        in->wp_count = c->n_wp;
+        return;
+    }
+    switch (c->mode) {
+    case RTD_MODE_COMMAND_T_ENABLE:
+    case RTD_MODE_COMMAND_T_RESET: in->reset = 1; break;
+    case RTD_MODE_COMMAND_T_STOP: in->stop = 1; break;
+    case RTD_MODE_COMMAND_T_DISABLE: in->disable = 1; break;
+    default: break;
+    }
+}
+
 int rtd_lcm_cmdin_take(rtd_lcm_cmdin_t *c, rtd_lcm_cmd_t *out) { return rtd_ring_pop(&c->ring, out); }
 
 uint32_t rtd_lcm_cmdin_rejected(const rtd_lcm_cmdin_t *c)
@@ -532,4 +606,33 @@ void rtd_lcm_joint_close(rtd_lcm_joint_t *t)
     lcm_unsubscribe(t->lcm, t->sub);
     lcm_destroy(t->lcm);
     t->lcm = NULL;
+}
+
+void rtd_lcm_joint_to_fb(const rtd_lcm_joint_t *t, rtd_ctl_fb_t *fb)
+{
+    const rtd_joint_state_t *m = &t->state;
+    for (int j = 0; j < t->n; j++) {
+        fb[j].q = rtd_from_double(m->q[j]);
+        fb[j].qd = rtd_from_double(m->qd[j]);
+        fb[j].tau = rtd_from_double(m->tau[j]);
+        fb[j].temp_c = rtd_from_double(m->temp_c[j]);
+        fb[j].has_temp = m->has_temp[j] ? 1 : 0;
+        fb[j].err = (uint8_t)m->err[j];
+        fb[j].seq = t->rx_count;
+        fb[j].rx_ns = t->rx_ns;
+    }
+}
+
+void rtd_lcm_joint_from_cmd(const rtd_ctl_cmd_t *cmd, const int n, rtd_joint_command_t *out)
+{
+    memset(out, 0, sizeof *out);
+    out->n = (int8_t)n;
+    for (int j = 0; j < n; j++) {
+        out->kind[j] = (int8_t)cmd[j].kind; /* RTD_CMD_* = KIND_* */
+        out->p_des[j] = rtd_to_double(cmd[j].p_des);
+        out->v_des[j] = rtd_to_double(cmd[j].v_des);
+        out->kp[j] = rtd_to_double(cmd[j].kp);
+        out->kd[j] = rtd_to_double(cmd[j].kd);
+        out->t_ff[j] = rtd_to_double(cmd[j].t_ff);
+    }
 }

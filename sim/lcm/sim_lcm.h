@@ -1,0 +1,44 @@
+/*
+ * sim/lcm/sim_lcm.h - the simulated arm behind the LCM joint transport (no CAN bus).
+ *
+ * The same plant (sim/plant.h) and emulated drives (sim/drive.h) as rtd-sim on CAN, driven
+ * directly with the decoded joint_command_t (no wire quantisation: LCM carries doubles).
+ * Lockstep: each command message is applied to the drives, then the plant advances exactly
+ * one period with the drives' torques, and the state after the step is the reply. So the
+ * controller's loop sets the pace and a run is deterministic.
+ * Faults: `silent_from` .. `silent_to` (simulated s): commands are logged but not answered
+ * (and not applied: the drives' watchdog runs on), as fault rows 2-3 and 23 need.
+ * Every command received is written to the log (if open), so tests assert on what reached the
+ * simulator, not on what the controller says it sent.
+ * One owner; no allocation.
+ */
+#ifndef RTD_SIM_LCM_H
+#define RTD_SIM_LCM_H
+
+#include <stdio.h>
+
+#include "rtd_joint_command_t.h"
+#include "rtd_joint_state_t.h"
+#include "sim/drive.h"
+#include "sim/plant.h"
+
+typedef struct {
+    const rtd_model_t *model;
+    int n;
+    double period;                     /* lockstep step, s */
+    rtd_sim_plant_t plant;
+    rtd_sim_drive_t drive[RTD_MAX_LINKS];
+    double silent_from, silent_to;     /* no replies in [from, to), s; from >= to: none */
+    uint64_t commands, replies, silenced;
+    FILE *log;                         /* one line per command received, or NULL */
+} rtd_sim_lcm_t;
+
+/* At rest at q0 (NULL: zero); drive torque limits from the model's tau_max. */
+void rtd_sim_lcm_init(rtd_sim_lcm_t *s, const rtd_model_t *model, const double *q0, double period);
+/* A command arrived: log it, apply it to the drives, step the plant one period. Returns 1
+ * when a reply is due (fill it with rtd_sim_lcm_state), 0 while silent. */
+int rtd_sim_lcm_on_command(rtd_sim_lcm_t *s, const rtd_joint_command_t *cmd);
+/* The state now: positions, velocities, the drives' torques and temperatures, error codes. */
+void rtd_sim_lcm_state(const rtd_sim_lcm_t *s, rtd_joint_state_t *st);
+
+#endif
