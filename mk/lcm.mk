@@ -87,11 +87,12 @@ $(B)/tests/lcm/%: $(B)/obj/tests/lcm/%.o $(LCM_SUPPORT_OBJ) $(SIM_LCM_OBJ) $(LCM
 
 # Java types for lcm-spy (Debian's lcm-spy script fixes its own class path and passes
 # -Xincgc, which Java 17 refuses: `make lcm-spy` starts lcm.spy.Spy itself).
-$(LCM_JAR): $(LCM_TYPES)
-	@tools/ensure-deps lcm lcm-java javac
+$(LCM_JAR): $(LCM_TYPES) tools/lcm-java/RtdLogDecode.java
+	@tools/ensure-deps lcm lcm-java javac jchart2d
 	@rm -rf $(LCM_GEN)/java && mkdir -p $(LCM_GEN)/java/src $(LCM_GEN)/java/classes
 	$(Q)lcm-gen -j --jpath $(LCM_GEN)/java/src $(LCM_TYPES)
 	$(Q)javac -nowarn -cp /usr/share/java/lcm.jar -d $(LCM_GEN)/java/classes $(LCM_GEN)/java/src/rtd/*.java
+	$(Q)javac -nowarn -cp /usr/share/java/lcm.jar -d $(LCM_GEN)/java/classes tools/lcm-java/RtdLogDecode.java
 	$(Q)jar cf $@ -C $(LCM_GEN)/java/classes .
 	@echo '  JAR     $@'
 
@@ -105,16 +106,16 @@ $(LCM_VENV)/.ok:
 .PHONY: test-lcm lcm-spy lcm-jar lcm-plot
 lcm-jar: $(LCM_JAR)
 lcm-spy: $(LCM_JAR)
+	@tools/ensure-deps java jchart2d
 	java -Djava.net.preferIPv4Stack=true -cp $(LCM_JAR):$(LCM_JAVA_CP) lcm.spy.Spy $(LCM_SPY_ARGS)
 lcm-plot: $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok
 	@test -n "$(LOG)" || { echo "usage: make lcm-plot LOG=file.lcmlog [OUT=dir]"; exit 2; }
 	$(LCM_VENV)/bin/python tools/rtd-plot $(if $(OUT),-o $(OUT)) $(LOG)
 
-# Every LCM test runs inside its own network namespace (tools/lcm-netns).
-test-lcm: $(LCM_TEST_BIN)
+# Every LCM test runs inside its own network namespace (tools/lcm-netns); lcm-logger records
+# the closed-loop test's traffic, and the Java types and tools/rtd-plot are checked on that log.
+test-lcm: $(LCM_TEST_BIN) $(LCM_JAR) $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok
 	@tools/ensure-deps iproute2 lcm
-	@status=0; \
-	tools/lcm-netns tools/run-tests lcm $(LCM_TEST_BIN) || status=1; \
-	exit $$status
+	@tools/lcm-netns tools/lcm-test-run $(LCM_JAR) $(LCM_VENV)/bin/python $(LCM_TEST_BIN)
 
 TEST_STEPS += test-lcm

@@ -167,6 +167,7 @@ static void test_closed_loop_over_lcm(void **state)
     static rtd_ctl_params_t p;
     static rtd_lcm_joint_t tr;
     static rtd_lcm_cmdin_t cmdin;
+    static rtd_lcm_mon_t mon;
     const double q0[N] = { 0.1, 0.1, 0.0, 0.1, 0.1 };
     rtd_sim_lcm_init(&S.sim, model, q0, T);
     char log_path[] = "build/lcm-loop-XXXXXX";
@@ -179,6 +180,11 @@ static void test_closed_loop_over_lcm(void **state)
     rtd_lcm_cmd_limits_from_model(&ccfg.lim, model);
     assert_int_equal(rtd_lcm_cmdin_open(&cmdin, &ccfg), RTD_OK);
     assert_int_equal(rtd_lcm_cmdin_start(&cmdin), RTD_OK);
+    rtd_lcm_mon_cfg_t mcfg = { .url = url }; /* the status goes out too: tools/lcm-test-run records it */
+    assert_int_equal(rtd_lcm_mon_open(&mon, &mcfg), RTD_OK);
+    assert_int_equal(rtd_lcm_mon_start(&mon), RTD_OK);
+    rtd_controller_status_t snap;
+    memset(&snap, 0, sizeof snap);
     pthread_t th;
     assert_int_equal(pthread_create(&th, NULL, sim_main, &S), 0);
     lcm_t *op = lcm_create(url); /* the operator's side */
@@ -219,6 +225,10 @@ static void test_closed_loop_over_lcm(void **state)
         rtd_lcm_joint_from_cmd(cmd, N, &jc);
         assert_int_equal(rtd_lcm_joint_send_cmd(&tr, &jc), RTD_OK);
         prev_tx = rtd_lcm_now_ns();
+        rtd_lcm_status_from_ctl(&snap, &c, k, rtd_lcm_utime());
+        snap.cmd_accepted = (int32_t)atomic_load(&cmdin.diag.accepted);
+        snap.cmd_rejected = (int32_t)rtd_lcm_cmdin_rejected(&cmdin);
+        rtd_lcm_mon_push(&mon, &snap);
         if (rtd_ctl_state(&c) == RTD_SUP_RUN) {
             if (first_run < 0)
                 first_run = k;
@@ -239,6 +249,10 @@ static void test_closed_loop_over_lcm(void **state)
     }
     atomic_store(&S.stop, 1);
     pthread_join(th, NULL);
+    sleep_us(20000);
+    rtd_lcm_mon_close(&mon);
+    printf("figure: closed loop monitor: %u published, %u dropped\n", atomic_load(&mon.published),
+           rtd_ring_dropped(&mon.ring));
     printf("figure: closed loop over LCM: %d periods, RUN from period %d, %d replies missing, "
            "max |q_d step| of joint 0 %.2e rad per period, stop at period %d, rejected commands %u\n",
            K, first_run, missing, max_step[0], stopped_at, rtd_lcm_cmdin_rejected(&cmdin));
