@@ -4,6 +4,7 @@
  * peak search), the waypoints hit, rejection of bad input.
  */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "rtd/traj.h"
@@ -175,6 +176,40 @@ static void test_traj_replacement_without_a_jump(void **state)
     assert_true(rtd_traj_done(&b));
 }
 
+/* Replacement from random running states, fast ones included: the plan either succeeds within
+ * the limits and without a jump, or is refused; it never yields a non-finite trajectory (a
+ * start velocity near the limit, towards a far waypoint behind, used to stretch the durations
+ * past what a double can hold). */
+static void test_traj_replacement_from_random_states(void **state)
+{
+    (void)state;
+    rtd_test_seed();
+    static rtd_traj_t a, b;
+    int ok = 0, refused = 0;
+    for (int rep = 0; rep < 150; rep++) {
+        double q0[N], z[N] = { 0 }, g[N], g2[N];
+        rtd_test_fill(q0, N, -2.5, 2.5);
+        rtd_test_fill(g, N, -2.5, 2.5);
+        rtd_test_fill(g2, N, -2.9, 2.9);
+        rtd_real_t r0[N], rz[N], rg[N], rg2[N];
+        to_real(r0, q0, N), to_real(rz, z, N), to_real(rg, g, N), to_real(rg2, g2, N);
+        if (rtd_traj_plan(&a, N, r0, rz, rz, rg, 1, &lim) != RTD_OK) continue;
+        a.t = rtd_from_double(rtd_test_uniform(0, 1) * rtd_to_double(a.duration));
+        double q[N], qd[N], qdd[N];
+        sample(&a, rtd_to_double(a.t), q, qd, qdd);
+        const rtd_err_t err = rtd_traj_replan(&b, &a, rg2, 1, &lim);
+        if (err == RTD_OK) {
+            ok++;
+            check_traj(&b, q, qd, qdd);
+        } else {
+            assert_int_equal(err, RTD_E_LIMITS);
+            refused++;
+        }
+    }
+    printf("replacements: %d planned, %d refused\n", ok, refused);
+    assert_true(ok > 50);
+}
+
 static void test_traj_rejects_bad_input(void **state)
 {
     (void)state;
@@ -216,6 +251,7 @@ int main(void)
         cmocka_unit_test_setup(test_traj_point_to_point_quintic_within_limits, setup),
         cmocka_unit_test_setup(test_traj_spline_through_waypoints_c2, setup),
         cmocka_unit_test_setup(test_traj_replacement_without_a_jump, setup),
+        cmocka_unit_test_setup(test_traj_replacement_from_random_states, setup),
         cmocka_unit_test_setup(test_traj_rejects_bad_input, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -65,12 +65,15 @@ void rtd_traj_hold(rtd_traj_t *tr, int n, const rtd_real_t *q);
 
 /*
  * Plan from (q0, qd0, qdd0) through m waypoints wp (m x n, row-major), ending at rest.
- * Returns RTD_OK, or (tr untouched):
+ * Returns RTD_OK, or (tr's contents then undefined: plan into a spare and swap on success, as
+ * the control step does):
  *   RTD_E_ARG         n or m out of range
  *   RTD_E_NOT_FINITE  a waypoint or the start state is not finite
  *   RTD_E_LIMITS      a waypoint outside [q_min, q_max]; |qd0| or |qdd0| above the limits;
  *                     the path leaves the position limits; or no duration found in
- *                     RTD_TRAJ_MAX_ITER rounds
+ *                     RTD_TRAJ_MAX_ITER rounds or below one hour per segment (a start
+ *                     velocity that every quintic to the waypoint overshoots beyond the
+ *                     limit: stretching cannot help); never a non-finite coefficient
  * On success tr->t = 0.
  */
 RTD_MUST_USE rtd_err_t rtd_traj_plan(rtd_traj_t *tr, int n, const rtd_real_t *q0, const rtd_real_t *qd0,

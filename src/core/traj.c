@@ -203,6 +203,7 @@ static rtd_real_t min_duration(const rtd_real_t D, const rtd_real_t vmax, const 
 }
 
 #define H_FLOOR RTD_K(0.01)     /* shortest segment, s */
+#define H_MAX RTD_K(3600.0)     /* longest segment, s */
 #define LIMIT_TOL RTD_K(1.000001)
 
 rtd_err_t rtd_traj_plan(rtd_traj_t *tr, const int n, const rtd_real_t *q0, const rtd_real_t *qd0,
@@ -253,7 +254,15 @@ rtd_err_t rtd_traj_plan(rtd_traj_t *tr, const int n, const rtd_real_t *q0, const
                 const rtd_real_t v1 = k + 1 < m ? tr->seg[k + 1].c[j][1] : rtd_zero();
                 const rtd_real_t a1 = k + 1 < m ? rtd_add(tr->seg[k + 1].c[j][2], tr->seg[k + 1].c[j][2]) : rtd_zero();
                 quintic(c, knot(q0, wp, n, k, j), c[1], rtd_add(c[2], c[2]), knot(q0, wp, n, k + 1, j), v1, a1, h[k]);
+                for (int i = 0; i < 6; i++) {
+                    if (!rtd_isfinite(c[i])) {
+                        return RTD_E_LIMITS; /* durations beyond what the scalar can carry */
+                    }
+                }
                 const peaks_t pk = segment_peaks(c, h[k], 0);
+                if (!rtd_isfinite(pk.v_peak) || !rtd_isfinite(pk.a_peak)) {
+                    return RTD_E_LIMITS;
+                }
                 worst = rtd_max(worst, rtd_div(pk.v_peak, lim->qd_max[j]));
                 worst = rtd_max(worst, rtd_sqrt(rtd_div(pk.a_peak, lim->qdd_max[j])));
             }
@@ -278,10 +287,16 @@ rtd_err_t rtd_traj_plan(rtd_traj_t *tr, const int n, const rtd_real_t *q0, const
             return RTD_OK;
         }
         /* Pure time scaling would need exactly `worst`; the fixed start velocity and
-         * acceleration make it approximate, so stretch a little more, and at least 2 %. */
-        const rtd_real_t stretch = rtd_max(RTD_K(1.02), rtd_mul(worst, RTD_K(1.01)));
+         * acceleration make it approximate, so stretch a little more, at least 2 % and at most
+         * 4 times per round. A start velocity that the quintic overshoots by more than the
+         * limit cannot be fixed by stretching (the overshoot tends to a multiple of the start
+         * velocity): the durations then pass H_MAX and the plan is refused. */
+        const rtd_real_t stretch = rtd_clamp(rtd_mul(worst, RTD_K(1.01)), RTD_K(1.02), RTD_K(4.0));
         for (int k = 0; k < m; k++) {
             h[k] = rtd_mul(h[k], stretch);
+            if (rtd_gt(h[k], H_MAX)) {
+                return RTD_E_LIMITS;
+            }
         }
     }
     return RTD_E_LIMITS;

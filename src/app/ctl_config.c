@@ -1,0 +1,708 @@
+/* The configuration file of rtd-ctl (ctl_config.h): read every line, then apply by section. */
+#include "ctl_config.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef enum { S_TOP, S_SUP, S_JOINT, S_TRAJ } sec_t;
+
+typedef struct {
+    sec_t sec;
+    const char *key, *unit, *def, *help;
+} keydef_t;
+
+/* Every key: the single description of the format, printed by --help-config. */
+static const keydef_t KEYS[] = {
+    { S_TOP, "model", "", "(required)", "the robot: one of the models linked into rtd-ctl (see --help)" },
+    { S_TOP, "rate_hz", "Hz", "1000", "control rate; the period is 1/rate" },
+    { S_TOP, "controller", "", "computed_torque", "gravity (g - kd qd) | pd (g + kp e + kd de) | computed_torque | mit (kp, kd on the drive, t_ff = ID of the desired state)" },
+    { S_TOP, "friction", "", "no", "yes: include the model's friction in computed_torque and mit" },
+    { S_TOP, "priority", "", "80", "SCHED_FIFO priority 1..99 asked for; 0 keeps the normal policy" },
+    { S_TOP, "cpu", "", "-1", "pin the loop's thread to this CPU; -1: no pinning" },
+    { S_TOP, "duration_s", "s", "0", "stop after this long; 0: run until SIGINT or SIGTERM" },
+    { S_TOP, "stop_ms", "ms", "200", "at exit: controlled stop for this long, then exit motor mode on every drive" },
+    { S_TOP, "bitrate", "bit/s", "1000000", "nominal bit rate of every bus (for the bus-load check)" },
+    { S_TOP, "bus_load_warn", "%", "70", "warn when a bus's worst-case load (every frame fully bit-stuffed) is above this" },
+    { S_TOP, "bus_load_max", "%", "90", "refuse a configuration whose worst-case load on a bus is above this" },
+    { S_SUP, "miss_stop", "periods", "3", "missing replies in a row that stop (fewer are held: row 1-2)" },
+    { S_SUP, "miss_disable", "periods", "20", "missing replies in a row that disable (row 3)" },
+    { S_SUP, "fresh_needed", "periods", "10", "fresh periods from every joint before motor mode (rows 23, 25)" },
+    { S_SUP, "txfail_stop", "periods", "3", "refused transmits in a row that stop (row 18)" },
+    { S_SUP, "txfail_disable", "periods", "20", "refused transmits in a row that disable (row 18)" },
+    { S_SUP, "overrun_stop", "periods", "3", "overrunning periods in a row that stop (row 21)" },
+    { S_SUP, "overrun_ratio", "", "1.5", "a period whose true dt is at least this many T overran" },
+    { S_SUP, "ramp_s", "s", "1", "ramp from gravity compensation to the controller after start" },
+    { S_SUP, "jump_factor", "", "2", "a position jump above jump_factor qd_max dt is implausible (row 8)" },
+    { S_SUP, "pos_margin", "rad (m)", "0.05", "beyond a position limit by more: controlled stop (row 14)" },
+    { S_SUP, "vel_stop_ratio", "", "1.25", "faster than this many qd_max: controlled stop (row 15)" },
+    { S_JOINT, "bus", "", "(required)", "the joint's CAN interface, e.g. can0" },
+    { S_JOINT, "can_id", "", "(required)", "the drive's CAN id, 1..0x7FF (decimal or 0x hex)" },
+    { S_JOINT, "reply_id", "", "0", "the id the drive replies with (the host's id)" },
+    { S_JOINT, "reply_len", "bytes", "8", "6 (Katz firmware) or 8 (CubeMars: temperature and error code)" },
+    { S_JOINT, "drive", "", "AK80_9", "drive model for the ranges: AK80_9 | AK10_9 | AK80_64 (override with the keys below)" },
+    { S_JOINT, "p_max", "rad", "drive", "position range of the drive's fields, +-p_max" },
+    { S_JOINT, "v_max", "rad/s", "drive", "velocity range, +-v_max" },
+    { S_JOINT, "t_max", "N m", "drive", "torque range, +-t_max" },
+    { S_JOINT, "kp_max", "N m/rad", "drive", "kp range, 0..kp_max" },
+    { S_JOINT, "kd_max", "N m s/rad", "drive", "kd range, 0..kd_max" },
+    { S_JOINT, "sign", "", "1", "1, or -1 where the drive's axis is inverted" },
+    { S_JOINT, "zero", "rad", "0", "joint position at which the drive reports 0" },
+    { S_JOINT, "kp", "law", "100", "position gain: N m/rad (pd, mit) or 1/s^2 (computed_torque)" },
+    { S_JOINT, "kd", "law", "20", "velocity gain: N m s/rad (gravity, pd, mit) or 1/s (computed_torque)" },
+    { S_JOINT, "stop_kd", "N m s/rad", "1", "the drive's damping during a controlled stop" },
+    { S_JOINT, "tau_max", "N m", "model", "torque limit (row 12); at most t_max" },
+    { S_JOINT, "tau_step", "N m/period", "1", "torque rate limit (row 13)" },
+    { S_JOINT, "q_min", "rad (m)", "model", "lower position limit (row 14)" },
+    { S_JOINT, "q_max", "rad (m)", "model", "upper position limit (row 14)" },
+    { S_JOINT, "qd_max", "rad/s (m/s)", "model", "velocity limit (row 15)" },
+    { S_JOINT, "temp_warn", "degC", "70", "derating of tau_max starts (row 16)" },
+    { S_JOINT, "temp_max", "degC", "85", "over temperature: controlled stop; the derating reaches derate_min" },
+    { S_JOINT, "derate_min", "", "0.3", "fraction of tau_max left at temp_max" },
+    { S_JOINT, "traj_vel", "rad/s (m/s)", "qd_max/2", "trajectory speed limit" },
+    { S_JOINT, "traj_acc", "rad/s^2", "2 qd_max", "trajectory acceleration limit" },
+    { S_TRAJ, "waypoint", "rad (m)", "", "one waypoint, a value per joint in the model's order; repeat for more (up to 16)" },
+};
+#define N_KEYS ((int)(sizeof KEYS / sizeof KEYS[0]))
+
+static const char *const SEC_NAME[] = { "top", "supervisor", "joint NAME", "trajectory" };
+
+void rtd_ctl_config_help(void *file)
+{
+    FILE *f = file;
+    sec_t last = (sec_t)-1;
+    for (int k = 0; k < N_KEYS; k++) {
+        if (KEYS[k].sec != last) {
+            last = KEYS[k].sec;
+            fprintf(f, last == S_TOP ? "\n(top of the file)\n" : "\n[%s]\n", SEC_NAME[last]);
+        }
+        fprintf(f, "  %-15s %-12s default %-16s %s\n", KEYS[k].key, KEYS[k].unit, KEYS[k].def, KEYS[k].help);
+    }
+}
+
+/* ------------------------------------------------------------------ pass 1: the lines */
+
+#define MAX_ENTRIES 2048
+#define MAX_VAL 512
+
+typedef struct {
+    int line;
+    sec_t sec;
+    int joint;            /* S_JOINT: the model's joint index */
+    int key;              /* index into KEYS */
+    char val[MAX_VAL];
+} entry_t;
+
+typedef struct {
+    const char *path;
+    char *err;
+    size_t errlen;
+    entry_t *e;
+    int n;
+    int joint_line[RTD_MAX_LINKS]; /* the line of each joint's section header, 0 if none */
+} parse_t;
+
+static int fail(parse_t *P, const int line, const char *key, const char *fmt, ...)
+{
+    char msg[400];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (line > 0 && key) {
+        snprintf(P->err, P->errlen, "%s:%d: key '%s': %s", P->path, line, key, msg);
+    } else if (line > 0) {
+        snprintf(P->err, P->errlen, "%s:%d: %s", P->path, line, msg);
+    } else if (key) {
+        snprintf(P->err, P->errlen, "%s: key '%s': %s", P->path, key, msg);
+    } else {
+        snprintf(P->err, P->errlen, "%s: %s", P->path, msg);
+    }
+    return -1;
+}
+
+static char *trim(char *s)
+{
+    while (*s && isspace((unsigned char)*s)) s++;
+    char *end = s + strlen(s);
+    while (end > s && isspace((unsigned char)end[-1])) *--end = 0;
+    return s;
+}
+
+static int find_key(const sec_t sec, const char *key)
+{
+    for (int k = 0; k < N_KEYS; k++) {
+        if (KEYS[k].sec == sec && strcmp(KEYS[k].key, key) == 0) return k;
+    }
+    return -1;
+}
+
+static int model_joint(const rtd_model_t *m, const char *name)
+{
+    for (int j = 0; j < m->n; j++) {
+        if (m->links[j].name && strcmp(m->links[j].name, name) == 0) return j;
+    }
+    return -1;
+}
+
+static void joint_list(const rtd_model_t *m, char *out, size_t len)
+{
+    out[0] = 0;
+    for (int j = 0; j < m->n; j++) {
+        const size_t used = strlen(out);
+        snprintf(out + used, len - used, "%s%s", j ? ", " : "", m->links[j].name ? m->links[j].name : "?");
+    }
+}
+
+/* Find `model = NAME` first (joint sections need the model to name their joints). */
+static int find_model(parse_t *P, const char *text, const rtd_ctl_model_entry_t *models, const int n_models,
+                      const rtd_model_t **out)
+{
+    int line = 0, in_top = 1, found_line = 0;
+    char name[128] = "";
+    const char *s = text;
+    while (*s) {
+        line++;
+        const char *nl = strchr(s, '\n');
+        const size_t len = nl ? (size_t)(nl - s) : strlen(s);
+        char buf[MAX_VAL + 128];
+        if (len < sizeof buf) {
+            memcpy(buf, s, len);
+            buf[len] = 0;
+            char *hash = strchr(buf, '#');
+            if (hash) *hash = 0;
+            char *t = trim(buf);
+            if (*t == '[') {
+                in_top = 0;
+            } else if (in_top && strncmp(t, "model", 5) == 0) {
+                char *eq = strchr(t, '=');
+                if (eq && trim(t + 0)[5] != 0 && (isspace((unsigned char)t[5]) || t[5] == '=')) {
+                    snprintf(name, sizeof name, "%s", trim(eq + 1));
+                    found_line = line;
+                }
+            }
+        }
+        s = nl ? nl + 1 : s + len;
+    }
+    if (!found_line) {
+        return fail(P, 0, "model", "missing: name the robot at the top of the file, e.g. 'model = %s'",
+                    n_models ? models[0].name : "arm5");
+    }
+    for (int k = 0; k < n_models; k++) {
+        if (strcmp(models[k].name, name) == 0) {
+            *out = models[k].model;
+            return 0;
+        }
+    }
+    char list[512] = "";
+    for (int k = 0; k < n_models; k++) {
+        const size_t used = strlen(list);
+        snprintf(list + used, sizeof list - used, "%s%s", k ? ", " : "", models[k].name);
+    }
+    return fail(P, found_line, "model", "unknown model '%s' (linked into this program: %s)", name, list);
+}
+
+static int read_lines(parse_t *P, const char *text, const rtd_model_t *m)
+{
+    int line = 0;
+    sec_t sec = S_TOP;
+    int joint = -1;
+    const char *s = text;
+    while (*s) {
+        line++;
+        const char *nl = strchr(s, '\n');
+        const size_t len = nl ? (size_t)(nl - s) : strlen(s);
+        char buf[MAX_VAL + 128];
+        if (len >= sizeof buf) {
+            return fail(P, line, NULL, "line longer than %zu characters", sizeof buf - 1);
+        }
+        memcpy(buf, s, len);
+        buf[len] = 0;
+        s = nl ? nl + 1 : s + len;
+        for (size_t k = 0; k < len; k++) {
+            if (buf[k] == 0 || (!isprint((unsigned char)buf[k]) && buf[k] != '\t' && buf[k] != '\r')) {
+                return fail(P, line, NULL, "a control character or a byte outside ASCII (code %u)", (unsigned char)buf[k]);
+            }
+        }
+        char *hash = strchr(buf, '#');
+        if (hash) *hash = 0;
+        char *t = trim(buf);
+        if (!*t) continue;
+        if (*t == '[') {
+            char *close = strchr(t, ']');
+            if (!close || *trim(close + 1)) {
+                return fail(P, line, NULL, "a section header is '[name]' alone on its line");
+            }
+            *close = 0;
+            char *name = trim(t + 1);
+            if (strcmp(name, "supervisor") == 0) {
+                sec = S_SUP;
+            } else if (strcmp(name, "trajectory") == 0) {
+                sec = S_TRAJ;
+            } else if (strncmp(name, "joint", 5) == 0 && isspace((unsigned char)name[5])) {
+                char *jn = trim(name + 5);
+                joint = model_joint(m, jn);
+                if (joint < 0) {
+                    char list[512];
+                    joint_list(m, list, sizeof list);
+                    return fail(P, line, NULL, "section [joint %s]: model '%s' has no joint '%s' (its joints: %s)", jn,
+                                m->name, jn, list);
+                }
+                if (P->joint_line[joint]) {
+                    return fail(P, line, NULL, "section [joint %s] repeated (first on line %d)", jn, P->joint_line[joint]);
+                }
+                P->joint_line[joint] = line;
+                sec = S_JOINT;
+            } else {
+                return fail(P, line, NULL, "unknown section [%s] (sections: [supervisor], [joint NAME], [trajectory])", name);
+            }
+            continue;
+        }
+        char *eq = strchr(t, '=');
+        if (!eq) {
+            return fail(P, line, NULL, "expected 'key = value' or '[section]', got '%s'", t);
+        }
+        *eq = 0;
+        char *key = trim(t), *val = trim(eq + 1);
+        if (!*key) {
+            return fail(P, line, NULL, "a key is missing before '='");
+        }
+        const int k = find_key(sec, key);
+        if (k < 0) {
+            const int other = find_key(S_TOP, key) >= 0 ? S_TOP : find_key(S_SUP, key) >= 0 ? S_SUP
+                              : find_key(S_JOINT, key) >= 0 ? S_JOINT : find_key(S_TRAJ, key) >= 0 ? S_TRAJ : -1;
+            if (other >= 0) {
+                return fail(P, line, key, "unknown in %s%s%s; it belongs %s%s%s", sec == S_TOP ? "the top of the file" : "[",
+                            sec == S_TOP ? "" : SEC_NAME[sec], sec == S_TOP ? "" : "]",
+                            other == S_TOP ? "at the top of the file" : "in [", other == S_TOP ? "" : SEC_NAME[other],
+                            other == S_TOP ? "" : "]");
+            }
+            return fail(P, line, key, "unknown key (rtd-ctl --help-config lists every key)");
+        }
+        if (!*val) {
+            return fail(P, line, key, "no value");
+        }
+        if (strcmp(key, "waypoint") != 0) {
+            for (int i = 0; i < P->n; i++) {
+                if (P->e[i].key == k && P->e[i].sec == sec && (sec != S_JOINT || P->e[i].joint == joint)) {
+                    return fail(P, line, key, "given twice (first on line %d)", P->e[i].line);
+                }
+            }
+        }
+        if (P->n >= MAX_ENTRIES) {
+            return fail(P, line, key, "more than %d settings", MAX_ENTRIES);
+        }
+        entry_t *e = &P->e[P->n++];
+        e->line = line;
+        e->sec = sec;
+        e->joint = sec == S_JOINT ? joint : -1;
+        e->key = k;
+        snprintf(e->val, sizeof e->val, "%s", val);
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------------ pass 2: the values */
+
+static int num(parse_t *P, const entry_t *e, double *out)
+{
+    char *end;
+    errno = 0;
+    const double d = strtod(e->val, &end);
+    if (end == e->val || *trim(end) || errno == ERANGE || !isfinite(d)) {
+        return fail(P, e->line, KEYS[e->key].key, "not a finite number: '%s'", e->val);
+    }
+    *out = d;
+    return 0;
+}
+
+static int integer(parse_t *P, const entry_t *e, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    const long v = strtol(e->val, &end, 0);
+    if (end == e->val || *trim(end) || errno == ERANGE) {
+        return fail(P, e->line, KEYS[e->key].key, "not an integer: '%s'", e->val);
+    }
+    if (v < lo || v > hi) {
+        return fail(P, e->line, KEYS[e->key].key, "%ld is out of range %ld..%ld", v, lo, hi);
+    }
+    *out = v;
+    return 0;
+}
+
+static int yesno(parse_t *P, const entry_t *e, int *out)
+{
+    if (!strcmp(e->val, "yes") || !strcmp(e->val, "true") || !strcmp(e->val, "1")) {
+        *out = 1;
+    } else if (!strcmp(e->val, "no") || !strcmp(e->val, "false") || !strcmp(e->val, "0")) {
+        *out = 0;
+    } else {
+        return fail(P, e->line, KEYS[e->key].key, "expected yes or no, got '%s'", e->val);
+    }
+    return 0;
+}
+
+#define KEY(e) (KEYS[(e)->key].key)
+#define IS(e, name) (strcmp(KEY(e), name) == 0)
+#define R(x) rtd_from_double(x)
+
+static int apply_top(parse_t *P, const entry_t *e, rtd_ctl_config_t *c)
+{
+    double d;
+    long v;
+    int b = 0;
+    if (IS(e, "model")) return 0; /* found in the first pass */
+    if (IS(e, "rate_hz")) {
+        if (integer(P, e, 1, 100000, &v)) return -1;
+        c->rate_hz = (int)v;
+    } else if (IS(e, "controller")) {
+        static const char *const names[] = { "gravity", "pd", "computed_torque", "mit" };
+        int k = 0;
+        while (k < 4 && strcmp(e->val, names[k])) k++;
+        if (k == 4) return fail(P, e->line, KEY(e), "expected gravity, pd, computed_torque or mit, got '%s'", e->val);
+        c->params.law = (rtd_law_t)k;
+    } else if (IS(e, "friction")) {
+        if (yesno(P, e, &b)) return -1;
+        c->params.dyn_flags = b ? RTD_DYN_FRICTION : 0;
+    } else if (IS(e, "priority")) {
+        if (integer(P, e, 0, 99, &v)) return -1;
+        c->priority = (int)v;
+    } else if (IS(e, "cpu")) {
+        if (integer(P, e, -1, 1023, &v)) return -1;
+        c->cpu = (int)v;
+    } else if (IS(e, "duration_s")) {
+        if (num(P, e, &d)) return -1;
+        if (!(d >= 0)) return fail(P, e->line, KEY(e), "%s must be >= 0", e->val);
+        c->duration_s = d;
+    } else if (IS(e, "stop_ms")) {
+        if (integer(P, e, 0, 60000, &v)) return -1;
+        c->stop_ms = (int)v;
+    } else if (IS(e, "bitrate")) {
+        if (integer(P, e, 10000, 8000000, &v)) return -1;
+        c->bitrate = (uint32_t)v;
+    } else if (IS(e, "bus_load_warn") || IS(e, "bus_load_max")) {
+        if (integer(P, e, 1, 100, &v)) return -1;
+        if (IS(e, "bus_load_warn")) c->load_warn_pct = (int)v;
+        else c->load_max_pct = (int)v;
+    }
+    return 0;
+}
+
+static int apply_sup(parse_t *P, const entry_t *e, rtd_ctl_config_t *c)
+{
+    rtd_sup_params_t *s = &c->params.sup;
+    long v;
+    double d;
+    uint16_t *u = IS(e, "miss_stop") ? &s->miss_stop : IS(e, "miss_disable") ? &s->miss_disable
+                  : IS(e, "fresh_needed") ? &s->fresh_needed : IS(e, "txfail_stop") ? &s->txfail_stop
+                  : IS(e, "txfail_disable") ? &s->txfail_disable : IS(e, "overrun_stop") ? &s->overrun_stop : NULL;
+    if (u) {
+        if (integer(P, e, 1, 60000, &v)) return -1;
+        *u = (uint16_t)v;
+        return 0;
+    }
+    if (num(P, e, &d)) return -1;
+    if (IS(e, "overrun_ratio")) {
+        if (!(d > 1)) return fail(P, e->line, KEY(e), "%s must be above 1", e->val);
+        c->params.overrun_ratio = R(d);
+    } else if (IS(e, "ramp_s")) {
+        if (!(d >= 0)) return fail(P, e->line, KEY(e), "%s must be >= 0", e->val);
+        s->ramp_s = R(d);
+    } else if (IS(e, "jump_factor")) {
+        if (!(d > 0)) return fail(P, e->line, KEY(e), "%s must be above 0", e->val);
+        c->params.jump_factor = R(d);
+    } else if (IS(e, "pos_margin")) {
+        if (!(d >= 0)) return fail(P, e->line, KEY(e), "%s must be >= 0", e->val);
+        c->params.pos_margin = R(d);
+    } else if (IS(e, "vel_stop_ratio")) {
+        if (!(d >= 1)) return fail(P, e->line, KEY(e), "%s must be >= 1", e->val);
+        c->params.vel_stop_ratio = R(d);
+    }
+    return 0;
+}
+
+static const entry_t *find(const parse_t *P, const sec_t sec, const int joint, const char *key)
+{
+    for (int i = 0; i < P->n; i++) {
+        const entry_t *e = &P->e[i];
+        if (e->sec == sec && (sec != S_JOINT || e->joint == joint) && IS(e, key)) return e;
+    }
+    return NULL;
+}
+
+static int bus_index(rtd_ctl_config_t *c, const char *name)
+{
+    for (int b = 0; b < c->n_bus; b++) {
+        if (strcmp(c->bus[b], name) == 0) return b;
+    }
+    if (c->n_bus >= RTD_CAN_MAX_BUSES) return -1;
+    snprintf(c->bus[c->n_bus], sizeof c->bus[0], "%s", name);
+    return c->n_bus++;
+}
+
+/* One joint: drive first (the ranges bound other keys), then the rest. */
+static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
+{
+    const char *jn = c->model->links[j].name;
+    rtd_mit_joint_t *mj = &c->joints[j];
+    rtd_ctl_joint_t *J = &c->params.joint[j];
+    double d;
+    long v;
+    if (!P->joint_line[j]) {
+        return fail(P, 0, NULL, "no section [joint %s]: every joint of model '%s' needs its bus and CAN id", jn, c->model->name);
+    }
+    const entry_t *e;
+    static const char *const req[] = { "bus", "can_id" };
+    for (int k = 0; k < 2; k++) {
+        if (!find(P, S_JOINT, j, req[k])) {
+            return fail(P, P->joint_line[j], req[k], "missing in [joint %s]", jn);
+        }
+    }
+    /* drive ranges */
+    double pm = 12.5, vm = 50, tm = 18, kpm = 500, kdm = 5;
+    if ((e = find(P, S_JOINT, j, "drive"))) {
+#define DRIVE_CASE(NAME, p, vv, t, kp, kd) \
+    else if (strcmp(e->val, #NAME) == 0) { pm = p; vm = vv; tm = t; kpm = kp; kdm = kd; }
+        if (0) {
+        }
+        RTD_MIT_MODELS(DRIVE_CASE)
+        else {
+            return fail(P, e->line, KEY(e), "unknown drive '%s' (known: AK80_9, AK10_9, AK80_64)", e->val);
+        }
+#undef DRIVE_CASE
+    }
+    static const char *const rk[] = { "p_max", "v_max", "t_max", "kp_max", "kd_max" };
+    double *rv[] = { &pm, &vm, &tm, &kpm, &kdm };
+    for (int k = 0; k < 5; k++) {
+        if ((e = find(P, S_JOINT, j, rk[k]))) {
+            if (num(P, e, rv[k])) return -1;
+            if (!(*rv[k] > 0)) return fail(P, e->line, rk[k], "%s must be above 0", e->val);
+        }
+    }
+    mj->range.p_min = R(-pm), mj->range.p_max = R(pm);
+    mj->range.v_min = R(-vm), mj->range.v_max = R(vm);
+    mj->range.t_min = R(-tm), mj->range.t_max = R(tm);
+    mj->range.kp_min = R(0), mj->range.kp_max = R(kpm);
+    mj->range.kd_min = R(0), mj->range.kd_max = R(kdm);
+    mj->reply_id = 0;
+    mj->reply_len = 8;
+    mj->sign = 1;
+    mj->q_zero = R(0);
+    for (int i = 0; i < P->n; i++) {
+        e = &P->e[i];
+        if (e->sec != S_JOINT || e->joint != j) continue;
+        if (IS(e, "bus")) {
+            const int b = bus_index(c, e->val);
+            if (b < 0) return fail(P, e->line, KEY(e), "more than %d buses", RTD_CAN_MAX_BUSES);
+            if (strlen(e->val) >= RTD_CAN_IFNAME_MAX) return fail(P, e->line, KEY(e), "interface name longer than %d", RTD_CAN_IFNAME_MAX - 1);
+            mj->bus = (uint8_t)b;
+        } else if (IS(e, "can_id")) {
+            if (integer(P, e, 1, 0x7FF, &v)) return -1;
+            mj->can_id = (uint16_t)v;
+        } else if (IS(e, "reply_id")) {
+            if (integer(P, e, 0, 0x7FF, &v)) return -1;
+            mj->reply_id = (uint16_t)v;
+        } else if (IS(e, "reply_len")) {
+            if (integer(P, e, 6, 8, &v)) return -1;
+            if (v == 7) return fail(P, e->line, KEY(e), "7: replies have 6 or 8 bytes");
+            mj->reply_len = (uint8_t)v;
+        } else if (IS(e, "sign")) {
+            if (integer(P, e, -1, 1, &v)) return -1;
+            if (v == 0) return fail(P, e->line, KEY(e), "0: the sign is 1 or -1");
+            mj->sign = (int8_t)v;
+        } else if (IS(e, "zero")) {
+            if (num(P, e, &d)) return -1;
+            mj->q_zero = R(d);
+        } else if (IS(e, "kp") || IS(e, "kd") || IS(e, "stop_kd")) {
+            if (num(P, e, &d)) return -1;
+            if (!(d >= 0)) return fail(P, e->line, KEY(e), "%s must be >= 0", e->val);
+            if (IS(e, "kp")) J->kp = R(d);
+            else if (IS(e, "kd")) J->kd = R(d);
+            else J->stop_kd = R(d);
+        } else if (IS(e, "tau_max") || IS(e, "tau_step") || IS(e, "qd_max") || IS(e, "traj_vel") || IS(e, "traj_acc")) {
+            if (num(P, e, &d)) return -1;
+            if (!(d > 0)) return fail(P, e->line, KEY(e), "%s must be above 0", e->val);
+            if (IS(e, "tau_max")) J->lim.tau_max = R(d);
+            else if (IS(e, "tau_step")) J->lim.step_max = R(d);
+            else if (IS(e, "qd_max")) J->lim.qd_max = R(d);
+            else if (IS(e, "traj_vel")) J->traj_qd_max = R(d);
+            else J->traj_qdd_max = R(d);
+        } else if (IS(e, "q_min") || IS(e, "q_max") || IS(e, "temp_warn") || IS(e, "temp_max")) {
+            if (num(P, e, &d)) return -1;
+            if (IS(e, "q_min")) J->lim.q_min = R(d);
+            else if (IS(e, "q_max")) J->lim.q_max = R(d);
+            else if (IS(e, "temp_warn")) J->lim.temp_warn_c = R(d);
+            else J->lim.temp_max_c = R(d);
+        } else if (IS(e, "derate_min")) {
+            if (num(P, e, &d)) return -1;
+            if (!(d >= 0 && d <= 1)) return fail(P, e->line, KEY(e), "%s must be in 0..1", e->val);
+            J->lim.derate_min = R(d);
+        }
+    }
+    /* limits that depend on each other, named by the key that breaks them */
+    const entry_t *et;
+    if (rtd_to_double(J->lim.tau_max) > tm + 1e-9) {
+        et = find(P, S_JOINT, j, "tau_max");
+        return fail(P, et ? et->line : P->joint_line[j], "tau_max", "%g N m%s is above the drive's t_max %g N m",
+                    rtd_to_double(J->lim.tau_max), et ? "" : " (the model's limit)", tm);
+    }
+    if (rtd_to_double(J->stop_kd) > kdm) {
+        et = find(P, S_JOINT, j, "stop_kd");
+        return fail(P, et ? et->line : P->joint_line[j], "stop_kd", "%g is above the drive's kd_max %g", rtd_to_double(J->stop_kd), kdm);
+    }
+    if (c->params.law == RTD_LAW_MIT && (rtd_to_double(J->kp) > kpm || rtd_to_double(J->kd) > kdm)) {
+        et = find(P, S_JOINT, j, rtd_to_double(J->kp) > kpm ? "kp" : "kd");
+        return fail(P, et ? et->line : P->joint_line[j], rtd_to_double(J->kp) > kpm ? "kp" : "kd",
+                    "with controller = mit the gains run on the drive: at most kp_max %g, kd_max %g", kpm, kdm);
+    }
+    if (!(rtd_to_double(J->lim.q_min) < rtd_to_double(J->lim.q_max))) {
+        et = find(P, S_JOINT, j, "q_max");
+        return fail(P, et ? et->line : P->joint_line[j], "q_max", "q_min %g is not below q_max %g", rtd_to_double(J->lim.q_min),
+                    rtd_to_double(J->lim.q_max));
+    }
+    if (!(rtd_to_double(J->lim.temp_warn_c) < rtd_to_double(J->lim.temp_max_c))) {
+        et = find(P, S_JOINT, j, "temp_max");
+        return fail(P, et ? et->line : P->joint_line[j], "temp_max", "temp_warn %g is not below temp_max %g",
+                    rtd_to_double(J->lim.temp_warn_c), rtd_to_double(J->lim.temp_max_c));
+    }
+    if (rtd_to_double(J->traj_qd_max) > rtd_to_double(J->lim.qd_max) || rtd_to_double(J->traj_qd_max) > vm) {
+        et = find(P, S_JOINT, j, "traj_vel");
+        return fail(P, et ? et->line : P->joint_line[j], "traj_vel", "%g is above qd_max %g or the drive's v_max %g",
+                    rtd_to_double(J->traj_qd_max), rtd_to_double(J->lim.qd_max), vm);
+    }
+    /* the soft limits follow the hard ones when those were changed */
+    J->q_soft_min = R(fmax(rtd_to_double(J->q_soft_min), rtd_to_double(J->lim.q_min)));
+    J->q_soft_max = R(fmin(rtd_to_double(J->q_soft_max), rtd_to_double(J->lim.q_max)));
+    if (!(rtd_to_double(J->q_soft_min) < rtd_to_double(J->q_soft_max))) {
+        J->q_soft_min = J->lim.q_min;
+        J->q_soft_max = J->lim.q_max;
+    }
+    /* plausible feedback: the drive's ranges */
+    J->plaus_qd_max = R(vm * 1.001);
+    J->plaus_tau_max = R(tm * 1.001);
+    J->q_res = R(2 * pm / 65535.0);
+    return 0;
+}
+
+static int apply_traj(parse_t *P, rtd_ctl_config_t *c)
+{
+    const int n = c->model->n;
+    for (int i = 0; i < P->n; i++) {
+        const entry_t *e = &P->e[i];
+        if (e->sec != S_TRAJ) continue;
+        if (c->n_wp >= RTD_TRAJ_MAX_WP) return fail(P, e->line, KEY(e), "more than %d waypoints", RTD_TRAJ_MAX_WP);
+        const char *s = e->val;
+        for (int j = 0; j < n; j++) {
+            char *end;
+            errno = 0;
+            const double d = strtod(s, &end);
+            if (end == s) {
+                return fail(P, e->line, KEY(e), "%d values for %d joints (model '%s')", j, n, c->model->name);
+            }
+            if (errno == ERANGE || !isfinite(d)) return fail(P, e->line, KEY(e), "value %d is not a finite number", j + 1);
+            const rtd_ctl_joint_t *J = &c->params.joint[j];
+            if (d < rtd_to_double(J->q_soft_min) || d > rtd_to_double(J->q_soft_max)) {
+                return fail(P, e->line, KEY(e), "value %d (%g, joint %s) is outside its soft limits [%g, %g]", j + 1, d,
+                            c->model->links[j].name, rtd_to_double(J->q_soft_min), rtd_to_double(J->q_soft_max));
+            }
+            c->wp[c->n_wp * n + j] = R(d);
+            s = end;
+        }
+        if (*trim((char *)s)) return fail(P, e->line, KEY(e), "more than %d values (model '%s' has %d joints)", n, c->model->name, n);
+        c->n_wp++;
+    }
+    return 0;
+}
+
+int rtd_ctl_config_parse(const char *path, const char *text, const rtd_ctl_model_entry_t *models, const int n_models,
+                         rtd_ctl_config_t *cfg, char *err, const size_t errlen)
+{
+    static entry_t entries[MAX_ENTRIES];
+    parse_t P = { .path = path, .err = err, .errlen = errlen, .e = entries, .n = 0 };
+    memset(cfg, 0, sizeof *cfg);
+    if (find_model(&P, text, models, n_models, &cfg->model)) return -1;
+    int bad;
+    if (rtd_model_check(cfg->model, &bad) != RTD_OK) {
+        return fail(&P, 0, "model", "model '%s' fails its check at link %d", cfg->model->name, bad);
+    }
+    rtd_ctl_params_default(&cfg->params, cfg->model);
+    cfg->rate_hz = 1000;
+    cfg->priority = 80;
+    cfg->cpu = -1;
+    cfg->stop_ms = 200;
+    cfg->bitrate = 1000000;
+    cfg->load_warn_pct = 70;
+    cfg->load_max_pct = 90;
+    if (read_lines(&P, text, cfg->model)) return -1;
+    for (int i = 0; i < P.n; i++) {
+        const entry_t *e = &P.e[i];
+        if ((e->sec == S_TOP && apply_top(&P, e, cfg)) || (e->sec == S_SUP && apply_sup(&P, e, cfg))) return -1;
+    }
+    cfg->params.period = R(1.0 / cfg->rate_hz);
+    for (int j = 0; j < cfg->model->n; j++) {
+        if (apply_joint(&P, j, cfg)) return -1;
+    }
+    if (apply_traj(&P, cfg)) return -1;
+    const rtd_sup_params_t *s = &cfg->params.sup;
+    if (s->miss_disable < s->miss_stop) {
+        const entry_t *e = find(&P, S_SUP, -1, "miss_disable");
+        return fail(&P, e ? e->line : 0, "miss_disable", "%d is below miss_stop %d", s->miss_disable, s->miss_stop);
+    }
+    if (s->txfail_disable < s->txfail_stop) {
+        const entry_t *e = find(&P, S_SUP, -1, "txfail_disable");
+        return fail(&P, e ? e->line : 0, "txfail_disable", "%d is below txfail_stop %d", s->txfail_disable, s->txfail_stop);
+    }
+    const char *what;
+    int joint;
+    if (rtd_ctl_params_check(&cfg->params, cfg->model, &what, &joint) != RTD_OK) {
+        return fail(&P, joint >= 0 ? P.joint_line[joint] : 0, what, "invalid%s%s", joint >= 0 ? " in [joint " : "",
+                    joint >= 0 ? cfg->model->links[joint].name : "");
+    }
+    if (rtd_mit_config_check(cfg->joints, cfg->model->n, &bad) != RTD_OK) {
+        const entry_t *e = bad >= 0 ? find(&P, S_JOINT, bad, "can_id") : NULL;
+        return fail(&P, e ? e->line : 0, "can_id", "the CAN ids clash: two joints on one bus with the same can_id, or a can_id "
+                    "equal to a reply_id%s%s", bad >= 0 ? " (joint " : "", bad >= 0 ? cfg->model->links[bad].name : "");
+    }
+    rtd_mit_load_cfg_t lc = { cfg->bitrate, (uint32_t)cfg->rate_hz, (uint32_t)cfg->load_warn_pct * 10000u,
+                              (uint32_t)cfg->load_max_pct * 10000u };
+    rtd_mit_bus_load_t load[RTD_CAN_MAX_BUSES];
+    if (rtd_mit_bus_load(cfg->joints, cfg->model->n, &lc, load) != RTD_OK) {
+        for (int b = 0; b < cfg->n_bus; b++) {
+            if (load[b].over) {
+                return fail(&P, 0, "bus", "bus %s would carry %.1f %% of %u bit/s at %d Hz in the worst case (%u joints; "
+                            "bus_load_max %d %%): spread the joints over more buses or lower rate_hz", cfg->bus[b],
+                            load[b].load_ppm / 1e4, cfg->bitrate, cfg->rate_hz, load[b].joints, cfg->load_max_pct);
+            }
+        }
+    }
+    return 0;
+}
+
+int rtd_ctl_config_load(const char *path, const rtd_ctl_model_entry_t *models, const int n_models, rtd_ctl_config_t *cfg,
+                        char *err, const size_t errlen)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    static char text[1 << 20];
+    const size_t len = fread(text, 1, sizeof text - 1, f);
+    const int too_big = !feof(f);
+    fclose(f);
+    if (too_big) {
+        snprintf(err, errlen, "%s: larger than %zu bytes", path, sizeof text - 1);
+        return -1;
+    }
+    text[len] = 0;
+    if (strlen(text) != len) {
+        snprintf(err, errlen, "%s: contains a NUL byte", path);
+        return -1;
+    }
+    return rtd_ctl_config_parse(path, text, models, n_models, cfg, err, errlen);
+}

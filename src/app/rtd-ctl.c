@@ -1,0 +1,296 @@
+/*
+ * rtd-ctl - the control loop: drives on SocketCAN (MIT protocol), one configuration file.
+ *
+ * Start-up (may block, may allocate nothing): configuration, transport, context, real-time set
+ * up, then the loop (rtd/loop.h). At SIGINT / SIGTERM or the end of duration_s: a controlled
+ * stop for stop_ms, exit motor mode on every drive, and the timing report.
+ */
+#define _GNU_SOURCE
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "ctl_config.h"
+#include "ctl_models.h"
+#include "rtd/loop.h"
+#include "rtd/mit_transport.h"
+
+static const char USAGE[] =
+    "usage: rtd-ctl --config FILE [--check] [--duration S] [--rate HZ] [--no-rt]\n"
+    "       rtd-ctl --help | --help-config\n"
+    "\n"
+    "The control loop of rtdyn: reads every drive's reply, judges it, runs the supervisor, the\n"
+    "controller, the limits and the torque rate limiter, and sends one MIT command frame per joint\n"
+    "on SocketCAN, once per period, released by clock_nanosleep(TIMER_ABSTIME) on CLOCK_MONOTONIC.\n"
+    "\n"
+    "options:\n"
+    "  --config FILE   the configuration (required): model, joint-to-bus map, CAN ids, drive ranges,\n"
+    "                  gains, limits, rate, fault-table numbers, waypoints. Read once; any error names\n"
+    "                  the file, line and key, and rtd-ctl exits with status 2.\n"
+    "  --check         check the configuration, print the plan (joints, buses, bus load, limits)\n"
+    "                  and exit without opening any bus.\n"
+    "  --duration S    run S seconds, then stop (overrides duration_s; 0 = until a signal).\n"
+    "  --rate HZ       control rate (overrides rate_hz).\n"
+    "  --no-rt         do not ask for SCHED_FIFO or mlockall (the report says what the loop got).\n"
+    "  --help          this text.\n"
+    "  --help-config   every configuration key with its unit, default and meaning.\n"
+    "\n"
+    "At SIGINT or SIGTERM: controlled stop (gravity compensation, damping on the drives) for\n"
+    "stop_ms, exit motor mode on every drive, then the timing report (wake-up latency, compute\n"
+    "time, receive-to-send latency, period jitter: min, p50, p99, p99.9, max; overruns).\n"
+    "\n"
+    "exit status: 0 stopped on request with no latched fault; 1 a fault was latched during the run;\n"
+    "2 usage or configuration error; 3 the buses could not be opened.\n";
+
+static volatile sig_atomic_t g_stop;
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
+
+/* Everything lives in static storage: allocated and touched before the first period. */
+static rtd_ctl_config_t g_cfg;
+static rtd_ctl_t g_ctl;
+static rtd_mit_transport_t g_tr;
+static rtd_loop_t g_loop;
+
+typedef struct {
+    const rtd_ctl_config_t *cfg;
+    int submitted;
+    int shutdown;   /* 1: request a stop once; 2: request disable once */
+} hook_t;
+
+static void hook(void *ctx, const rtd_ctl_t *ctl, rtd_ctl_in_t *next)
+{
+    hook_t *h = ctx;
+    if (h->shutdown == 1) {
+        next->stop = 1;
+        h->shutdown = 3;
+    } else if (h->shutdown == 2) {
+        next->disable = 1;
+        h->shutdown = 3;
+    }
+    /* the configured trajectory, once the arm is up and the ramp-in is done */
+    if (!h->submitted && h->cfg->n_wp > 0 && ctl->sup.state == RTD_SUP_RUN && rtd_ge(ctl->sup.ramp, rtd_one())) {
+        next->wp = h->cfg->wp;
+        next->wp_count = h->cfg->n_wp;
+        h->submitted = 1;
+    }
+}
+
+static void print_stat(const char *name, const rtd_tstats_t *s)
+{
+    if (s->count == 0) {
+        printf("  %-22s (no samples)\n", name);
+        return;
+    }
+    printf("  %-22s %9.1f %9.1f %9.1f %9.1f %9.1f   (%llu samples)\n", name, s->min / 1e3,
+           rtd_tstats_percentile(s, 500000) / 1e3, rtd_tstats_percentile(s, 990000) / 1e3,
+           rtd_tstats_percentile(s, 999000) / 1e3, s->max / 1e3, (unsigned long long)s->count);
+}
+
+static int in_vm(void)
+{
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    char line[512];
+    int vm = 0;
+    while (f && fgets(line, sizeof line, f)) {
+        if (strncmp(line, "flags", 5) == 0 && strstr(line, " hypervisor")) vm = 1;
+    }
+    if (f) fclose(f);
+    return vm;
+}
+
+static void print_plan(const rtd_ctl_config_t *c, const char *path)
+{
+    static const char *const laws[] = { "gravity", "pd", "computed_torque", "mit" };
+    printf("rtd-ctl: %s: model %s (%d joints), %d Hz, controller %s%s\n", path, c->model->name, c->model->n, c->rate_hz,
+           laws[c->params.law], c->params.dyn_flags ? " with friction" : "");
+    for (int j = 0; j < c->model->n; j++) {
+        const rtd_mit_joint_t *m = &c->joints[j];
+        const rtd_ctl_joint_t *J = &c->params.joint[j];
+        printf("  joint %-22s bus %-6s id 0x%03x reply 0x%03x/%u  tau_max %6.1f N m  step %.2f N m  qd_max %5.2f  kp %g kd %g\n",
+               c->model->links[j].name, c->bus[m->bus], m->can_id, m->reply_id, m->reply_len,
+               rtd_to_double(J->lim.tau_max), rtd_to_double(J->lim.step_max), rtd_to_double(J->lim.qd_max),
+               rtd_to_double(J->kp), rtd_to_double(J->kd));
+    }
+    rtd_mit_load_cfg_t lc = { c->bitrate, (uint32_t)c->rate_hz, (uint32_t)c->load_warn_pct * 10000u,
+                              (uint32_t)c->load_max_pct * 10000u };
+    rtd_mit_bus_load_t load[RTD_CAN_MAX_BUSES];
+    if (rtd_mit_bus_load(c->joints, c->model->n, &lc, load) != RTD_OK) printf("  bus load above the limit (see below)\n");
+    for (int b = 0; b < c->n_bus; b++) {
+        printf("  bus %-6s %u joints, worst case %u bit/period, %.1f %% of %u bit/s%s\n", c->bus[b], load[b].joints,
+               load[b].bits_per_period, load[b].load_ppm / 1e4, c->bitrate, load[b].warn ? "  (warning: above bus_load_warn)" : "");
+    }
+    if (c->n_wp) printf("  trajectory: %d waypoints after the ramp-in\n", c->n_wp);
+}
+
+static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const rtd_ctl_config_t *c)
+{
+    const rtd_loop_stats_t *s = &L->st;
+    const rtd_ctl_diag_t *d = &L->ctl->diag;
+    int vcan = 1;
+    for (int b = 0; b < c->n_bus; b++) vcan = vcan && strncmp(c->bus[b], "vcan", 4) == 0;
+    printf("\nrtd-ctl timing report\n");
+    printf("  kernel %s; preemption %s\n", rt->kernel, rt->preempt);
+    if (rt->fifo_priority) {
+        printf("  scheduling SCHED_FIFO priority %d\n", rt->fifo_priority);
+    } else {
+        printf("  scheduling SCHED_OTHER (SCHED_FIFO %s%s%s)\n", rt->want_fifo ? "refused: " : "not asked",
+               rt->want_fifo ? strerror(rt->fifo_errno) : "", "");
+    }
+    printf("  memory %s\n", rt->mlocked ? "locked (mlockall)" : "NOT locked");
+    if (rt->cpu >= 0) printf("  pinned to CPU %d\n", rt->cpu);
+    printf("  running on %s%s\n", vcan ? "vcan" : "CAN interfaces", in_vm() ? ", in a virtual machine" : "");
+    const double run_s = (double)(s->last_ns - s->first_ns) * 1e-9;
+    printf("  run %.3f s, %llu periods of %.0f us\n", run_s, (unsigned long long)s->periods, 1e6 / c->rate_hz);
+    printf("  %-22s %9s %9s %9s %9s %9s   (us)\n", "", "min", "p50", "p99", "p99.9", "max");
+    print_stat("wake-up latency", &s->wake);
+    print_stat("compute (step)", &s->compute);
+    print_stat("receive-to-send", &s->rx_to_tx);
+    print_stat("period jitter", &s->jitter);
+    printf("  overruns %llu (longest run %llu), skipped releases %llu\n", (unsigned long long)s->overruns,
+           (unsigned long long)s->overrun_run_max, (unsigned long long)s->skipped);
+    printf("\nsupervisor: %s, faults latched 0x%04x (first: %s)\n", rtd_sup_state_name(L->ctl->sup.state),
+           L->ctl->sup.faults, rtd_sup_fault_name(L->ctl->sup.first_fault));
+    printf("  periods with a joint missing %u, held %u; good in the last %u periods: %u\n", d->miss_periods,
+           d->hold_periods, d->window, d->good_last100);
+    for (int j = 0; j < c->model->n; j++) {
+        if (d->missing[j] || d->stale[j] || d->repeated[j] || d->jump[j] || d->range[j] || d->drive_err[j] || d->over_temp[j]) {
+            printf("  joint %-22s missing %u stale %u repeated %u jump %u range %u drive-error %u over-temp %u\n",
+                   c->model->links[j].name, d->missing[j], d->stale[j], d->repeated[j], d->jump[j], d->range[j],
+                   d->drive_err[j], d->over_temp[j]);
+        }
+    }
+    printf("  torque clamped %u, rate-limited %u, position-blocked %u, velocity-blocked %u, derated %u, non-finite %u\n",
+           d->clamped, d->rate_limited, d->pos_blocked, d->vel_blocked, d->derated, d->nonfinite);
+    printf("  trajectories accepted %u, rejected %u; transmit refused %u periods (%llu frames), link down %u, bus-off %u, "
+           "error-passive %u, overrunning periods %u\n", d->traj_accepted, d->traj_rejected, d->tx_refused,
+           (unsigned long long)s->tx_refused, d->link_down, d->bus_off, d->error_passive, d->overruns);
+    const rtd_mit_diag_t *m = &g_tr.diag;
+    printf("  frames: replies accepted %u; rejected: error %u, rtr %u, extended %u, foreign id %u, unknown drive %u, "
+           "bad length %u; commands clamped %u, non-finite %u; receive budget reached %u\n", m->rx_ok, m->rx_error_frame,
+           m->rx_rtr, m->rx_eff, m->rx_foreign_id, m->rx_unknown_drive, m->rx_bad_len, m->tx_clamped, m->tx_not_finite,
+           g_tr.rx_budget_hit);
+}
+
+int main(int argc, char **argv)
+{
+    const char *path = NULL;
+    int check = 0, no_rt = 0;
+    double duration = -1;
+    long rate = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(USAGE, stdout);
+            printf("\nmodels linked into this program:");
+            for (int k = 0; k < rtd_ctl_n_models; k++) printf(" %s", rtd_ctl_models[k].name);
+            printf("\n");
+            return 0;
+        } else if (!strcmp(a, "--help-config")) {
+            printf("rtd-ctl configuration: 'key = value' lines, '# comments', sections [supervisor], [joint NAME],\n"
+                   "[trajectory]. Every key:\n");
+            rtd_ctl_config_help(stdout);
+            return 0;
+        } else if (!strcmp(a, "--config") && i + 1 < argc) {
+            path = argv[++i];
+        } else if (!strcmp(a, "--check")) {
+            check = 1;
+        } else if (!strcmp(a, "--no-rt")) {
+            no_rt = 1;
+        } else if (!strcmp(a, "--duration") && i + 1 < argc) {
+            char *end;
+            duration = strtod(argv[++i], &end);
+            if (*end || !(duration >= 0)) {
+                fprintf(stderr, "rtd-ctl: --duration: '%s' is not a number of seconds >= 0\n", argv[i]);
+                return 2;
+            }
+        } else if (!strcmp(a, "--rate") && i + 1 < argc) {
+            char *end;
+            rate = strtol(argv[++i], &end, 10);
+            if (*end || rate < 1 || rate > 100000) {
+                fprintf(stderr, "rtd-ctl: --rate: '%s' is not a rate in Hz (1..100000)\n", argv[i]);
+                return 2;
+            }
+        } else {
+            fprintf(stderr, "rtd-ctl: unknown or incomplete option '%s'\n%s", a, USAGE);
+            return 2;
+        }
+    }
+    if (!path) {
+        fprintf(stderr, "rtd-ctl: --config FILE is required\n%s", USAGE);
+        return 2;
+    }
+    char err[600];
+    if (rtd_ctl_config_load(path, rtd_ctl_models, rtd_ctl_n_models, &g_cfg, err, sizeof err)) {
+        fprintf(stderr, "rtd-ctl: %s\n", err);
+        return 2;
+    }
+    if (rate) {
+        g_cfg.rate_hz = (int)rate;
+        g_cfg.params.period = rtd_from_double(1.0 / (double)rate);
+    }
+    if (duration >= 0) g_cfg.duration_s = duration;
+    print_plan(&g_cfg, path);
+    if (rtd_ctl_init(&g_ctl, g_cfg.model, &g_cfg.params) != RTD_OK) {
+        fprintf(stderr, "rtd-ctl: %s: the parameters do not pass rtd_ctl_params_check\n", path);
+        return 2;
+    }
+    if (check) {
+        printf("rtd-ctl: %s: configuration ok\n", path);
+        return 0;
+    }
+
+    memcpy(g_tr.joints, g_cfg.joints, sizeof g_cfg.joints);
+    g_tr.n = g_cfg.model->n;
+    for (int b = 0; b < g_cfg.n_bus; b++) g_tr.ifnames[b] = g_cfg.bus[b];
+    g_tr.n_bus = g_cfg.n_bus;
+    const rtd_transport_t tr = rtd_mit_transport(&g_tr);
+    const rtd_err_t oe = tr.ops->open(tr.self);
+    if (oe != RTD_OK) {
+        const int fb = g_tr.can.failed_bus;
+        fprintf(stderr, "rtd-ctl: cannot open %s%s: %s\n", fb >= 0 && fb < g_cfg.n_bus ? "bus " : "the buses",
+                fb >= 0 && fb < g_cfg.n_bus ? g_cfg.bus[fb] : "", rtd_err_str(oe));
+        return 3;
+    }
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
+    rtd_rt_report_t rt;
+    rtd_rt_setup(no_rt ? 0 : g_cfg.priority, no_rt ? -1 : g_cfg.cpu, 256 * 1024, &rt);
+    if (no_rt) rt.want_fifo = 0;
+
+    static hook_t h;
+    h.cfg = &g_cfg;
+    g_loop.ctl = &g_ctl;
+    g_loop.tr = tr;
+    g_loop.clk = rtd_clock_sys;
+    g_loop.period_ns = 1000000000LL / g_cfg.rate_hz;
+    g_loop.stop = &g_stop;
+    g_loop.hook = hook;
+    g_loop.hook_ctx = &h;
+    rtd_loop_prepare(&g_loop);
+    const uint64_t max = g_cfg.duration_s > 0 ? (uint64_t)(g_cfg.duration_s * g_cfg.rate_hz + 0.5) : 0;
+    rtd_loop_run(&g_loop, max);
+
+    /* shutdown: controlled stop, then exit motor mode everywhere */
+    g_loop.stop = NULL;
+    h.shutdown = 1;
+    const uint64_t stop_periods = (uint64_t)g_cfg.stop_ms * (uint64_t)g_cfg.rate_hz / 1000u + 1u;
+    rtd_loop_run(&g_loop, g_loop.st.periods + stop_periods);
+    h.shutdown = 2;
+    rtd_loop_run(&g_loop, g_loop.st.periods + 10);
+    tr.ops->close(tr.self);
+
+    print_report(&rt, &g_loop, &g_cfg);
+    const uint32_t shutdown_bits = RTD_FAULT_STOP_REQ | RTD_FAULT_DISABLE_REQ;
+    return (g_ctl.sup.faults & ~shutdown_bits) ? 1 : 0;
+}

@@ -1,0 +1,102 @@
+/* MIT frames on SocketCAN as an rtd_transport_t (rtd/mit_transport.h). */
+#include <time.h>
+
+#include "rtd/mit_transport.h"
+
+static rtd_err_t mt_open(void *self)
+{
+    rtd_mit_transport_t *t = self;
+    int bad;
+    rtd_err_t err = rtd_mit_config_check(t->joints, t->n, &bad);
+    if (err != RTD_OK) {
+        return err;
+    }
+    for (int j = 0; j < t->n; j++) {
+        rtd_mit_unwrap_reset(&t->unwrap[j]);
+    }
+    if (t->rx_budget <= 0) {
+        t->rx_budget = 4 * t->n + 16;
+    }
+    return rtd_can_open_mit(&t->can, t->ifnames, t->n_bus, t->joints, t->n, t->ops, t->ops_ctx);
+}
+
+static int64_t mt_stamp(void *self)
+{
+    (void)self;
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+static void mt_receive(void *self, rtd_ctl_fb_t *fb, const int n, rtd_bus_status_t *st)
+{
+    rtd_mit_transport_t *t = self;
+    int budget = t->rx_budget;
+    while (budget > 0) {
+        const int got = rtd_can_recv(&t->can, t->rx, budget < RTD_MIT_RX_BATCH ? budget : RTD_MIT_RX_BATCH);
+        if (got <= 0) {
+            break;
+        }
+        budget -= got;
+        for (int k = 0; k < got; k++) {
+            rtd_mit_reply_t r;
+            const int j = rtd_mit_decode_reply(t->joints, t->n, &t->rx[k], &r, &t->diag);
+            if (j < 0 || j >= n) {
+                continue;
+            }
+            fb[j].q = rtd_mit_unwrap(&t->unwrap[j], &t->joints[j], r.p_raw);
+            fb[j].qd = r.qd;
+            fb[j].tau = r.tau;
+            fb[j].has_temp = r.has_status;
+            fb[j].temp_c = rtd_from_double((double)r.temp_degc);
+            fb[j].err = r.has_status ? r.error_code : 0;
+            fb[j].rx_ns = r.timestamp_ns ? r.timestamp_ns : mt_stamp(self);
+            fb[j].seq++;
+        }
+    }
+    if (budget <= 0) {
+        t->rx_budget_hit++;
+    }
+    for (int b = 0; b < t->can.n_bus; b++) {
+        const rtd_can_state_t s = t->can.bus[b].state;
+        if (s == RTD_CAN_STATE_DOWN) st->link_down = 1;
+        if (s == RTD_CAN_STATE_BUS_OFF) st->bus_off = 1;
+        if (s == RTD_CAN_STATE_PASSIVE) st->error_passive = 1;
+    }
+}
+
+static int mt_send(void *self, const rtd_ctl_cmd_t *cmd, const int n)
+{
+    rtd_mit_transport_t *t = self;
+    int m = 0;
+    for (int j = 0; j < n && j < t->n; j++) {
+        switch (cmd[j].kind) {
+        case RTD_CMD_SET: {
+            const rtd_mit_cmd_t c = { cmd[j].p_des, cmd[j].v_des, cmd[j].kp, cmd[j].kd, cmd[j].t_ff };
+            rtd_mit_pack_cmd(&t->joints[j], &c, &t->tx[m++], &t->diag);
+            break;
+        }
+        case RTD_CMD_ENTER:
+            rtd_mit_pack_special(&t->joints[j], RTD_MIT_ENTER_MOTOR_MODE, &t->tx[m++]);
+            break;
+        case RTD_CMD_EXIT:
+            rtd_mit_pack_special(&t->joints[j], RTD_MIT_EXIT_MOTOR_MODE, &t->tx[m++]);
+            break;
+        default:
+            break;
+        }
+    }
+    if (m == 0) {
+        return 0;
+    }
+    const int sent = rtd_can_send(&t->can, t->tx, m, t->tx_status);
+    return m - sent;
+}
+
+static void mt_close(void *self)
+{
+    rtd_mit_transport_t *t = self;
+    rtd_can_close(&t->can);
+}
+
+const rtd_transport_ops_t rtd_mit_transport_ops = { "mit-socketcan", mt_open, mt_receive, mt_send, mt_stamp, mt_close };
