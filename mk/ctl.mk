@@ -59,7 +59,9 @@ $(CTL_BIN): src/app/rtd-ctl.c $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $(CTL_HOST_LI
 rtd-ctl: $(CTL_BIN)
 
 # Unit tests of the host part link it (unit.mk puts these before librtd.a).
-$(B)/tests/test_ctl_config $(B)/tests/test_ctl_loop: $(CTL_HOST_LIB) $(CAN_LIB)
+# tests/test_sim_ctl.c: the step in closed loop with the simulator (sim/, linked by mk/sim.mk)
+# through the MIT codec on both sides.
+$(B)/tests/test_ctl_config $(B)/tests/test_ctl_loop $(B)/tests/test_sim_ctl: $(CTL_HOST_LIB) $(CAN_LIB)
 $(B)/obj/tests/test_ctl_config.o $(B)/obj/tests/test_ctl_loop.o: TEST_CFLAGS += -Isrc/app
 
 # ---------------------------------------------------------------- coverage

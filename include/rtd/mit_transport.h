@@ -47,6 +47,16 @@ typedef struct {
 
 extern const rtd_transport_ops_t rtd_mit_transport_ops;
 
+/* The codec halves of receive and send, without sockets (simulators and tests use them on
+ * frames they move themselves; the ops above use them on SocketCAN). */
+/* Forget the unwrap state (the next reply's position is taken as it is). */
+void rtd_mit_transport_reset(rtd_mit_transport_t *t);
+/* One received frame: a reply of a joint updates fb[j] as receive does (rx_ns = the frame's
+ * timestamp, or now_ns when it has none); returns j, or -1 for a rejected frame (counted). */
+int rtd_mit_transport_take(rtd_mit_transport_t *t, const rtd_can_frame_t *f, rtd_ctl_fb_t *fb, int n, int64_t now_ns);
+/* The frames of this period's commands into t->tx; returns their number. */
+int rtd_mit_transport_pack(rtd_mit_transport_t *t, const rtd_ctl_cmd_t *cmd, int n);
+
 static inline rtd_transport_t rtd_mit_transport(rtd_mit_transport_t *t)
 {
     rtd_transport_t tr = { &rtd_mit_transport_ops, t };

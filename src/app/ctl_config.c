@@ -440,8 +440,9 @@ static int bus_index(rtd_ctl_config_t *c, const char *name)
     for (int b = 0; b < c->n_bus; b++) {
         if (strcmp(c->bus[b], name) == 0) return b;
     }
-    if (c->n_bus >= RTD_CAN_MAX_BUSES) return -1;
-    snprintf(c->bus[c->n_bus], sizeof c->bus[0], "%s", name);
+    const size_t len = strlen(name);
+    if (c->n_bus >= RTD_CAN_MAX_BUSES || len >= sizeof c->bus[0]) return -1;
+    memcpy(c->bus[c->n_bus], name, len + 1);
     return c->n_bus++;
 }
 
@@ -497,9 +498,11 @@ static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
         e = &P->e[i];
         if (e->sec != S_JOINT || e->joint != j) continue;
         if (IS(e, "bus")) {
+            if (strlen(e->val) >= RTD_CAN_IFNAME_MAX) {
+                return fail(P, e->line, KEY(e), "interface name longer than %d characters", RTD_CAN_IFNAME_MAX - 1);
+            }
             const int b = bus_index(c, e->val);
             if (b < 0) return fail(P, e->line, KEY(e), "more than %d buses", RTD_CAN_MAX_BUSES);
-            if (strlen(e->val) >= RTD_CAN_IFNAME_MAX) return fail(P, e->line, KEY(e), "interface name longer than %d", RTD_CAN_IFNAME_MAX - 1);
             mj->bus = (uint8_t)b;
         } else if (IS(e, "can_id")) {
             if (integer(P, e, 1, 0x7FF, &v)) return -1;

@@ -11,9 +11,7 @@ static rtd_err_t mt_open(void *self)
     if (err != RTD_OK) {
         return err;
     }
-    for (int j = 0; j < t->n; j++) {
-        rtd_mit_unwrap_reset(&t->unwrap[j]);
-    }
+    rtd_mit_transport_reset(t);
     if (t->rx_budget <= 0) {
         t->rx_budget = 4 * t->n + 16;
     }
@@ -28,6 +26,32 @@ static int64_t mt_stamp(void *self)
     return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
+void rtd_mit_transport_reset(rtd_mit_transport_t *t)
+{
+    for (int j = 0; j < t->n; j++) {
+        rtd_mit_unwrap_reset(&t->unwrap[j]);
+    }
+}
+
+int rtd_mit_transport_take(rtd_mit_transport_t *t, const rtd_can_frame_t *f, rtd_ctl_fb_t *fb, const int n,
+                           const int64_t now_ns)
+{
+    rtd_mit_reply_t r;
+    const int j = rtd_mit_decode_reply(t->joints, t->n, f, &r, &t->diag);
+    if (j < 0 || j >= n) {
+        return -1;
+    }
+    fb[j].q = rtd_mit_unwrap(&t->unwrap[j], &t->joints[j], r.p_raw);
+    fb[j].qd = r.qd;
+    fb[j].tau = r.tau;
+    fb[j].has_temp = r.has_status;
+    fb[j].temp_c = rtd_from_double((double)r.temp_degc);
+    fb[j].err = r.has_status ? r.error_code : 0;
+    fb[j].rx_ns = r.timestamp_ns ? r.timestamp_ns : now_ns;
+    fb[j].seq++;
+    return j;
+}
+
 static void mt_receive(void *self, rtd_ctl_fb_t *fb, const int n, rtd_bus_status_t *st)
 {
     rtd_mit_transport_t *t = self;
@@ -38,20 +62,9 @@ static void mt_receive(void *self, rtd_ctl_fb_t *fb, const int n, rtd_bus_status
             break;
         }
         budget -= got;
+        const int64_t now = mt_stamp(self);
         for (int k = 0; k < got; k++) {
-            rtd_mit_reply_t r;
-            const int j = rtd_mit_decode_reply(t->joints, t->n, &t->rx[k], &r, &t->diag);
-            if (j < 0 || j >= n) {
-                continue;
-            }
-            fb[j].q = rtd_mit_unwrap(&t->unwrap[j], &t->joints[j], r.p_raw);
-            fb[j].qd = r.qd;
-            fb[j].tau = r.tau;
-            fb[j].has_temp = r.has_status;
-            fb[j].temp_c = rtd_from_double((double)r.temp_degc);
-            fb[j].err = r.has_status ? r.error_code : 0;
-            fb[j].rx_ns = r.timestamp_ns ? r.timestamp_ns : mt_stamp(self);
-            fb[j].seq++;
+            (void)rtd_mit_transport_take(t, &t->rx[k], fb, n, now);
         }
     }
     if (budget <= 0) {
@@ -65,9 +78,8 @@ static void mt_receive(void *self, rtd_ctl_fb_t *fb, const int n, rtd_bus_status
     }
 }
 
-static int mt_send(void *self, const rtd_ctl_cmd_t *cmd, const int n)
+int rtd_mit_transport_pack(rtd_mit_transport_t *t, const rtd_ctl_cmd_t *cmd, const int n)
 {
-    rtd_mit_transport_t *t = self;
     int m = 0;
     for (int j = 0; j < n && j < t->n; j++) {
         switch (cmd[j].kind) {
@@ -86,6 +98,13 @@ static int mt_send(void *self, const rtd_ctl_cmd_t *cmd, const int n)
             break;
         }
     }
+    return m;
+}
+
+static int mt_send(void *self, const rtd_ctl_cmd_t *cmd, const int n)
+{
+    rtd_mit_transport_t *t = self;
+    const int m = rtd_mit_transport_pack(t, cmd, n);
     if (m == 0) {
         return 0;
     }
