@@ -39,9 +39,7 @@ MCU_APP_CFLAGS = -std=gnu11 -O2 -g -Wall -Wextra -Werror -DRTD_SCALAR_$(shell ec
 MCU_LDFLAGS = $(mcu_cpu_$(call mcu_chip,$(1))) -nostartfiles --specs=nano.specs -Wl,--gc-sections \
               -Lsrc/mcu -T $(mcu_ld_$(call mcu_chip,$(1)))
 MCU_LDLIBS := -Wl,--start-group -lm -lc -lgcc -Wl,--end-group
-# src/core/mit.c (the MIT frame codec) computes in double: soft-float double code on every chip.
-# It is checked and reported, not failed, until its owner moves it to rtd_real_t.
-MCU_FLOAT_EXEMPT := --exempt mit.o
+MCU_FLOAT_EXEMPT :=
 MCU_PLATFORM_SRC := src/mcu/startup.c src/mcu/semihost.c tests/support/golden_check.c
 
 mcu_imgdeps = $(MCU_PLATFORM_SRC:%.c=build/mcu/$(1)/obj/%.o) build/mcu/$(1)/obj/golden.o build/mcu/$(1)/librtd.a \

@@ -3,6 +3,8 @@
  * of the reference written out by hand, the firmware's float_to_uint/uint_to_float as the
  * firmware writes them, an independent classification of every fuzzed frame, Davis et al.'s
  * frame lengths as published.
+ *
+ * rtd-test: q16 (also built for the fixed-point scalar; its rounding is stated where it differs)
  */
 #include <math.h>
 #include <stdio.h>
@@ -124,7 +126,7 @@ static void test_mit_rounding_rule_is_firmware_truncation(void **state)
     (void)state;
     const double lo[3] = { -12.5, -50.0, 0.0 }, hi[3] = { 12.5, 50.0, 5.0 };
     const int bits[3] = { 16, 12, 12 };
-    int exact_points = 0;
+    int exact_points = 0, q16_off = 0;
     for (int f = 0; f < 3; f++) {
         for (int k = 0; k < 20000; k++) {
             double x = rtd_test_uniform(lo[f], hi[f]);
@@ -137,21 +139,31 @@ static void test_mit_rounding_rule_is_firmware_truncation(void **state)
             const uint16_t u = rtd_mit_quantise(xr, rtd_from_double(lo[f]), rtd_from_double(hi[f]), (unsigned)bits[f],
                                                 &clamped);
             const int fw = fw_float_to_uint((fw_t)rtd_to_double(xr), (fw_t)lo[f], (fw_t)hi[f], bits[f]);
+#if defined(RTD_SCALAR_Q16)
+            /* the ratio is rounded to 2^-16 before scaling: one code either way near boundaries */
+            if (abs((int)u - fw) > 1) {
+                fail_msg("field %d x=%.17g: codec %u, firmware %d", f, x, u, fw);
+            }
+            q16_off += u != fw;
+#else
             if (u != fw) {
                 fail_msg("field %d x=%.17g: codec %u, firmware %d", f, x, u, fw);
             }
+#endif
             assert_int_equal(clamped, 0);
             /* Truncation: the decoded value is at most x, within one LSB below it. */
             const double lsb = (hi[f] - lo[f]) / (double)((1 << bits[f]) - 1);
             const double back = rtd_to_double(rtd_mit_dequantise(u, rtd_from_double(lo[f]), rtd_from_double(hi[f]),
                                                                  (unsigned)bits[f]));
-            assert_near(back, (double)fw_uint_to_float(u, (fw_t)lo[f], (fw_t)hi[f], bits[f]), 0.0);
-            if (!(back <= x + TOL(1e-12, 1e-5) * lsb * 65536 && back > x - lsb * (1 + TOL(1e-9, 1e-2)))) {
+            assert_near(back, (double)fw_uint_to_float(u, (fw_t)lo[f], (fw_t)hi[f], bits[f]),
+                        TOLQ(0.0, 0.0, (hi[f] - lo[f]) / 65536.0));
+            if (!(back <= x + TOLQ(1e-12, 1e-5, 2e-5) * lsb * 65536 && back > x - lsb * (1 + TOLQ(1e-9, 1e-2, 0.6)))) {
                 fail_msg("field %d x=%.17g decodes to %.17g, not in (x - 1 LSB, x]", f, x, back);
             }
         }
     }
     assert_true(exact_points > 0);
+    printf("codes off the firmware's by one: %d of 60000 (q16 only; 0 elsewhere)\n", q16_off);
     /* Truncation, not rounding: the midpoint 0.5 LSB above code 100 stays 100. */
     const double lsb = 25.0 / 65535.0;
     assert_int_equal(rtd_mit_quantise(rtd_from_double(-12.5 + 100.5 * lsb), rtd_from_double(-12.5), rtd_from_double(12.5),
@@ -170,14 +182,14 @@ static void test_mit_clamps_before_quantising(void **state)
     rtd_mit_diag_t d = { 0 };
     rtd_can_frame_t f;
     /* p far above, v far below, kp above, kd below, t above: each field saturates alone. */
-    rtd_mit_cmd_t c = cmd_of(1000.0, -1e6, 1e4, -3.0, 99.0);
+    rtd_mit_cmd_t c = cmd_of(1000.0, -1e4, 1e4, -3.0, 99.0); /* inside q16's range too */
     rtd_mit_pack_cmd(&j[0], &c, &f, &d);
     uint8_t want[8];
     ref_bytes(0xFFFF, 0, 4095, 0, 4095, want);
     assert_memory_equal(f.data, want, 8);
     assert_int_equal(d.tx_clamped, 5);
     /* A clamped field does not disturb its neighbours. */
-    c = cmd_of(0.0, 1e9, 0.0, 0.0, 0.0);
+    c = cmd_of(0.0, 3e4, 0.0, 0.0, 0.0);
     rtd_mit_pack_cmd(&j[0], &c, &f, &d);
     ref_bytes(0x7FFF, 4095, 0, 0, 0x7FF, want);
     assert_memory_equal(f.data, want, 8);
@@ -197,7 +209,11 @@ static void test_mit_non_finite_command_is_sent_limp(void **state)
     make_joints(j);
     rtd_mit_diag_t d = { 0 };
     rtd_can_frame_t f;
+#if defined(RTD_SCALAR_Q16)
+    const double bad[3] = { INFINITY, -INFINITY, 1e9 }; /* no NaN in fixed point: the rails */
+#else
     const double bad[3] = { NAN, INFINITY, -INFINITY };
+#endif
     for (int field = 0; field < 5; field++) {
         for (int b = 0; b < 3; b++) {
             double v[5] = { 1.0, 2.0, 100.0, 1.0, 3.0 };
@@ -242,12 +258,13 @@ static void test_mit_command_round_trip_with_sign_and_offset(void **state)
         }
         assert_int_equal(got, ji);
         /* The raw fields are the firmware's for the drive-side values. */
-        assert_int_equal(raw.v, fw_float_to_uint((fw_t)rtd_to_double(rtd_from_double(v)), (fw_t)rtd_to_double(r->v_min),
-                                                 (fw_t)rtd_to_double(r->v_max), 12));
+        const int fw_v = fw_float_to_uint((fw_t)rtd_to_double(rtd_from_double(v)), (fw_t)rtd_to_double(r->v_min),
+                                          (fw_t)rtd_to_double(r->v_max), 12);
+        assert_true(abs((int)raw.v - fw_v) <= TOLQ(0, 0, 1));
         const double lp = 25.0 / 65535, lv = (rtd_to_double(r->v_max) * 2) / 4095,
                      lt = (rtd_to_double(r->t_max) * 2) / 4095;
-        const double slack = TOL(1e-9, 5e-2); /* f32: q0 + p loses bits before quantising */
-        assert_near(rtd_to_double(b.q), q0 + s * p, lp * (1 + slack) + TOL(1e-12, 1e-5));
+        const double slack = TOLQ(1e-9, 5e-2, 1.5); /* f32: q0 + p loses bits before quantising; q16: the ratio is rounded to 2^-16 */
+        assert_near(rtd_to_double(b.q), q0 + s * p, lp * (1 + slack) + TOLQ(1e-12, 1e-5, 1e-4));
         assert_near(rtd_to_double(b.qd), s * v, lv * (1 + slack));
         assert_near(rtd_to_double(b.tau), s * t, lt * (1 + slack));
         assert_near(rtd_to_double(b.kp), kp, 500.0 / 4095 * (1 + slack));
@@ -306,7 +323,7 @@ static void test_mit_reply_decodes_reference_layout(void **state)
     assert_int_equal(r.temp_degc, 47);
     assert_int_equal(r.error_code, 2);
     assert_int_equal(r.timestamp_ns, 1234567);
-    const double tol = TOL(1e-12, 1e-5);
+    const double tol = TOLQ(1e-12, 1e-5, 2e-5);
     assert_near(rtd_to_double(r.q), 0.75 - (p * 25.0 / 65535 - 12.5), tol * 10);
     assert_near(rtd_to_double(r.qd), -(v * 100.0 / 4095 - 50.0), tol * 100);
     assert_near(rtd_to_double(r.tau), -(t * 130.0 / 4095 - 65.0), tol * 100);
@@ -341,11 +358,37 @@ static void test_mit_reply_decodes_reference_layout(void **state)
         rtd_mit_pack_reply(&j[ji], rtd_from_double(q), rtd_from_double(qd), rtd_from_double(tau), 33, 0, &h);
         assert_int_equal(h.len, j[ji].reply_len);
         assert_int_equal(rtd_mit_decode_reply(j, NJ, &h, &r, NULL), ji);
-        assert_near(rtd_to_double(r.q), q, 25.0 / 65535 * (1 + TOL(1e-9, 0.1)));
-        assert_near(rtd_to_double(r.qd), qd, rtd_to_double(R->v_max) * 2 / 4095 * (1 + TOL(1e-9, 0.1)));
-        assert_near(rtd_to_double(r.tau), tau, rtd_to_double(R->t_max) * 2 / 4095 * (1 + TOL(1e-9, 0.1)));
+        assert_near(rtd_to_double(r.q), q, 25.0 / 65535 * (1 + TOLQ(1e-9, 0.1, 1.0)));
+        assert_near(rtd_to_double(r.qd), qd, rtd_to_double(R->v_max) * 2 / 4095 * (1 + TOLQ(1e-9, 0.1, 0.1)));
+        assert_near(rtd_to_double(r.tau), tau, rtd_to_double(R->t_max) * 2 / 4095 * (1 + TOLQ(1e-9, 0.1, 0.1)));
         assert_int_equal(r.temp_degc, j[ji].reply_len == 8 ? 33 : 0);
     }
+}
+
+/* Positions beyond the range: the drive's (int) cast and 16-bit field, written as the firmware
+ * writes them, against pack_reply's emulation of them. */
+static void test_mit_reply_position_wraps_like_firmware(void **state)
+{
+    (void)state;
+    rtd_mit_joint_t j[NJ];
+    make_joints(j);
+    int exact = 0, n = 0;
+    for (int k = 0; k < 20000; k++) {
+        const double p = k < 10 ? -12.5 - 0.0001 * k : rtd_test_uniform(-300.0, 300.0);
+        rtd_can_frame_t f;
+        rtd_mit_pack_reply(&j[0], rtd_from_double(p), rtd_zero(), rtd_zero(), 0, 0, &f);
+        const double pr = rtd_to_double(rtd_from_double(p));
+        const int fw = fw_float_to_uint((fw_t)pr, (fw_t)-12.5, (fw_t)12.5, 16);
+        const unsigned want = (unsigned)fw & 0xFFFFu, got = (unsigned)(f.data[1] << 8 | f.data[2]);
+        const unsigned d = (got - want) & 0xFFFFu;
+        if (d != 0 && d != 1 && d != 0xFFFF) {
+            fail_msg("p=%.17g: packed %u, firmware %u", p, got, want);
+        }
+        exact += d == 0;
+        n++;
+    }
+    printf("reply positions equal to the firmware's wrapped code: %d of %d\n", exact, n);
+    assert_true(exact >= n * TOLQ(999, 950, 990) / 1000); /* f32: the split into periods rounds */
 }
 
 /* The classification the header promises, written independently of the codec. */
@@ -518,7 +561,7 @@ static void test_mit_unwrap_multi_turn(void **state)
             if (k > 0 && abs((int)r.p_raw - (int)prev) > 32768) wraps++;
             prev = r.p_raw;
             const double got = rtd_to_double(rtd_mit_unwrap(&s, J, r.p_raw));
-            assert_near(got, q, 2 * lsb + fabs(q) * TOL(1e-12, 2e-6));
+            assert_near(got, q, 2 * lsb + fabs(q) * TOLQ(1e-12, 2e-6, 2e-6) + TOLQ(0, 0, 4e-4));
         }
         assert_true(wraps >= 6);
     }
@@ -527,9 +570,9 @@ static void test_mit_unwrap_multi_turn(void **state)
     rtd_mit_unwrap_reset(&s);
     const double q1 = rtd_to_double(rtd_mit_unwrap(&s, &j[0], 0x8000));
     const double q2 = rtd_to_double(rtd_mit_unwrap(&s, &j[0], 0x8000 + 0x7000));
-    assert_near(q2 - q1, 0x7000 * 25.0 / 65535, TOL(1e-9, 1e-4));
+    assert_near(q2 - q1, 0x7000 * 25.0 / 65535, TOLQ(1e-9, 1e-4, 1e-3));
     const double q3 = rtd_to_double(rtd_mit_unwrap(&s, &j[0], 0x8000 + 0x7000 + 0x2000 - 0x10000));
-    assert_near(q3 - q2, 0x2000 * 25.0 / 65535, TOL(1e-9, 1e-4));
+    assert_near(q3 - q2, 0x2000 * 25.0 / 65535, TOLQ(1e-9, 1e-4, 1e-3));
 }
 
 static void test_mit_config_check(void **state)
@@ -555,7 +598,7 @@ static void test_mit_config_check(void **state)
     EXPECT_BAD(1, j[1].bus = RTD_CAN_MAX_BUSES);
     EXPECT_BAD(0, j[0].range.p_min = j[0].range.p_max);
     EXPECT_BAD(0, j[0].range.kd_min = rtd_from_double(-1.0));
-    EXPECT_BAD(0, j[0].range.t_max = rtd_from_double(NAN));
+    EXPECT_BAD(0, j[0].range.t_max = rtd_from_double(TOLQ(NAN, NAN, INFINITY)));
     EXPECT_BAD(3, j[3].q_zero = rtd_from_double(INFINITY));
     EXPECT_BAD(0, j[0].can_id = 0x100; j[0].bus = 1);       /* a command id equal to a reply id */
     make_joints(j);
@@ -642,6 +685,7 @@ int main(void)
         cmocka_unit_test(test_mit_command_round_trip_with_sign_and_offset),
         cmocka_unit_test(test_mit_special_frames),
         cmocka_unit_test(test_mit_reply_decodes_reference_layout),
+        cmocka_unit_test(test_mit_reply_position_wraps_like_firmware),
         cmocka_unit_test(test_mit_decoder_invariants_under_random_frames),
         cmocka_unit_test(test_mit_decoder_never_reads_past_len),
         cmocka_unit_test(test_mit_counters_saturate),

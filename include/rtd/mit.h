@@ -17,12 +17,15 @@
  * clamped to [lo, hi] (the firmware does not clamp: an out-of-range value would corrupt the
  * neighbouring field), then
  *     u = trunc((x - lo) * (2^n - 1) / (hi - lo))
- * evaluated in rtd_real_t in exactly that order: the firmware's float_to_uint(), truncation
- * towards zero, which is floor since the operand is >= 0. The result is also clamped to
- * [0, 2^n - 1] as an integer, so no rounding of any scalar can reach a neighbouring field.
+ * the firmware's float_to_uint(): truncation towards zero, which is floor since the operand is
+ * >= 0. In f64 and f32 it is evaluated in rtd_real_t in exactly the firmware's order, so it is
+ * the firmware's result bit for bit in that scalar; in q16 it is evaluated on the fixed-point
+ * integers in 64 bits, exactly (no double, no float anywhere in this codec). The result is also
+ * clamped to [0, 2^n - 1] as an integer, so no rounding can reach a neighbouring field.
  * Truncation makes the decoded value lie in (x - 1 LSB, x]: never above the command. With this
  * rule an all-zero command packs to 7F FF 7F F0 00 00 07 FF, as the drives' own tools do.
- * Decoding is the firmware's uint_to_float(): x = u (hi - lo) / (2^n - 1) + lo.
+ * Decoding is the firmware's uint_to_float(): x = u (hi - lo) / (2^n - 1) + lo (in q16 rounded
+ * to nearest once, on the integers).
  * (cantools and some drivers round to nearest instead: they differ by at most one LSB.)
  *
  * Decoder invariants (rtd_mit_decode_reply, rtd_mit_decode_cmd), tested in tests/test_mit*.c:

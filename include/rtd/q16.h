@@ -180,5 +180,13 @@ static inline rtd_real_t rtd_from_double(const double x)
     return rtd_q16_sat(t, RTD_Q16_CONVERT);
 }
 static inline double rtd_to_double(const rtd_real_t a) { return (double)a / RTD_Q_SCALE; }
+/* Integers: i 2^F, saturated and counted (convert) beyond the range; truncation toward zero on
+ * the magnitude (no shift of a negative value). */
+static inline rtd_real_t rtd_from_int(const int32_t i) { return rtd_q16_sat((int64_t)i * RTD_Q_ONE, RTD_Q16_CONVERT); }
+static inline int32_t rtd_trunc(const rtd_real_t a)
+{
+    const uint32_t m = a < 0 ? (uint32_t)0 - (uint32_t)a : (uint32_t)a;
+    return a < 0 ? -(int32_t)(m >> RTD_Q_FRAC) : (int32_t)(m >> RTD_Q_FRAC);
+}
 
 #endif /* RTD_Q16_H */

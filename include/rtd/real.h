@@ -11,6 +11,10 @@
  * Core code touches reals only through the operations below; the small vector layer (rtd/vec.h)
  * hides most of them, so the algorithms read as vector algebra.
  *
+ * Integers: rtd_from_int(i) is exact for |i| <= 2^24 (f32), <= RTD_Q_MAX's integer part (q16,
+ * saturating and counted beyond); rtd_trunc(a) rounds toward zero and needs |a| < 2^31. Neither
+ * uses double arithmetic, so the core can convert counts and field values on an MCU.
+ *
  * Constants: RTD_C(x) in static initialisers (it is an aggregate initialiser in the struct build),
  * RTD_K(x) inside expressions. Both take a floating literal and are evaluated at compile time.
  *
@@ -81,6 +85,8 @@ static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c)
 }
 static inline rtd_real_t rtd_from_double(double a) { return a; }
 static inline double rtd_to_double(rtd_real_t a) { return a; }
+static inline rtd_real_t rtd_from_int(int32_t i) { return (double)i; }
+static inline int32_t rtd_trunc(rtd_real_t a) { return (int32_t)a; }
 
 #elif defined(RTD_SCALAR_F32)
 /* ----------------------------------------------------------------- float */
@@ -102,6 +108,8 @@ static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return sqrtf(a); }
 static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { *s = sinf(a); *c = cosf(a); }
 static inline rtd_real_t rtd_from_double(double a) { return (float)a; }
 static inline double rtd_to_double(rtd_real_t a) { return (double)a; }
+static inline rtd_real_t rtd_from_int(int32_t i) { return (float)i; }
+static inline int32_t rtd_trunc(rtd_real_t a) { return (int32_t)a; }
 
 #elif defined(RTD_SCALAR_STRUCT)
 /* ------------------------------------------------ struct (compile-only) */
@@ -123,6 +131,8 @@ static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return RTD_K(sqrt(a.v)); }
 static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { s->v = sin(a.v); c->v = cos(a.v); }
 static inline rtd_real_t rtd_from_double(double a) { return RTD_K(a); }
 static inline double rtd_to_double(rtd_real_t a) { return a.v; }
+static inline rtd_real_t rtd_from_int(int32_t i) { return RTD_K((double)i); }
+static inline int32_t rtd_trunc(rtd_real_t a) { return (int32_t)a.v; }
 
 #elif defined(RTD_SCALAR_Q16)
 #include "rtd/q16.h"

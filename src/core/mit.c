@@ -152,21 +152,35 @@ uint16_t rtd_mit_quantise(rtd_real_t x, const rtd_real_t lo, const rtd_real_t hi
     if (clamped != NULL) {
         *clamped = c;
     }
+#if defined(RTD_SCALAR_Q16)
+    /* Q16.16 cannot hold (x - lo) (2^n - 1), up to 65535 for the position: the same formula on
+     * the fixed-point integers (rtd_real_t is one here) in 64 bits, exact: the truncation of the
+     * exact quotient, which the firmware's float computation matches except where its rounding
+     * crosses a code boundary. */
+    const int64_t above = (int64_t)x - (int64_t)lo, range = (int64_t)hi - (int64_t)lo;
+    const int64_t u = above <= 0 ? 0 : above * (int64_t)umax / range;
+#else
     /* The firmware's order of operations, (x - lo) * umax / span, so that the result is the
-     * firmware's bit for bit in the same scalar. Trap for a fixed-point scalar: the product
-     * reaches span * 65535 before the division. */
-    const rtd_real_t scaled = rtd_div(rtd_mul(rtd_sub(x, lo), rtd_from_double((double)umax)), rtd_sub(hi, lo));
-    const double d = rtd_to_double(scaled);
-    if (!(d > 0.0)) {
-        return 0;
-    }
-    return d >= (double)umax ? (uint16_t)umax : (uint16_t)d; /* truncation */
+     * firmware's bit for bit in the same scalar. */
+    const rtd_real_t scaled = rtd_div(rtd_mul(rtd_sub(x, lo), rtd_from_int((int32_t)umax)), rtd_sub(hi, lo));
+    const int64_t u = rtd_gt(scaled, rtd_zero()) ? rtd_trunc(rtd_min(scaled, rtd_from_int((int32_t)umax))) : 0;
+#endif
+    return (uint16_t)(u > (int64_t)umax ? umax : (uint32_t)u); /* truncation */
 }
 
 rtd_real_t rtd_mit_dequantise(const uint32_t u, const rtd_real_t lo, const rtd_real_t hi, const unsigned bits)
 {
     const rtd_real_t span = rtd_sub(hi, lo);
-    return rtd_add(rtd_div(rtd_mul(rtd_from_double((double)u), span), rtd_from_double((double)umax_of(bits))), lo);
+    const uint32_t umax = umax_of(bits);
+    const uint32_t v = u > umax ? umax : u;
+#if defined(RTD_SCALAR_Q16)
+    /* u span would not fit: on the fixed-point integers in 64 bits, rounded to nearest once. */
+    (void)span;
+    const int64_t range = (int64_t)hi - (int64_t)lo;
+    return (rtd_real_t)((int64_t)lo + ((int64_t)v * range + umax / 2u) / umax);
+#else
+    return rtd_add(rtd_div(rtd_mul(rtd_from_int((int32_t)v), span), rtd_from_int((int32_t)umax)), lo);
+#endif
 }
 
 void rtd_mit_pack_raw_cmd(const rtd_mit_joint_t *const j, const rtd_mit_raw_cmd_t *const raw, rtd_can_frame_t *const out)
@@ -223,11 +237,9 @@ void rtd_mit_pack_special(const rtd_mit_joint_t *const j, const rtd_mit_special_
     out->bus = j->bus;
     out->reserved = 0;
     out->timestamp_ns = 0;
-    out->len = RTD_MIT_CMD_LEN;
-    for (unsigned i = 0; i < RTD_CAN_MAX_DLEN - 1u; i++) {
-        out->data[i] = 0xFF;
-    }
-    out->data[RTD_CAN_MAX_DLEN - 1u] = (uint8_t)which;
+    /* Through the word like every other frame: a constant 8-byte pattern would make gcc load it
+     * through an FPU register on a Cortex-M4F, which the float-use check (make mcu) rejects. */
+    word_to_frame(0xFFFFFFFFFFFFFF00ull | (uint8_t)which, out, RTD_MIT_CMD_LEN);
 }
 
 void rtd_mit_pack_reply(const rtd_mit_joint_t *const j, const rtd_real_t q, const rtd_real_t qd,
@@ -237,13 +249,19 @@ void rtd_mit_pack_reply(const rtd_mit_joint_t *const j, const rtd_real_t q, cons
     const rtd_mit_range_t *const r = &j->range;
     const rtd_real_t p = apply_sign(j->sign, rtd_sub(q, j->q_zero));
     /* The firmware does not clamp the position: the (int) cast truncates towards zero and the
-     * 16-bit field keeps the low bits, which is the wrap rtd_mit_unwrap() undoes. */
-    double d = rtd_to_double(rtd_div(rtd_mul(rtd_sub(p, r->p_min), rtd_from_double(65535.0)),
-                                     rtd_sub(r->p_max, r->p_min)));
-    if (!(d == d) || d > 4.0e18 || d < -4.0e18) { /* NaN or beyond int64 */
-        d = 0.0;
+     * 16-bit field keeps the low bits, which is the wrap rtd_mit_unwrap() undoes. Here the
+     * position is first split into whole periods of the field (65536 codes) and the rest, so
+     * no scalar has to hold the full count. */
+    const rtd_real_t span = rtd_sub(r->p_max, r->p_min);
+    const rtd_real_t period = rtd_mul(span, RTD_K(65536.0 / 65535.0));
+    const rtd_real_t above = rtd_isfinite(p) ? rtd_sub(p, r->p_min) : rtd_zero();
+    rtd_real_t rest = rtd_sub(above, rtd_mul(rtd_from_int(rtd_trunc(rtd_div(above, period))), period));
+    if (rtd_lt(rest, rtd_zero())) {
+        rest = rtd_add(rest, period);
     }
-    const uint32_t p_raw = (uint32_t)((uint64_t)(int64_t)d & 0xFFFFu);
+    /* floor of the code within its period; below p_min truncation toward zero is floor + 1 */
+    const uint32_t code = rtd_mit_quantise(rest, rtd_zero(), span, 16, NULL) + (rtd_lt(above, rtd_zero()) ? 1u : 0u);
+    const uint32_t p_raw = code & 0xFFFFu;
     uint64_t w = 0;
     w = put(w, j->can_id & 0xFFu, REP_id_SHIFT, REP_id_BITS);
     w = put(w, p_raw, REP_p_SHIFT, REP_p_BITS);
@@ -411,9 +429,15 @@ rtd_real_t rtd_mit_unwrap(rtd_mit_unwrap_t *const s, const rtd_mit_joint_t *cons
         s->counts += d;
     }
     s->last_raw = p_raw;
+    /* counts = turns 65536 + rest: whole periods of the field and a code, so that no scalar
+     * holds the full count (q16 could not) */
+    const int64_t turns64 = s->counts >= 0 ? s->counts / 65536 : -((-s->counts + 65535) / 65536);
+    const int32_t turns = turns64 > INT32_MAX ? INT32_MAX : turns64 < -INT32_MAX ? -INT32_MAX : (int32_t)turns64;
+    const uint32_t rest = (uint32_t)(s->counts - (int64_t)turns * 65536);
     const rtd_real_t span = rtd_sub(j->range.p_max, j->range.p_min);
-    const rtd_real_t p = rtd_add(rtd_div(rtd_mul(rtd_from_double((double)s->counts), span), rtd_from_double(65535.0)),
-                                 j->range.p_min);
+    const rtd_real_t period = rtd_mul(span, RTD_K(65536.0 / 65535.0));
+    const rtd_real_t p = rtd_madd(rtd_from_int(turns), period,
+                                  rtd_mit_dequantise(rest, j->range.p_min, j->range.p_max, 16));
     return rtd_add(j->q_zero, apply_sign(j->sign, p));
 }
 
