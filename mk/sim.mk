@@ -1,6 +1,6 @@
 # The host simulator (sim/): plant, drive emulation, fault injection; hosted C.
 SIM_SRC := $(wildcard sim/*.c)
-SIM_LIB_SRC := $(filter-out sim/main.c,$(SIM_SRC))
+SIM_LIB_SRC := $(filter-out sim/main.c sim/sim_config.c,$(SIM_SRC))
 SIM_OBJ := $(SIM_LIB_SRC:%.c=$(B)/obj/%.o)
 SIM_LIB := $(B)/libsim.a
 
@@ -18,3 +18,16 @@ $(SIM_LIB): $(SIM_OBJ)
 
 # Unit tests of the simulator link it.
 $(patsubst tests/%.c,$(B)/tests/%,$(wildcard tests/test_sim_*.c)): $(SIM_LIB)
+
+# The program: the simulator behind SocketCAN, configured by the controller's own file (its
+# parser and its table of linked models come from mk/ctl.mk).
+SIM_BIN := $(B)/rtd-sim
+ALL_TARGETS += $(SIM_BIN)
+$(B)/obj/sim/main.o $(B)/obj/sim/sim_config.o: APP_CFLAGS += -Isrc/app
+.SECONDEXPANSION:
+$(SIM_BIN): $(B)/obj/sim/main.o $(B)/obj/sim/sim_config.o $(SIM_LIB) $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $$(CTL_HOST_LIB) $$(CAN_LIB) $(LIB)
+	@echo '  LD      $@'
+	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ $(LDLIBS)
+
+.PHONY: rtd-sim
+rtd-sim: $(SIM_BIN)

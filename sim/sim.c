@@ -294,7 +294,17 @@ void rtd_sim_advance(rtd_sim_t *s, double t)
         for (int j = 0; j < s->n; j++) {
             tau[j] = rtd_sim_drive_update(&s->drive[j], s->plant.t, h, s->plant.q[j], s->plant.qd[j]);
         }
+        for (int j = 0; s->brakes && j < s->n; j++) { /* engage where the drive is off */
+            if (!s->drive[j].motor_on && !s->braked[j]) s->brake_q[j] = s->plant.q[j];
+            s->braked[j] = !s->drive[j].motor_on;
+        }
         rtd_sim_plant_step(&s->plant, h, tau);
+        for (int j = 0; s->brakes && j < s->n; j++) {
+            if (s->braked[j]) {
+                s->plant.q[j] = s->brake_q[j];
+                s->plant.qd[j] = 0;
+            }
+        }
     }
     s->plant.t = t_end;
 }
@@ -356,6 +366,7 @@ void rtd_sim_on_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t)
     s->round_mask = 0;
     s->rounds++;
     rtd_sim_advance(s, s->plant.t + s->period);
+    rtd_sim_trace(s);
     for (int k = 0; k < s->n; k++) reply(s, k, t);
     flood(s, t);
 }
@@ -387,4 +398,28 @@ void rtd_sim_close_log(rtd_sim_t *s)
 {
     if (s->log) fclose(s->log);
     s->log = NULL;
+    if (s->trace) fclose(s->trace);
+    s->trace = NULL;
+}
+
+int rtd_sim_open_trace(rtd_sim_t *s, const char *path)
+{
+    s->trace = fopen(path, "w");
+    if (!s->trace) return -1;
+    fprintf(s->trace, "# time_s, then q (rad) x n, qd (rad/s) x n, applied tau (N m) x n, motor-on mask\n");
+    return 0;
+}
+
+void rtd_sim_trace(rtd_sim_t *s)
+{
+    if (!s->trace) return;
+    fprintf(s->trace, "%.6f", s->plant.t);
+    for (int j = 0; j < s->n; j++) fprintf(s->trace, " %.9g", s->plant.q[j]);
+    for (int j = 0; j < s->n; j++) fprintf(s->trace, " %.9g", s->plant.qd[j]);
+    unsigned mask = 0;
+    for (int j = 0; j < s->n; j++) {
+        fprintf(s->trace, " %.6g", s->drive[j].tau);
+        if (s->drive[j].motor_on) mask |= 1u << j;
+    }
+    fprintf(s->trace, " %u\n", mask);
 }

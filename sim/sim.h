@@ -71,6 +71,10 @@ typedef struct {
     rtd_sim_plant_t plant;
     rtd_sim_drive_t drive[RTD_MAX_LINKS];
     int lockstep;
+    int brakes;                    /* joints out of motor mode are held by a brake (arms that
+                                      would fall while unpowered have one) */
+    int braked[RTD_MAX_LINKS];
+    double brake_q[RTD_MAX_LINKS];
     double period;                 /* lockstep step, s */
     uint32_t round_mask;           /* joints commanded in the current round */
     double noise_q, noise_qd;      /* sensor noise, standard deviation, rad and rad/s */
@@ -82,6 +86,9 @@ typedef struct {
     int n_out;
     uint64_t rng;
     FILE *log;                     /* frame log, or NULL */
+    FILE *trace;                   /* state trace, or NULL: one line per round (lockstep) or per
+                                      period (real time): t, then q, qd, tau of every joint */
+    double trace_next;             /* real time: next trace line due at this time */
     uint64_t frames_in, frames_out, rounds, queue_overflow;
 } rtd_sim_t;
 
@@ -111,6 +118,10 @@ int rtd_sim_take(rtd_sim_t *s, double t, rtd_can_frame_t *out, int max);
 
 /* Open the frame log (one line per frame received: time, bus, id, len, bytes, decoded values). */
 int rtd_sim_open_log(rtd_sim_t *s, const char *path);
+/* Close the frame log and the state trace. */
 void rtd_sim_close_log(rtd_sim_t *s);
+/* Open the state trace; rtd_sim_trace() writes a line (lockstep rounds write their own). */
+int rtd_sim_open_trace(rtd_sim_t *s, const char *path);
+void rtd_sim_trace(rtd_sim_t *s);
 
 #endif

@@ -286,6 +286,29 @@ static void test_sim_bus_watchdog_in_real_time(void **state)
     assert_near(sim.drive[0].tau, 0, 0);
 }
 
+static void test_sim_bus_brakes_hold_until_motor_mode(void **state)
+{
+    (void)state;
+    rtd_mit_reply_t r[2];
+    int got[2] = { 0, 0 };
+    sim.brakes = 1;
+    for (int k = 1; k <= 100; k++) { /* the controller polls with exit frames: brakes on */
+        send_special(0, RTD_MIT_EXIT_MOTOR_MODE, k * 1e-3);
+        send_special(1, RTD_MIT_EXIT_MOTOR_MODE, k * 1e-3);
+        collect(k * 1e-3, r, got, NULL);
+    }
+    assert_near(sim.plant.q[0], 0.3, 0);
+    assert_near(sim.plant.q[1], -0.4, 0);
+    send_special(0, RTD_MIT_ENTER_MOTOR_MODE, 0.101);
+    send_special(1, RTD_MIT_ENTER_MOTOR_MODE, 0.101);
+    for (int k = 102; k <= 300; k++) {
+        send_torque(0, 0, k * 1e-3);
+        send_torque(1, 0, k * 1e-3);
+        collect(k * 1e-3, r, got, NULL);
+    }
+    assert_true(fabs(sim.plant.q[0] - 0.3) > 0.05); /* released: zero torque lets it fall */
+}
+
 static void test_sim_bus_fault_syntax_errors_name_the_word(void **state)
 {
     (void)state;
@@ -368,6 +391,7 @@ int main(void)
         cmocka_unit_test_setup(test_sim_bus_flood_of_unknown_ids, setup),
         cmocka_unit_test_setup(test_sim_bus_restart_resets_drives_and_goes_quiet, setup),
         cmocka_unit_test_setup(test_sim_bus_watchdog_in_real_time, setup),
+        cmocka_unit_test_setup(test_sim_bus_brakes_hold_until_motor_mode, setup),
         cmocka_unit_test_setup(test_sim_bus_fault_syntax_errors_name_the_word, setup),
         cmocka_unit_test_setup(test_sim_bus_frame_log_records_every_frame, setup),
     };

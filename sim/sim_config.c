@@ -1,0 +1,26 @@
+/* rtd-sim reads the controller's configuration through the controller's own parser: one file,
+ * one meaning, on both ends of the bus. */
+#include "sim_config.h"
+
+#include <stdio.h>
+#include <string.h>
+
+#include "ctl_config.h"
+#include "ctl_models.h"
+
+int rtd_sim_config_load(const char *path, rtd_sim_config_t *cfg, char *err, size_t errlen)
+{
+    static rtd_ctl_config_t ctl;
+    if (rtd_ctl_config_load(path, rtd_ctl_models, rtd_ctl_n_models, &ctl, err, errlen)) {
+        return -1;
+    }
+    memset(cfg, 0, sizeof *cfg);
+    cfg->model = ctl.model;
+    memcpy(cfg->joints, ctl.joints, sizeof cfg->joints);
+    cfg->n_bus = ctl.n_bus;
+    for (int b = 0; b < ctl.n_bus; b++) {
+        snprintf(cfg->ifname[b], sizeof cfg->ifname[b], "%s", ctl.bus[b]);
+    }
+    cfg->period = 1.0 / ctl.rate_hz;
+    return 0;
+}

@@ -1,0 +1,26 @@
+/*
+ * sim/sim_config.h - what rtd-sim takes from the controller's configuration file: the model,
+ * the joint-to-bus map with each drive's ranges, the bus interfaces, the rate, the start pose.
+ */
+#ifndef RTD_SIM_CONFIG_H
+#define RTD_SIM_CONFIG_H
+
+#include <stddef.h>
+
+#include "rtd/can.h"
+#include "rtd/mit.h"
+#include "rtd/model.h"
+
+typedef struct {
+    const rtd_model_t *model;
+    rtd_mit_joint_t joints[RTD_MAX_LINKS];
+    int n_bus;
+    char ifname[RTD_CAN_MAX_BUSES][RTD_CAN_IFNAME_MAX];
+    double q0[RTD_MAX_LINKS];
+    double period; /* s */
+} rtd_sim_config_t;
+
+/* Read the configuration; 0, or -1 with a message naming file, line and key in err. */
+int rtd_sim_config_load(const char *path, rtd_sim_config_t *cfg, char *err, size_t errlen);
+
+#endif
