@@ -6,6 +6,7 @@
  * stop for stop_ms, exit motor mode on every drive, and the timing report.
  */
 #define _GNU_SOURCE
+#include <errno.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -34,6 +35,8 @@ static const char USAGE[] =
     "  --duration S    run S seconds, then stop (overrides duration_s; 0 = until a signal).\n"
     "  --rate HZ       control rate (overrides rate_hz).\n"
     "  --no-rt         do not ask for SCHED_FIFO or mlockall (the report says what the loop got).\n"
+    "  --record FILE   keep the last 120 s of periods (state, q, q_des, commanded torque) in memory\n"
+    "                  reserved before the first period, and write them to FILE at exit.\n"
     "  --help          this text.\n"
     "  --help-config   every configuration key with its unit, default and meaning.\n"
     "\n"
@@ -57,15 +60,56 @@ static rtd_ctl_t g_ctl;
 static rtd_mit_transport_t g_tr;
 static rtd_loop_t g_loop;
 
+/* --record: the last rec_cap periods (state, accepted q, q_des, commanded torque), kept in a
+ * buffer allocated and touched before the first period and written out after the last. */
+typedef struct {
+    float q[RTD_MAX_LINKS], q_d[RTD_MAX_LINKS], tau[RTD_MAX_LINKS];
+    uint64_t period;
+    uint8_t state;
+} rec_row_t;
+
 typedef struct {
     const rtd_ctl_config_t *cfg;
     int submitted;
     int shutdown;   /* 1: request a stop once; 2: request disable once */
+    rec_row_t *rec;
+    uint64_t rec_cap, rec_count;
 } hook_t;
+
+static void record(hook_t *h, const rtd_ctl_t *ctl)
+{
+    rec_row_t *r = &h->rec[h->rec_count % h->rec_cap];
+    r->period = h->rec_count++;
+    r->state = (uint8_t)ctl->sup.state;
+    for (int j = 0; j < ctl->model->n; j++) {
+        r->q[j] = (float)rtd_to_double(ctl->q[j]);
+        r->q_d[j] = (float)rtd_to_double(ctl->q_d[j]);
+        r->tau[j] = ctl->prev[j].kind == RTD_CMD_SET ? (float)rtd_to_double(ctl->prev[j].t_ff) : 0.0f;
+    }
+}
+
+static int write_record(const hook_t *h, const char *path, int n, int rate_hz)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp) return -1;
+    fprintf(fp, "# rtd-ctl --record: time_s state(0 init 1 run 2 soft_stop 3 disabled) q[%d] q_des[%d] tau_cmd[%d]\n",
+            n, n, n);
+    const uint64_t first = h->rec_count > h->rec_cap ? h->rec_count - h->rec_cap : 0;
+    for (uint64_t k = first; k < h->rec_count; k++) {
+        const rec_row_t *r = &h->rec[k % h->rec_cap];
+        fprintf(fp, "%.6f %u", (double)r->period / rate_hz, r->state);
+        for (int j = 0; j < n; j++) fprintf(fp, " %.7g", r->q[j]);
+        for (int j = 0; j < n; j++) fprintf(fp, " %.7g", r->q_d[j]);
+        for (int j = 0; j < n; j++) fprintf(fp, " %.5g", r->tau[j]);
+        fputc('\n', fp);
+    }
+    return fclose(fp);
+}
 
 static void hook(void *ctx, const rtd_ctl_t *ctl, rtd_ctl_in_t *next)
 {
     hook_t *h = ctx;
+    if (h->rec) record(h, ctl);
     if (h->shutdown == 1) {
         next->stop = 1;
         h->shutdown = 3;
@@ -180,6 +224,7 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
 int main(int argc, char **argv)
 {
     const char *path = NULL;
+    const char *record_path = NULL;
     int check = 0, no_rt = 0;
     double duration = -1;
     long rate = 0;
@@ -200,6 +245,8 @@ int main(int argc, char **argv)
             path = argv[++i];
         } else if (!strcmp(a, "--check")) {
             check = 1;
+        } else if (!strcmp(a, "--record") && i + 1 < argc) {
+            record_path = argv[++i];
         } else if (!strcmp(a, "--no-rt")) {
             no_rt = 1;
         } else if (!strcmp(a, "--duration") && i + 1 < argc) {
@@ -270,6 +317,15 @@ int main(int argc, char **argv)
 
     static hook_t h;
     h.cfg = &g_cfg;
+    if (record_path) {
+        h.rec_cap = 120u * (uint64_t)g_cfg.rate_hz;
+        h.rec = calloc(h.rec_cap, sizeof *h.rec); /* calloc touches nothing: write every page */
+        if (!h.rec) {
+            fprintf(stderr, "rtd-ctl: --record: no memory for %llu periods\n", (unsigned long long)h.rec_cap);
+            return 2;
+        }
+        memset(h.rec, 0, h.rec_cap * sizeof *h.rec);
+    }
     g_loop.ctl = &g_ctl;
     g_loop.tr = tr;
     g_loop.clk = rtd_clock_sys;
@@ -291,6 +347,9 @@ int main(int argc, char **argv)
     tr.ops->close(tr.self);
 
     print_report(&rt, &g_loop, &g_cfg);
+    if (record_path && write_record(&h, record_path, g_cfg.model->n, g_cfg.rate_hz)) {
+        fprintf(stderr, "rtd-ctl: --record %s: %s\n", record_path, strerror(errno));
+    }
     const uint32_t shutdown_bits = RTD_FAULT_STOP_REQ | RTD_FAULT_DISABLE_REQ;
     return (g_ctl.sup.faults & ~shutdown_bits) ? 1 : 0;
 }
