@@ -19,7 +19,7 @@
 #include "rtd/mit_transport.h"
 
 static const char USAGE[] =
-    "usage: rtd-ctl --config FILE [--check] [--duration S] [--rate HZ] [--no-rt]\n"
+    "usage: rtd-ctl --config FILE [--check] [--duration S] [--rate HZ] [--waypoint \"Q1 .. Qn\"]... [--no-rt]\n"
     "       rtd-ctl --help | --help-config\n"
     "\n"
     "The control loop of rtdyn: reads every drive's reply, judges it, runs the supervisor, the\n"
@@ -34,6 +34,10 @@ static const char USAGE[] =
     "                  and exit without opening any bus.\n"
     "  --duration S    run S seconds, then stop (overrides duration_s; 0 = until a signal).\n"
     "  --rate HZ       control rate (overrides rate_hz).\n"
+    "  --waypoint \"Q1 .. Qn\"\n"
+    "                  a waypoint, one value per joint in the model's order (rad or m); repeat for\n"
+    "                  more (up to 16). Replaces the configuration's [trajectory]; run once the arm\n"
+    "                  is up and ramped in, ending at rest on the last one.\n"
     "  --no-rt         do not ask for SCHED_FIFO or mlockall (the report says what the loop got).\n"
     "  --record FILE   keep the last 120 s of periods (state, q, q_des, commanded torque) in memory\n"
     "                  reserved before the first period, and write them to FILE at exit.\n"
@@ -228,6 +232,8 @@ int main(int argc, char **argv)
     int check = 0, no_rt = 0;
     double duration = -1;
     long rate = 0;
+    const char *wp_arg[RTD_TRAJ_MAX_WP + 1];
+    int n_wp_arg = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -243,6 +249,12 @@ int main(int argc, char **argv)
             return 0;
         } else if (!strcmp(a, "--config") && i + 1 < argc) {
             path = argv[++i];
+        } else if (!strcmp(a, "--waypoint") && i + 1 < argc) {
+            if (n_wp_arg >= RTD_TRAJ_MAX_WP) {
+                fprintf(stderr, "rtd-ctl: --waypoint: more than %d waypoints\n", RTD_TRAJ_MAX_WP);
+                return 2;
+            }
+            wp_arg[n_wp_arg++] = argv[++i];
         } else if (!strcmp(a, "--check")) {
             check = 1;
         } else if (!strcmp(a, "--record") && i + 1 < argc) {
@@ -282,6 +294,36 @@ int main(int argc, char **argv)
         g_cfg.params.period = rtd_from_double(1.0 / (double)rate);
     }
     if (duration >= 0) g_cfg.duration_s = duration;
+    if (n_wp_arg) {
+        const int n = g_cfg.model->n;
+        for (int w = 0; w < n_wp_arg; w++) {
+            const char *s = wp_arg[w];
+            for (int j = 0; j < n; j++) {
+                char *end;
+                const double d = strtod(s, &end);
+                const rtd_ctl_joint_t *J = &g_cfg.params.joint[j];
+                if (end == s || !(d == d) || d > 1e300 || d < -1e300) {
+                    fprintf(stderr, "rtd-ctl: --waypoint %d: %d numbers for the %d joints of model '%s'\n", w + 1, j, n,
+                            g_cfg.model->name);
+                    return 2;
+                }
+                if (d < rtd_to_double(J->q_soft_min) || d > rtd_to_double(J->q_soft_max)) {
+                    fprintf(stderr, "rtd-ctl: --waypoint %d: value %d (%g, joint %s) is outside its soft limits [%g, %g]\n",
+                            w + 1, j + 1, d, g_cfg.model->links[j].name, rtd_to_double(J->q_soft_min),
+                            rtd_to_double(J->q_soft_max));
+                    return 2;
+                }
+                g_cfg.wp[w * n + j] = rtd_from_double(d);
+                s = end;
+            }
+            while (*s == ' ' || *s == '\t') s++;
+            if (*s) {
+                fprintf(stderr, "rtd-ctl: --waypoint %d: more than %d numbers (model '%s')\n", w + 1, n, g_cfg.model->name);
+                return 2;
+            }
+        }
+        g_cfg.n_wp = n_wp_arg;
+    }
     print_plan(&g_cfg, path);
     if (rtd_ctl_init(&g_ctl, g_cfg.model, &g_cfg.params) != RTD_OK) {
         fprintf(stderr, "rtd-ctl: %s: the parameters do not pass rtd_ctl_params_check\n", path);

@@ -7,6 +7,9 @@
  * trajectory (one in 2000) are reported apart. A report, never a test.
  *
  * usage: bench-ctl [PERIODS] [MODEL...]   (default 200000 periods, every model)
+ *        bench-ctl --loop [SECONDS] [MODEL]  the real loop (rtd/loop.h: clock_nanosleep, SCHED_FIFO
+ *                 when allowed) at 1 kHz for SECONDS (10) on MODEL (ur5), the drives replaced by
+ *                 a fake that reports the arm at rest: wake-up latency, compute, receive-to-send, jitter
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,6 +18,7 @@
 
 #include "ctl_models.h"
 #include "rtd/ctl.h"
+#include "rtd/loop.h"
 #include "rtd/tstats.h"
 
 static int64_t now_ns(void)
@@ -90,8 +94,123 @@ static void bench(const rtd_model_t *m, rtd_law_t law, long periods)
     if (C.sup.state != RTD_SUP_RUN) printf("    (left RUN: %s, faults 0x%x)\n", rtd_sup_fault_name(C.sup.first_fault), C.sup.faults);
 }
 
+
+/* ------------------------------------------------------------------ --loop: the real loop */
+
+/* Drives that report the arm held at its start pose (no dynamics: the cost stays in the step,
+ * and a stalled period cannot make the reported state jump). */
+typedef struct {
+    const rtd_ctl_t *ctl;
+    int64_t stamp;
+} echo_t;
+
+static rtd_err_t echo_open(void *self)
+{
+    (void)self;
+    return RTD_OK;
+}
+static int64_t echo_stamp(void *self)
+{
+    echo_t *e = self;
+    return ++e->stamp;
+}
+static void echo_receive(void *self, rtd_ctl_fb_t *fb, int n, rtd_bus_status_t *st)
+{
+    echo_t *e = self;
+    (void)st;
+    for (int j = 0; j < n; j++) {
+        fb[j].q = rtd_zero();
+        fb[j].qd = rtd_zero();
+        fb[j].seq++;
+        fb[j].rx_ns = ++e->stamp;
+    }
+}
+static int echo_send(void *self, const rtd_ctl_cmd_t *cmd, int n)
+{
+    (void)self;
+    (void)cmd;
+    (void)n;
+    return 0;
+}
+static void echo_close(void *self) { (void)self; }
+static const rtd_transport_ops_t ECHO = { "echo", echo_open, echo_receive, echo_send, echo_stamp, echo_close };
+
+static rtd_loop_t LOOP;
+static const rtd_real_t *LOOP_WP;
+static void loop_hook(void *ctx, const rtd_ctl_t *ctl, rtd_ctl_in_t *next)
+{
+    long *k = ctx;
+    if (ctl->sup.state == RTD_SUP_RUN && ++*k % 2000 == 500) {
+        next->wp = LOOP_WP + (size_t)((*k / 2000) % 2) * (size_t)ctl->model->n;
+        next->wp_count = 1;
+    }
+}
+
+static void print_stat(const char *name, const rtd_tstats_t *s)
+{
+    printf("  %-18s %8.2f %8.2f %8.2f %8.2f %8.2f us  (%llu)\n", name, s->min / 1e3, rtd_tstats_percentile(s, 500000) / 1e3,
+           rtd_tstats_percentile(s, 990000) / 1e3, rtd_tstats_percentile(s, 999000) / 1e3, s->max / 1e3,
+           (unsigned long long)s->count);
+}
+
+static int loop_bench(const rtd_model_t *m, double seconds, int rate)
+{
+    rtd_ctl_params_t p;
+    rtd_ctl_params_default(&p, m);
+    p.law = RTD_LAW_CT;
+    p.period = rtd_from_double(1.0 / rate);
+    p.sup.ramp_s = rtd_from_double(0.1);
+    if (rtd_ctl_init(&C, m, &p) != RTD_OK) return 1;
+    static rtd_real_t wp[2 * RTD_MAX_LINKS];
+    for (int j = 0; j < m->n; j++) {
+        const double lo = rtd_to_double(p.joint[j].q_soft_min), hi = rtd_to_double(p.joint[j].q_soft_max);
+        wp[j] = rtd_from_double(lo + 0.4 * (hi - lo));
+        wp[m->n + j] = rtd_from_double(lo + 0.6 * (hi - lo));
+    }
+    LOOP_WP = wp;
+    static echo_t echo;
+    echo.ctl = &C;
+    static long k;
+    rtd_rt_report_t rt;
+    rtd_rt_setup(80, -1, 256 * 1024, &rt);
+    LOOP.ctl = &C;
+    LOOP.tr.ops = &ECHO;
+    LOOP.tr.self = &echo;
+    LOOP.clk = rtd_clock_sys;
+    LOOP.period_ns = 1000000000LL / rate;
+    LOOP.hook = loop_hook;
+    LOOP.hook_ctx = &k;
+    rtd_loop_prepare(&LOOP);
+    rtd_loop_run(&LOOP, (uint64_t)(seconds * rate));
+    const rtd_loop_stats_t *s = &LOOP.st;
+    printf("bench-ctl --loop: the real loop (clock_nanosleep TIMER_ABSTIME, CLOCK_MONOTONIC) for %s, computed torque,\n"
+           "  %d Hz, %.1f s, drives replaced by a fake holding the arm at rest (no bus: timing of the loop and step only)\n",
+           m->name, rate, seconds);
+    printf("  kernel %s, preemption %s; %s; memory %s\n", rt.kernel, rt.preempt,
+           rt.fifo_priority ? "SCHED_FIFO 80" : "SCHED_OTHER (SCHED_FIFO refused)", rt.mlocked ? "locked" : "not locked");
+    printf("  %-18s %8s %8s %8s %8s %8s\n", "", "min", "p50", "p99", "p99.9", "max");
+    print_stat("wake-up latency", &s->wake);
+    print_stat("compute (step)", &s->compute);
+    print_stat("receive-to-send", &s->rx_to_tx);
+    print_stat("period jitter", &s->jitter);
+    printf("  periods %llu, overruns %llu (longest run %llu), skipped releases %llu; supervisor %s (%s), %u trajectories\n",
+           (unsigned long long)s->periods, (unsigned long long)s->overruns, (unsigned long long)s->overrun_run_max,
+           (unsigned long long)s->skipped, rtd_sup_state_name(C.sup.state), rtd_sup_fault_name(C.sup.first_fault),
+           C.diag.traj_accepted);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc > 1 && strcmp(argv[1], "--loop") == 0) {
+        const double seconds = argc > 2 ? atof(argv[2]) : 10.0;
+        const char *name = argc > 3 ? argv[3] : "ur5";
+        for (int k = 0; k < rtd_ctl_n_models; k++) {
+            if (strcmp(rtd_ctl_models[k].name, name) == 0) return loop_bench(rtd_ctl_models[k].model, seconds, 1000);
+        }
+        fprintf(stderr, "bench-ctl: no model '%s'\n", name);
+        return 2;
+    }
     long periods = argc > 1 ? atol(argv[1]) : 200000;
     if (periods < 1000) periods = 1000;
     printf("bench-ctl: rtd_ctl_step, ns per period (scalar %s), %ld periods per row; clock_gettime overhead included\n",
