@@ -51,9 +51,11 @@ $(B)/ctl/models.o: $(B)/ctl/models.c $$(foreach m,$$(BENCH_MODELS),$$(call ctl_m
 	@echo '  CC      $<'
 	$(Q)$(CC) $(APP_CFLAGS) -Isrc/app $(CTL_MODEL_CFLAGS) -c $< -o $@
 
-$(CTL_BIN): src/app/rtd-ctl.c $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CAN_LIB) $(LIB)
+# rtd-ctl also speaks LCM (mk/lcm.mk: monitor, commands, the LCM joint transport).
+$(CTL_BIN): src/app/rtd-ctl.c $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(B)/librtd-lcm.a $(CAN_LIB) $(LIB)
 	@echo '  LD      $@'
-	$(Q)$(CC) $(APP_CFLAGS) -Isrc/app $< $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CAN_LIB) $(LIB) -o $@ $(LDLIBS)
+	$(Q)$(CC) $(APP_CFLAGS) -Isrc/app -Ibuild/lcm/c $< $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) \
+	    $(B)/librtd-lcm.a $(CAN_LIB) $(LIB) -o $@ -llcm -pthread $(LDLIBS)
 
 .PHONY: rtd-ctl
 rtd-ctl: $(CTL_BIN)

@@ -11,7 +11,7 @@ LCM_GEN := build/lcm
 LCM_TYPES := $(sort $(wildcard lcm/*.lcm))
 LCM_C_NAMES := $(patsubst lcm/%.lcm,rtd_%,$(LCM_TYPES))
 LCM_C_OBJ := $(LCM_C_NAMES:%=$(B)/obj/lcmgen/%.o)
-LCM_OBJ := $(B)/obj/src/linux/lcmio.o
+LCM_OBJ := $(B)/obj/src/linux/lcmio.o $(B)/obj/src/linux/lcm_transport.o
 LCM_LIB := $(B)/librtd-lcm.a
 LCM_CFLAGS := $(APP_CFLAGS) -I$(LCM_GEN)/c -I.
 LCM_LDLIBS := -llcm -pthread
@@ -25,8 +25,9 @@ MATPLOTLIB_VERSION := 3.9.2
 
 SIM_LCM_OBJ := $(B)/obj/sim/lcm/sim_lcm.o
 SIM_LCM := $(B)/rtd-sim-lcm
+LCM_SEND := $(B)/rtd-lcm-send
 
-ALL_TARGETS += $(LCM_LIB) $(SIM_LCM)
+ALL_TARGETS += $(LCM_LIB) $(SIM_LCM) $(LCM_SEND)
 
 $(LCM_GEN)/c/.ok: $(LCM_TYPES)
 	@tools/ensure-deps lcm glib pkg-config
@@ -46,7 +47,7 @@ $(B)/obj/lcmgen/%.o: $(LCM_GEN)/c/.ok
 	@echo '  CC      $(LCM_GEN)/c/$*.c'
 	$(Q)$(CC) $(LCM_CFLAGS) -Wno-unused-parameter -c $(LCM_GEN)/c/$*.c -o $@
 
-$(LCM_OBJ): src/linux/lcmio.c $(LCM_GEN)/c/.ok
+$(LCM_OBJ): $(B)/obj/%.o: %.c $(LCM_GEN)/c/.ok
 	@mkdir -p $(dir $@)
 	@echo '  CC      $<'
 	$(Q)$(CC) $(LCM_CFLAGS) -MMD -MP -c $< -o $@
@@ -69,6 +70,11 @@ $(SIM_LCM): $(B)/obj/sim/lcm/rtd-sim-lcm.o $(SIM_LCM_OBJ) $(LCM_LIB) $(B)/libsim
 	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ $(LCM_LDLIBS) $(LDLIBS)
 
 -include $(B)/obj/sim/lcm/rtd-sim-lcm.d $(SIM_LCM_OBJ:.o=.d)
+
+# The operator's side: one trajectory, setpoint, mode command or raw message to rtd-ctl.
+$(LCM_SEND): src/app/rtd-lcm-send.c $(LCM_LIB) $(LIB) $(LCM_GEN)/c/.ok
+	@echo '  LD      $@'
+	$(Q)$(CC) $(LCM_CFLAGS) $< $(LCM_LIB) $(LIB) -o $@ $(LCM_LDLIBS) $(LDLIBS)
 
 # (lcm-gen 1.3.1 leaves a parameter unused in every type's array cleanup: the only warning off.)
 
@@ -113,9 +119,14 @@ lcm-plot: $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok
 	$(LCM_VENV)/bin/python tools/rtd-plot $(if $(OUT),-o $(OUT)) $(LOG)
 
 # Every LCM test runs inside its own network namespace (tools/lcm-netns); lcm-logger records
-# the closed-loop test's traffic, and the Java types and tools/rtd-plot are checked on that log.
-test-lcm: $(LCM_TEST_BIN) $(LCM_JAR) $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok
+# the closed-loop test's traffic, and the Java types and tools/rtd-plot are checked on that log;
+# then rtd-ctl --transport lcm --lcm and rtd-sim-lcm run in closed loop as programs
+# (tools/test-lcm-programs, about 5 s).
+test-lcm: $(LCM_TEST_BIN) $(LCM_JAR) $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok $(B)/rtd-ctl $(SIM_LCM) $(LCM_SEND)
 	@tools/ensure-deps iproute2 lcm
-	@tools/lcm-netns tools/lcm-test-run $(LCM_JAR) $(LCM_VENV)/bin/python $(LCM_TEST_BIN)
+	@status=0; \
+	tools/lcm-netns tools/lcm-test-run $(LCM_JAR) $(LCM_VENV)/bin/python $(LCM_TEST_BIN) || status=1; \
+	tools/lcm-netns tools/test-lcm-programs $(B) $(LCM_VENV)/bin/python || status=1; \
+	exit $$status
 
 TEST_STEPS += test-lcm

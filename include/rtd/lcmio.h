@@ -228,13 +228,14 @@ typedef struct {
     rtd_err_t last_err;
 } rtd_lcm_joint_diag_t;
 
-typedef struct {
+typedef struct rtd_lcm_joint {
     lcm_t *lcm;
     lcm_subscription_t *sub;
     int sim_side;            /* 0: the controller's side, 1: the simulator's */
     char rx_channel[64], tx_channel[64];
     int n;
-    /* the newest valid message received (the side's type) and when (CLOCK_MONOTONIC, ns) */
+    /* the newest valid message received (the side's type) and when LCM received it
+     * (recv_utime: CLOCK_REALTIME, in ns; rtd_lcm_stamp_ns is the same clock) */
     rtd_joint_state_t state; /* controller side */
     rtd_joint_command_t cmd; /* simulator side */
     int64_t rx_ns;
@@ -243,6 +244,10 @@ typedef struct {
     uint32_t tx_seq;
     uint8_t buf[2048];
     rtd_lcm_joint_diag_t diag;
+    /* optional: called for every valid message, inside rtd_lcm_joint_poll, after t->state or
+     * t->cmd was replaced (the simulator answers every command, not only the newest) */
+    void (*on_msg)(void *ctx, struct rtd_lcm_joint *t);
+    void *on_msg_ctx;
 } rtd_lcm_joint_t;
 
 /*
@@ -266,13 +271,14 @@ void rtd_lcm_joint_close(rtd_lcm_joint_t *t);
 
 /* The controller's side as the loop sees it: after a poll that returned 1, write the newest
  * state into fb[0..n-1] (seq = rx_count for every joint, rx_ns = the reception time, in
- * rtd_lcm_now_ns's clock); otherwise leave fb untouched (every joint missing). */
+ * rtd_lcm_stamp_ns's clock); otherwise leave fb untouched (every joint missing). */
 void rtd_lcm_joint_to_fb(const rtd_lcm_joint_t *t, rtd_ctl_fb_t *fb);
 /* This period's commands as one joint_command_t (kinds map one to one). */
 void rtd_lcm_joint_from_cmd(const rtd_ctl_cmd_t *cmd, int n, rtd_joint_command_t *out);
 
-/* CLOCK_MONOTONIC in ns (the clock of state_rx_ns) and CLOCK_REALTIME in us (utime). */
+/* CLOCK_MONOTONIC in ns; CLOCK_REALTIME in ns (the clock of rx_ns) and in us (utime). */
 int64_t rtd_lcm_now_ns(void);
+int64_t rtd_lcm_stamp_ns(void);
 int64_t rtd_lcm_utime(void);
 
 #endif /* RTD_LCMIO_H */

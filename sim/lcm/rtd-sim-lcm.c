@@ -24,6 +24,20 @@ static const char USAGE[] =
     "  --log FILE        one line per command received (time, seq, per joint kind p v kp kd t_ff)\n";
 
 static volatile sig_atomic_t stop;
+static rtd_sim_lcm_t sim;
+static int64_t last_cmd_ns;
+
+/* Every command is answered, in order (lockstep), even when several arrived at once. */
+static void on_command(void *ctx, rtd_lcm_joint_t *tr)
+{
+    (void)ctx;
+    last_cmd_ns = rtd_lcm_now_ns();
+    if (rtd_sim_lcm_on_command(&sim, &tr->cmd)) {
+        rtd_joint_state_t st;
+        rtd_sim_lcm_state(&sim, &st);
+        (void)!rtd_lcm_joint_send_state(tr, &st); /* a failure counts in tr->diag.tx_fail: a missing reply */
+    }
+}
 static void on_signal(int sig) { (void)sig; stop = 1; }
 
 static int parse_double(const char *opt, const char *s, double *out)
@@ -103,7 +117,6 @@ int main(int argc, char **argv)
         }
         have_q0 = 1;
     }
-    static rtd_sim_lcm_t sim;
     rtd_sim_lcm_init(&sim, model, have_q0 ? q0 : NULL, period_ms * 1e-3);
     sim.silent_from = silent_from;
     sim.silent_to = silent_to;
@@ -124,28 +137,21 @@ int main(int argc, char **argv)
     signal(SIGTERM, on_signal);
     fprintf(stderr, "rtd-sim-lcm: model %s (%d joints), lockstep %.3f ms, LCM %s\n", model->name, model->n, period_ms,
             url ? url : "default URL");
-    int64_t last_cmd_ns = rtd_lcm_now_ns();
-    rtd_joint_state_t st;
+    last_cmd_ns = rtd_lcm_now_ns();
+    tr.on_msg = on_command;
     while (!stop) {
-        if (rtd_lcm_joint_poll(&tr, 100)) {
-            last_cmd_ns = rtd_lcm_now_ns();
-            if (rtd_sim_lcm_on_command(&sim, &tr.cmd)) {
-                rtd_sim_lcm_state(&sim, &st);
-                if (rtd_lcm_joint_send_state(&tr, &st) != RTD_OK)
-                    continue; /* counted in tr.diag.tx_fail; the controller sees a missing reply */
-            }
-            if (duration > 0 && sim.plant.t >= duration)
-                break;
-        } else if (idle_exit > 0 && rtd_lcm_now_ns() - last_cmd_ns > (int64_t)(idle_exit * 1e9)) {
+        rtd_lcm_joint_poll(&tr, 100);
+        if (duration > 0 && sim.plant.t >= duration)
+            break;
+        if (idle_exit > 0 && rtd_lcm_now_ns() - last_cmd_ns > (int64_t)(idle_exit * 1e9)) {
             fprintf(stderr, "rtd-sim-lcm: no command for %.1f s: exiting\n", idle_exit);
             break;
         }
     }
     fprintf(stderr,
-            "rtd-sim-lcm: t = %.3f s, %llu commands, %llu replies, %llu silenced, %u rejected messages, %u "
-            "overwritten\n",
+            "rtd-sim-lcm: t = %.3f s, %llu commands, %llu replies, %llu silenced, %u rejected messages\n",
             sim.plant.t, (unsigned long long)sim.commands, (unsigned long long)sim.replies,
-            (unsigned long long)sim.silenced, tr.diag.rx_bad, tr.diag.rx_overwritten);
+            (unsigned long long)sim.silenced, tr.diag.rx_bad);
     if (sim.log)
         fclose(sim.log);
     rtd_lcm_joint_close(&tr);

@@ -15,11 +15,14 @@
 
 #include "ctl_config.h"
 #include "ctl_models.h"
+#include "rtd/lcm_transport.h"
+#include "rtd/lcmio.h"
 #include "rtd/loop.h"
 #include "rtd/mit_transport.h"
 
 static const char USAGE[] =
     "usage: rtd-ctl --config FILE [--check] [--duration S] [--rate HZ] [--waypoint \"Q1 .. Qn\"]... [--no-rt]\n"
+    "               [--transport can|lcm] [--lcm] [--lcm-decim N] [--lcm-url URL]\n"
     "       rtd-ctl --help | --help-config\n"
     "\n"
     "The control loop of rtdyn: reads every drive's reply, judges it, runs the supervisor, the\n"
@@ -41,6 +44,14 @@ static const char USAGE[] =
     "  --no-rt         do not ask for SCHED_FIFO or mlockall (the report says what the loop got).\n"
     "  --record FILE   keep the last 120 s of periods (state, q, q_des, commanded torque) in memory\n"
     "                  reserved before the first period, and write them to FILE at exit.\n"
+    "  --transport T   can (default): the configured buses; lcm: joint states and commands over LCM\n"
+    "                  (rtd.joint_state_t on RTD_JOINT_STATE, rtd.joint_command_t on RTD_JOINT_COMMAND,\n"
+    "                  e.g. with rtd-sim-lcm); the CAN part of the configuration is then not used.\n"
+    "  --lcm           monitoring and commands on LCM: rtd.controller_status_t on RTD_STATUS from a\n"
+    "                  thread fed through a lock-free ring (drops counted), trajectories, setpoints\n"
+    "                  and mode commands in on RTD_TRAJECTORY, RTD_SETPOINT, RTD_MODE (validated).\n"
+    "  --lcm-decim N   publish the status every N periods (default 10).\n"
+    "  --lcm-url URL   the LCM URL (default: LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0).\n"
     "  --help          this text.\n"
     "  --help-config   every configuration key with its unit, default and meaning.\n"
     "\n"
@@ -62,7 +73,10 @@ static void on_signal(int sig)
 static rtd_ctl_config_t g_cfg;
 static rtd_ctl_t g_ctl;
 static rtd_mit_transport_t g_tr;
+static rtd_lcm_transport_t g_ltr;
 static rtd_loop_t g_loop;
+static rtd_lcm_mon_t g_mon;
+static rtd_lcm_cmdin_t g_cmdin;
 
 /* --record: the last rec_cap periods (state, accepted q, q_des, commanded torque), kept in a
  * buffer allocated and touched before the first period and written out after the last. */
@@ -78,6 +92,11 @@ typedef struct {
     int shutdown;   /* 1: request a stop once; 2: request disable once */
     rec_row_t *rec;
     uint64_t rec_cap, rec_count;
+    int lcm;        /* monitor and commands on LCM */
+    const rtd_loop_t *loop;
+    rtd_controller_status_t snap;
+    rtd_lcm_cmd_t cmd[2];   /* the command taken this period: it must live until the next step */
+    int cmd_cur;
 } hook_t;
 
 static void record(hook_t *h, const rtd_ctl_t *ctl)
@@ -110,6 +129,30 @@ static int write_record(const hook_t *h, const char *path, int n, int rate_hz)
     return fclose(fp);
 }
 
+/* Monitoring and commands, inside the period: a fill of O(n), one wait-free push, one
+ * wait-free pop; the percentiles (a walk over each histogram) once in 100 periods. */
+static void hook_lcm(hook_t *h, const rtd_ctl_t *ctl, rtd_ctl_in_t *next)
+{
+    const rtd_loop_stats_t *st = &h->loop->st;
+    rtd_lcm_status_from_ctl(&h->snap, ctl, (int64_t)st->periods, st->last_ns / 1000);
+    if (st->periods % 100 == 1)
+        rtd_lcm_status_timing(&h->snap, &st->jitter, &st->compute, &st->wake);
+    h->snap.cmd_accepted = (int32_t)atomic_load_explicit(&g_cmdin.diag.accepted, memory_order_relaxed);
+    h->snap.cmd_rejected = (int32_t)rtd_lcm_cmdin_rejected(&g_cmdin);
+    h->snap.cmd_ring_full = (int32_t)atomic_load_explicit(&g_cmdin.diag.ring_full, memory_order_relaxed);
+    h->snap.cmd_last_error = atomic_load_explicit(&g_cmdin.diag.last_err, memory_order_relaxed);
+    rtd_lcm_mon_push(&g_mon, &h->snap);
+    if (next->wp || next->reset || next->stop || next->disable)
+        return; /* the program's own request first; the command waits a period */
+    rtd_lcm_cmd_t *c = &h->cmd[h->cmd_cur];
+    if (rtd_lcm_cmdin_take(&g_cmdin, c)) {
+        rtd_lcm_cmd_apply(c, next);
+        h->cmd_cur ^= 1;
+        if (c->kind == RTD_LCM_CMD_TRAJ)
+            h->submitted = 1; /* an operator's trajectory replaces the configured one */
+    }
+}
+
 static void hook(void *ctx, const rtd_ctl_t *ctl, rtd_ctl_in_t *next)
 {
     hook_t *h = ctx;
@@ -127,6 +170,8 @@ static void hook(void *ctx, const rtd_ctl_t *ctl, rtd_ctl_in_t *next)
         next->wp_count = h->cfg->n_wp;
         h->submitted = 1;
     }
+    if (h->lcm)
+        hook_lcm(h, ctl, next);
 }
 
 static void print_stat(const char *name, const rtd_tstats_t *s)
@@ -176,6 +221,8 @@ static void print_plan(const rtd_ctl_config_t *c, const char *path)
     if (c->n_wp) printf("  trajectory: %d waypoints after the ramp-in\n", c->n_wp);
 }
 
+static int g_use_lcm_transport, g_lcm_on;
+
 static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const rtd_ctl_config_t *c)
 {
     const rtd_loop_stats_t *s = &L->st;
@@ -192,7 +239,8 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
     }
     printf("  memory %s\n", rt->mlocked ? "locked (mlockall)" : "NOT locked");
     if (rt->cpu >= 0) printf("  pinned to CPU %d\n", rt->cpu);
-    printf("  running on %s%s\n", vcan ? "vcan" : "CAN interfaces", in_vm() ? ", in a virtual machine" : "");
+    printf("  running on %s%s\n", g_use_lcm_transport ? "the LCM joint transport (no CAN bus)" : vcan ? "vcan" : "CAN interfaces",
+           in_vm() ? ", in a virtual machine" : "");
     const double run_s = (double)(s->last_ns - s->first_ns) * 1e-9;
     printf("  run %.3f s, %llu periods of %.0f us\n", run_s, (unsigned long long)s->periods, 1e6 / c->rate_hz);
     printf("  %-22s %9s %9s %9s %9s %9s   (us)\n", "", "min", "p50", "p99", "p99.9", "max");
@@ -218,6 +266,25 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
     printf("  trajectories accepted %u, rejected %u; transmit refused %u periods (%llu frames), link down %u, bus-off %u, "
            "error-passive %u, overrunning periods %u\n", d->traj_accepted, d->traj_rejected, d->tx_refused,
            (unsigned long long)s->tx_refused, d->link_down, d->bus_off, d->error_passive, d->overruns);
+    if (g_use_lcm_transport) {
+        const rtd_lcm_joint_diag_t *j = &g_ltr.j.diag;
+        printf("  LCM joint transport: states received %u, rejected %u, overwritten before read %u; commands sent %u, "
+               "failed %u\n", j->rx_msgs, j->rx_bad, j->rx_overwritten, j->tx_msgs, j->tx_fail);
+    }
+    if (g_lcm_on) {
+        printf("  LCM monitor: %u snapshots pushed, %u published, %u dropped (oldest), %u publish failures\n",
+               rtd_ring_pushed(&g_mon.ring), atomic_load(&g_mon.published), rtd_ring_dropped(&g_mon.ring),
+               atomic_load(&g_mon.publish_failed));
+        printf("  LCM commands: %u received, %u accepted, %u ring full; rejected: decode %u, fingerprint %u, size %u, "
+               "non-finite %u, limits %u, mode %u; last error: %s\n", atomic_load(&g_cmdin.diag.received),
+               atomic_load(&g_cmdin.diag.accepted), atomic_load(&g_cmdin.diag.ring_full),
+               atomic_load(&g_cmdin.diag.rej_decode), atomic_load(&g_cmdin.diag.rej_fingerprint),
+               atomic_load(&g_cmdin.diag.rej_size), atomic_load(&g_cmdin.diag.rej_nonfinite),
+               atomic_load(&g_cmdin.diag.rej_limits), atomic_load(&g_cmdin.diag.rej_mode),
+               atomic_load(&g_cmdin.diag.last_err) ? rtd_err_str(atomic_load(&g_cmdin.diag.last_err)) : "none");
+    }
+    if (g_use_lcm_transport)
+        return;
     const rtd_mit_diag_t *m = &g_tr.diag;
     printf("  frames: replies accepted %u; rejected: error %u, rtr %u, extended %u, foreign id %u, unknown drive %u, "
            "bad length %u; commands clamped %u, non-finite %u; receive budget reached %u\n", m->rx_ok, m->rx_error_frame,
@@ -229,7 +296,9 @@ int main(int argc, char **argv)
 {
     const char *path = NULL;
     const char *record_path = NULL;
-    int check = 0, no_rt = 0;
+    int check = 0, no_rt = 0, use_lcm = 0;
+    long lcm_decim = 10;
+    const char *lcm_url = NULL;
     double duration = -1;
     long rate = 0;
     const char *wp_arg[RTD_TRAJ_MAX_WP + 1];
@@ -275,6 +344,25 @@ int main(int argc, char **argv)
                 fprintf(stderr, "rtd-ctl: --rate: '%s' is not a rate in Hz (1..100000)\n", argv[i]);
                 return 2;
             }
+        } else if (!strcmp(a, "--transport") && i + 1 < argc) {
+            const char *t = argv[++i];
+            if (!strcmp(t, "lcm")) {
+                g_use_lcm_transport = 1;
+            } else if (strcmp(t, "can")) {
+                fprintf(stderr, "rtd-ctl: --transport: '%s' is neither can nor lcm\n", t);
+                return 2;
+            }
+        } else if (!strcmp(a, "--lcm")) {
+            use_lcm = 1;
+        } else if (!strcmp(a, "--lcm-decim") && i + 1 < argc) {
+            char *end;
+            lcm_decim = strtol(argv[++i], &end, 10);
+            if (*end || lcm_decim < 1 || lcm_decim > 1000000) {
+                fprintf(stderr, "rtd-ctl: --lcm-decim: '%s' is not a count of periods (1..1000000)\n", argv[i]);
+                return 2;
+            }
+        } else if (!strcmp(a, "--lcm-url") && i + 1 < argc) {
+            lcm_url = argv[++i];
         } else {
             fprintf(stderr, "rtd-ctl: unknown or incomplete option '%s'\n%s", a, USAGE);
             return 2;
@@ -338,8 +426,15 @@ int main(int argc, char **argv)
     g_tr.n = g_cfg.model->n;
     for (int b = 0; b < g_cfg.n_bus; b++) g_tr.ifnames[b] = g_cfg.bus[b];
     g_tr.n_bus = g_cfg.n_bus;
-    const rtd_transport_t tr = rtd_mit_transport(&g_tr);
+    g_ltr.n = g_cfg.model->n;
+    g_ltr.url = lcm_url;
+    const rtd_transport_t tr = g_use_lcm_transport ? rtd_lcm_transport(&g_ltr) : rtd_mit_transport(&g_tr);
     const rtd_err_t oe = tr.ops->open(tr.self);
+    if (oe != RTD_OK && g_use_lcm_transport) {
+        fprintf(stderr, "rtd-ctl: cannot open the LCM joint transport at %s: %s\n", lcm_url ? lcm_url : "the default URL",
+                rtd_err_str(oe));
+        return 3;
+    }
     if (oe != RTD_OK) {
         const int fb = g_tr.can.failed_bus;
         fprintf(stderr, "rtd-ctl: cannot open %s%s: %s\n", fb >= 0 && fb < g_cfg.n_bus ? "bus " : "the buses",
@@ -368,6 +463,29 @@ int main(int argc, char **argv)
         }
         memset(h.rec, 0, h.rec_cap * sizeof *h.rec);
     }
+    h.loop = &g_loop;
+    if (use_lcm) {
+        const rtd_lcm_mon_cfg_t mc = { .url = lcm_url, .decim = (uint32_t)lcm_decim };
+        rtd_lcm_cmdin_cfg_t cc = { .url = lcm_url };
+        cc.lim.n = g_cfg.model->n;
+        for (int j = 0; j < g_cfg.model->n; j++) {
+            cc.lim.q_min[j] = rtd_to_double(g_cfg.params.joint[j].q_soft_min);
+            cc.lim.q_max[j] = rtd_to_double(g_cfg.params.joint[j].q_soft_max);
+        }
+        rtd_err_t le = rtd_lcm_mon_open(&g_mon, &mc);
+        if (le == RTD_OK) le = rtd_lcm_cmdin_open(&g_cmdin, &cc);
+        if (le == RTD_OK) le = rtd_lcm_mon_start(&g_mon);
+        if (le == RTD_OK) le = rtd_lcm_cmdin_start(&g_cmdin);
+        if (le != RTD_OK) {
+            fprintf(stderr, "rtd-ctl: --lcm: %s\n", rtd_err_str(le));
+            tr.ops->close(tr.self);
+            return 3;
+        }
+        h.lcm = 1;
+        g_lcm_on = 1;
+        printf("rtd-ctl: LCM monitor on %s every %ld periods; commands on %s, %s, %s\n", RTD_LCM_CH_STATUS, lcm_decim,
+               RTD_LCM_CH_TRAJECTORY, RTD_LCM_CH_SETPOINT, RTD_LCM_CH_MODE);
+    }
     g_loop.ctl = &g_ctl;
     g_loop.tr = tr;
     g_loop.clk = rtd_clock_sys;
@@ -387,6 +505,11 @@ int main(int argc, char **argv)
     h.shutdown = 2;
     rtd_loop_run(&g_loop, g_loop.st.periods + 10);
     tr.ops->close(tr.self);
+    if (h.lcm) {
+        h.lcm = 0;
+        rtd_lcm_cmdin_close(&g_cmdin);
+        rtd_lcm_mon_close(&g_mon);
+    }
 
     print_report(&rt, &g_loop, &g_cfg);
     if (record_path && write_record(&h, record_path, g_cfg.model->n, g_cfg.rate_hz)) {

@@ -25,6 +25,8 @@ int64_t rtd_lcm_now_ns(void)
     return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
+int64_t rtd_lcm_stamp_ns(void) { return rtd_lcm_utime() * 1000; }
+
 int64_t rtd_lcm_utime(void)
 {
     struct timespec ts;
@@ -532,9 +534,15 @@ static void on_joint(const lcm_recv_buf_t *rbuf, const char *channel, void *user
     if (t->unread)
         t->diag.rx_overwritten++;
     t->unread = 1;
-    t->rx_ns = rtd_lcm_now_ns();
+    /* LCM's own receive time of the datagram (CLOCK_REALTIME, us), not the time we handled it:
+     * a reply that waited in the socket is as old as it is */
+    t->rx_ns = rbuf->recv_utime > 0 ? rbuf->recv_utime * 1000 : rtd_lcm_utime() * 1000;
     t->rx_count++;
     t->diag.rx_msgs++;
+    if (t->on_msg) {
+        t->unread = 0;
+        t->on_msg(t->on_msg_ctx, t);
+    }
 }
 
 rtd_err_t rtd_lcm_joint_open(rtd_lcm_joint_t *t, const char *url, const int n, const int sim_side)

@@ -223,8 +223,8 @@ static void test_closed_loop_over_lcm(void **state)
             rtd_lcm_cmd_apply(&lc, &in);
         rtd_ctl_step(&c, &in, cmd);
         rtd_lcm_joint_from_cmd(cmd, N, &jc);
+        prev_tx = rtd_lcm_stamp_ns(); /* before: the reply may arrive before publish returns */
         assert_int_equal(rtd_lcm_joint_send_cmd(&tr, &jc), RTD_OK);
-        prev_tx = rtd_lcm_now_ns();
         rtd_lcm_status_from_ctl(&snap, &c, k, rtd_lcm_utime());
         snap.cmd_accepted = (int32_t)atomic_load(&cmdin.diag.accepted);
         snap.cmd_rejected = (int32_t)rtd_lcm_cmdin_rejected(&cmdin);
