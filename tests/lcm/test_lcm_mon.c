@@ -194,7 +194,12 @@ static void test_mon_slow_loop_unchanged_drops_oldest(void **state)
            atomic_load(&mon.published), dropped, PERIODS - atomic_load(&mon.published) - dropped);
     assert_true(dropped > 0);
     assert_true(atomic_load(&mon.published) > 0);
-    assert_int_equal(n_status, (int)atomic_load(&mon.published));
+    /* the wire: LCM is UDP and this subscriber reads only at the end, so its socket holds about
+     * 30 of these (the loopback's per-datagram overhead): count what arrived, check it is in order */
+    printf("figure: slow monitor: %d of %u published received by a subscriber that reads at the end\n", n_status,
+           atomic_load(&mon.published));
+    assert_int_equal(atomic_load(&slow_calls), (int)atomic_load(&mon.published));
+    assert_true(n_status >= 1 && n_status <= (int)atomic_load(&mon.published));
     assert_int_equal(order_bad, 0);
     assert_true(last.mon_dropped > 0); /* the drops reached the subscriber */
     assert_true(last.mon_dropped <= dropped);
