@@ -5,7 +5,8 @@
  *   1. wake; wake-up latency = now - t_k; the true dt = now - the previous wake-up;
  *   2. receive every reply (rtd_transport_t.receive, non-blocking);
  *   3. rtd_ctl_step (compute time is measured around it alone);
- *   4. send (non-blocking); receive-to-send latency = from before 2 to after 4;
+ *   4. read the transport's clock, then send (non-blocking); receive-to-send latency = from
+ *      before 2 to after 4;
  *   5. the next release is t_{k+1}; if the period's work ended at or after it, the period
  *      overran: it is counted and the next release is the first boundary t_0 + m T still in the
  *      future (the boundaries in between are skipped, counted, never caught up in a burst), and

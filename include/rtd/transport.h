@@ -12,8 +12,9 @@
  *            returns how many frames were refused (never retried: the next period's command
  *            supersedes the lost one).
  *   stamp_ns the transport's clock, the one rx_ns is in (SocketCAN: CLOCK_REALTIME), read by
- *            the loop right after send so the control step can tell a stale reply (one received
- *            before the previous command went out) from a fresh one.
+ *            the loop right before send so the control step can tell a stale reply (one received
+ *            before the previous command went out) from a fresh one; before, not after: a reply
+ *            can be timestamped by the kernel before send() returns.
  * open and close run outside the loop (they may allocate nothing either, but may block).
  *
  * Implementations: src/linux/mit_transport.c (MIT frames on SocketCAN, rtd/mit_transport.h);

@@ -156,8 +156,11 @@ void rtd_loop_run(rtd_loop_t *L, const uint64_t max_periods)
         if (L->hook) {
             L->hook(L->hook_ctx, L->ctl, &L->in);
         }
+        /* Stamped before the send: a reply to these commands can reach the kernel (and get its
+         * timestamp) before send() returns, and must not be judged stale. */
+        const int64_t tx_stamp = ops->stamp_ns(self);
         refused = ops->send(self, L->cmd, n);
-        prev_tx = ops->stamp_ns(self);
+        prev_tx = tx_stamp;
         const int64_t t_done = L->clk.now_ns(L->clk.ctx);
         L->st.tx_refused += (uint64_t)refused;
         rtd_tstats_add(&L->st.compute, nonneg(t_c1 - t_c0));
