@@ -65,7 +65,9 @@ $(B)/obj/sim/lcm/%.o: sim/lcm/%.c $(LCM_GEN)/c/.ok
 	@echo '  CC      $<'
 	$(Q)$(CC) $(LCM_CFLAGS) -MMD -MP -c $< -o $@
 
-$(SIM_LCM): $(B)/obj/sim/lcm/rtd-sim-lcm.o $(SIM_LCM_OBJ) $(LCM_LIB) $(B)/libsim.a $(LIB)
+# (--config reads the controller's file with rtd-sim's reader: every model rtd-ctl links.)
+$(SIM_LCM): $(B)/obj/sim/lcm/rtd-sim-lcm.o $(SIM_LCM_OBJ) $(B)/obj/sim/sim_config.o $(LCM_LIB) $(B)/libsim.a \
+            $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $$(CTL_HOST_LIB) $$(CAN_LIB) $(LIB)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ $(LCM_LDLIBS) $(LDLIBS)
 

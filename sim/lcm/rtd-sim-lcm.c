@@ -11,13 +11,15 @@
 #include "rtd/lcmio.h"
 #include "rtd/models.h"
 #include "sim/lcm/sim_lcm.h"
+#include "sim/sim_config.h"
 
 static const char USAGE[] =
-    "usage: rtd-sim-lcm [--model arm5|2link] [--q0 Q1,Q2,...] [--period-ms MS] [--url URL]\n"
+    "usage: rtd-sim-lcm [--config FILE | --model arm5|2link] [--q0 Q1,Q2,...] [--period-ms MS] [--url URL]\n"
     "                   [--log FILE] [--silent FROM:TO] [--duration S] [--idle-exit S]\n"
     "  Receives rtd.joint_command_t on " RTD_LCM_CH_JOINT_COMMAND ", applies it to the emulated drives,\n"
     "  advances the plant one period (default 1 ms) and publishes rtd.joint_state_t on\n"
     "  " RTD_LCM_CH_JOINT_STATE ".\n"
+    "  --config FILE     the controller's configuration: its model, rate (the period) and q0\n"
     "  --silent FROM:TO  no replies (and commands not applied) for simulated FROM <= t < TO s\n"
     "  --duration S      stop after S simulated seconds (0: never)\n"
     "  --idle-exit S     stop after S wall-clock seconds without a command (default 10; 0: never)\n"
@@ -75,6 +77,18 @@ int main(int argc, char **argv)
                 fprintf(stderr, "rtd-sim-lcm: --model: unknown model '%s' (arm5, 2link)\n", v);
                 return 2;
             }
+        } else if (!strcmp(a, "--config") && v) {
+            static rtd_sim_config_t sc;
+            char err[600];
+            if (rtd_sim_config_load(argv[++i], &sc, err, sizeof err)) {
+                fprintf(stderr, "rtd-sim-lcm: %s\n", err);
+                return 2;
+            }
+            model = sc.model;
+            period_ms = sc.period * 1e3;
+            for (int j = 0; j < model->n; j++)
+                q0[j] = sc.q0[j];
+            have_q0 = 1;
         } else if (!strcmp(a, "--q0") && v) {
             q0_text = argv[++i];
         } else if (!strcmp(a, "--period-ms") && v) {
