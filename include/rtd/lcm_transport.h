@@ -11,9 +11,8 @@
  *             count, finite) count in diag.rx_bad and leave the feedback untouched (missing).
  *   send      one joint_command_t with every joint (encoded into the transport's buffer, then
  *             lcm_publish); a failed publish refuses every joint's command (row 18 counts it).
- *   stamp_ns  the time (CLOCK_REALTIME, ns: the clock of rx_ns) taken just before the last
- *             publish: on a loopback the reply can arrive before publish returns, so a stamp
- *             taken after it would make a prompt reply look stale.
+ *   stamp_ns  CLOCK_REALTIME in ns, the clock of rx_ns (the loop reads it just before send: on
+ *             a loopback the reply can arrive before publish returns).
  * LCM has no link state: link_down, bus_off and error_passive stay 0; a dead peer shows as
  * missing replies (rows 1-3).
  * Memory: the caller's rtd_lcm_transport_t (static); LCM allocates inside lcm_create and
@@ -30,7 +29,6 @@ typedef struct {
     int n;                   /* joints */
     rtd_lcm_joint_t j;
     rtd_joint_command_t msg;
-    int64_t tx_ns;           /* the last send's stamp */
 } rtd_lcm_transport_t;
 
 extern const rtd_transport_ops_t rtd_lcm_transport_ops;

@@ -27,7 +27,6 @@ static int lt_send(void *self, const rtd_ctl_cmd_t *cmd, const int n)
     int frames = 0;
     for (int j = 0; j < n; j++)
         frames += cmd[j].kind != RTD_CMD_NONE;
-    t->tx_ns = rtd_lcm_stamp_ns();
     if (frames == 0)
         return 0;
     return rtd_lcm_joint_send_cmd(&t->j, &t->msg) == RTD_OK ? 0 : frames;
@@ -35,8 +34,8 @@ static int lt_send(void *self, const rtd_ctl_cmd_t *cmd, const int n)
 
 static int64_t lt_stamp(void *self)
 {
-    const rtd_lcm_transport_t *t = self;
-    return t->tx_ns;
+    (void)self;
+    return rtd_lcm_stamp_ns();
 }
 
 static void lt_close(void *self)
