@@ -58,7 +58,7 @@ build/can/mit-example.dbc: tools/rtd-dbc include/rtd/mit.h
 .PHONY: dbc test-can
 dbc: build/can/mit-example.dbc
 
-# Host seam tests (plain and under the sanitizers), then the vcan tests (namespace or VM), then the DBC checks of the vcan
+# Host seam tests, then the vcan tests (both plain and under the sanitizers) (namespace or VM), then the DBC checks of the vcan
 # run's candump log. Each part writes its counts into build/test-results/.
 test-can: $(CAN_TEST_BIN) $(VCAN_TEST_BIN) $(CAN_VENV)/.ok build/can/mit-example.dbc
 	@status=0; \
@@ -66,7 +66,8 @@ test-can: $(CAN_TEST_BIN) $(VCAN_TEST_BIN) $(CAN_VENV)/.ok build/can/mit-example
 	$(MAKE) --no-print-directory SAN=1 $(CAN_TEST_BIN:build/$(VARIANT)/%=build/$(VARIANT)-san/%) && \
 	  tools/run-tests can-san $(CAN_TEST_BIN:build/$(VARIANT)/%=build/$(VARIANT)-san/%) || status=1; \
 	rm -f build/vcan/candump.log build/vcan/expected.jsonl; \
-	tools/vcan-run $(VCAN_TEST_BIN) || status=1; \
+	$(MAKE) --no-print-directory SAN=1 $(VCAN_TEST_BIN:build/$(VARIANT)/%=build/$(VARIANT)-san/%) || status=1; \
+	tools/vcan-run $(VCAN_TEST_BIN) $(VCAN_TEST_BIN:build/$(VARIANT)/%=build/$(VARIANT)-san/%) || status=1; \
 	$(CAN_VENV)/bin/python tools/check-dbc-log --dbc-tool tools/rtd-dbc --example build/can/mit-example.dbc \
 	    --results build/test-results/can-dbc build/vcan/expected.jsonl build/vcan/candump.log || status=1; \
 	exit $$status

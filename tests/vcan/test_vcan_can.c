@@ -333,6 +333,34 @@ static void test_vcan_interface_down_gives_enetdown_path(void **state)
     rtd_can_close(&drives);
 }
 
+/* The kernel's own count of frames dropped for a full receive queue (SO_RXQ_OVFL): flood the
+ * host's socket without reading, drain it, and the next frame carries the count of the lost. */
+static void test_vcan_kernel_drops_are_counted(void **state)
+{
+    (void)state;
+    rtd_mit_joint_t j[NJ];
+    make_joints(j);
+    rtd_can_t host, drives;
+    assert_int_equal(rtd_can_open_mit(&host, IFACES, 2, j, NJ, NULL, NULL), RTD_OK);
+    assert_int_equal(open_drives(&drives, NULL, NULL), RTD_OK);
+    rtd_can_frame_t rep, got[64];
+    rtd_mit_pack_reply(&j[0], rtd_zero(), rtd_zero(), rtd_zero(), 25, 0, &rep);
+    int sent = 0;
+    for (int batch = 0; batch < 40; batch++) { /* paced, so that nothing is lost before the socket */
+        for (int k = 0; k < 50; k++) sent += rtd_can_send(&drives, &rep, 1, NULL);
+        sleep_ms(1);
+    }
+    int drained = 0, n;
+    while ((n = rtd_can_recv(&host, got, 64)) > 0) drained += n;
+    assert_true(drained < sent); /* the queue overflowed */
+    assert_int_equal(rtd_can_send(&drives, &rep, 1, NULL), 1);
+    assert_int_equal(recv_n(&host, got, 1, 64), 1);
+    printf("flood: %d sent, %d queued, kernel dropped %u\n", sent, drained, host.bus[0].diag.rx_kernel_drops);
+    assert_int_equal(host.bus[0].diag.rx_kernel_drops, (unsigned)(sent - drained));
+    rtd_can_close(&host);
+    rtd_can_close(&drives);
+}
+
 static void test_vcan_open_errors(void **state)
 {
     (void)state;
@@ -512,6 +540,7 @@ int main(void)
         cmocka_unit_test(test_vcan_error_frames_are_reported),
         cmocka_unit_test(test_vcan_injected_enobufs_drops_and_recovers),
         cmocka_unit_test(test_vcan_interface_down_gives_enetdown_path),
+        cmocka_unit_test(test_vcan_kernel_drops_are_counted),
         cmocka_unit_test(test_vcan_open_errors),
         cmocka_unit_test(test_vcan_no_allocation_in_the_loop),
         cmocka_unit_test(test_vcan_candump_log_of_a_run),
