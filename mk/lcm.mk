@@ -123,12 +123,15 @@ lcm-plot: $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok
 # Every LCM test runs inside its own network namespace (tools/lcm-netns); lcm-logger records
 # the closed-loop test's traffic, and the Java types and tools/rtd-plot are checked on that log;
 # then rtd-ctl --transport lcm --lcm and rtd-sim-lcm run in closed loop as programs
-# (tools/test-lcm-programs, about 5 s).
+# (tools/test-lcm-programs, about 5 s); last, the test programs again under ASan and UBSan (the
+# mutation test's exact-size copies make any read past a message an error there).
 test-lcm: $(LCM_TEST_BIN) $(LCM_JAR) $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok $(B)/rtd-ctl $(SIM_LCM) $(LCM_SEND)
 	@tools/ensure-deps iproute2 lcm
 	@status=0; \
 	tools/lcm-netns tools/lcm-test-run $(LCM_JAR) $(LCM_VENV)/bin/python $(LCM_TEST_BIN) || status=1; \
 	tools/lcm-netns tools/test-lcm-programs $(B) $(LCM_VENV)/bin/python || status=1; \
+	$(if $(filter 1,$(SAN)),,$(MAKE) -s --no-print-directory SAN=1 $(LCM_TEST_SRC:tests/%.c=build/$(VARIANT)-san/tests/%) && \
+	tools/lcm-netns tools/run-tests lcm-san $(LCM_TEST_SRC:tests/%.c=build/$(VARIANT)-san/tests/%) || status=1;) \
 	exit $$status
 
 TEST_STEPS += test-lcm
