@@ -233,6 +233,37 @@ static void test_sim_ctl_row_7_malformed_frames_rejected(void **state)
     assert_true(C.diag.hold_periods >= 4u);
 }
 
+/* Row 6 from the bus: the drive repeats its last reply instead of a fresh one while the arm
+ * moves; identical bytes while the reported velocity says the joint moved by more than two
+ * position LSBs are a repeat (below that speed a repeat is indistinguishable from a reading
+ * and harmless: 0.76 rad/s at 1 kHz with a 16-bit +-12.5 rad field). */
+static void test_sim_ctl_row_6_repeated_replies(void **state)
+{
+    (void)state;
+    const char *f[] = { "stale joint=0 from=1.08 to=1.082" };
+    setup_rig(f, 1);
+    run_up();
+    static rtd_real_t wp[5];
+    const double goal[5] = { 1.2, 0.3, 0.02, -0.2, 0.1 };
+    to_real(wp, goal, 5);
+    WP = wp;
+    WP_N = 1;
+    periods(680); /* t = 1.08: joint 0 half-way, at its top speed (1.5 rad/s) */
+    assert_true(fabs(SIM.plant.qd[0]) > 1.0);
+    periods(4);
+    assert_int_equal(st(), RTD_SUP_RUN);
+    assert_int_equal(C.diag.repeated[0], 2u);
+    assert_int_equal(C.diag.hold_periods, 2u);
+    const char *g[] = { "stale joint=0 from=1.08 to=1.083" };
+    setup_rig(g, 1);
+    run_up();
+    WP = wp;
+    WP_N = 1;
+    periods(685);
+    assert_int_equal(st(), RTD_SUP_SOFT_STOP); /* three in a row */
+    assert_int_equal(C.diag.repeated[0], 3u);
+}
+
 static void test_sim_ctl_rows_8_9_jump_and_flood(void **state)
 {
     (void)state;
@@ -296,6 +327,7 @@ int main(void)
         cmocka_unit_test(test_sim_ctl_rows_1_2_3_dropped_replies),
         cmocka_unit_test(test_sim_ctl_row_4_one_joint_silent),
         cmocka_unit_test(test_sim_ctl_row_7_malformed_frames_rejected),
+        cmocka_unit_test(test_sim_ctl_row_6_repeated_replies),
         cmocka_unit_test(test_sim_ctl_rows_8_9_jump_and_flood),
         cmocka_unit_test(test_sim_ctl_row_16_drive_error_and_heat),
         cmocka_unit_test(test_sim_ctl_row_23_restart_then_reset),
