@@ -481,6 +481,14 @@ int main(int argc, char **argv)
             tr.ops->close(tr.self);
             return 3;
         }
+        if (!g_use_lcm_transport) { /* the buses' worst-case load from the plan (not measured) */
+            rtd_mit_load_cfg_t lc = { g_cfg.bitrate, (uint32_t)g_cfg.rate_hz, (uint32_t)g_cfg.load_warn_pct * 10000u,
+                                      (uint32_t)g_cfg.load_max_pct * 10000u };
+            rtd_mit_bus_load_t load[RTD_CAN_MAX_BUSES];
+            (void)!rtd_mit_bus_load(g_cfg.joints, g_cfg.model->n, &lc, load);
+            h.snap.n_bus = (int8_t)(g_cfg.n_bus < 4 ? g_cfg.n_bus : 4);
+            for (int b = 0; b < h.snap.n_bus; b++) h.snap.bus_load[b] = load[b].load_ppm / 1e6;
+        }
         h.lcm = 1;
         g_lcm_on = 1;
         printf("rtd-ctl: LCM monitor on %s every %ld periods; commands on %s, %s, %s\n", RTD_LCM_CH_STATUS, lcm_decim,
