@@ -144,6 +144,30 @@ static void test_ring_indices_wrap(void **state)
     assert_int_equal(rtd_ring_pop(&r, &b), 0);
 }
 
+/* A record whose size is not a multiple of 4: the last word is partial, and nothing past
+ * the record is written on pop. */
+static void test_ring_odd_size_records(void **state)
+{
+    (void)state;
+    static rtd_ring_word_t st7[RTD_RING_STORAGE(4, 7)];
+    rtd_ring_t r;
+    assert_int_equal(rtd_ring_init(&r, st7, sizeof st7 / sizeof st7[0], 4, 7, RTD_RING_DROP_OLDEST), RTD_OK);
+    assert_int_equal(rtd_ring_init(&r, st7, RTD_RING_STORAGE(4, 7) - 1, 4, 7, RTD_RING_DROP_OLDEST), RTD_E_ARG);
+    assert_int_equal(rtd_ring_init(&r, st7, sizeof st7 / sizeof st7[0], 4, 7, RTD_RING_DROP_OLDEST), RTD_OK);
+    for (int i = 0; i < 6; i++) {
+        const unsigned char in[7] = { (unsigned char)i, 1, 2, 3, 4, 5, (unsigned char)(0xf0 + i) };
+        assert_int_equal(rtd_ring_push(&r, in), 1);
+    }
+    for (int i = 2; i < 6; i++) {
+        unsigned char out[9];
+        memset(out, 0xee, sizeof out);
+        assert_int_equal(rtd_ring_pop(&r, out), 1);
+        const unsigned char want[9] = { (unsigned char)i, 1, 2, 3, 4, 5, (unsigned char)(0xf0 + i), 0xee, 0xee };
+        assert_memory_equal(out, want, sizeof want);
+    }
+    assert_int_equal(rtd_ring_dropped(&r), 2);
+}
+
 /* ---------------------------------------------------------------- two threads */
 #define N_ITEMS 50000u
 typedef struct {
@@ -245,6 +269,7 @@ int main(void)
         cmocka_unit_test(test_ring_refuse_new_keeps_everything_queued),
         cmocka_unit_test(test_ring_drop_oldest_keeps_the_newest),
         cmocka_unit_test(test_ring_indices_wrap),
+        cmocka_unit_test(test_ring_odd_size_records),
         cmocka_unit_test(test_ring_two_threads_refuse_new),
         cmocka_unit_test(test_ring_two_threads_drop_oldest),
     };

@@ -51,14 +51,16 @@ int rtd_ring_push(rtd_ring_t *r, const void *rec)
     atomic_store_explicit(&slot[0], 2u * h + 1u, memory_order_relaxed);
     atomic_thread_fence(memory_order_release);
     const unsigned char *src = (const unsigned char *)rec;
-    uint32_t left = r->rec_bytes;
-    for (uint32_t w = 0; w < r->words; w++) {
-        uint32_t v = 0;
-        const uint32_t k = left < 4u ? left : 4u;
-        memcpy(&v, src, k);
-        src += k;
-        left -= k;
+    const uint32_t full = r->rec_bytes / 4u;
+    for (uint32_t w = 0; w < full; w++) { /* constant-size copies: compiled to plain loads */
+        uint32_t v;
+        memcpy(&v, src + 4u * w, 4);
         atomic_store_explicit(&slot[1 + w], v, memory_order_relaxed);
+    }
+    if (full < r->words) {
+        uint32_t v = 0;
+        memcpy(&v, src + 4u * full, r->rec_bytes - 4u * full);
+        atomic_store_explicit(&slot[1 + full], v, memory_order_relaxed);
     }
     atomic_store_explicit(&slot[0], 2u * h + 2u, memory_order_release);
     atomic_store_explicit(&r->head, h + 1u, memory_order_release);
@@ -86,13 +88,14 @@ int rtd_ring_pop(rtd_ring_t *r, void *rec)
             continue;
         }
         unsigned char *dst = (unsigned char *)rec;
-        uint32_t left = r->rec_bytes;
-        for (uint32_t w = 0; w < r->words; w++) {
+        const uint32_t full = r->rec_bytes / 4u;
+        for (uint32_t w = 0; w < full; w++) {
             const uint32_t v = atomic_load_explicit(&slot[1 + w], memory_order_relaxed);
-            const uint32_t k = left < 4u ? left : 4u;
-            memcpy(dst, &v, k);
-            dst += k;
-            left -= k;
+            memcpy(dst + 4u * w, &v, 4);
+        }
+        if (full < r->words) {
+            const uint32_t v = atomic_load_explicit(&slot[1 + full], memory_order_relaxed);
+            memcpy(dst + 4u * full, &v, r->rec_bytes - 4u * full);
         }
         atomic_thread_fence(memory_order_acquire);
         const uint32_t s2 = atomic_load_explicit(&slot[0], memory_order_relaxed);
