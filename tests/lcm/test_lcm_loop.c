@@ -207,6 +207,8 @@ static void test_closed_loop_over_lcm(void **state)
         else if (k)
             missing++;
         rtd_ctl_in_t in = { .fb = fb, .dt = rtd_from_double(T), .prev_tx_ns = prev_tx };
+        /* accepted counts after the push into the ring, the rejections after the checks */
+        const uint32_t before = atomic_load(&cmdin.diag.accepted) + rtd_lcm_cmdin_rejected(&cmdin);
         if (k == 1200)
             publish_traj(op, WP1, 2); /* a NaN: rejected before the loop */
         if (k == 1210)
@@ -217,8 +219,9 @@ static void test_closed_loop_over_lcm(void **state)
             rtd_mode_command_t m = { .mode = RTD_MODE_COMMAND_T_STOP };
             assert_int_equal(rtd_mode_command_t_publish(op, RTD_LCM_CH_MODE, &m), 0);
         }
-        if (k >= 1200 && k % 50 == 0)
-            sleep_us(2000); /* let the command receiver's thread run on a busy machine */
+        if (k == 1200 || k == 1210 || k == 2000 || k == 4400) /* lockstep: the command lands in this period */
+            for (int w = 0; w < 2000 && atomic_load(&cmdin.diag.accepted) + rtd_lcm_cmdin_rejected(&cmdin) == before; w++)
+                sleep_us(1000);
         if (rtd_lcm_cmdin_take(&cmdin, &lc))
             rtd_lcm_cmd_apply(&lc, &in);
         rtd_ctl_step(&c, &in, cmd);
@@ -264,7 +267,7 @@ static void test_closed_loop_over_lcm(void **state)
     /* no jump: the desired position moves at most by the planning speed limit per period */
     for (int j = 0; j < N; j++)
         assert_true(max_step[j] <= 1.01 * rtd_to_double(p.joint[j].traj_qd_max) * T);
-    assert_true(stopped_at >= 4400 && stopped_at < 4500);
+    assert_int_equal(stopped_at, 4400);
     assert_int_equal(c.sup.faults & RTD_FAULT_STOP_REQ, RTD_FAULT_STOP_REQ);
     /* what reached the simulator after the stop: the controlled stop (kp 0, damping) */
     fflush(S.sim.log);
