@@ -176,7 +176,11 @@ static void test_closed_loop_over_lcm(void **state)
     S.sim.log = fdopen(fd, "w+");
     assert_int_equal(rtd_lcm_joint_open(&S.tr, url, N, 1), RTD_OK);
     assert_int_equal(rtd_lcm_joint_open(&tr, url, N, 0), RTD_OK);
-    rtd_lcm_cmdin_cfg_t ccfg = { .url = url };
+    /* commands on a port of their own: the joint and status traffic of a lockstep run (10 kHz)
+     * would otherwise fill the receiver's socket whenever its thread is descheduled, and UDP
+     * drops what does not fit (a real installation would do the same) */
+    const char *cmd_url = "udpm://239.255.76.67:7724?ttl=0";
+    rtd_lcm_cmdin_cfg_t ccfg = { .url = cmd_url };
     rtd_lcm_cmd_limits_from_model(&ccfg.lim, model);
     assert_int_equal(rtd_lcm_cmdin_open(&cmdin, &ccfg), RTD_OK);
     assert_int_equal(rtd_lcm_cmdin_start(&cmdin), RTD_OK);
@@ -187,7 +191,7 @@ static void test_closed_loop_over_lcm(void **state)
     memset(&snap, 0, sizeof snap);
     pthread_t th;
     assert_int_equal(pthread_create(&th, NULL, sim_main, &S), 0);
-    lcm_t *op = lcm_create(url); /* the operator's side */
+    lcm_t *op = lcm_create(cmd_url); /* the operator's side */
     rtd_ctl_params_default(&p, model);
     p.dyn_flags = RTD_DYN_FRICTION;
     assert_int_equal(rtd_ctl_init(&c, model, &p), RTD_OK);
