@@ -22,7 +22,7 @@
 
 static const char USAGE[] =
     "usage: rtd-ctl --config FILE [--check] [--duration S] [--rate HZ] [--waypoint \"Q1 .. Qn\"]... [--no-rt]\n"
-    "               [--transport can|lcm] [--lcm] [--lcm-decim N] [--lcm-url URL]\n"
+    "               [--transport can|lcm] [--lcm] [--lcm-decim N] [--lcm-url URL] [--lcm-joint-url URL]\n"
     "       rtd-ctl --help | --help-config\n"
     "\n"
     "The control loop of rtdyn: reads every drive's reply, judges it, runs the supervisor, the\n"
@@ -52,6 +52,9 @@ static const char USAGE[] =
     "                  and mode commands in on RTD_TRAJECTORY, RTD_SETPOINT, RTD_MODE (validated).\n"
     "  --lcm-decim N   publish the status every N periods (default 10).\n"
     "  --lcm-url URL   the LCM URL (default: LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0).\n"
+    "  --lcm-joint-url URL  the joint transport's own URL (default: --lcm-url). A port of its own keeps\n"
+    "                  the 2 kHz joint traffic out of the command receiver's socket (UDP drops what\n"
+    "                  does not fit while a thread is descheduled).\n"
     "  --help          this text.\n"
     "  --help-config   every configuration key with its unit, default and meaning.\n"
     "\n"
@@ -298,7 +301,7 @@ int main(int argc, char **argv)
     const char *record_path = NULL;
     int check = 0, no_rt = 0, use_lcm = 0;
     long lcm_decim = 10;
-    const char *lcm_url = NULL;
+    const char *lcm_url = NULL, *lcm_joint_url = NULL;
     double duration = -1;
     long rate = 0;
     const char *wp_arg[RTD_TRAJ_MAX_WP + 1];
@@ -363,6 +366,8 @@ int main(int argc, char **argv)
             }
         } else if (!strcmp(a, "--lcm-url") && i + 1 < argc) {
             lcm_url = argv[++i];
+        } else if (!strcmp(a, "--lcm-joint-url") && i + 1 < argc) {
+            lcm_joint_url = argv[++i];
         } else {
             fprintf(stderr, "rtd-ctl: unknown or incomplete option '%s'\n%s", a, USAGE);
             return 2;
@@ -427,7 +432,7 @@ int main(int argc, char **argv)
     for (int b = 0; b < g_cfg.n_bus; b++) g_tr.ifnames[b] = g_cfg.bus[b];
     g_tr.n_bus = g_cfg.n_bus;
     g_ltr.n = g_cfg.model->n;
-    g_ltr.url = lcm_url;
+    g_ltr.url = lcm_joint_url ? lcm_joint_url : lcm_url;
     const rtd_transport_t tr = g_use_lcm_transport ? rtd_lcm_transport(&g_ltr) : rtd_mit_transport(&g_tr);
     const rtd_err_t oe = tr.ops->open(tr.self);
     if (oe != RTD_OK && g_use_lcm_transport) {
