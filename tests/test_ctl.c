@@ -355,8 +355,15 @@ static void test_ctl_rows_23_25_start_ramp_in_from_gravity(void **state)
     assert_all(RTD_CMD_EXIT);
     R.drop = 0;
     run_up();
-    /* the torque rises from zero by at most 1 N m per period towards gravity compensation */
-    double prev[5] = { 0 };
+    /* the first torque is gravity compensation (an arm under gravity must not fall while its
+     * torque climbs from zero), then it moves by at most 1 N m per period */
+    double prev[5];
+    period();
+    assert_all(RTD_CMD_SET);
+    for (int j = 0; j < 5; j++) {
+        prev[j] = rtd_to_double(R.cmd[j].t_ff);
+        assert_near(prev[j], rtd_to_double(R.c.g[j]), TOL(1e-9, 1e-4));
+    }
     for (int k = 0; k < 400; k++) {
         period();
         assert_all(RTD_CMD_SET);
@@ -369,7 +376,7 @@ static void test_ctl_rows_23_25_start_ramp_in_from_gravity(void **state)
     /* settled: CT holding the arm where it was is gravity compensation */
     for (int j = 0; j < 5; j++) assert_near(prev[j], grav(j), TOL(1e-9, 1e-3));
     assert_int_equal(R.c.diag.clamped, 0u);
-    assert_true(R.c.diag.rate_limited > 0u);
+    assert_int_equal(R.c.diag.rate_limited, 0u); /* started at gravity compensation: nothing to limit */
 }
 
 static void test_ctl_rows_1_2_3_4_missing_replies(void **state)
@@ -425,7 +432,7 @@ static void test_ctl_rows_1_2_3_4_missing_replies(void **state)
     assert_int_equal(st(), RTD_SUP_RUN);
     assert_all(RTD_CMD_ENTER);
     period();
-    for (int j = 0; j < 5; j++) assert_true(fabs(rtd_to_double(R.cmd[j].t_ff)) <= 1.0 + 1e-9);
+    for (int j = 0; j < 5; j++) assert_near(rtd_to_double(R.cmd[j].t_ff), rtd_to_double(R.c.g[j]), TOL(1e-9, 1e-4));
 }
 
 static void test_ctl_row_5_random_loss_without_three_in_a_row(void **state)
@@ -833,7 +840,7 @@ static void test_ctl_invariants_under_random_faults(void **state)
             for (int j = 0; j < 5; j++) {
                 const rtd_ctl_cmd_t *c = &R.cmd[j];
                 if (c->kind != RTD_CMD_SET) {
-                    prev[j] = 0;
+                    prev[j] = NAN; /* the next torque period starts from gravity compensation */
                     continue;
                 }
                 const double t = rtd_to_double(c->t_ff), kp = rtd_to_double(c->kp), kd = rtd_to_double(c->kd);
@@ -848,8 +855,9 @@ static void test_ctl_invariants_under_random_faults(void **state)
                                         kd * (rtd_to_double(c->v_des) - rtd_to_double(R.c.qd[j]));
                     const double lim = rtd_to_double(R.p.joint[j].lim.tau_max);
                     assert_true(fabs(t + bias) <= lim * (1 + eps) + eps);
-                    if (fabs(t - prev[j]) > 1.0 + eps) {
-                        assert_true(fabs(t + bias) < fabs(prev[j] + bias) + eps);
+                    const double from = isnan(prev[j]) ? rtd_to_double(R.c.g[j]) : prev[j];
+                    if (fabs(t - from) > 1.0 + eps) {
+                        assert_true(fabs(t + bias) < fabs(from + bias) + eps);
                     }
                     if (st() == RTD_SUP_RUN) {
                         for (int i = 0; i < 5; i++) assert_int_equal(R.c.fresh[i], 1);

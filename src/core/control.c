@@ -252,9 +252,16 @@ static void set_all(rtd_ctl_cmd_t *cmd, const int n, const uint8_t kind)
     }
 }
 
+/* Where the rate limiter starts from: the previous torque command, or, in the first torque
+ * period after motor mode was entered, gravity compensation of the current position (c->g,
+ * computed before this is called): an arm under gravity must not fall while its torque climbs
+ * from zero at step_max per period (a UR5 elbow needs 30 N m: 30 periods). */
 static rtd_real_t prev_tff(const rtd_ctl_t *c, const int j)
 {
-    return c->prev[j].kind == RTD_CMD_SET ? c->prev[j].t_ff : rtd_zero();
+    if (c->prev[j].kind == RTD_CMD_SET) {
+        return c->prev[j].t_ff;
+    }
+    return rtd_isfinite(c->g[j]) ? c->g[j] : rtd_zero();
 }
 
 static void count_flags(rtd_ctl_diag_t *d, const unsigned f)
@@ -317,12 +324,18 @@ static int run(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
     }
     const rtd_real_t ramp = c->sup.ramp;
     const int mit = p->law == RTD_LAW_MIT;
+    /* The gravity law's damping runs on the drive (kd, v_des = 0, t_ff = g): the drive sees
+     * its own encoder velocity at its own rate, where the host sees a 12-bit velocity field
+     * (0.024 rad/s steps on a +-50 rad/s drive) once a period, a dead band in which host-side
+     * damping does nothing and an unpowered-looking joint drifts. */
+    const int drive_kd = p->law == RTD_LAW_GRAVITY;
     int finite = 1;
     for (int j = 0; j < n; j++) {
-        t[j] = rtd_madd(ramp, rtd_sub(c->tau_c[j], c->g[j]), c->g[j]);
+        t[j] = drive_kd ? c->g[j] : rtd_madd(ramp, rtd_sub(c->tau_c[j], c->g[j]), c->g[j]);
         kp[j] = mit ? rtd_mul(ramp, kp[j]) : rtd_zero();
-        kd[j] = mit ? rtd_mul(ramp, kd[j]) : rtd_zero();
-        bias[j] = rtd_madd(kp[j], rtd_sub(c->q_d[j], c->q[j]), rtd_mul(kd[j], rtd_sub(c->qd_d[j], c->qd[j])));
+        kd[j] = mit || drive_kd ? rtd_mul(ramp, kd[j]) : rtd_zero();
+        const rtd_real_t v_des = drive_kd ? rtd_zero() : c->qd_d[j];
+        bias[j] = rtd_madd(kp[j], rtd_sub(c->q_d[j], c->q[j]), rtd_mul(kd[j], rtd_sub(v_des, c->qd[j])));
         finite = finite && rtd_isfinite(t[j]) && rtd_isfinite(bias[j]);
     }
     if (!finite) {
