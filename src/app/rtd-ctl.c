@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "ctl_config.h"
@@ -42,6 +43,10 @@ static const char USAGE[] =
     "                  more (up to 16). Replaces the configuration's [trajectory]; run once the arm\n"
     "                  is up and ramped in, ending at rest on the last one.\n"
     "  --no-rt         do not ask for SCHED_FIFO or mlockall (the report says what the loop got).\n"
+    "  --lockstep [MS] for tests against rtd-sim --lockstep: a period begins when every joint has\n"
+    "                  answered the previous one, or after MS ms of wall time (default 100), and\n"
+    "                  the loop's clock is virtual (one period T per period; compute time is\n"
+    "                  still measured): deterministic closed loops even on a slow virtual machine.\n"
     "  --record FILE   keep the last 120 s of periods (state, q, q_des, commanded torque) in memory\n"
     "                  reserved before the first period, and write them to FILE at exit.\n"
     "  --transport T   can (default): the configured buses; lcm: joint states and commands over LCM\n"
@@ -80,6 +85,51 @@ static rtd_lcm_transport_t g_ltr;
 static rtd_loop_t g_loop;
 static rtd_lcm_mon_t g_mon;
 static rtd_lcm_cmdin_t g_cmdin;
+
+/* --lockstep: a virtual clock for the loop's seam. now_ns is the period's virtual release time
+ * plus the real time since the wake-up (capped below one period: in virtual time nothing
+ * overruns), so compute and receive-to-send times stay real while releases never drift; sleep_until returns when every joint's reply to the last send is in
+ * (seq moved since the hook ran, that is since the step) or after the wall timeout, receiving
+ * into the loop's feedback as it waits, and makes the release time the new virtual time. */
+typedef struct {
+    int64_t virt_ns, wake_real_ns, timeout_ns;
+    uint32_t seq_at_step[RTD_MAX_LINKS];
+    rtd_loop_t *L;
+    int on;
+} lockstep_t;
+static lockstep_t g_ls;
+
+static int64_t real_ns(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (int64_t)t.tv_sec * 1000000000LL + t.tv_nsec;
+}
+static int64_t ls_now(void *ctx)
+{
+    const lockstep_t *c = ctx;
+    const int64_t elapsed = real_ns() - c->wake_real_ns;
+    const int64_t cap = c->L->period_ns - 1; /* a virtual period never overruns */
+    return c->virt_ns + (elapsed < cap ? elapsed : cap);
+}
+static void ls_sleep_until(void *ctx, const int64_t t_ns)
+{
+    lockstep_t *c = ctx;
+    const int n = c->L->ctl->model->n;
+    const int64_t deadline = real_ns() + c->timeout_ns;
+    while (!g_stop && real_ns() < deadline) {
+        rtd_bus_status_t bs;
+        c->L->tr.ops->receive(c->L->tr.self, c->L->fb, n, &bs);
+        int all = 1;
+        for (int j = 0; j < n; j++) all = all && c->L->fb[j].seq != c->seq_at_step[j];
+        if (all) break;
+        const struct timespec nap = { 0, 50000 };
+        nanosleep(&nap, NULL);
+    }
+    c->virt_ns = t_ns;
+    c->wake_real_ns = real_ns();
+}
+
 
 /* --record: the last rec_cap periods (state, accepted q, q_des, commanded torque), kept in a
  * buffer allocated and touched before the first period and written out after the last. */
@@ -160,6 +210,9 @@ static void hook(void *ctx, const rtd_ctl_t *ctl, rtd_ctl_in_t *next)
 {
     hook_t *h = ctx;
     if (h->rec) record(h, ctl);
+    if (g_ls.on) {
+        for (int j = 0; j < ctl->model->n; j++) g_ls.seq_at_step[j] = g_ls.L->fb[j].seq;
+    }
     if (h->shutdown == 1) {
         next->stop = 1;
         h->shutdown = 3;
@@ -241,6 +294,10 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
                rt->want_fifo ? strerror(rt->fifo_errno) : "", "");
     }
     printf("  memory %s\n", rt->mlocked ? "locked (mlockall)" : "NOT locked");
+    if (g_ls.on) {
+        printf("  clock: LOCKSTEP (virtual releases, each after every reply or %lld ms): wake-up latency and\n"
+               "  jitter are not measured, compute and receive-to-send times are\n", (long long)(g_ls.timeout_ns / 1000000));
+    }
     if (rt->cpu >= 0) printf("  pinned to CPU %d\n", rt->cpu);
     printf("  running on %s%s\n", g_use_lcm_transport ? "the LCM joint transport (no CAN bus)" : vcan ? "vcan" : "CAN interfaces",
            in_vm() ? ", in a virtual machine" : "");
@@ -329,6 +386,18 @@ int main(int argc, char **argv)
             wp_arg[n_wp_arg++] = argv[++i];
         } else if (!strcmp(a, "--check")) {
             check = 1;
+        } else if (!strcmp(a, "--lockstep")) {
+            g_ls.on = 1;
+            g_ls.timeout_ns = 100000000LL;
+            if (i + 1 < argc && argv[i + 1][0] >= '0' && argv[i + 1][0] <= '9') {
+                char *end;
+                const long ms = strtol(argv[++i], &end, 10);
+                if (*end || ms < 1 || ms > 60000) {
+                    fprintf(stderr, "rtd-ctl: --lockstep: '%s' is not a timeout in ms (1..60000)\n", argv[i]);
+                    return 2;
+                }
+                g_ls.timeout_ns = ms * 1000000LL;
+            }
         } else if (!strcmp(a, "--record") && i + 1 < argc) {
             record_path = argv[++i];
         } else if (!strcmp(a, "--no-rt")) {
@@ -502,6 +571,14 @@ int main(int argc, char **argv)
     g_loop.ctl = &g_ctl;
     g_loop.tr = tr;
     g_loop.clk = rtd_clock_sys;
+    if (g_ls.on) {
+        g_ls.L = &g_loop;
+        g_ls.virt_ns = 0;
+        g_ls.wake_real_ns = real_ns();
+        g_loop.clk.now_ns = ls_now;
+        g_loop.clk.sleep_until = ls_sleep_until;
+        g_loop.clk.ctx = &g_ls;
+    }
     g_loop.period_ns = 1000000000LL / g_cfg.rate_hz;
     g_loop.stop = &g_stop;
     g_loop.hook = hook;
