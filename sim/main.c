@@ -10,10 +10,12 @@
 #include <getopt.h>
 #include <math.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <time.h>
 
 #include "rtd/can.h"
@@ -55,6 +57,8 @@ static void usage(FILE *out)
             "  --trace FILE       the plant's state (q, qd, applied torque) every round or period\n"
             "  --duration S       stop after S seconds of simulated time (default: until a signal)\n"
             "  --seed N           seed of noise and random faults (default 1)\n"
+            "  --priority P       run under SCHED_FIFO at priority P (1..99) with memory locked,\n"
+            "                     when allowed (a controller under test needs a prompt partner)\n"
             "  --help             this text\n");
 }
 
@@ -107,14 +111,22 @@ static rtd_can_t can;
 
 /* Every frame waiting on the buses in, every reply due by time t out (t: simulated time in
  * lockstep, seconds since start in real time). */
+static int by_time(const void *a, const void *b)
+{
+    const int64_t x = ((const rtd_can_frame_t *)a)->timestamp_ns, y = ((const rtd_can_frame_t *)b)->timestamp_ns;
+    return (x > y) - (x < y);
+}
+
 static void exchange(double t)
 {
-    rtd_can_frame_t in[64], out[RTD_SIM_OUT_QUEUE];
-    int k;
-    while ((k = rtd_can_recv(&can, in, 64)) > 0) {
-        for (int i = 0; i < k; i++) {
-            if (!(in[i].flags & RTD_CAN_FLAG_ERR)) rtd_sim_on_frame(&sim, &in[i], sim.lockstep ? sim.plant.t : t);
-        }
+    rtd_can_frame_t in[256], out[RTD_SIM_OUT_QUEUE];
+    int k = 0, got;
+    while (k < 256 && (got = rtd_can_recv(&can, in + k, 256 - k)) > 0) k += got;
+    /* rtd_can_recv drains bus 0 before bus 1: put the frames of all buses back in the order the
+     * kernel received them, so one controller period stays one command round */
+    qsort(in, (size_t)k, sizeof in[0], by_time);
+    for (int i = 0; i < k; i++) {
+        if (!(in[i].flags & RTD_CAN_FLAG_ERR)) rtd_sim_on_frame(&sim, &in[i], sim.lockstep ? sim.plant.t : t);
     }
     const int m = rtd_sim_take(&sim, sim.lockstep ? sim.plant.t : t, out, RTD_SIM_OUT_QUEUE);
     if (m > 0) rtd_can_send(&can, out, m, NULL);
@@ -123,7 +135,7 @@ static void exchange(double t)
 int main(int argc, char **argv)
 {
     enum { O_CONFIG = 1, O_LOCKSTEP, O_REALTIME, O_PERIOD, O_SUBSTEP, O_INTEGRATOR, O_NOFRICTION, O_BRAKES, O_Q0, O_NOISE_Q,
-           O_NOISE_QD, O_FAULT, O_SCRIPT, O_LOG, O_STATE, O_TRACE, O_DURATION, O_SEED, O_HELP };
+           O_NOISE_QD, O_FAULT, O_SCRIPT, O_LOG, O_STATE, O_TRACE, O_DURATION, O_SEED, O_PRIORITY, O_HELP };
     static const struct option opts[] = {
         { "config", required_argument, 0, O_CONFIG }, { "lockstep", no_argument, 0, O_LOCKSTEP },
         { "realtime", no_argument, 0, O_REALTIME }, { "period", required_argument, 0, O_PERIOD },
@@ -135,12 +147,13 @@ int main(int argc, char **argv)
         { "log", required_argument, 0, O_LOG }, { "state", required_argument, 0, O_STATE },
         { "trace", required_argument, 0, O_TRACE },
         { "duration", required_argument, 0, O_DURATION }, { "seed", required_argument, 0, O_SEED },
+        { "priority", required_argument, 0, O_PRIORITY },
         { "help", no_argument, 0, O_HELP }, { 0, 0, 0, 0 },
     };
     const char *config = NULL, *q0_text = NULL, *script = NULL, *log_path = NULL, *state_path = NULL, *trace_path = NULL;
     const char *faults[RTD_SIM_MAX_FAULTS];
     int n_faults = 0, lockstep = 0, brakes = 0, friction = 1, rk4 = 0;
-    double period = 0, substep = 1e-4, noise_q = 0, noise_qd = 0, duration = INFINITY, seed = 1;
+    double period = 0, substep = 1e-4, noise_q = 0, noise_qd = 0, duration = INFINITY, seed = 1, priority = 0;
     int c;
     opterr = 0;
     while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
@@ -176,6 +189,7 @@ int main(int argc, char **argv)
         case O_TRACE: trace_path = optarg; break;
         case O_DURATION: if (parse_num("--duration", optarg, 0, 1e7, &duration)) return 2; break;
         case O_SEED: if (parse_num("--seed", optarg, 0, 1e15, &seed)) return 2; break;
+        case O_PRIORITY: if (parse_num("--priority", optarg, 1, 99, &priority)) return 2; break;
         case O_HELP: usage(stdout); return 0;
         default:
             fprintf(stderr, "rtd-sim: unknown or incomplete option '%s' (see --help)\n", argv[optind - 1]);
@@ -242,6 +256,13 @@ int main(int argc, char **argv)
         fprintf(stderr, "rtd-sim: opening bus %d (%s): %s\n", can.failed_bus,
                 can.failed_bus >= 0 ? cfg.ifname[can.failed_bus] : "?", rtd_err_str(e));
         return 1;
+    }
+    if (priority > 0) {
+        const struct sched_param sp = { .sched_priority = (int)priority };
+        const int fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+        const int locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+        fprintf(stderr, "rtd-sim: SCHED_FIFO %d %s, memory %s\n", (int)priority, fifo ? "obtained" : "refused",
+                locked ? "locked" : "not locked");
     }
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);

@@ -327,6 +327,21 @@ static void log_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t, int j, c
     }
 }
 
+/* The end of a command round: one period of physics, then every drive of the round answers
+ * with the new state. */
+static void close_round(rtd_sim_t *s, double t)
+{
+    const uint32_t mask = s->round_mask;
+    s->round_mask = 0;
+    s->rounds++;
+    rtd_sim_advance(s, s->plant.t + s->period);
+    rtd_sim_trace(s);
+    for (int k = 0; k < s->n; k++) {
+        if (mask & (1u << k)) reply(s, k, t);
+    }
+    flood(s, t);
+}
+
 void rtd_sim_on_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t)
 {
     s->frames_in++;
@@ -360,15 +375,12 @@ void rtd_sim_on_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t)
         reply(s, j, t);
         return;
     }
+    /* A second frame for a joint before the round is complete: the controller has moved on to
+     * its next period (some frames of the last one were lost or late), so that round ends now
+     * and this frame opens the next. */
+    if (s->round_mask & (1u << j)) close_round(s, t);
     s->round_mask |= 1u << j;
-    if (s->round_mask != (1u << s->n) - 1u) return;
-    /* A complete round: one period of physics, then every drive answers with the new state. */
-    s->round_mask = 0;
-    s->rounds++;
-    rtd_sim_advance(s, s->plant.t + s->period);
-    rtd_sim_trace(s);
-    for (int k = 0; k < s->n; k++) reply(s, k, t);
-    flood(s, t);
+    if (s->round_mask == (1u << s->n) - 1u) close_round(s, t);
 }
 
 int rtd_sim_take(rtd_sim_t *s, double t, rtd_can_frame_t *out, int max)

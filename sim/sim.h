@@ -10,8 +10,10 @@
  * Time: the caller passes simulated time in seconds. In lockstep mode the plant advances
  * exactly one period when every joint has received a command (a command round), and the
  * replies of that round carry the state after the step: deterministic, as fast as the
- * controller. In real-time mode the caller advances the plant with rtd_sim_advance() on its
- * clock, and each command is answered at once with the current state.
+ * controller; a second frame for a joint before the round is complete closes the round early
+ * (the controller has moved on), and only the joints of a round reply. In real-time mode the
+ * caller advances the plant with rtd_sim_advance() on its clock, and each command is answered
+ * at once with the current state.
  *
  * Faults (rtd_sim_fault_t) are injected from the command line or a script: each is active in
  * a time window and targets one joint or all of them.
