@@ -1,0 +1,257 @@
+/* Process orchestration and log parsing of the closed-loop tests. */
+#define _GNU_SOURCE
+#include "hil.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+static const char *bindir(void)
+{
+    const char *b = getenv("RTD_BIN");
+    return b && *b ? b : "build/f64";
+}
+
+static const char *outdir(void)
+{
+    const char *o = getenv("RTD_VCAN_OUT");
+    return o && *o ? o : "build/vcan";
+}
+
+/* The programs write their logs to a local folder (the guest's tmpfs), not to the project's 9p
+ * share, where every flush of a log would stall the simulator for milliseconds; the files are
+ * copied to outdir() afterwards for a look after a failure. */
+static const char *workdir(void)
+{
+    static char dir[64];
+    if (!dir[0]) {
+        snprintf(dir, sizeof dir, "/tmp/rtd-hil-%d", (int)getpid());
+        mkdir(dir, 0755);
+    }
+    return dir;
+}
+
+static void copy_out(const char *path)
+{
+    char dst[700];
+    const char *base = strrchr(path, '/');
+    snprintf(dst, sizeof dst, "%s/%s", outdir(), base ? base + 1 : path);
+    FILE *in = fopen(path, "rb"), *out = in ? fopen(dst, "wb") : NULL;
+    char buf[65536];
+    size_t k;
+    while (in && out && (k = fread(buf, 1, sizeof buf, in)) > 0) fwrite(buf, 1, k, out);
+    if (in) fclose(in);
+    if (out) fclose(out);
+}
+
+static void sleep_s(double s)
+{
+    struct timespec t = { (time_t)s, (long)((s - (double)(time_t)s) * 1e9) };
+    while (nanosleep(&t, &t) == -1 && errno == EINTR) {
+    }
+}
+
+static pid_t spawn(char *const argv[], const char *log)
+{
+    const pid_t pid = fork();
+    if (pid == 0) {
+        const int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (fd >= 0) {
+            dup2(fd, 1);
+            dup2(fd, 2);
+            close(fd);
+        }
+        execv(argv[0], argv);
+        fprintf(stderr, "exec %s: %s\n", argv[0], strerror(errno));
+        _exit(127);
+    }
+    return pid;
+}
+
+/* Wait up to timeout_s; returns the exit status, -signal, or -1000 after killing it. */
+static int wait_for(pid_t pid, double timeout_s)
+{
+    for (double t = 0; t < timeout_s; t += 0.01) {
+        int st;
+        const pid_t r = waitpid(pid, &st, WNOHANG);
+        if (r == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
+        sleep_s(0.01);
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, NULL, 0);
+    return -1000;
+}
+
+static int read_frames(const char *path, hil_run_t *r)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) return -1;
+    int cap = 4096;
+    r->frames = malloc(sizeof *r->frames * (size_t)cap);
+    char line[512];
+    while (fgets(line, sizeof line, fp)) {
+        if (line[0] == '#') continue;
+        if (r->n_frames == cap) {
+            cap *= 2;
+            r->frames = realloc(r->frames, sizeof *r->frames * (size_t)cap);
+        }
+        hil_frame_t *f = &r->frames[r->n_frames];
+        memset(f, 0, sizeof *f);
+        char data[32], kind[16];
+        unsigned id;
+        if (sscanf(line, "%lf %d %x %d %31s %15s", &f->t, &f->bus, &id, &f->len, data, kind) != 6) continue;
+        f->id = (int)id;
+        f->joint = -1;
+        if (strcmp(kind, "cmd") == 0) {
+            f->kind = 'c';
+            const char *p = strstr(line, " cmd ");
+            if (sscanf(p, " cmd %d %lf %lf %lf %lf %lf", &f->joint, &f->q, &f->qd, &f->kp, &f->kd, &f->tau) != 6) continue;
+        } else if (strcmp(kind, "special") == 0) {
+            f->kind = strstr(line, "enter") ? 'e' : strstr(line, "exit") ? 'x' : 'z';
+        } else {
+            f->kind = 'r';
+        }
+        r->n_frames++;
+    }
+    fclose(fp);
+    return 0;
+}
+
+static int read_numbers(char *line, double *v, int max)
+{
+    int k = 0;
+    char *save = NULL;
+    for (char *w = strtok_r(line, " \t\n", &save); w && k < max; w = strtok_r(NULL, " \t\n", &save)) v[k++] = strtod(w, NULL);
+    return k;
+}
+
+static int read_states(const char *path, hil_run_t *r)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) return -1;
+    int cap = 4096;
+    r->states = malloc(sizeof *r->states * (size_t)cap);
+    char line[2048];
+    double v[3 * HIL_MAX_J + 2];
+    while (fgets(line, sizeof line, fp)) {
+        if (line[0] == '#') continue;
+        if (read_numbers(line, v, 3 * HIL_MAX_J + 2) != 3 * r->n + 2) continue;
+        if (r->n_states == cap) {
+            cap *= 2;
+            r->states = realloc(r->states, sizeof *r->states * (size_t)cap);
+        }
+        hil_state_t *s = &r->states[r->n_states++];
+        s->t = v[0];
+        for (int j = 0; j < r->n; j++) {
+            s->q[j] = v[1 + j];
+            s->qd[j] = v[1 + r->n + j];
+            s->tau[j] = v[1 + 2 * r->n + j];
+        }
+        s->motor_on = (unsigned)v[1 + 3 * r->n];
+    }
+    fclose(fp);
+    return 0;
+}
+
+static int read_record(const char *path, hil_run_t *r)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) return -1;
+    int cap = 4096;
+    r->rec = malloc(sizeof *r->rec * (size_t)cap);
+    char line[2048];
+    double v[3 * HIL_MAX_J + 2];
+    while (fgets(line, sizeof line, fp)) {
+        if (line[0] == '#') continue;
+        if (read_numbers(line, v, 3 * HIL_MAX_J + 2) != 3 * r->n + 2) continue;
+        if (r->n_rec == cap) {
+            cap *= 2;
+            r->rec = realloc(r->rec, sizeof *r->rec * (size_t)cap);
+        }
+        hil_rec_t *s = &r->rec[r->n_rec++];
+        s->t = v[0];
+        s->state = (int)v[1];
+        for (int j = 0; j < r->n; j++) {
+            s->q[j] = v[2 + j];
+            s->q_des[j] = v[2 + r->n + j];
+            s->tau[j] = v[2 + 2 * r->n + j];
+        }
+    }
+    fclose(fp);
+    return 0;
+}
+
+int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
+{
+    memset(r, 0, sizeof *r);
+    r->n = n_joints;
+    snprintf(r->dir, sizeof r->dir, "%s", workdir());
+    char conf[600], frames[600], trace[600], rec[600], sim_log[600], ctl_log[600], dur[32];
+    snprintf(conf, sizeof conf, "%s/hil-%s.conf", r->dir, spec->name);
+    snprintf(frames, sizeof frames, "%s/hil-%s.frames", r->dir, spec->name);
+    snprintf(trace, sizeof trace, "%s/hil-%s.trace", r->dir, spec->name);
+    snprintf(rec, sizeof rec, "%s/hil-%s.rec", r->dir, spec->name);
+    snprintf(sim_log, sizeof sim_log, "%s/hil-%s.sim.log", r->dir, spec->name);
+    snprintf(ctl_log, sizeof ctl_log, "%s/hil-%s.ctl.log", r->dir, spec->name);
+    snprintf(dur, sizeof dur, "%g", spec->duration_s);
+    FILE *fp = fopen(conf, "w");
+    if (!fp) {
+        fprintf(stderr, "hil: %s: %s\n", conf, strerror(errno));
+        return -1;
+    }
+    fputs(spec->config, fp);
+    fclose(fp);
+
+    char sim_bin[600], ctl_bin[600];
+    snprintf(sim_bin, sizeof sim_bin, "%s/rtd-sim", bindir());
+    snprintf(ctl_bin, sizeof ctl_bin, "%s/rtd-ctl", bindir());
+    const char *sargv[64] = { sim_bin, "--config", conf, spec->realtime ? "--realtime" : "--lockstep", "--log", frames,
+                              "--trace", trace, "--priority", "70" };
+    int k = 10;
+    for (int i = 0; spec->sim_args && spec->sim_args[i] && k < 62; i++) sargv[k++] = spec->sim_args[i];
+    sargv[k] = NULL;
+    const char *cargv[64] = { ctl_bin, "--config", conf, "--duration", dur, "--record", rec, "--lockstep", "20" };
+    k = spec->realtime ? 8 : 10; /* the real-time scenario runs the controller on the wall clock */
+    for (int i = 0; spec->ctl_args && spec->ctl_args[i] && k < 62; i++) cargv[k++] = spec->ctl_args[i];
+    cargv[k] = NULL;
+
+    const pid_t sim = spawn((char *const *)sargv, sim_log);
+    sleep_s(0.3); /* its sockets are open before the controller's first frame */
+    const pid_t ctl = spawn((char *const *)cargv, ctl_log);
+    if (spec->kill_ctl_after_s > 0) {
+        sleep_s(spec->kill_ctl_after_s);
+        kill(ctl, SIGKILL);
+        r->ctl_status = wait_for(ctl, 5);
+        sleep_s(spec->sim_after_kill_s);
+    } else {
+        /* generous: a VM without acceleration runs the pair slower than real time */
+        r->ctl_status = wait_for(ctl, 30 + 20 * spec->duration_s);
+    }
+    kill(sim, SIGTERM);
+    r->sim_status = wait_for(sim, 10);
+    if (read_frames(frames, r) || read_states(trace, r)) {
+        copy_out(sim_log);
+        copy_out(ctl_log);
+        fprintf(stderr, "hil: %s: no frame log or trace (see %s, %s)\n", spec->name, sim_log, ctl_log);
+        return -1;
+    }
+    read_record(rec, r); /* absent when the controller was killed */
+    const char *const files[] = { conf, frames, trace, rec, sim_log, ctl_log };
+    for (unsigned i = 0; i < sizeof files / sizeof files[0]; i++) copy_out(files[i]);
+    return 0;
+}
+
+void hil_free(hil_run_t *r)
+{
+    free(r->frames);
+    free(r->states);
+    free(r->rec);
+    memset(r, 0, sizeof *r);
+}

@@ -1,0 +1,62 @@
+/*
+ * Closed-loop tests over vcan: run rtd-sim and rtd-ctl as separate processes on real SocketCAN
+ * buses (vcan0, vcan1: tools/vcan-run brings them up, in a namespace or a VM), then judge the
+ * run from what reached the bus, the simulator's frame log, and from the plant's state trace;
+ * never from what the controller says it did (except its recording of q_des, the reference).
+ */
+#ifndef RTD_HIL_H
+#define RTD_HIL_H
+
+#include <stdint.h>
+
+#define HIL_MAX_J 8
+
+typedef struct {          /* one frame the simulator received */
+    double t;
+    int bus, id, len;
+    int kind;             /* 'c' command, 'e' enter, 'x' exit, 'z' zero, 'r' rejected */
+    int joint;            /* joint index for commands, -1 otherwise */
+    double q, qd, kp, kd, tau;
+} hil_frame_t;
+
+typedef struct {          /* one line of the state trace */
+    double t;
+    double q[HIL_MAX_J], qd[HIL_MAX_J], tau[HIL_MAX_J];
+    unsigned motor_on;
+} hil_state_t;
+
+typedef struct {          /* one period of the controller's recording */
+    double t;
+    int state;
+    double q[HIL_MAX_J], q_des[HIL_MAX_J], tau[HIL_MAX_J];
+} hil_rec_t;
+
+typedef struct {
+    int n;                /* joints */
+    hil_frame_t *frames;
+    int n_frames;
+    hil_state_t *states;
+    int n_states;
+    hil_rec_t *rec;
+    int n_rec;
+    int ctl_status;       /* exit status of rtd-ctl, or -signal */
+    int sim_status;
+    char dir[512];        /* where this run's files are */
+} hil_run_t;
+
+typedef struct {
+    const char *name;        /* files: $RTD_VCAN_OUT/hil-NAME.* */
+    const char *config;      /* the configuration text, written to a file for both programs */
+    const char *const *sim_args; /* extra rtd-sim arguments, NULL-terminated (may be NULL) */
+    const char *const *ctl_args; /* extra rtd-ctl arguments */
+    double duration_s;       /* rtd-ctl --duration */
+    int realtime;            /* rtd-sim on the wall clock instead of lockstep */
+    double kill_ctl_after_s; /* > 0: SIGKILL rtd-ctl after this long, let the sim run on */
+    double sim_after_kill_s; /* how long the sim runs after the kill */
+} hil_spec_t;
+
+/* Run one scenario; returns 0, or -1 with a message (failures to start are test failures). */
+int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *run);
+void hil_free(hil_run_t *run);
+
+#endif

@@ -1,0 +1,362 @@
+/*
+ * Closed-loop tests over vcan: rtd-ctl drives rtd-sim's UR5 through real SocketCAN buses, two
+ * of them, exactly as it would drive hardware. Every verdict comes from the simulator's frame
+ * log (what reached the bus) and its state trace (what the arm did); the controller's recording
+ * gives only the reference q_des. Fault times are simulated time (lockstep: one period per
+ * command round), so "within k periods" means k command rounds.
+ *
+ * Run by tools/vcan-run (a network namespace where the kernel has vcan, else a QEMU guest).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hil.h"
+#include "rtd_test.h"
+
+#define N 6
+/* The loop's rate. Both programs run in lockstep (rtd-sim --lockstep, rtd-ctl --lockstep): a
+ * QEMU guest without acceleration (TCG) wakes a sleeping thread 0.2-80 ms late, far too late
+ * for a real-time 1 kHz loop, and lockstep makes every run deterministic (the real-time loop is
+ * exercised by the watchdog scenario and by make demo where the kernel has vcan). */
+#define RATE_HZ 1000
+#define T (1.0 / RATE_HZ)
+#define STR2(x) #x
+#define STR(x) STR2(x)
+
+/* UR5 on two buses; the law and the trajectory are appended per test. The gravity law's
+ * damping runs on the drives (N m s/rad, within the drives' 0..5 kd range). */
+/* tau_step 1 N m per period at 1 kHz: 1000 N m/s, libfranka's rate limit. */
+static const char UR5_BASE[] =
+    "model = ur5\n"
+    "rate_hz = " STR(RATE_HZ) "\n"
+    "stop_ms = 100\n"
+    "[supervisor]\n"
+    "ramp_s = 0.2\n"
+    "[joint shoulder_pan_joint]\ntau_step = 1\nbus = vcan0\ncan_id = 1\ndrive = AK80_64\ntau_max = 140\nstop_kd = 5\n%s"
+    "[joint shoulder_lift_joint]\ntau_step = 1\nbus = vcan0\ncan_id = 2\ndrive = AK80_64\ntau_max = 140\nstop_kd = 5\n%s"
+    "[joint elbow_joint]\ntau_step = 1\nbus = vcan0\ncan_id = 3\ndrive = AK80_64\nsign = -1\ntau_max = 140\nstop_kd = 5\n%s"
+    "[joint wrist_1_joint]\ntau_step = 1\nbus = vcan1\ncan_id = 4\ndrive = AK10_9\nstop_kd = 2\n%s"
+    "[joint wrist_2_joint]\ntau_step = 1\nbus = vcan1\ncan_id = 5\ndrive = AK10_9\nstop_kd = 2\n%s"
+    "[joint wrist_3_joint]\ntau_step = 1\nbus = vcan1\ncan_id = 6\ndrive = AK10_9\nstop_kd = 1\n%s";
+
+static const char *const HOME_ARGS[] = { "--q0", "0,-1.57,1.57,-1.57,-1.57,0", "--brakes", NULL };
+/* the controlled stop's drive damping, distinct from the gravity law's so that the frame log
+ * tells the two apart */
+static const double STOP_KD[N] = { 5, 5, 5, 2, 2, 1 };
+static const double GRAV_KD[N] = { 4, 4, 4, 1, 1, 0.5 };
+/* one LSB of each drive's 12-bit torque field: AK80-64 +-144 N m, AK10-9 +-65 N m */
+static const double TAU_LSB[N] = { 288.0 / 4095, 288.0 / 4095, 288.0 / 4095, 130.0 / 4095, 130.0 / 4095, 130.0 / 4095 };
+static const char *const GRAVITY_KD[N] = { "kd = 4\n", "kd = 4\n", "kd = 4\n", "kd = 1\n", "kd = 1\n", "kd = 0.5\n" };
+#define CT_GAIN "kp = 900\nkd = 60\n" /* 1/s^2, 1/s: a 30 rad/s loop */
+static const char *const CT_GAINS[N] = { CT_GAIN, CT_GAIN, CT_GAIN, CT_GAIN, CT_GAIN, CT_GAIN };
+
+static char cfg_buf[4096];
+static const char *config(const char *top, const char *const gains[N], const char *traj)
+{
+    char body[3000];
+    snprintf(body, sizeof body, UR5_BASE, gains[0], gains[1], gains[2], gains[3], gains[4], gains[5]);
+    snprintf(cfg_buf, sizeof cfg_buf, "%s%s%s", top, body, traj ? traj : "");
+    return cfg_buf;
+}
+
+/* Time the controller first sent running torque on every joint (all joints in motor mode). */
+static double running_since(const hil_run_t *r)
+{
+    for (int k = 0; k < r->n_states; k++) {
+        if (r->states[k].motor_on == (1u << N) - 1u) return r->states[k].t;
+    }
+    return INFINITY;
+}
+
+/* The first time at or after t0 that a stop command (the stop's drive-side damping) or an exit
+ * reached any drive; INFINITY if none. */
+static double first_stop(const hil_run_t *r, double t0, int want_exit)
+{
+    for (int k = 0; k < r->n_frames; k++) {
+        const hil_frame_t *f = &r->frames[k];
+        if (f->t < t0 - 1e-9) continue;
+        if (want_exit ? f->kind == 'x' : (f->kind == 'c' && fabs(f->kd - STOP_KD[f->joint]) < 0.01)) return f->t;
+    }
+    return INFINITY;
+}
+
+/* The first exit-motor-mode frame after t0 (the run's own shutdown ends with them). */
+static double first_exit_after(const hil_run_t *r, double t0)
+{
+    for (int k = 0; k < r->n_frames; k++) {
+        if (r->frames[k].t >= t0 && r->frames[k].kind == 'x') return r->frames[k].t;
+    }
+    return INFINITY;
+}
+
+static void run_or_fail(const hil_spec_t *s, hil_run_t *r)
+{
+    if (hil_run(s, N, r)) fail_msg("scenario %s did not run", s->name);
+    printf("%s: %d frames logged, %d trace lines, %d recorded periods, rtd-ctl exit %d\n", s->name, r->n_frames,
+           r->n_states, r->n_rec, r->ctl_status);
+    assert_true(r->n_frames > 100);
+}
+
+/* Largest |q - q(t_from)| per joint over [t_from, t_to] of the trace; fails if any joint was
+ * out of motor mode in between. */
+static void drift(const hil_run_t *r, double t_from, double t_to, double *d)
+{
+    double q0[N];
+    int have = 0;
+    for (int j = 0; j < N; j++) d[j] = 0;
+    for (int k = 0; k < r->n_states; k++) {
+        const hil_state_t *st = &r->states[k];
+        if (st->t < t_from || st->t > t_to) continue;
+        if (!have) {
+            memcpy(q0, st->q, sizeof q0);
+            have = 1;
+        }
+        for (int j = 0; j < N; j++) d[j] = fmax(d[j], fabs(st->q[j] - q0[j]));
+        assert_int_equal(st->motor_on, (1u << N) - 1u); /* powered the whole time */
+    }
+    assert_true(have);
+}
+
+/* Gravity compensation with the drives' damping. Its torque reaches the drive through a 12-bit
+ * field: t_ff is off by up to one LSB (zero itself is not representable), and nothing but the
+ * damping resists that error on the frictionless model, so a joint creeps at up to LSB / kd
+ * (wrist 3: 0.032 N m / 0.5 N m s/rad = 63 mrad/s). The test holds each joint to that bound. */
+static void test_hil_gravity_compensation_holds_ur5(void **state)
+{
+    (void)state;
+    hil_spec_t s = { .name = "gravity-hold", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
+                     .sim_args = HOME_ARGS, .duration_s = 6.0 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    const double t_run = running_since(&r);
+    assert_true(t_run < 1.0);
+    double d[N];
+    drift(&r, t_run + 0.5, t_run + 5.5, d);
+    printf("gravity-hold: drift over 5 s (mrad):");
+    for (int j = 0; j < N; j++) printf(" %.2f (bound %.0f)", 1e3 * d[j], 1e3 * 5.0 * TAU_LSB[j] / GRAV_KD[j]);
+    printf("\n");
+    for (int j = 0; j < N; j++) assert_true(d[j] <= 5.0 * TAU_LSB[j] / GRAV_KD[j] + 1e-3);
+    assert_true(first_stop(&r, 0, 0) > t_run + 5.5); /* held by the controller, not stopped */
+    hil_free(&r);
+}
+
+/* Joint PD plus gravity holds the arm still: the same torque error now meets a position gain,
+ * and leaves an offset of LSB / kp (0.7 mrad at kp = 100 N m/rad on AK80-64). */
+static void test_hil_pd_and_gravity_hold_ur5_within_1_mrad(void **state)
+{
+    (void)state;
+    static const char *const PD[N] = { "kp = 600\nkd = 20\n", "kp = 600\nkd = 20\n", "kp = 600\nkd = 20\n",
+                                       "kp = 200\nkd = 3\n", "kp = 200\nkd = 3\n", "kp = 200\nkd = 1\n" };
+    hil_spec_t s = { .name = "pd-hold", .config = config("controller = pd\n", PD, NULL), .sim_args = HOME_ARGS,
+                     .duration_s = 6.5 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    const double t_run = running_since(&r);
+    assert_true(t_run < 1.0);
+    double d[N], worst = 0;
+    drift(&r, t_run + 1.0, t_run + 6.0, d); /* once settled */
+    for (int j = 0; j < N; j++) worst = fmax(worst, d[j]);
+    printf("pd-hold: largest drift over 5 s: %.3f mrad\n", 1e3 * worst);
+    assert_true(worst < 1e-3);
+    hil_free(&r);
+}
+
+static void test_hil_computed_torque_tracks_a_quintic(void **state)
+{
+    (void)state;
+    hil_spec_t s = { .name = "ct-track",
+                     .config = config("controller = computed_torque\n", CT_GAINS,
+                                      "[trajectory]\nwaypoint = 0.4 -1.2 1.2 -1.3 -1.2 0.4\n"
+                                      "waypoint = 0.0 -1.57 1.57 -1.57 -1.57 0.0\n"),
+                     .sim_args = HOME_ARGS, .duration_s = 6 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    assert_true(r.n_rec > 400);
+    double sum = 0, worst = 0, travel = 0;
+    int count = 0, moving = 0;
+    for (int k = 0; k < r.n_rec; k++) {
+        const hil_rec_t *p = &r.rec[k];
+        if (p->state != 1) continue; /* RUN */
+        /* from the trajectory's start (after the ramp-in, the arm at rest at its start) */
+        for (int j = 0; j < N && !moving; j++) moving = fabs(p->q_des[j] - r.rec[0].q_des[j]) > 1e-9 && k > 0;
+        if (!moving) continue;
+        for (int j = 0; j < N; j++) {
+            const double e = p->q[j] - p->q_des[j];
+            sum += e * e;
+            worst = fmax(worst, fabs(e));
+            travel = fmax(travel, fabs(p->q_des[j] - r.rec[0].q_des[j]));
+        }
+        count += N;
+    }
+    const double rms = sqrt(sum / count);
+    printf("ct-track: %d joint-periods in RUN, travel %.3f rad, RMS error %.3f mrad, largest %.3f mrad\n",
+           count / N, travel, 1e3 * rms, 1e3 * worst);
+    assert_true(travel > 0.3);
+    assert_true(rms < 1e-3);
+    assert_true(worst < 5e-3);
+    hil_free(&r);
+}
+
+/* A fault window opens at t0 (simulated time); the arm must stop within `within` periods, by a
+ * controlled stop (or a disable), and not before t0. */
+static void fault_row_cfg(const char *name, const char *fault, double t0, int within, int want_exit, const char *cfg)
+{
+    const char *args[] = { HOME_ARGS[0], HOME_ARGS[1], HOME_ARGS[2], "--fault", fault, NULL };
+    /* past the verdict only the shutdown follows; a silent bus costs the lockstep timeout per
+     * period, so the run ends soon after the window */
+    hil_spec_t s = { .name = name, .config = cfg, .sim_args = args, .duration_s = t0 + within * T + 0.1 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    const double t_run = running_since(&r);
+    assert_true(t_run < t0);
+    assert_true(first_stop(&r, 0, 0) >= t0 - 1e-9);    /* nothing stopped before the fault */
+    const double t_stop = first_stop(&r, t0, want_exit);
+    printf("%s: fault at %.3f s, %s after %.0f periods\n", name, t0, want_exit ? "disable" : "stop",
+           (t_stop - t0) / T);
+    assert_true(t_stop <= t0 + within * T + 1e-9);
+    hil_free(&r);
+}
+
+static void fault_row(const char *name, const char *fault, double t0, int within, int want_exit)
+{
+    fault_row_cfg(name, fault, t0, within, want_exit, config("controller = gravity\n", GRAVITY_KD, NULL));
+}
+
+static void test_hil_row1_two_missing_periods_are_held(void **state)
+{
+    (void)state;
+    const char *args[] = { HOME_ARGS[0], HOME_ARGS[1], HOME_ARGS[2], "--fault", "drop from=0.5 to=0.502", NULL };
+    hil_spec_t s = { .name = "row1", .config = config("controller = gravity\n", GRAVITY_KD, NULL), .sim_args = args,
+                     .duration_s = 1 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    assert_true(first_exit_after(&r, 0.3) > 0.95); /* no disable before the run's own end */
+    assert_true(r.ctl_status == 0);             /* no fault latched */
+    hil_free(&r);
+}
+static void test_hil_row2_three_missing_stop(void **state)
+{
+    (void)state;
+    fault_row("row2", "drop from=0.5 to=0.52", 0.5, 4, 0);
+}
+static void test_hil_row3_twenty_missing_disable(void **state)
+{
+    (void)state;
+    fault_row("row3", "drop from=0.5 to=0.55", 0.5, 21, 1);
+}
+static void test_hil_row4_one_silent_joint_stops_the_arm(void **state)
+{
+    (void)state;
+    fault_row("row4", "silent joint=4 from=0.5 to=0.52", 0.5, 4, 0);
+}
+static void test_hil_row6_stale_replies_are_missing(void **state)
+{
+    (void)state;
+    /* a joint at rest that repeats its reply looks like a joint at rest: staleness shows only
+     * while it moves, so the arm follows a trajectory here (the shoulder lifts 0.6 rad) */
+    fault_row_cfg("row6", "stale joint=0 from=0.7", 0.7, 5, 0,
+                  config("controller = computed_torque\n", CT_GAINS,
+                         "[trajectory]\nwaypoint = 1.5 -1.57 1.57 -1.57 -1.57 0.0\n"));
+}
+static void test_hil_row7_malformed_frames_are_missing(void **state)
+{
+    (void)state;
+    fault_row("row7", "short joint=2 from=0.5 to=0.52", 0.5, 4, 0);
+}
+static void test_hil_row8_implausible_jumps_stop(void **state)
+{
+    (void)state;
+    fault_row("row8", "jump joint=3 value=0.5 from=0.5", 0.5, 4, 0);
+}
+static void test_hil_row16_drive_fault_stops(void **state)
+{
+    (void)state;
+    fault_row("row16", "drive-error joint=0 value=2 from=0.5", 0.5, 2, 0);
+}
+
+static void test_hil_row9_flood_of_unknown_ids_changes_nothing(void **state)
+{
+    (void)state;
+    const char *args[] = { HOME_ARGS[0], HOME_ARGS[1], HOME_ARGS[2], "--fault", "flood value=40 from=0.5", NULL };
+    hil_spec_t s = { .name = "row9", .config = config("controller = gravity\n", GRAVITY_KD, NULL), .sim_args = args,
+                     .duration_s = 1.2 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    assert_true(first_exit_after(&r, 0.3) > 1.15);
+    assert_true(r.ctl_status == 0);
+    hil_free(&r);
+}
+
+static void test_hil_row25_no_torque_until_every_joint_is_fresh(void **state)
+{
+    (void)state;
+    const char *args[] = { HOME_ARGS[0], HOME_ARGS[1], HOME_ARGS[2], "--fault", "silent joint=5 to=0.5", NULL };
+    hil_spec_t s = { .name = "row25", .config = config("controller = gravity\n", GRAVITY_KD, NULL), .sim_args = args,
+                     .duration_s = 1.5 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    double first_enter = INFINITY, first_torque = INFINITY;
+    for (int k = 0; k < r.n_frames; k++) {
+        const hil_frame_t *f = &r.frames[k];
+        if (f->kind == 'e' && first_enter == INFINITY) first_enter = f->t;
+        if (f->kind == 'c' && fabs(f->tau) > 0.2 && first_torque == INFINITY) first_torque = f->t;
+    }
+    printf("row25: joint 5 back at 0.500 s, motor mode at %.3f s, first torque at %.3f s\n", first_enter,
+           first_torque);
+    assert_true(first_enter >= 0.5 + 10 * T - 1e-9);
+    assert_true(first_torque >= first_enter);
+    hil_free(&r);
+}
+
+static void test_hil_row24_drive_watchdog_takes_over_when_the_controller_dies(void **state)
+{
+    (void)state;
+    hil_spec_t s = { .name = "row24", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
+                     .sim_args = HOME_ARGS, .duration_s = 10, .realtime = 1, .kill_ctl_after_s = 1.5,
+                     .sim_after_kill_s = 0.5 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    /* the last command reached the bus at t_last; 25 ms later every drive applies nothing */
+    const double t_last = r.frames[r.n_frames - 1].t;
+    int checked = 0;
+    for (int k = 0; k < r.n_states; k++) {
+        const hil_state_t *st = &r.states[k];
+        if (st->t < t_last + 0.030) continue;
+        for (int j = 0; j < N; j++) assert_near(st->tau[j], 0.0, 0.0);
+        checked++;
+    }
+    double tau_before = 0;
+    for (int k = 0; k < r.n_states; k++) {
+        if (r.states[k].t < t_last - 0.01) tau_before = fabs(r.states[k].tau[1]);
+    }
+    printf("row24: controller killed, last frame at %.3f s; %d trace lines after +30 ms all at zero torque "
+           "(shoulder held %.1f N m before)\n", t_last, checked, tau_before);
+    assert_true(tau_before > 1.0);
+    assert_true(checked > 30);
+    hil_free(&r);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_hil_gravity_compensation_holds_ur5),
+        cmocka_unit_test(test_hil_pd_and_gravity_hold_ur5_within_1_mrad),
+        cmocka_unit_test(test_hil_computed_torque_tracks_a_quintic),
+        cmocka_unit_test(test_hil_row1_two_missing_periods_are_held),
+        cmocka_unit_test(test_hil_row2_three_missing_stop),
+        cmocka_unit_test(test_hil_row3_twenty_missing_disable),
+        cmocka_unit_test(test_hil_row4_one_silent_joint_stops_the_arm),
+        cmocka_unit_test(test_hil_row6_stale_replies_are_missing),
+        cmocka_unit_test(test_hil_row7_malformed_frames_are_missing),
+        cmocka_unit_test(test_hil_row8_implausible_jumps_stop),
+        cmocka_unit_test(test_hil_row9_flood_of_unknown_ids_changes_nothing),
+        cmocka_unit_test(test_hil_row16_drive_fault_stops),
+        cmocka_unit_test(test_hil_row25_no_torque_until_every_joint_is_fresh),
+        cmocka_unit_test(test_hil_row24_drive_watchdog_takes_over_when_the_controller_dies),
+    };
+    const char *filter = getenv("RTD_TEST_FILTER"); /* e.g. "*row2*" */
+    if (filter && *filter) cmocka_set_test_filter(filter);
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,34 @@
+"""plot.py RECORD PNG RATE_HZ - q against q_des and the commanded torques of every joint, from
+rtd-ctl's --record file (time, state, q x n, q_des x n, tau x n)."""
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+rows = [[float(x) for x in line.split()] for line in open(sys.argv[1]) if line.strip() and not line.startswith("#")]
+n = (len(rows[0]) - 2) // 3
+t = [r[0] for r in rows]
+fig, ax = plt.subplots(3, 1, figsize=(11, 10), sharex=True)
+for j in range(n):
+    line, = ax[0].plot(t, [r[2 + j] for r in rows], label=f"q{j + 1}")
+    ax[0].plot(t, [r[2 + n + j] for r in rows], "--", color=line.get_color(), linewidth=0.8)
+    ax[1].plot(t, [1e3 * (r[2 + j] - r[2 + n + j]) if int(r[1]) == 1 else float("nan") for r in rows], label=f"joint {j + 1}")
+    ax[2].plot(t, [r[2 + 2 * n + j] for r in rows], label=f"tau{j + 1}")
+ax[0].set_ylabel("q (solid), q_des (dashed) [rad]")
+ax[1].set_ylabel("q - q_des in RUN [mrad]")
+ax[2].set_ylabel("commanded torque [N m]")
+ax[2].set_xlabel(f"time [s] (loop at {sys.argv[3]} Hz)")
+for a in ax:
+    a.grid(True, alpha=0.3)
+    a.legend(loc="upper right", fontsize=7, ncol=6)
+states = [int(r[1]) for r in rows]
+for k in range(1, len(states)):
+    if states[k] != states[k - 1]:
+        for a in ax:
+            a.axvline(t[k], color="k", alpha=0.3)
+        ax[0].text(t[k], ax[0].get_ylim()[1], ["INIT", "RUN", "SOFT_STOP", "DISABLED"][states[k]], fontsize=7)
+fig.suptitle("rtdyn demo: rtd-ctl drives rtd-sim's UR5 over two CAN buses")
+fig.tight_layout()
+fig.savefig(sys.argv[2], dpi=90)
