@@ -29,6 +29,6 @@ test-hil: $(HIL_BIN) $$(SIM_BIN) $(CTL_BIN)
 # make demo: builds what is missing, runs tools/rtd-demo (see its header), plots with the
 # matplotlib venv of mk/lcm.mk.
 .PHONY: demo
-demo: deps $$(SIM_BIN) $(CTL_BIN) $$(LCM_VENV)/.ok
+demo: deps $$(SIM_BIN) $(CTL_BIN) $$(LCM_VENV)/.ok $$(SIM_LCM) $$(LCM_GEN)/python/.ok
 	@tools/ensure-deps can-utils iproute2
 	@tools/rtd-demo --python $(LCM_VENV)/bin/python $(DEMO_ARGS)
