@@ -276,6 +276,55 @@ static void test_hil_row16_drive_fault_stops(void **state)
     fault_row("row16", "drive-error joint=0 value=2 from=0.5", 0.5, 2, 0);
 }
 
+/* Rows 12 and 13 from the frame log: a shoulder limited to 10 N m (it needs about 15 to hold
+ * the arm, so it sinks, and the velocity limit stops it later), and every joint's running
+ * torque moving away from zero by at most tau_step (1 N m) per period. One LSB of slack each: the values are
+ * as the drives decoded them. */
+static void test_hil_rows12_13_torque_clamped_and_rate_limited(void **state)
+{
+    (void)state;
+    char cfg[4096];
+    snprintf(cfg, sizeof cfg, "%s", config("controller = computed_torque\n", CT_GAINS,
+                                           "[trajectory]\nwaypoint = 0.8 -1.57 1.57 -1.2 -1.57 0.5\n"));
+    /* the shoulder's own limit, 10 N m, replaces its 140 */
+    char *sh = strstr(cfg, "[joint shoulder_lift_joint]");
+    assert_non_null(sh);
+    char *lim = strstr(sh, "tau_max = 140");
+    assert_non_null(lim);
+    memcpy(lim, "tau_max = 10 ", 13);
+    hil_spec_t s = { .name = "row12-13", .config = cfg, .sim_args = HOME_ARGS, .duration_s = 2.0 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    double last[N], worst_step = 0, worst_shoulder = 0;
+    int have[N] = { 0 }, cmds = 0;
+    for (int k = 0; k < r.n_frames; k++) {
+        const hil_frame_t *f = &r.frames[k];
+        /* running torque only: computed torque sends kp = kd = 0; a controlled stop hands the
+         * damping to the drive (kd > 0) and bounds t_ff plus that damping's torque instead */
+        if (f->kind != 'c' || f->kp > 0.01 || f->kd > 0.01) {
+            if (f->kind != 'c' || f->joint >= 0) memset(have, 0, sizeof have);
+            continue;
+        }
+        const int j = f->joint;
+        /* a safety bound (position or velocity limit, row 14, 15) may pull a torque towards
+         * zero faster than the rate limit; any other step is bounded */
+        if (have[j] && !(fabs(f->tau) < fabs(last[j]))) {
+            worst_step = fmax(worst_step, fabs(f->tau - last[j]) - TAU_LSB[j]);
+        }
+        if (j == 1) worst_shoulder = fmax(worst_shoulder, fabs(f->tau));
+        last[j] = f->tau;
+        have[j] = 1;
+        cmds++;
+    }
+    printf("row12-13: %d running torque commands; largest step between periods %.3f N m beyond one LSB (limit 1), "
+           "largest shoulder torque %.3f N m (limit 10)\n", cmds, worst_step, worst_shoulder);
+    assert_true(cmds > 1000);
+    assert_true(worst_step <= 1.0 + 1e-6);
+    assert_true(worst_shoulder <= 10.0 + TAU_LSB[1]);
+    assert_true(worst_shoulder > 9.0); /* the limit was reached: the clamp acted */
+    hil_free(&r);
+}
+
 static void test_hil_row9_flood_of_unknown_ids_changes_nothing(void **state)
 {
     (void)state;
@@ -352,6 +401,7 @@ int main(void)
         cmocka_unit_test(test_hil_row7_malformed_frames_are_missing),
         cmocka_unit_test(test_hil_row8_implausible_jumps_stop),
         cmocka_unit_test(test_hil_row9_flood_of_unknown_ids_changes_nothing),
+        cmocka_unit_test(test_hil_rows12_13_torque_clamped_and_rate_limited),
         cmocka_unit_test(test_hil_row16_drive_fault_stops),
         cmocka_unit_test(test_hil_row25_no_torque_until_every_joint_is_fresh),
         cmocka_unit_test(test_hil_row24_drive_watchdog_takes_over_when_the_controller_dies),
