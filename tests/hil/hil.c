@@ -225,6 +225,10 @@ int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
     const pid_t sim = spawn((char *const *)sargv, sim_log);
     sleep_s(0.3); /* its sockets are open before the controller's first frame */
     const pid_t ctl = spawn((char *const *)cargv, ctl_log);
+    if (spec->shell_cmd) {
+        sleep_s(spec->shell_after_s);
+        if (system(spec->shell_cmd) != 0) fprintf(stderr, "hil: '%s' failed\n", spec->shell_cmd);
+    }
     if (spec->kill_ctl_after_s > 0) {
         sleep_s(spec->kill_ctl_after_s);
         kill(ctl, SIGKILL);
@@ -236,6 +240,7 @@ int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
     }
     kill(sim, SIGTERM);
     r->sim_status = wait_for(sim, 10);
+    if (spec->shell_undo && system(spec->shell_undo) != 0) fprintf(stderr, "hil: '%s' failed\n", spec->shell_undo);
     if (read_frames(frames, r) || read_states(trace, r)) {
         copy_out(sim_log);
         copy_out(ctl_log);

@@ -53,6 +53,9 @@ typedef struct {
     int realtime;            /* rtd-sim on the wall clock instead of lockstep */
     double kill_ctl_after_s; /* > 0: SIGKILL rtd-ctl after this long, let the sim run on */
     double sim_after_kill_s; /* how long the sim runs after the kill */
+    const char *shell_cmd;   /* a command run this long after the controller starts (NULL: none) */
+    double shell_after_s;
+    const char *shell_undo;  /* run after the scenario, whatever happened */
 } hil_spec_t;
 
 /* Run one scenario; returns 0, or -1 with a message (failures to start are test failures). */

@@ -325,6 +325,44 @@ static void test_hil_rows12_13_torque_clamped_and_rate_limited(void **state)
     hil_free(&r);
 }
 
+/* Row 19: the interface goes down (ip link set vcan1 down, in this namespace or guest): the
+ * controller disables every drive it can still reach and latches. From the frame log: after
+ * the last frame on vcan1, the drives on vcan0 get exit-motor-mode within 2 command rounds. */
+static void test_hil_row19_interface_down_disables_and_latches(void **state)
+{
+    (void)state;
+    hil_spec_t s = { .name = "row19", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
+                     .sim_args = HOME_ARGS, .duration_s = 1.0, .shell_cmd = "ip link set vcan1 down",
+                     .shell_after_s = 0.6, .shell_undo = "ip link set vcan1 up" };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    double t_down = -1;
+    for (int k = 0; k < r.n_frames; k++) {
+        if (r.frames[k].bus == 1) t_down = r.frames[k].t;
+    }
+    int rounds = 0;
+    double t_exit = INFINITY;
+    for (int k = 0; k < r.n_frames && t_exit == INFINITY; k++) {
+        const hil_frame_t *f = &r.frames[k];
+        if (f->t <= t_down || f->bus != 0) continue;
+        if (f->id == 1) rounds++;
+        if (f->kind == 'x') t_exit = f->t;
+    }
+    const int exits_after = t_exit < INFINITY;
+    int more_torque = 0;
+    for (int k = 0; k < r.n_frames; k++) {
+        if (r.frames[k].t > t_exit && r.frames[k].kind == 'c') more_torque++;
+    }
+    printf("row19: vcan1 down after t = %.3f s; exit frames on vcan0 in round %d; %d torque commands after; "
+           "rtd-ctl exit %d\n", t_down, rounds, more_torque, r.ctl_status);
+    assert_true(t_down > 0.1); /* after the arm was up (the wall time of the command) */
+    assert_true(exits_after);
+    assert_true(rounds <= 2);
+    assert_int_equal(more_torque, 0); /* latched: no automatic resume */
+    assert_int_equal(r.ctl_status, 1);
+    hil_free(&r);
+}
+
 static void test_hil_row9_flood_of_unknown_ids_changes_nothing(void **state)
 {
     (void)state;
@@ -402,6 +440,7 @@ int main(void)
         cmocka_unit_test(test_hil_row8_implausible_jumps_stop),
         cmocka_unit_test(test_hil_row9_flood_of_unknown_ids_changes_nothing),
         cmocka_unit_test(test_hil_rows12_13_torque_clamped_and_rate_limited),
+        cmocka_unit_test(test_hil_row19_interface_down_disables_and_latches),
         cmocka_unit_test(test_hil_row16_drive_fault_stops),
         cmocka_unit_test(test_hil_row25_no_torque_until_every_joint_is_fresh),
         cmocka_unit_test(test_hil_row24_drive_watchdog_takes_over_when_the_controller_dies),
