@@ -280,7 +280,7 @@ static void test_hil_row16_drive_fault_stops(void **state)
  * the arm, so it sinks, and the velocity limit stops it later), and every joint's running
  * torque moving away from zero by at most tau_step (1 N m) per period. One LSB of slack each: the values are
  * as the drives decoded them. */
-static void test_hil_rows12_13_torque_clamped_and_rate_limited(void **state)
+static void test_hil_rows12_13_15_torque_clamped_rate_limited_overspeed_stops(void **state)
 {
     (void)state;
     char cfg[4096];
@@ -322,6 +322,20 @@ static void test_hil_rows12_13_torque_clamped_and_rate_limited(void **state)
     assert_true(worst_step <= 1.0 + 1e-6);
     assert_true(worst_shoulder <= 10.0 + TAU_LSB[1]);
     assert_true(worst_shoulder > 9.0); /* the limit was reached: the clamp acted */
+    /* Row 15 in the same run: the weak shoulder sinks ever faster; once the plant's speed passes
+     * 1.25 qd_max (UR5: 3.15 rad/s), the stop reaches the drives within 2 periods (the next
+     * reply carries the speed, the period after it sends the stop). */
+    double t_fast = INFINITY;
+    for (int k = 0; k < r.n_states && t_fast == INFINITY; k++) {
+        for (int j = 0; j < N; j++) {
+            if (fabs(r.states[k].qd[j]) > 1.25 * 3.15) t_fast = r.states[k].t;
+        }
+    }
+    const double t_stop = first_stop(&r, 0, 0);
+    printf("row15: faster than 1.25 qd_max at %.3f s, stop on the bus at %.3f s (%.0f periods)\n", t_fast, t_stop,
+           (t_stop - t_fast) / T);
+    assert_true(t_fast < INFINITY);
+    assert_true(t_stop >= t_fast - 1e-9 && t_stop <= t_fast + 2 * T + 1e-9);
     hil_free(&r);
 }
 
@@ -439,7 +453,7 @@ int main(void)
         cmocka_unit_test(test_hil_row7_malformed_frames_are_missing),
         cmocka_unit_test(test_hil_row8_implausible_jumps_stop),
         cmocka_unit_test(test_hil_row9_flood_of_unknown_ids_changes_nothing),
-        cmocka_unit_test(test_hil_rows12_13_torque_clamped_and_rate_limited),
+        cmocka_unit_test(test_hil_rows12_13_15_torque_clamped_rate_limited_overspeed_stops),
         cmocka_unit_test(test_hil_row19_interface_down_disables_and_latches),
         cmocka_unit_test(test_hil_row16_drive_fault_stops),
         cmocka_unit_test(test_hil_row25_no_torque_until_every_joint_is_fresh),
