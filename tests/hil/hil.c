@@ -8,6 +8,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -188,6 +193,30 @@ static int read_record(const char *path, hil_run_t *r)
     return 0;
 }
 
+/* An error frame as the controller's CAN driver would report bus-off (vcan passes frames with
+ * CAN_ERR_FLAG to every socket that subscribed to errors). Returns 0 when it was sent. */
+static int send_busoff(const char *ifname)
+{
+    const int fd = socket(PF_CAN, SOCK_RAW, CAN_RAW);
+    if (fd < 0) return -1;
+    struct ifreq ifr;
+    memset(&ifr, 0, sizeof ifr);
+    snprintf(ifr.ifr_name, sizeof ifr.ifr_name, "%s", ifname);
+    struct sockaddr_can addr;
+    memset(&addr, 0, sizeof addr);
+    int ok = ioctl(fd, SIOCGIFINDEX, &ifr) == 0;
+    addr.can_family = AF_CAN;
+    addr.can_ifindex = ifr.ifr_ifindex;
+    ok = ok && bind(fd, (struct sockaddr *)&addr, sizeof addr) == 0;
+    struct can_frame f;
+    memset(&f, 0, sizeof f);
+    f.can_id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
+    f.can_dlc = CAN_ERR_DLC;
+    ok = ok && write(fd, &f, sizeof f) == (ssize_t)sizeof f;
+    close(fd);
+    return ok ? 0 : -1;
+}
+
 int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
 {
     memset(r, 0, sizeof *r);
@@ -229,6 +258,10 @@ int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
         sleep_s(spec->shell_after_s);
         if (system(spec->shell_cmd) != 0) fprintf(stderr, "hil: '%s' failed\n", spec->shell_cmd);
     }
+    if (spec->busoff_after_s > 0) {
+        sleep_s(spec->busoff_after_s);
+        if (send_busoff("vcan0")) fprintf(stderr, "hil: the bus-off error frame could not be sent: %s\n", strerror(errno));
+    }
     if (spec->kill_ctl_after_s > 0) {
         sleep_s(spec->kill_ctl_after_s);
         kill(ctl, SIGKILL);
@@ -248,6 +281,13 @@ int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
         return -1;
     }
     read_record(rec, r); /* absent when the controller was killed */
+    FILE *lf = fopen(ctl_log, "r");
+    r->ctl_text = calloc(1, 1 << 20);
+    if (lf) {
+        const size_t got = fread(r->ctl_text, 1, (1 << 20) - 1, lf);
+        r->ctl_text[got] = '\0';
+        fclose(lf);
+    }
     const char *const files[] = { conf, frames, trace, rec, sim_log, ctl_log };
     for (unsigned i = 0; i < sizeof files / sizeof files[0]; i++) copy_out(files[i]);
     return 0;
@@ -258,5 +298,6 @@ void hil_free(hil_run_t *r)
     free(r->frames);
     free(r->states);
     free(r->rec);
+    free(r->ctl_text);
     memset(r, 0, sizeof *r);
 }

@@ -40,6 +40,7 @@ typedef struct {
     hil_rec_t *rec;
     int n_rec;
     int ctl_status;       /* exit status of rtd-ctl, or -signal */
+    char *ctl_text;       /* what rtd-ctl printed (its plan and report) */
     int sim_status;
     char dir[512];        /* where this run's files are */
 } hil_run_t;
@@ -56,6 +57,7 @@ typedef struct {
     const char *shell_cmd;   /* a command run this long after the controller starts (NULL: none) */
     double shell_after_s;
     const char *shell_undo;  /* run after the scenario, whatever happened */
+    double busoff_after_s;   /* > 0: an error frame "bus-off" on vcan0 this long after the start */
 } hil_spec_t;
 
 /* Run one scenario; returns 0, or -1 with a message (failures to start are test failures). */

@@ -377,6 +377,36 @@ static void test_hil_row19_interface_down_disables_and_latches(void **state)
     hil_free(&r);
 }
 
+/* Row 20: the controller's socket reports bus-off on vcan0 (an error frame, as a CAN
+ * controller's driver sends it): every drive is disabled and the fault latches. From the frame
+ * log: exit-motor-mode on both buses, and no torque after. */
+static void test_hil_row20_bus_off_disables_and_latches(void **state)
+{
+    (void)state;
+    hil_spec_t s = { .name = "row20", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
+                     .sim_args = HOME_ARGS, .duration_s = 1.0, .busoff_after_s = 0.6 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    double t_exit[2] = { INFINITY, INFINITY };
+    for (int k = 0; k < r.n_frames; k++) {
+        const hil_frame_t *f = &r.frames[k];
+        if (f->kind == 'x' && f->t > 0.1 && t_exit[f->bus] == INFINITY) t_exit[f->bus] = f->t;
+    }
+    const double t_first = fmin(t_exit[0], t_exit[1]);
+    int torque_after = 0;
+    for (int k = 0; k < r.n_frames; k++) {
+        if (r.frames[k].t > t_first + T && r.frames[k].kind == 'c') torque_after++;
+    }
+    printf("row20: exit-motor-mode at %.3f s on vcan0, %.3f s on vcan1; %d torque commands after; rtd-ctl exit %d\n",
+           t_exit[0], t_exit[1], torque_after, r.ctl_status);
+    assert_true(t_exit[0] < INFINITY && t_exit[1] < INFINITY);
+    assert_true(fabs(t_exit[0] - t_exit[1]) <= T + 1e-9); /* the whole arm, at once */
+    assert_int_equal(torque_after, 0);
+    assert_int_equal(r.ctl_status, 1);
+    assert_non_null(strstr(r.ctl_text, "bus_off"));
+    hil_free(&r);
+}
+
 static void test_hil_row9_flood_of_unknown_ids_changes_nothing(void **state)
 {
     (void)state;
@@ -455,6 +485,7 @@ int main(void)
         cmocka_unit_test(test_hil_row9_flood_of_unknown_ids_changes_nothing),
         cmocka_unit_test(test_hil_rows12_13_15_torque_clamped_rate_limited_overspeed_stops),
         cmocka_unit_test(test_hil_row19_interface_down_disables_and_latches),
+        cmocka_unit_test(test_hil_row20_bus_off_disables_and_latches),
         cmocka_unit_test(test_hil_row16_drive_fault_stops),
         cmocka_unit_test(test_hil_row25_no_torque_until_every_joint_is_fresh),
         cmocka_unit_test(test_hil_row24_drive_watchdog_takes_over_when_the_controller_dies),
