@@ -262,6 +262,10 @@ int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
         sleep_s(spec->busoff_after_s);
         if (send_busoff("vcan0")) fprintf(stderr, "hil: the bus-off error frame could not be sent: %s\n", strerror(errno));
     }
+    if (spec->term_after_s > 0) {
+        sleep_s(spec->term_after_s);
+        kill(ctl, SIGTERM);
+    }
     if (spec->kill_ctl_after_s > 0) {
         sleep_s(spec->kill_ctl_after_s);
         kill(ctl, SIGKILL);

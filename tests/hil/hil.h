@@ -58,6 +58,8 @@ typedef struct {
     double shell_after_s;
     const char *shell_undo;  /* run after the scenario, whatever happened */
     double busoff_after_s;   /* > 0: an error frame "bus-off" on vcan0 this long after the start */
+    double term_after_s;     /* > 0: SIGTERM to rtd-ctl this long after those actions (it then
+                                stops, disables and reports as at the end of its duration) */
 } hil_spec_t;
 
 /* Run one scenario; returns 0, or -1 with a message (failures to start are test failures). */

@@ -346,8 +346,8 @@ static void test_hil_row19_interface_down_disables_and_latches(void **state)
 {
     (void)state;
     hil_spec_t s = { .name = "row19", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
-                     .sim_args = HOME_ARGS, .duration_s = 1.0, .shell_cmd = "ip link set vcan1 down",
-                     .shell_after_s = 0.6, .shell_undo = "ip link set vcan1 up" };
+                     .sim_args = HOME_ARGS, .duration_s = 30, .shell_cmd = "ip link set vcan1 down",
+                     .shell_after_s = 0.6, .shell_undo = "ip link set vcan1 up", .term_after_s = 0.3 };
     hil_run_t r;
     run_or_fail(&s, &r);
     double t_down = -1;
@@ -384,7 +384,7 @@ static void test_hil_row20_bus_off_disables_and_latches(void **state)
 {
     (void)state;
     hil_spec_t s = { .name = "row20", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
-                     .sim_args = HOME_ARGS, .duration_s = 1.0, .busoff_after_s = 0.6 };
+                     .sim_args = HOME_ARGS, .duration_s = 30, .busoff_after_s = 0.6, .term_after_s = 0.3 };
     hil_run_t r;
     run_or_fail(&s, &r);
     double t_exit[2] = { INFINITY, INFINITY };
