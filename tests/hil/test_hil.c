@@ -407,6 +407,44 @@ static void test_hil_row20_bus_off_disables_and_latches(void **state)
     hil_free(&r);
 }
 
+/* Row 14: an elbow limited to 10 N m (it needs about 16 at home) with its upper position limit
+ * at 1.65 rad, 80 mrad above home: it sinks towards the limit; beyond it by more than the
+ * margin (0.05 rad) the controlled stop is on the bus within 2 periods, and it latches. */
+static void test_hil_row14_beyond_the_position_limit_stops(void **state)
+{
+    (void)state;
+    char cfg[4096];
+    snprintf(cfg, sizeof cfg, "%s", config("controller = gravity\n", GRAVITY_KD, NULL));
+    char *el = strstr(cfg, "[joint elbow_joint]");
+    assert_non_null(el);
+    char *lim = strstr(el, "tau_max = 140");
+    assert_non_null(lim);
+    memcpy(lim, "tau_max = 10 ", 13);
+    /* one more key in the elbow's section: right after its header line */
+    char *eol = strchr(el, '\n');
+    char rest[4096];
+    snprintf(rest, sizeof rest, "%s", eol + 1);
+    snprintf(eol + 1, sizeof cfg - (size_t)(eol + 1 - cfg), "q_max = 1.65\n%s", rest);
+    hil_spec_t s = { .name = "row14", .config = cfg, .sim_args = HOME_ARGS, .duration_s = 2.0 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    double t_beyond = INFINITY, q_at_stop = 0;
+    for (int k = 0; k < r.n_states && t_beyond == INFINITY; k++) {
+        if (r.states[k].q[2] > 1.65 + 0.05) t_beyond = r.states[k].t;
+    }
+    const double t_stop = first_stop(&r, 0, 0);
+    for (int k = 0; k < r.n_states; k++) {
+        if (r.states[k].t <= t_stop) q_at_stop = r.states[k].q[2];
+    }
+    printf("row14: elbow beyond 1.70 rad at %.3f s, stop on the bus at %.3f s (%.0f periods), elbow %.3f rad then; "
+           "rtd-ctl exit %d\n", t_beyond, t_stop, (t_stop - t_beyond) / T, q_at_stop, r.ctl_status);
+    assert_true(t_beyond < INFINITY);
+    assert_true(t_stop >= t_beyond - 2 * T - 1e-9 && t_stop <= t_beyond + 2 * T + 1e-9);
+    assert_int_equal(r.ctl_status, 1);
+    assert_non_null(strstr(r.ctl_text, "first: position"));
+    hil_free(&r);
+}
+
 static void test_hil_row9_flood_of_unknown_ids_changes_nothing(void **state)
 {
     (void)state;
@@ -484,6 +522,7 @@ int main(void)
         cmocka_unit_test(test_hil_row8_implausible_jumps_stop),
         cmocka_unit_test(test_hil_row9_flood_of_unknown_ids_changes_nothing),
         cmocka_unit_test(test_hil_rows12_13_15_torque_clamped_rate_limited_overspeed_stops),
+        cmocka_unit_test(test_hil_row14_beyond_the_position_limit_stops),
         cmocka_unit_test(test_hil_row19_interface_down_disables_and_latches),
         cmocka_unit_test(test_hil_row20_bus_off_disables_and_latches),
         cmocka_unit_test(test_hil_row16_drive_fault_stops),
