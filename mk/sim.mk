@@ -14,7 +14,7 @@ $(SIM_LIB): $(SIM_OBJ)
 	@echo '  AR      $@'
 	$(Q)ar rcs $@ $^
 
--include $(SIM_OBJ:.o=.d)
+-include $(SIM_SRC:%.c=$(B)/obj/%.d) # the program's two objects too
 
 # Unit tests of the simulator link it.
 $(patsubst tests/%.c,$(B)/tests/%,$(wildcard tests/test_sim_*.c)): $(SIM_LIB)
