@@ -19,6 +19,7 @@ void rtd_sim_drive_init(rtd_sim_drive_t *d, double t_max)
 void rtd_sim_drive_enter(rtd_sim_drive_t *d, double t)
 {
     d->motor_on = 1;
+    d->commanded = 0;
     d->kp = d->kd = d->t_ff = 0;
     d->last_cmd_t = t;
 }
@@ -26,6 +27,7 @@ void rtd_sim_drive_enter(rtd_sim_drive_t *d, double t)
 void rtd_sim_drive_exit(rtd_sim_drive_t *d)
 {
     d->motor_on = 0;
+    d->commanded = 0;
     d->kp = d->kd = d->t_ff = 0;
 }
 
@@ -38,6 +40,7 @@ void rtd_sim_drive_command(rtd_sim_drive_t *d, double t, double p_des, double v_
     d->kd = kd;
     d->t_ff = t_ff;
     d->last_cmd_t = t;
+    d->commanded = d->motor_on;
     d->watchdog_tripped = 0;
 }
 

@@ -23,6 +23,7 @@ typedef struct {
     double watchdog_s;    /* default 0.025 */
     double temp_ambient_c, temp_c, heat_c_per_nm2_s, cool_tau_s, t_fault_c;
     int motor_on;
+    int commanded;        /* a command has come since motor mode was entered */
     double p_des, v_des, kp, kd, t_ff;
     double last_cmd_t;    /* time of the last command, s */
     int watchdog_tripped; /* 1 while the watchdog holds the gains at zero */

@@ -232,15 +232,33 @@ static void push(rtd_sim_t *s, const rtd_can_frame_t *f, double due)
     s->n_out++;
 }
 
+/* A line of the frame log for a fault applied to joint j's reply: the tests' ground truth of
+ * what the simulator withheld or spoiled. */
+static void log_fault(rtd_sim_t *s, int j, double t, const char *what)
+{
+    if (!s->log) return;
+    const rtd_mit_joint_t *J = &s->joints[j];
+    fprintf(s->log, "%.6f %u %03X 0 - fault %d %s\n", t, J->bus, (unsigned)J->reply_id, j, what);
+}
+
 static void reply(rtd_sim_t *s, int j, double t)
 {
-    if (silent(s, j, t)) return;
+    if (silent(s, j, t)) {
+        log_fault(s, j, t, "silent");
+        return;
+    }
     const rtd_sim_fault_t *f;
-    if ((f = active(s, RTD_SIM_FAULT_DROP, j, t)) && uniform01(s) < f->prob) return;
+    if ((f = active(s, RTD_SIM_FAULT_DROP, j, t)) && uniform01(s) < f->prob) {
+        log_fault(s, j, t, "drop");
+        return;
+    }
     double q = s->plant.q[j], qd = s->plant.qd[j];
     if (s->noise_q > 0) q += s->noise_q * gaussian(s);
     if (s->noise_qd > 0) qd += s->noise_qd * gaussian(s);
-    if ((f = active(s, RTD_SIM_FAULT_JUMP, j, t)) && uniform01(s) < f->prob) q += f->value;
+    if ((f = active(s, RTD_SIM_FAULT_JUMP, j, t)) && uniform01(s) < f->prob) {
+        q += f->value;
+        log_fault(s, j, t, "jump");
+    }
     const rtd_sim_drive_t *d = &s->drive[j];
     const double temp = fmax(-128, fmin(127, round(d->temp_c)));
     rtd_can_frame_t fr;
@@ -248,21 +266,33 @@ static void reply(rtd_sim_t *s, int j, double t)
                        (int16_t)temp, d->error, &fr);
     if ((f = active(s, RTD_SIM_FAULT_STALE, j, t)) && s->has_last_reply[j] && uniform01(s) < f->prob) {
         fr = s->last_reply[j];
+        log_fault(s, j, t, "stale");
     } else {
         s->last_reply[j] = fr;
         s->has_last_reply[j] = 1;
     }
     if ((f = active(s, RTD_SIM_FAULT_CORRUPT, j, t)) && uniform01(s) < f->prob) {
         for (int b = 1; b < 6; b++) fr.data[b] = (uint8_t)next_u64(s);
+        log_fault(s, j, t, "corrupt");
     }
-    if ((f = active(s, RTD_SIM_FAULT_SHORT, j, t)) && uniform01(s) < f->prob) fr.len = (uint8_t)f->value;
+    if ((f = active(s, RTD_SIM_FAULT_SHORT, j, t)) && uniform01(s) < f->prob) {
+        fr.len = (uint8_t)f->value;
+        log_fault(s, j, t, "short");
+    }
     if ((f = active(s, RTD_SIM_FAULT_RTR, j, t)) && uniform01(s) < f->prob) {
         fr.flags |= RTD_CAN_FLAG_RTR;
         fr.len = 0;
+        log_fault(s, j, t, "rtr");
     }
-    if ((f = active(s, RTD_SIM_FAULT_EFF, j, t)) && uniform01(s) < f->prob) fr.flags |= RTD_CAN_FLAG_EFF;
+    if ((f = active(s, RTD_SIM_FAULT_EFF, j, t)) && uniform01(s) < f->prob) {
+        fr.flags |= RTD_CAN_FLAG_EFF;
+        log_fault(s, j, t, "eff");
+    }
     double due = t;
-    if ((f = active(s, RTD_SIM_FAULT_DELAY, j, t)) && uniform01(s) < f->prob) due += f->value;
+    if ((f = active(s, RTD_SIM_FAULT_DELAY, j, t)) && uniform01(s) < f->prob) {
+        due += f->value;
+        log_fault(s, j, t, "delay");
+    }
     push(s, &fr, due);
 }
 
@@ -294,9 +324,13 @@ void rtd_sim_advance(rtd_sim_t *s, double t)
         for (int j = 0; j < s->n; j++) {
             tau[j] = rtd_sim_drive_update(&s->drive[j], s->plant.t, h, s->plant.q[j], s->plant.qd[j]);
         }
-        for (int j = 0; s->brakes && j < s->n; j++) { /* engage where the drive is off */
-            if (!s->drive[j].motor_on && !s->braked[j]) s->brake_q[j] = s->plant.q[j];
-            s->braked[j] = !s->drive[j].motor_on;
+        /* engage where the drive is off; release with its first command in motor mode, as a
+         * servo drive opens its holding brake only once its current is there (entering motor
+         * mode alone leaves the drive limp until that command comes) */
+        for (int j = 0; s->brakes && j < s->n; j++) {
+            const int hold = !s->drive[j].motor_on || !s->drive[j].commanded;
+            if (hold && !s->braked[j]) s->brake_q[j] = s->plant.q[j];
+            s->braked[j] = hold;
         }
         rtd_sim_plant_step(&s->plant, h, tau);
         for (int j = 0; s->brakes && j < s->n; j++) {
@@ -402,7 +436,7 @@ int rtd_sim_open_log(rtd_sim_t *s, const char *path)
 {
     s->log = fopen(path, "w");
     if (!s->log) return -1;
-    fprintf(s->log, "# time_s bus id len data kind joint q qd kp kd tau (cmd) | special | reject reason\n");
+    fprintf(s->log, "# time_s bus id len data kind joint q qd kp kd tau (cmd) | special | reject reason | fault joint what (a reply withheld or spoiled)\n");
     return 0;
 }
 

@@ -301,7 +301,10 @@ static void test_sim_bus_brakes_hold_until_motor_mode(void **state)
     assert_near(sim.plant.q[1], -0.4, 0);
     send_special(0, RTD_MIT_ENTER_MOTOR_MODE, 0.101);
     send_special(1, RTD_MIT_ENTER_MOTOR_MODE, 0.101);
-    for (int k = 102; k <= 300; k++) {
+    rtd_sim_advance(&sim, 0.120); /* in motor mode, no command yet: the brake stays shut */
+    assert_near(sim.plant.q[0], 0.3, 0);
+    assert_near(sim.plant.q[1], -0.4, 0);
+    for (int k = 121; k <= 300; k++) {
         send_torque(0, 0, k * 1e-3);
         send_torque(1, 0, k * 1e-3);
         collect(k * 1e-3, r, got, NULL);
@@ -349,14 +352,19 @@ static void test_sim_bus_frame_log_records_every_frame(void **state)
     rtd_mit_reply_t r[2];
     int got[2] = { 0, 0 };
     start(r, got);
+    rtd_sim_fault_t f;
+    char err[100];
+    assert_int_equal(rtd_sim_parse_fault("drop joint=1 from=0.0015 to=0.0025", 2, &f, err, sizeof err), 0);
+    assert_int_equal(rtd_sim_add_fault(&sim, &f), 0);
     send_torque(0, 1.25, 0.001);
+    send_torque(1, 0.5, 0.002); /* its reply is dropped, and the log says so */
     rtd_can_frame_t junk = { .id = 0x7AB, .len = 2, .data = { 1, 2 } };
     rtd_sim_on_frame(&sim, &junk, 0.001);
     rtd_sim_close_log(&sim);
     FILE *fp = fopen(path, "r");
     assert_non_null(fp);
     char line[256];
-    int cmds = 0, specials = 0, rejects = 0;
+    int cmds = 0, specials = 0, rejects = 0, drops = 0;
     double tau = 0;
     while (fgets(line, sizeof line, fp)) {
         int j;
@@ -364,17 +372,19 @@ static void test_sim_bus_frame_log_records_every_frame(void **state)
         if (line[0] == '#') continue;
         if (strstr(line, " special enter")) specials++;
         if (strstr(line, " reject ")) rejects++;
+        if (strstr(line, " fault 1 drop")) drops++;
         const char *c = strstr(line, " cmd ");
         if (c && sscanf(c, " cmd %d %lf %lf %lf %lf %lf", &j, &q, &qd, &kp, &kd, &t) == 6) {
             cmds++;
-            tau = t;
+            if (j == 0) tau = t;
         }
     }
     fclose(fp);
     unlink(path);
     assert_int_equal(specials, 2);
-    assert_int_equal(cmds, 1);
+    assert_int_equal(cmds, 2);
     assert_int_equal(rejects, 1);
+    assert_int_equal(drops, 1);
     assert_near(tau, 1.25, 130.0 / 4095); /* the value as it reached the bus, one LSB below */
 }
 
