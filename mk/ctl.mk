@@ -51,10 +51,13 @@ $(B)/ctl/models.o: $(B)/ctl/models.c $$(foreach m,$$(BENCH_MODELS),$$(call ctl_m
 	@echo '  CC      $<'
 	$(Q)$(CC) $(APP_CFLAGS) -Isrc/app $(CTL_MODEL_CFLAGS) -c $< -o $@
 
+# rtd-ctl-fi: the same program with --inject (faults that no input can cause, rows 11 and 21),
+# for the closed-loop tests only; it is built, never installed or used by make demo.
+CTL_FI_BIN := $(B)/rtd-ctl-fi
 # rtd-ctl also speaks LCM (mk/lcm.mk: monitor, commands, the LCM joint transport).
-$(CTL_BIN): src/app/rtd-ctl.c $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(B)/librtd-lcm.a $(CAN_LIB) $(LIB)
+$(CTL_BIN) $(CTL_FI_BIN): src/app/rtd-ctl.c $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(B)/librtd-lcm.a $(CAN_LIB) $(LIB)
 	@echo '  LD      $@'
-	$(Q)$(CC) $(APP_CFLAGS) -Isrc/app -Ibuild/lcm/c $< $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) \
+	$(Q)$(CC) $(APP_CFLAGS) $(if $(filter $(CTL_FI_BIN),$@),-DRTD_CTL_FAULT_INJECTION) -Isrc/app -Ibuild/lcm/c $< $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) \
 	    $(B)/librtd-lcm.a $(CAN_LIB) $(LIB) -o $@ -llcm -pthread $(LDLIBS)
 
 .PHONY: rtd-ctl

@@ -273,6 +273,130 @@ static void test_mit_command_round_trip_with_sign_and_offset(void **state)
     }
 }
 
+/* Error feedback (rtd_mit_pack_cmd_carry): hold one command for K frames against a joint that
+ * sits at the commanded q and qd, so that the drive's law, computed from the fields as decoded,
+ * should give exactly the feed-forward torque. Its errors telescope: the sum over the K frames
+ * is off by at most one torque LSB (the carry left at the end), where truncation alone loses
+ * half an LSB every frame. A clamped torque starts afresh; so does a limp (non-finite) one. */
+static double drive_law(const rtd_mit_joint_t *j, const rtd_can_frame_t *f, double q, double qd)
+{
+    rtd_mit_cmd_t b;
+    assert_true(rtd_mit_decode_cmd(j, 1, f, &b, NULL, NULL, NULL) == 0);
+    return rtd_to_double(b.kp) * (rtd_to_double(b.q) - q) + rtd_to_double(b.kd) * (rtd_to_double(b.qd) - qd) +
+           rtd_to_double(b.tau);
+}
+
+static void test_mit_carry_makes_the_mean_torque_exact(void **state)
+{
+    (void)state;
+    rtd_mit_joint_t j[NJ];
+    make_joints(j);
+    enum { K = 400 };
+    double plain_err = 0, carry_worst = 0;
+    int cases = 0;
+    for (int c = 0; c < 200; c++) {
+        rtd_mit_joint_t J = j[rnd_u(NJ)];
+        J.bus = 0; /* alone in the decoder's table */
+        const rtd_mit_range_t *r = &J.range;
+        const double s = J.sign, q0 = rtd_to_double(J.q_zero);
+        const double p = rtd_test_uniform(0.9 * rtd_to_double(r->p_min), 0.9 * rtd_to_double(r->p_max));
+        const double v = c % 2 ? 0.0 : rtd_test_uniform(0.9 * rtd_to_double(r->v_min), 0.9 * rtd_to_double(r->v_max));
+        const double t = rtd_test_uniform(0.8 * rtd_to_double(r->t_min), 0.8 * rtd_to_double(r->t_max));
+        const double kp = c % 3 ? rtd_test_uniform(0, 0.2 * rtd_to_double(r->kp_max)) : 0.0;
+        const double kd = rtd_test_uniform(0, rtd_to_double(r->kd_max));
+        const rtd_mit_cmd_t cmd = cmd_of(q0 + s * p, s * v, kp, kd, s * t);
+        /* the joint's state: exactly the commanded one, in the build's scalar */
+        const double q = rtd_to_double(cmd.q), qd = rtd_to_double(cmd.qd), tau = rtd_to_double(cmd.tau);
+        const double lsb = 2.0 * rtd_to_double(r->t_max) / 4095;
+        rtd_real_t carry = rtd_zero();
+        double sum_plain = 0, sum_carry = 0;
+        for (int k = 0; k < K; k++) {
+            rtd_can_frame_t f;
+            rtd_mit_pack_cmd(&J, &cmd, &f, NULL);
+            sum_plain += drive_law(&J, &f, q, qd) - tau;
+            rtd_mit_pack_cmd_carry(&J, &cmd, &carry, &f, NULL);
+            sum_carry += drive_law(&J, &f, q, qd) - tau;
+            const double cy = rtd_to_double(carry);
+            assert_true(cy >= -TOLQ(1e-9, 1e-4, 1e-3) && cy <= lsb * (1 + TOLQ(1e-9, 1e-4, 1e-2)));
+        }
+        /* f32, q16: each frame's compensation and carry are rounded (to 24 bits, to 2^-16) */
+        const double worst = fabs(sum_carry) / lsb;
+        assert_true(worst <= 1.0 + TOLQ(1e-6, K * 4e-5 / lsb, K * 4e-4 / lsb));
+        carry_worst = fmax(carry_worst, worst);
+        plain_err += fabs(sum_plain) / (K * lsb);
+        cases++;
+    }
+    printf("carry: worst |sum of K=%d errors| %.3f LSB; plain truncation: mean error %.3f LSB a frame\n", (int)K,
+           carry_worst, plain_err / cases);
+    assert_true(plain_err / cases > 0.2); /* what the carry removes is there to remove */
+
+    /* a clamped torque and a limp frame leave no carry */
+    rtd_mit_joint_t J = j[0];
+    rtd_real_t carry = rtd_from_double(0.01);
+    rtd_can_frame_t f;
+    rtd_mit_diag_t d = { 0 };
+    const rtd_mit_cmd_t big = cmd_of(0, 0, 0, 1, 1e4);
+    rtd_mit_pack_cmd_carry(&J, &big, &carry, &f, &d);
+    assert_true(rtd_to_double(carry) == 0.0);
+    assert_true(d.tx_clamped == 1);
+    carry = rtd_from_double(0.01);
+#if defined(RTD_SCALAR_Q16)
+    const rtd_mit_cmd_t limp = cmd_of(0, 0, 0, 1, INFINITY);
+#else
+    const rtd_mit_cmd_t limp = cmd_of(0, NAN, 0, 1, 1.0);
+#endif
+    rtd_mit_pack_cmd_carry(&J, &limp, &carry, &f, &d);
+    assert_true(rtd_to_double(carry) == 0.0);
+    assert_true(d.tx_not_finite == 1);
+}
+
+/* rtd_mit_centre_reply: the drive truncates, so the decoded field is half an LSB low on
+ * average; centred, the error is within half an LSB either way and averages to zero. */
+static void test_mit_centred_reply_is_unbiased(void **state)
+{
+    (void)state;
+    rtd_mit_joint_t j[NJ];
+    make_joints(j);
+    enum { K = 20000 };
+    double mean_plain[3] = { 0 }, mean_c[3] = { 0 }, worst_c[3] = { 0 }, lsb[3] = { 0 };
+    for (int k = 0; k < K; k++) {
+        const int ji = (int)rnd_u(NJ);
+        const rtd_mit_joint_t *J = &j[ji];
+        const rtd_mit_range_t *r = &J->range;
+        const double s = J->sign, q0 = rtd_to_double(J->q_zero);
+        const double p = rtd_test_uniform(0.9 * rtd_to_double(r->p_min), 0.9 * rtd_to_double(r->p_max));
+        const double v = rtd_test_uniform(0.9 * rtd_to_double(r->v_min), 0.9 * rtd_to_double(r->v_max));
+        const double t = rtd_test_uniform(0.9 * rtd_to_double(r->t_min), 0.9 * rtd_to_double(r->t_max));
+        const double truth[3] = { rtd_to_double(rtd_from_double(q0 + s * p)), rtd_to_double(rtd_from_double(s * v)),
+                                  rtd_to_double(rtd_from_double(s * t)) };
+        rtd_can_frame_t f;
+        rtd_mit_pack_reply(J, rtd_from_double(truth[0]), rtd_from_double(truth[1]), rtd_from_double(truth[2]), 30, 0, &f);
+        f.id = J->reply_id;
+        rtd_mit_reply_t rep;
+        assert_int_equal(rtd_mit_decode_reply(j, NJ, &f, &rep, NULL), ji);
+        const double plain[3] = { rtd_to_double(rep.q), rtd_to_double(rep.qd), rtd_to_double(rep.tau) };
+        rtd_mit_centre_reply(J, &rep);
+        const double cen[3] = { rtd_to_double(rep.q), rtd_to_double(rep.qd), rtd_to_double(rep.tau) };
+        const double l[3] = { 2 * rtd_to_double(r->p_max) / 65535, 2 * rtd_to_double(r->v_max) / 4095,
+                              2 * rtd_to_double(r->t_max) / 4095 };
+        for (int i = 0; i < 3; i++) {
+            mean_plain[i] += s * (plain[i] - truth[i]) / l[i] / K; /* drive side, in LSB */
+            mean_c[i] += s * (cen[i] - truth[i]) / l[i] / K;
+            worst_c[i] = fmax(worst_c[i], fabs(cen[i] - truth[i]) / l[i]);
+            lsb[i] = l[i];
+        }
+    }
+    (void)lsb;
+    for (int i = 0; i < 3; i++) {
+        printf("field %d: mean error plain %+.3f LSB, centred %+.3f LSB (worst %.3f)\n", i, mean_plain[i], mean_c[i],
+               worst_c[i]);
+        assert_true(mean_plain[i] < -0.4);
+        assert_true(fabs(mean_c[i]) < 0.05);
+        /* f32: q0 + p is rounded to 24 bits before it is quantised; q16: to 2^-16 */
+        assert_true(worst_c[i] <= 0.5 + TOLQ(1e-6, 0.1, 0.6));
+    }
+}
+
 static void test_mit_special_frames(void **state)
 {
     (void)state;
@@ -683,6 +807,8 @@ int main(void)
         cmocka_unit_test(test_mit_clamps_before_quantising),
         cmocka_unit_test(test_mit_non_finite_command_is_sent_limp),
         cmocka_unit_test(test_mit_command_round_trip_with_sign_and_offset),
+        cmocka_unit_test(test_mit_carry_makes_the_mean_torque_exact),
+        cmocka_unit_test(test_mit_centred_reply_is_unbiased),
         cmocka_unit_test(test_mit_special_frames),
         cmocka_unit_test(test_mit_reply_decodes_reference_layout),
         cmocka_unit_test(test_mit_reply_position_wraps_like_firmware),

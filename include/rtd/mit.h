@@ -210,6 +210,20 @@ rtd_real_t rtd_mit_dequantise(uint32_t u, rtd_real_t lo, rtd_real_t hi, unsigned
 void rtd_mit_pack_cmd(const rtd_mit_joint_t *j, const rtd_mit_cmd_t *cmd, rtd_can_frame_t *out,
                       rtd_mit_diag_t *diag);
 /* The same from raw field values (no mapping, no clamping beyond the field widths). */
+/* A drive truncates each reply field: the code c stands for every value in [c, c + 1) LSB, and
+ * its decoded value is the bottom of that cell, half an LSB low on average. This moves q, qd and
+ * tau of a decoded reply to the centres of their cells (joint side: by sign LSB / 2). Where
+ * the drive's position wraps or saturates (out of its range) the centre is no better. */
+void rtd_mit_centre_reply(const rtd_mit_joint_t *j, rtd_mit_reply_t *r);
+
+/* rtd_mit_pack_cmd with error feedback on the torque field: the torque sent also makes up
+ * for the truncation of the position and velocity fields and for the torque field's own error
+ * of the previous frame, kept in *carry (drive side, N m; start it at 0, one per joint), so
+ * that the torque the drive applies averages to the law's over a few frames instead of
+ * falling short by half an LSB (0.035 N m on an AK80-64) every period. A clamped or limp
+ * frame sets *carry to 0. */
+void rtd_mit_pack_cmd_carry(const rtd_mit_joint_t *j, const rtd_mit_cmd_t *cmd, rtd_real_t *carry,
+                            rtd_can_frame_t *out, rtd_mit_diag_t *diag);
 void rtd_mit_pack_raw_cmd(const rtd_mit_joint_t *j, const rtd_mit_raw_cmd_t *raw, rtd_can_frame_t *out);
 /* A special frame for joint j. */
 void rtd_mit_pack_special(const rtd_mit_joint_t *j, rtd_mit_special_t which, rtd_can_frame_t *out);

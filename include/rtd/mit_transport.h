@@ -35,10 +35,14 @@ typedef struct {
     int rx_budget;               /* frames read per period at most (default 4 per joint + 16) */
     const rtd_can_ops_t *ops;    /* NULL: the real system calls */
     void *ops_ctx;
+    int debias;                  /* 1: undo the truncation bias of the wire format: commands carry
+                                    their torque error (rtd_mit_pack_cmd_carry), replies are read
+                                    at the centre of each field's code (rtd_mit_centre_reply) */
     /* state */
     rtd_can_t can;
     rtd_mit_diag_t diag;
     rtd_mit_unwrap_t unwrap[RTD_MAX_LINKS];
+    rtd_real_t carry[RTD_MAX_LINKS];  /* each joint's torque-field error, drive side */
     rtd_can_frame_t rx[RTD_MIT_RX_BATCH];
     rtd_can_frame_t tx[RTD_MAX_LINKS];
     rtd_err_t tx_status[RTD_MAX_LINKS];
@@ -49,7 +53,7 @@ extern const rtd_transport_ops_t rtd_mit_transport_ops;
 
 /* The codec halves of receive and send, without sockets (simulators and tests use them on
  * frames they move themselves; the ops above use them on SocketCAN). */
-/* Forget the unwrap state (the next reply's position is taken as it is). */
+/* Forget the unwrap state (the next reply's position is taken as it is) and the torque carry. */
 void rtd_mit_transport_reset(rtd_mit_transport_t *t);
 /* One received frame: a reply of a joint updates fb[j] as receive does (rx_ns = the frame's
  * timestamp, or now_ns when it has none); returns j, or -1 for a rejected frame (counted). */

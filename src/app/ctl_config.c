@@ -22,6 +22,7 @@ static const keydef_t KEYS[] = {
     { S_TOP, "rate_hz", "Hz", "1000", "control rate; the period is 1/rate" },
     { S_TOP, "controller", "", "computed_torque", "gravity (g - kd qd) | pd (g + kp e + kd de) | computed_torque | mit (kp, kd on the drive, t_ff = ID of the desired state)" },
     { S_TOP, "friction", "", "no", "yes: include the model's friction in computed_torque and mit" },
+    { S_TOP, "debias", "", "yes", "undo the wire's truncation bias: carry each command's torque truncation into the next frame, read each reply field at the centre of its code" },
     { S_TOP, "priority", "", "80", "SCHED_FIFO priority 1..99 asked for; 0 keeps the normal policy" },
     { S_TOP, "cpu", "", "-1", "pin the loop's thread to this CPU; -1: no pinning" },
     { S_TOP, "duration_s", "s", "0", "stop after this long; 0: run until SIGINT or SIGTERM" },
@@ -369,6 +370,9 @@ static int apply_top(parse_t *P, const entry_t *e, rtd_ctl_config_t *c)
     } else if (IS(e, "friction")) {
         if (yesno(P, e, &b)) return -1;
         c->params.dyn_flags = b ? RTD_DYN_FRICTION : 0;
+    } else if (IS(e, "debias")) {
+        if (yesno(P, e, &b)) return -1;
+        c->debias = b;
     } else if (IS(e, "priority")) {
         if (integer(P, e, 0, 99, &v)) return -1;
         c->priority = (int)v;
@@ -640,6 +644,7 @@ int rtd_ctl_config_parse(const char *path, const char *text, const rtd_ctl_model
     cfg->stop_ms = 200;
     cfg->bitrate = 1000000;
     cfg->load_warn_pct = 70;
+    cfg->debias = 1;
     cfg->load_max_pct = 90;
     if (read_lines(&P, text, cfg->model)) return -1;
     for (int i = 0; i < P.n; i++) {

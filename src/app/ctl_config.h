@@ -41,6 +41,7 @@ typedef struct {
     int stop_ms;               /* controlled stop on exit before disabling, ms */
     uint32_t bitrate;          /* bit/s of every bus, for the load report */
     int load_warn_pct, load_max_pct; /* worst-case bus load: warn, refuse */
+    int debias;                /* undo the wire format's truncation bias (rtd_mit_transport_t) */
     rtd_mit_joint_t joints[RTD_MAX_LINKS];
     char bus[RTD_CAN_MAX_BUSES][RTD_CAN_IFNAME_MAX];
     int n_bus;

@@ -7,6 +7,7 @@
  */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -93,6 +94,7 @@ static rtd_lcm_cmdin_t g_cmdin;
  * into the loop's feedback as it waits, and makes the release time the new virtual time. */
 typedef struct {
     int64_t virt_ns, wake_real_ns, timeout_ns;
+    int64_t stretch_ns;   /* rtd-ctl-fi's injected overrun: now_ns at least virt_ns + this */
     uint32_t seq_at_step[RTD_MAX_LINKS];
     rtd_loop_t *L;
     int on;
@@ -110,7 +112,8 @@ static int64_t ls_now(void *ctx)
     const lockstep_t *c = ctx;
     const int64_t elapsed = real_ns() - c->wake_real_ns;
     const int64_t cap = c->L->period_ns - 1; /* a virtual period never overruns */
-    return c->virt_ns + (elapsed < cap ? elapsed : cap);
+    const int64_t v = elapsed < cap ? elapsed : cap;
+    return c->virt_ns + (v > c->stretch_ns ? v : c->stretch_ns);
 }
 static void ls_sleep_until(void *ctx, const int64_t t_ns)
 {
@@ -128,7 +131,63 @@ static void ls_sleep_until(void *ctx, const int64_t t_ns)
     }
     c->virt_ns = t_ns;
     c->wake_real_ns = real_ns();
+    c->stretch_ns = 0;
 }
+
+#ifdef RTD_CTL_FAULT_INJECTION
+/* rtd-ctl-fi, built for the closed-loop tests only (never installed): faults that no input can
+ * cause, made where they would arise.
+ *   --inject nan@P        from period P on, the mass of the model's second link is NaN (a
+ *                         corrupted parameter: every dynamics result is NaN; row 11)
+ *   --inject overrun@P[xK] periods P .. P+K-1 each take 1.6 periods (row 21): on the wall clock
+ *                         a busy wait, in lockstep the virtual clock is pushed as far
+ * Periods count from 1, as the frames to any one drive do. */
+#define FI_MAX 8
+static struct {
+    char kind; /* 'n', 'o' */
+    uint64_t from, count;
+} g_fi[FI_MAX];
+static int g_n_fi;
+static rtd_model_t g_fi_model;
+static rtd_link_t g_fi_links[RTD_MAX_LINKS];
+
+static int fi_parse(const char *s)
+{
+    char kind[16];
+    unsigned long long p = 0, k = 1;
+    int used = 0;
+    if (g_n_fi >= FI_MAX || sscanf(s, "%15[a-z]@%llu%n", kind, &p, &used) != 2 || p == 0) return -1;
+    if (s[used] == 'x') {
+        int more = 0;
+        if (sscanf(s + used, "x%llu%n", &k, &more) != 1 || k == 0) return -1;
+        used += more;
+    }
+    if (s[used] != '\0' || (strcmp(kind, "nan") && strcmp(kind, "overrun"))) return -1;
+    g_fi[g_n_fi].kind = kind[0];
+    g_fi[g_n_fi].from = p;
+    g_fi[g_n_fi].count = k;
+    g_n_fi++;
+    return 0;
+}
+
+/* In the hook of period `now` (1-based), after its step and before its send. */
+static void fi_apply(const uint64_t now, const rtd_loop_t *L)
+{
+    for (int i = 0; i < g_n_fi; i++) {
+        if (g_fi[i].kind == 'n' && now + 1 == g_fi[i].from && g_fi_model.n > 1) {
+            g_fi_links[1].mass = rtd_from_double(NAN); /* the next step is period `from` */
+        } else if (g_fi[i].kind == 'o' && now >= g_fi[i].from && now < g_fi[i].from + g_fi[i].count) {
+            const int64_t until = L->prev_wake_ns + L->period_ns * 8 / 5;
+            if (g_ls.on) {
+                g_ls.stretch_ns = until - g_ls.virt_ns;
+            } else {
+                while (L->clk.now_ns(L->clk.ctx) < until) {
+                }
+            }
+        }
+    }
+}
+#endif
 
 
 /* --record: the last rec_cap periods (state, accepted q, q_des, commanded torque), kept in a
@@ -228,6 +287,9 @@ static void hook(void *ctx, const rtd_ctl_t *ctl, rtd_ctl_in_t *next)
     }
     if (h->lcm)
         hook_lcm(h, ctl, next);
+#ifdef RTD_CTL_FAULT_INJECTION
+    fi_apply(h->loop->st.periods + 1, h->loop);
+#endif
 }
 
 static void print_stat(const char *name, const rtd_tstats_t *s)
@@ -256,8 +318,9 @@ static int in_vm(void)
 static void print_plan(const rtd_ctl_config_t *c, const char *path)
 {
     static const char *const laws[] = { "gravity", "pd", "computed_torque", "mit" };
-    printf("rtd-ctl: %s: model %s (%d joints), %d Hz, controller %s%s\n", path, c->model->name, c->model->n, c->rate_hz,
-           laws[c->params.law], c->params.dyn_flags ? " with friction" : "");
+    printf("rtd-ctl: %s: model %s (%d joints), %d Hz, controller %s%s, debias %s\n", path, c->model->name,
+           c->model->n, c->rate_hz, laws[c->params.law], c->params.dyn_flags ? " with friction" : "",
+           c->debias ? "on" : "off");
     for (int j = 0; j < c->model->n; j++) {
         const rtd_mit_joint_t *m = &c->joints[j];
         const rtd_ctl_joint_t *J = &c->params.joint[j];
@@ -386,6 +449,14 @@ int main(int argc, char **argv)
             wp_arg[n_wp_arg++] = argv[++i];
         } else if (!strcmp(a, "--check")) {
             check = 1;
+#ifdef RTD_CTL_FAULT_INJECTION
+        } else if (!strcmp(a, "--inject") && i + 1 < argc) {
+            if (fi_parse(argv[++i])) {
+                fprintf(stderr, "rtd-ctl: --inject: '%s' is not nan@P or overrun@P[xK] (P, K >= 1; at most %d)\n",
+                        argv[i], FI_MAX);
+                return 2;
+            }
+#endif
         } else if (!strcmp(a, "--lockstep")) {
             g_ls.on = 1;
             g_ls.timeout_ns = 100000000LL;
@@ -487,6 +558,14 @@ int main(int argc, char **argv)
         g_cfg.n_wp = n_wp_arg;
     }
     print_plan(&g_cfg, path);
+#ifdef RTD_CTL_FAULT_INJECTION
+    /* a copy of the model whose parameters --inject may spoil */
+    g_fi_model = *g_cfg.model;
+    memcpy(g_fi_links, g_cfg.model->links, sizeof(rtd_link_t) * g_cfg.model->n);
+    g_fi_model.links = g_fi_links;
+    g_cfg.model = &g_fi_model;
+    if (g_n_fi) printf("rtd-ctl: fault injection: %d fault(s) armed (rtd-ctl-fi, for tests)\n", g_n_fi);
+#endif
     if (rtd_ctl_init(&g_ctl, g_cfg.model, &g_cfg.params) != RTD_OK) {
         fprintf(stderr, "rtd-ctl: %s: the parameters do not pass rtd_ctl_params_check\n", path);
         return 2;
@@ -500,6 +579,7 @@ int main(int argc, char **argv)
     g_tr.n = g_cfg.model->n;
     for (int b = 0; b < g_cfg.n_bus; b++) g_tr.ifnames[b] = g_cfg.bus[b];
     g_tr.n_bus = g_cfg.n_bus;
+    g_tr.debias = g_cfg.debias;
     g_ltr.n = g_cfg.model->n;
     g_ltr.url = lcm_joint_url ? lcm_joint_url : lcm_url;
     const rtd_transport_t tr = g_use_lcm_transport ? rtd_lcm_transport(&g_ltr) : rtd_mit_transport(&g_tr);

@@ -199,16 +199,24 @@ void rtd_mit_pack_raw_cmd(const rtd_mit_joint_t *const j, const rtd_mit_raw_cmd_
     word_to_frame(w, out, RTD_MIT_CMD_LEN);
 }
 
-void rtd_mit_pack_cmd(const rtd_mit_joint_t *const j, const rtd_mit_cmd_t *const cmd, rtd_can_frame_t *const out,
-                      rtd_mit_diag_t *const diag)
+/* carry == NULL: each field quantised on its own. Otherwise the torque field also takes the
+ * quantisation error of the position and velocity fields (times the gains as the drive will
+ * decode them: exact, as that part does not depend on the drive's own q and qd) and the error
+ * the torque field itself left last time, *carry; *carry then keeps this frame's error. The
+ * field truncates, so without this every frame's torque is short by up to one LSB, half an LSB
+ * on average, and v_des = 0 is not representable either (kd times half a velocity LSB). */
+static void pack_cmd(const rtd_mit_joint_t *const j, const rtd_mit_cmd_t *const cmd, rtd_real_t *const carry,
+                     rtd_can_frame_t *const out, rtd_mit_diag_t *const diag)
 {
     const rtd_mit_range_t *const r = &j->range;
     rtd_real_t p = apply_sign(j->sign, rtd_sub(cmd->q, j->q_zero));
     rtd_real_t v = apply_sign(j->sign, cmd->qd);
     rtd_real_t kp = cmd->kp, kd = cmd->kd;
     rtd_real_t t = apply_sign(j->sign, cmd->tau);
+    int finite = 1;
     if (!rtd_isfinite(p) || !rtd_isfinite(v) || !rtd_isfinite(kp) || !rtd_isfinite(kd) || !rtd_isfinite(t)) {
         COUNT(diag, tx_not_finite);
+        finite = 0;
         p = rtd_zero();
         v = rtd_zero();
         kp = rtd_zero();
@@ -221,13 +229,59 @@ void rtd_mit_pack_cmd(const rtd_mit_joint_t *const j, const rtd_mit_cmd_t *const
     raw.v = rtd_mit_quantise(v, r->v_min, r->v_max, CMD_v_BITS, &c[1]);
     raw.kp = rtd_mit_quantise(kp, r->kp_min, r->kp_max, CMD_kp_BITS, &c[2]);
     raw.kd = rtd_mit_quantise(kd, r->kd_min, r->kd_max, CMD_kd_BITS, &c[3]);
+    if (carry != NULL && finite) {
+        const rtd_real_t kp_q = rtd_mit_dequantise(raw.kp, r->kp_min, r->kp_max, CMD_kp_BITS);
+        const rtd_real_t kd_q = rtd_mit_dequantise(raw.kd, r->kd_min, r->kd_max, CMD_kd_BITS);
+        if (!c[0]) {
+            t = rtd_add(t, rtd_mul(kp_q, rtd_sub(p, rtd_mit_dequantise(raw.p, r->p_min, r->p_max, CMD_p_BITS))));
+        }
+        if (!c[1]) {
+            t = rtd_add(t, rtd_mul(kd_q, rtd_sub(v, rtd_mit_dequantise(raw.v, r->v_min, r->v_max, CMD_v_BITS))));
+        }
+        t = rtd_add(t, *carry);
+    }
     raw.t = rtd_mit_quantise(t, r->t_min, r->t_max, CMD_t_BITS, &c[4]);
+    if (carry != NULL) {
+        /* a clamped torque or a limp frame starts afresh: the error is not carried into it */
+        *carry = finite && !c[4] ? rtd_sub(t, rtd_mit_dequantise(raw.t, r->t_min, r->t_max, CMD_t_BITS)) : rtd_zero();
+    }
     for (int i = 0; i < 5; i++) {
         if (c[i]) {
             COUNT(diag, tx_clamped);
         }
     }
     rtd_mit_pack_raw_cmd(j, &raw, out);
+}
+
+void rtd_mit_pack_cmd(const rtd_mit_joint_t *const j, const rtd_mit_cmd_t *const cmd, rtd_can_frame_t *const out,
+                      rtd_mit_diag_t *const diag)
+{
+    pack_cmd(j, cmd, NULL, out, diag);
+}
+
+void rtd_mit_pack_cmd_carry(const rtd_mit_joint_t *const j, const rtd_mit_cmd_t *const cmd, rtd_real_t *const carry,
+                            rtd_can_frame_t *const out, rtd_mit_diag_t *const diag)
+{
+    pack_cmd(j, cmd, carry, out, diag);
+}
+
+static rtd_real_t half_lsb(const rtd_real_t lo, const rtd_real_t hi, const unsigned bits)
+{
+#if defined(RTD_SCALAR_Q16)
+    /* 2 (2^16 - 1) is no Q16.16 number: on the integers, rounded to nearest */
+    const int64_t range = (int64_t)hi - (int64_t)lo, d = 2 * (int64_t)umax_of(bits);
+    return (rtd_real_t)((range + d / 2) / d);
+#else
+    return rtd_div(rtd_sub(hi, lo), rtd_from_int((int32_t)(2u * umax_of(bits))));
+#endif
+}
+
+void rtd_mit_centre_reply(const rtd_mit_joint_t *const j, rtd_mit_reply_t *const r)
+{
+    const rtd_mit_range_t *const g = &j->range;
+    r->q = rtd_add(r->q, apply_sign(j->sign, half_lsb(g->p_min, g->p_max, REP_p_BITS)));
+    r->qd = rtd_add(r->qd, apply_sign(j->sign, half_lsb(g->v_min, g->v_max, REP_v_BITS)));
+    r->tau = rtd_add(r->tau, apply_sign(j->sign, half_lsb(g->t_min, g->t_max, REP_t_BITS)));
 }
 
 void rtd_mit_pack_special(const rtd_mit_joint_t *const j, const rtd_mit_special_t which, rtd_can_frame_t *const out)

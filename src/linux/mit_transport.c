@@ -30,6 +30,7 @@ void rtd_mit_transport_reset(rtd_mit_transport_t *t)
 {
     for (int j = 0; j < t->n; j++) {
         rtd_mit_unwrap_reset(&t->unwrap[j]);
+        t->carry[j] = rtd_zero();
     }
 }
 
@@ -42,6 +43,11 @@ int rtd_mit_transport_take(rtd_mit_transport_t *t, const rtd_can_frame_t *f, rtd
         return -1;
     }
     fb[j].q = rtd_mit_unwrap(&t->unwrap[j], &t->joints[j], r.p_raw);
+    if (t->debias) {
+        const rtd_real_t q_code = r.q;
+        rtd_mit_centre_reply(&t->joints[j], &r);
+        fb[j].q = rtd_add(fb[j].q, rtd_sub(r.q, q_code));
+    }
     fb[j].qd = r.qd;
     fb[j].tau = r.tau;
     fb[j].has_temp = r.has_status;
@@ -85,13 +91,19 @@ int rtd_mit_transport_pack(rtd_mit_transport_t *t, const rtd_ctl_cmd_t *cmd, con
         switch (cmd[j].kind) {
         case RTD_CMD_SET: {
             const rtd_mit_cmd_t c = { cmd[j].p_des, cmd[j].v_des, cmd[j].kp, cmd[j].kd, cmd[j].t_ff };
-            rtd_mit_pack_cmd(&t->joints[j], &c, &t->tx[m++], &t->diag);
+            if (t->debias) {
+                rtd_mit_pack_cmd_carry(&t->joints[j], &c, &t->carry[j], &t->tx[m++], &t->diag);
+            } else {
+                rtd_mit_pack_cmd(&t->joints[j], &c, &t->tx[m++], &t->diag);
+            }
             break;
         }
         case RTD_CMD_ENTER:
+            t->carry[j] = rtd_zero();
             rtd_mit_pack_special(&t->joints[j], RTD_MIT_ENTER_MOTOR_MODE, &t->tx[m++]);
             break;
         case RTD_CMD_EXIT:
+            t->carry[j] = rtd_zero();
             rtd_mit_pack_special(&t->joints[j], RTD_MIT_EXIT_MOTOR_MODE, &t->tx[m++]);
             break;
         default:
