@@ -120,6 +120,10 @@ static int read_frames(const char *path, hil_run_t *r)
             if (sscanf(p, " cmd %d %lf %lf %lf %lf %lf", &f->joint, &f->q, &f->qd, &f->kp, &f->kd, &f->tau) != 6) continue;
         } else if (strcmp(kind, "special") == 0) {
             f->kind = strstr(line, "enter") ? 'e' : strstr(line, "exit") ? 'x' : 'z';
+        } else if (strcmp(kind, "fault") == 0) {
+            f->kind = 'f';
+            const char *p = strstr(line, " fault ");
+            if (sscanf(p, " fault %d %11s", &f->joint, f->fault) != 2) continue;
         } else {
             f->kind = 'r';
         }
@@ -240,14 +244,14 @@ int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
 
     char sim_bin[600], ctl_bin[600];
     snprintf(sim_bin, sizeof sim_bin, "%s/rtd-sim", bindir());
-    snprintf(ctl_bin, sizeof ctl_bin, "%s/rtd-ctl", bindir());
+    snprintf(ctl_bin, sizeof ctl_bin, "%s/%s", bindir(), spec->fault_injection ? "rtd-ctl-fi" : "rtd-ctl");
     const char *sargv[64] = { sim_bin, "--config", conf, spec->realtime ? "--realtime" : "--lockstep", "--log", frames,
                               "--trace", trace, "--priority", "70" };
     int k = 10;
     for (int i = 0; spec->sim_args && spec->sim_args[i] && k < 62; i++) sargv[k++] = spec->sim_args[i];
     sargv[k] = NULL;
     const char *cargv[64] = { ctl_bin, "--config", conf, "--duration", dur, "--record", rec, "--lockstep", "20" };
-    k = spec->realtime ? 8 : 10; /* the real-time scenario runs the controller on the wall clock */
+    k = spec->realtime ? 7 : 9; /* the real-time scenario runs the controller on the wall clock */
     for (int i = 0; spec->ctl_args && spec->ctl_args[i] && k < 62; i++) cargv[k++] = spec->ctl_args[i];
     cargv[k] = NULL;
 

@@ -11,11 +11,13 @@
 
 #define HIL_MAX_J 8
 
-typedef struct {          /* one frame the simulator received */
+typedef struct {          /* one frame the simulator received, or a fault it applied */
     double t;
     int bus, id, len;
-    int kind;             /* 'c' command, 'e' enter, 'x' exit, 'z' zero, 'r' rejected */
-    int joint;            /* joint index for commands, -1 otherwise */
+    int kind;             /* 'c' command, 'e' enter, 'x' exit, 'z' zero, 'r' rejected;
+                             'f' a fault applied to a reply of the joint (see fault) */
+    int joint;            /* joint index for commands and faults, -1 otherwise */
+    char fault[12];       /* 'f': drop, stale, corrupt, short, rtr, eff, delay, jump, silent */
     double q, qd, kp, kd, tau;
 } hil_frame_t;
 
@@ -60,6 +62,7 @@ typedef struct {
     double busoff_after_s;   /* > 0: an error frame "bus-off" on vcan0 this long after the start */
     double term_after_s;     /* > 0: SIGTERM to rtd-ctl this long after those actions (it then
                                 stops, disables and reports as at the end of its duration) */
+    int fault_injection;     /* run rtd-ctl-fi, the build with --inject, in place of rtd-ctl */
 } hil_spec_t;
 
 /* Run one scenario; returns 0, or -1 with a message (failures to start are test failures). */

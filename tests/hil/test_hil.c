@@ -119,10 +119,13 @@ static void drift(const hil_run_t *r, double t_from, double t_to, double *d)
     assert_true(have);
 }
 
-/* Gravity compensation with the drives' damping. Its torque reaches the drive through a 12-bit
- * field: t_ff is off by up to one LSB (zero itself is not representable), and nothing but the
- * damping resists that error on the frictionless model, so a joint creeps at up to LSB / kd
- * (wrist 3: 0.032 N m / 0.5 N m s/rad = 63 mrad/s). The test holds each joint to that bound. */
+/* Gravity compensation with the drives' damping holds UR5 still: drift under 1 mrad over 5 s.
+ * On the frictionless model nothing but the damping resists a constant torque error, and the
+ * wire format makes one: every field truncates, so each command's torque falls short by up to
+ * one LSB (zero itself is not a code) and each reply reads half an LSB low. Left so, a joint
+ * creeps at up to LSB / kd (wrist 3: 0.032 N m / 0.5 N m s/rad = 63 mrad/s). rtd-ctl's debias
+ * (on by default) carries each command's truncation into the next frame and reads replies at
+ * the centres of their codes; the test runs both ways and shows the creep it removes. */
 static void test_hil_gravity_compensation_holds_ur5(void **state)
 {
     (void)state;
@@ -135,10 +138,26 @@ static void test_hil_gravity_compensation_holds_ur5(void **state)
     double d[N];
     drift(&r, t_run + 0.5, t_run + 5.5, d);
     printf("gravity-hold: drift over 5 s (mrad):");
-    for (int j = 0; j < N; j++) printf(" %.2f (bound %.0f)", 1e3 * d[j], 1e3 * 5.0 * TAU_LSB[j] / GRAV_KD[j]);
+    for (int j = 0; j < N; j++) printf(" %.3f", 1e3 * d[j]);
     printf("\n");
-    for (int j = 0; j < N; j++) assert_true(d[j] <= 5.0 * TAU_LSB[j] / GRAV_KD[j] + 1e-3);
-    assert_true(first_stop(&r, 0, 0) > t_run + 5.5); /* held by the controller, not stopped */
+    for (int j = 0; j < N; j++) assert_true(d[j] < 1e-3);
+    hil_free(&r);
+
+    /* the same without debias: the truncation's creep, far above the target */
+    hil_spec_t s2 = s;
+    s2.name = "gravity-hold-no-debias";
+    s2.config = config("controller = gravity\ndebias = no\n", GRAVITY_KD, NULL);
+    run_or_fail(&s2, &r);
+    drift(&r, running_since(&r) + 0.5, running_since(&r) + 5.5, d);
+    double worst = 0;
+    printf("gravity-hold without debias: drift over 5 s (mrad):");
+    for (int j = 0; j < N; j++) {
+        printf(" %.2f (bound %.0f)", 1e3 * d[j], 1e3 * 5.0 * TAU_LSB[j] / GRAV_KD[j]);
+        assert_true(d[j] <= 2 * 5.0 * TAU_LSB[j] / GRAV_KD[j]); /* the torque field's creep, and the replies' */
+        worst = fmax(worst, d[j]);
+    }
+    printf("\n");
+    assert_true(worst > 5e-3);
     hil_free(&r);
 }
 
@@ -251,6 +270,79 @@ static void test_hil_row4_one_silent_joint_stops_the_arm(void **state)
     (void)state;
     fault_row("row4", "silent joint=4 from=0.5 to=0.52", 0.5, 4, 0);
 }
+/* Row 5: each reply lost with probability 5 % (the simulator's seeded generator; its frame log
+ * names every reply it dropped). With six joints about a quarter of the periods miss a reply,
+ * so runs of one and two incomplete periods are common and must be held, and a run of three
+ * comes within a second or so: the stop must be on the bus in the period after the third miss
+ * of the first such run, and not before. The report's success rate over the last 100 periods
+ * must match the drops the log shows. */
+static void test_hil_row5_random_loss_stops_only_on_three_in_a_row(void **state)
+{
+    (void)state;
+    const double t0 = 0.8;
+    const char *args[] = { HOME_ARGS[0], HOME_ARGS[1], HOME_ARGS[2], "--seed", "5", "--fault", "drop p=0.05 from=0.8",
+                           NULL };
+    hil_spec_t s = { .name = "row5", .config = config("controller = gravity\n", GRAVITY_KD, NULL), .sim_args = args,
+                     .duration_s = 2.5 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    assert_true(running_since(&r) < t0);
+    /* rounds: the distinct times of command frames; a round is incomplete if a reply of it
+     * was dropped (faults are logged at the round's time) */
+    enum { MAXR = 4000 };
+    static double rt[MAXR];
+    static int bad[MAXR];
+    int nr = 0;
+    for (int k = 0; k < r.n_frames; k++) {
+        const hil_frame_t *f = &r.frames[k];
+        if (f->kind == 'f') {
+            assert_string_equal(f->fault, "drop");
+            for (int i = nr - 1; i >= 0 && i >= nr - 2; i--) {
+                if (fabs(rt[i] - f->t) < 1e-7) bad[i] = 1;
+            }
+            continue;
+        }
+        if (f->kind != 'c' && f->kind != 'x' && f->kind != 'e') continue;
+        if (nr > 0 && fabs(rt[nr - 1] - f->t) < 1e-7) continue;
+        assert_true(nr < MAXR);
+        rt[nr] = f->t;
+        bad[nr] = 0;
+        nr++;
+    }
+    int run = 0, held1 = 0, held2 = 0, i3 = -1, n_bad = 0;
+    for (int i = 0; i < nr; i++) {
+        n_bad += bad[i];
+        if (bad[i]) {
+            run++;
+        } else {
+            if (i3 < 0 && run == 1) held1++;
+            if (i3 < 0 && run == 2) held2++;
+            run = 0;
+        }
+        if (run == 3 && i3 < 0) i3 = i;
+    }
+    assert_true(i3 > 0);
+    const double t3 = rt[i3], t_stop = first_stop(&r, 0, 0);
+    printf("row5: %d rounds, %d incomplete (%.1f %%); before the first three in a row (round at %.3f s) %d single "
+           "and %d double misses were held; stop on the bus at %.3f s\n",
+           nr, n_bad, 100.0 * n_bad / nr, t3, held1, held2, t_stop);
+    assert_true(held1 > 0 && held2 > 0);
+    assert_true(t_stop > t3 + 1e-9);         /* never before the third miss */
+    assert_true(t_stop <= t3 + 2 * T + 1e-9); /* the next period, or the one after */
+    /* the reported success rate: the rounds judged in the last 100 periods (the last round is
+     * the shutdown's exit frames, whose replies nobody judges) */
+    const char *g = strstr(r.ctl_text, "good in the last ");
+    assert_non_null(g);
+    unsigned win = 0, good = 0;
+    assert_int_equal(sscanf(g, "good in the last %u periods: %u", &win, &good), 2);
+    assert_int_equal(win, 100);
+    int truth = 0;
+    for (int i = nr - 1 - 100; i < nr - 1; i++) truth += !bad[i];
+    printf("row5: reported good %u of the last 100 periods; the frame log's drops give %d\n", good, truth);
+    assert_true(abs((int)good - truth) <= 2); /* the window's edges: which round pairs with which period */
+    hil_free(&r);
+}
+
 static void test_hil_row6_stale_replies_are_missing(void **state)
 {
     (void)state;
@@ -307,16 +399,18 @@ static void test_hil_rows12_13_15_torque_clamped_rate_limited_overspeed_stops(vo
         }
         const int j = f->joint;
         /* a safety bound (position or velocity limit, row 14, 15) may pull a torque towards
-         * zero faster than the rate limit; any other step is bounded */
+         * zero faster than the rate limit; any other step is bounded. On the wire each frame
+         * lies within one LSB of the law's torque either way (debias carries the truncation
+         * into the next frame), so two frames differ by the step plus up to two LSB. */
         if (have[j] && !(fabs(f->tau) < fabs(last[j]))) {
-            worst_step = fmax(worst_step, fabs(f->tau - last[j]) - TAU_LSB[j]);
+            worst_step = fmax(worst_step, fabs(f->tau - last[j]) - 2 * TAU_LSB[j]);
         }
         if (j == 1) worst_shoulder = fmax(worst_shoulder, fabs(f->tau));
         last[j] = f->tau;
         have[j] = 1;
         cmds++;
     }
-    printf("row12-13: %d running torque commands; largest step between periods %.3f N m beyond one LSB (limit 1), "
+    printf("row12-13: %d running torque commands; largest step between periods %.3f N m beyond two LSB (limit 1), "
            "largest shoulder torque %.3f N m (limit 10)\n", cmds, worst_step, worst_shoulder);
     assert_true(cmds > 1000);
     assert_true(worst_step <= 1.0 + 1e-6);
@@ -342,6 +436,288 @@ static void test_hil_rows12_13_15_torque_clamped_rate_limited_overspeed_stops(vo
 /* Row 19: the interface goes down (ip link set vcan1 down, in this namespace or guest): the
  * controller disables every drive it can still reach and latches. From the frame log: after
  * the last frame on vcan1, the drives on vcan0 get exit-motor-mode within 2 command rounds. */
+/* Row 18: the kernel refuses to transmit. A pfifo qdisc of length 0 on vcan1 drops every frame
+ * at enqueue, and CAN_RAW's send then fails with ENOBUFS, as it does on hardware whose queue
+ * is full. The loop must not block or retry: bus 0's commands go on period by period, the
+ * stop reaches the drives on vcan0 within 3 periods of the first refused one and the exit
+ * frames within 20, and the report counts the refusals and latches tx and tx_long. */
+/* The command channel: rtd-ctl takes setpoints and mode requests on LCM (--lcm), sent by
+ * rtd-lcm-send inside the run's namespace (tools/vcan-run routes multicast on its loopback). */
+#define LCM_SEND "$RTD_BIN/rtd-lcm-send"
+static const char *const LCM_ARGS[] = { "--lcm", NULL };
+
+/* Row 10: a valid setpoint moves the shoulder to 0.3 rad; then a NaN, an Inf and a huge one
+ * come on the command channel. Each is rejected (reported: two non-finite, one beyond the
+ * limits), the last valid setpoint is kept: the arm stays at 0.3 rad, powered, with no stop
+ * on the bus until the run's own end. */
+static void test_hil_row10_bad_setpoints_are_rejected(void **state)
+{
+    (void)state;
+    hil_spec_t s = { .name = "row10", .config = config("controller = computed_torque\n", CT_GAINS, NULL),
+                     .sim_args = HOME_ARGS, .ctl_args = LCM_ARGS, .duration_s = 60,
+                     .shell_cmd = LCM_SEND " --n 6 setpoint 0.3,-1.57,1.57,-1.57,-1.57,0 && sleep 2 && "
+                                  LCM_SEND " --n 6 setpoint nan,-1.57,1.57,-1.57,-1.57,0 && sleep 0.3 && "
+                                  LCM_SEND " --n 6 setpoint 0.3,-1.57,inf,-1.57,-1.57,0 && sleep 0.3 && "
+                                  LCM_SEND " --n 6 setpoint 0.3,-1.57,1.57,-1.57,1e9,0 && sleep 1",
+                     .shell_after_s = 1.0, .term_after_s = 0.1 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    const double t_stop = first_stop(&r, 0, 0); /* the SIGTERM's controlled stop */
+    double t_at = INFINITY, worst = 0;
+    for (int k = 0; k < r.n_states; k++) {
+        const hil_state_t *st = &r.states[k];
+        if (st->t >= t_stop) break;
+        if (t_at == INFINITY && fabs(st->q[0] - 0.3) < 1e-3) t_at = st->t;
+        if (t_at < INFINITY) {
+            worst = fmax(worst, fabs(st->q[0] - 0.3));
+            assert_int_equal(st->motor_on, (1u << N) - 1u);
+        }
+    }
+    const char *c = strstr(r.ctl_text, "LCM commands: ");
+    assert_non_null(c);
+    unsigned rec = 0, acc = 0, nonfin = 0, lim = 0;
+    assert_int_equal(sscanf(c, "LCM commands: %u received, %u accepted", &rec, &acc), 2);
+    const char *nf = strstr(c, "non-finite "), *li = strstr(c, "limits ");
+    assert_true(nf && li && sscanf(nf, "non-finite %u", &nonfin) == 1 && sscanf(li, "limits %u", &lim) == 1);
+    printf("row10: shoulder at 0.3 rad from %.3f s, off by at most %.2f mrad until the stop at %.3f s; "
+           "commands received %u, accepted %u, rejected non-finite %u, limits %u\n",
+           t_at, 1e3 * worst, t_stop, rec, acc, nonfin, lim);
+    assert_true(t_at < t_stop - 1.0); /* it got there, and held there through the bad ones */
+    assert_true(worst < 2e-3);
+    assert_int_equal(rec, 4);
+    assert_int_equal(acc, 1);
+    assert_int_equal(nonfin, 2);
+    assert_int_equal(lim, 1);
+    hil_free(&r);
+}
+
+/* Row 23: the drives restart (silent for 100 ms, then back out of motor mode). The controller
+ * latches while they are gone and stays latched when they are back: no torque on the bus. An
+ * operator's reset (LCM, once the drives have been back for a while) takes it to INIT; it
+ * enters motor mode only after 10 fresh periods, and the torque comes back in from gravity
+ * compensation, within the rate limit, with no jump. */
+static void test_hil_row23_restart_latched_until_reset(void **state)
+{
+    (void)state;
+    const char *args[] = { HOME_ARGS[0], HOME_ARGS[1], HOME_ARGS[2], "--fault", "restart from=0.6 to=0.7", NULL };
+    hil_spec_t s = { .name = "row23", .config = config("controller = gravity\n", GRAVITY_KD, NULL), .sim_args = args,
+                     .ctl_args = LCM_ARGS, .duration_s = 60,
+                     /* the frame log shows the drives back for a while (exit frames after the
+                      * last silent reply), then the reset */
+                     .shell_cmd = "F=/tmp/rtd-hil-$PPID/hil-row23.frames; n=0; w=0; "
+                                  "while [ \"$n\" -lt 300 ] && [ $w -lt 600 ]; do sleep 0.1; w=$((w+1)); "
+                                  "n=$(awk '/ fault [0-9]+ silent/{s=NR; c=0} s && / special exit/{c++} END{print c+0}' $F); "
+                                  "done; " LCM_SEND " mode reset && sleep 1.5",
+                     .shell_after_s = 0.5, .term_after_s = 0.1 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    double t_back = -1;
+    int k_back = -1;
+    for (int k = 0; k < r.n_frames; k++) {
+        if (r.frames[k].kind == 'f' && !strcmp(r.frames[k].fault, "silent")) {
+            t_back = r.frames[k].t;
+            k_back = k;
+        }
+    }
+    assert_true(k_back > 0);
+    /* from the disable (20 periods after the drives went) to the re-entry: no torque */
+    int k_exit = -1, k_enter = -1, torque_between = 0;
+    for (int k = 0; k < r.n_frames && k_enter < 0; k++) {
+        const hil_frame_t *f = &r.frames[k];
+        if (f->t < 0.6) continue;
+        if (k_exit < 0 && f->kind == 'x') k_exit = k;
+        if (k > k_back && f->kind == 'e') k_enter = k;
+        else if (k_exit >= 0 && f->kind == 'c') torque_between++;
+    }
+    assert_true(k_exit > 0 && k_exit < k_back);
+    assert_true(k_enter > 0);
+    /* the controller's recording: the reset (DISABLED -> INIT) and the period it powers up */
+    int p_reset = -1, p_run = -1;
+    for (int k = 1; k < r.n_rec; k++) {
+        if (p_reset < 0 && r.rec[k - 1].state == 3 && r.rec[k].state == 0) p_reset = k;
+        if (p_reset >= 0 && r.rec[k].state == 1) {
+            p_run = k;
+            break;
+        }
+    }
+    /* the first running torques after the re-entry: close to the last before the restart (the
+     * brakes held the pose: that is gravity compensation), then within the rate limit */
+    double before[N] = { 0 }, first[N], last[N], worst_step = 0;
+    int have[N] = { 0 };
+    for (int k = 0; k < r.n_frames; k++) {
+        const hil_frame_t *f = &r.frames[k];
+        if (f->kind != 'c') continue;
+        if (f->t < 0.6 && fabs(f->kd - GRAV_KD[f->joint]) < 0.01) before[f->joint] = f->tau;
+        if (k > k_enter) {
+            if (!have[f->joint]) first[f->joint] = f->tau;
+            else worst_step = fmax(worst_step, fabs(f->tau - last[f->joint]) - 2 * TAU_LSB[f->joint]);
+            last[f->joint] = f->tau;
+            have[f->joint] = 1;
+        }
+    }
+    printf("row23: drives back at %.3f s; %d torque commands between the restart and the reset; reset in period %d, "
+           "running in period %d (fresh periods counted: %d); first torques after it", t_back, torque_between, p_reset, p_run,
+           p_run - p_reset + 1);
+    for (int j = 0; j < N; j++) printf(" %.2f (was %.2f)", have[j] ? first[j] : NAN, before[j]);
+    printf("; largest step %.3f N m beyond two LSB\n", worst_step);
+    assert_int_equal(torque_between, 0);
+    assert_true(p_reset > 0 && p_run > p_reset);
+    assert_true(p_run - p_reset + 1 >= 10); /* fresh in the reset's period and each one after it */
+    for (int j = 0; j < N; j++) {
+        assert_true(have[j]);
+        assert_true(fabs(first[j] - before[j]) <= 1.0 + 2 * TAU_LSB[j]);
+    }
+    assert_true(worst_step <= 1.0 + 1e-6);
+    hil_free(&r);
+}
+
+/* The k-th frame to the first drive (vcan0, id 1) is the controller's k-th period: it sends
+ * each drive one frame a period in every state. Returns that frame's index, or -1. */
+static int period_frame(const hil_run_t *r, int k)
+{
+    for (int i = 0; i < r->n_frames; i++) {
+        const hil_frame_t *f = &r->frames[i];
+        if (f->bus == 0 && f->id == 1 && f->kind != 'f' && --k == 0) return i;
+    }
+    return -1;
+}
+
+/* The first period (as above) whose frame to the first drive is the controlled stop's. */
+static int first_stop_period(const hil_run_t *r)
+{
+    int k = 0;
+    for (int i = 0; i < r->n_frames; i++) {
+        const hil_frame_t *f = &r->frames[i];
+        if (f->bus != 0 || f->id != 1 || f->kind == 'f') continue;
+        k++;
+        if (f->kind == 'c' && fabs(f->kd - STOP_KD[0]) < 0.01) return k;
+    }
+    return -1;
+}
+
+static unsigned latched_faults(const hil_run_t *r)
+{
+    const char *lat = strstr(r->ctl_text, "faults latched 0x");
+    unsigned faults = 0;
+    assert_non_null(lat);
+    assert_int_equal(sscanf(lat, "faults latched 0x%x", &faults), 1);
+    return faults;
+}
+
+/* Row 11: a non-finite value inside the dynamics (rtd-ctl-fi spoils a link's mass from period
+ * 1000 on, so every dynamics result is NaN from then). Nothing non-finite reaches the bus: the
+ * stop is in period 1000's own frames, holding the last finite feed-forward with the drives'
+ * damping, and it stays latched (no running torque after). */
+static void test_hil_row11_non_finite_dynamics_stop_in_the_same_period(void **state)
+{
+    (void)state;
+    static const char *const inj[] = { "--inject", "nan@1000", NULL };
+    hil_spec_t s = { .name = "row11", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
+                     .sim_args = HOME_ARGS, .ctl_args = inj, .duration_s = 1.5, .fault_injection = 1 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    const int k_stop = first_stop_period(&r);
+    const int i999 = period_frame(&r, 999), i1000 = period_frame(&r, 1000);
+    assert_true(i999 > 0 && i1000 > 0);
+    /* every frame to every drive from period 1000 on: the stop's damping, a finite torque near
+     * the one before (the last finite feed-forward, held), or the shutdown's exit */
+    double before[N] = { 0 }, worst = 0;
+    int running_after = 0;
+    for (int i = 0; i < r.n_frames; i++) {
+        const hil_frame_t *f = &r.frames[i];
+        if (f->kind != 'c') continue;
+        if (i < i1000) {
+            before[f->joint] = f->tau;
+            continue;
+        }
+        if (fabs(f->kd - STOP_KD[f->joint]) > 0.01) running_after++;
+        else worst = fmax(worst, fabs(f->tau - before[f->joint]) - 2 * TAU_LSB[f->joint]);
+    }
+    const unsigned faults = latched_faults(&r);
+    printf("row11: NaN from period 1000; first stop frame in period %d; %d running commands after; stop torque "
+           "within %.3f N m (beyond two LSB) of the last finite one; latched 0x%04x\n",
+           k_stop, running_after, worst, faults);
+    assert_int_equal(k_stop, 1000);
+    assert_int_equal(running_after, 0);
+    assert_true(worst <= 1e-6);
+    assert_true(faults & 0x0004u); /* RTD_FAULT_NONFINITE */
+    assert_int_equal(r.ctl_status, 1);
+    hil_free(&r);
+}
+
+/* Row 21: rtd-ctl-fi stretches periods to 1.6 T: one at 800, two in a row at 1200, three in a
+ * row at 1600. Each overrunning period is followed by a release at the next boundary (one
+ * release skipped) and a true dt of 2 T; one or two in a row are counted and ridden out, the
+ * third in a row stops: the stop is in the frames of the period that measures it (1603). */
+static void test_hil_row21_three_overruns_in_a_row_stop(void **state)
+{
+    (void)state;
+    static const char *const inj[] = { "--inject", "overrun@800", "--inject", "overrun@1200x2", "--inject",
+                                       "overrun@1600x3", NULL };
+    hil_spec_t s = { .name = "row21", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
+                     .sim_args = HOME_ARGS, .ctl_args = inj, .duration_s = 1.8, .fault_injection = 1 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    const int k_stop = first_stop_period(&r);
+    unsigned overruns = 0, longest = 0, skipped = 0;
+    const char *o = strstr(r.ctl_text, "  overruns ");
+    assert_non_null(o);
+    assert_int_equal(sscanf(o, "  overruns %u (longest run %u), skipped releases %u", &overruns, &longest, &skipped), 3);
+    const unsigned faults = latched_faults(&r);
+    printf("row21: first stop frame in period %d; overruns %u (longest run %u), skipped releases %u; latched 0x%04x\n",
+           k_stop, overruns, longest, skipped, faults);
+    assert_int_equal(k_stop, 1603);
+    assert_int_equal(overruns, 6);
+    assert_int_equal(longest, 3);
+    assert_int_equal(skipped, 6);
+    assert_true(faults & 0x0800u); /* RTD_FAULT_OVERRUN */
+    hil_free(&r);
+}
+
+static void test_hil_row18_transmit_refused_stops_then_disables(void **state)
+{
+    (void)state;
+    hil_spec_t s = { .name = "row18", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
+                     .sim_args = HOME_ARGS, .duration_s = 30, .shell_cmd = "tc qdisc add dev vcan1 root pfifo limit 0",
+                     .shell_after_s = 0.6, .shell_undo = "tc qdisc del dev vcan1 root", .term_after_s = 0.3 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    int k_last1 = -1; /* the last frame that got through on vcan1 */
+    for (int k = 0; k < r.n_frames; k++) {
+        if (r.frames[k].bus == 1 && r.frames[k].kind != 'f') k_last1 = k;
+    }
+    assert_true(k_last1 > 0);
+    const double t_last1 = r.frames[k_last1].t;
+    assert_true(t_last1 > 0.1);
+    /* periods counted by the controller's frames to the first drive on vcan0, in the log's
+     * order (with half the joints silent the simulator's rounds, and its clock, lag a frame) */
+    int rounds = 0, round_stop = -1, round_exit = -1;
+    for (int k = k_last1 + 1; k < r.n_frames && round_exit < 0; k++) {
+        const hil_frame_t *f = &r.frames[k];
+        if (f->bus != 0) continue;
+        if (f->id == 1) rounds++;
+        if (round_stop < 0 && f->kind == 'c' && fabs(f->kd - STOP_KD[f->joint]) < 0.01) round_stop = rounds;
+        if (f->kind == 'x') round_exit = rounds;
+    }
+    const char *tx = strstr(r.ctl_text, "transmit refused ");
+    unsigned refused = 0;
+    assert_non_null(tx);
+    assert_int_equal(sscanf(tx, "transmit refused %u periods", &refused), 1);
+    const unsigned faults = latched_faults(&r);
+    printf("row18: vcan1 refuses after t = %.3f s; on vcan0 the stop in refused period %d, exit frames in %d; "
+           "%u periods refused; latched 0x%04x; rtd-ctl exit %d\n",
+           t_last1, round_stop, round_exit, refused, faults, r.ctl_status);
+    /* the period after the third refused one sees the third refusal (a send's result is known
+     * after it), and stops; the 20th refusal, likewise, disables in the 21st */
+    assert_true(round_stop >= 1 && round_stop <= 4);
+    assert_true(round_exit >= round_stop && round_exit <= 21);
+    assert_true(refused >= 20);
+    assert_true(faults & 0x0080u); /* RTD_FAULT_TX */
+    assert_true(faults & 0x0100u); /* RTD_FAULT_TX_LONG */
+    assert_int_equal(r.ctl_status, 1);
+    hil_free(&r);
+}
+
 static void test_hil_row19_interface_down_disables_and_latches(void **state)
 {
     (void)state;
@@ -517,12 +893,18 @@ int main(void)
         cmocka_unit_test(test_hil_row2_three_missing_stop),
         cmocka_unit_test(test_hil_row3_twenty_missing_disable),
         cmocka_unit_test(test_hil_row4_one_silent_joint_stops_the_arm),
+        cmocka_unit_test(test_hil_row5_random_loss_stops_only_on_three_in_a_row),
         cmocka_unit_test(test_hil_row6_stale_replies_are_missing),
         cmocka_unit_test(test_hil_row7_malformed_frames_are_missing),
         cmocka_unit_test(test_hil_row8_implausible_jumps_stop),
         cmocka_unit_test(test_hil_row9_flood_of_unknown_ids_changes_nothing),
         cmocka_unit_test(test_hil_rows12_13_15_torque_clamped_rate_limited_overspeed_stops),
         cmocka_unit_test(test_hil_row14_beyond_the_position_limit_stops),
+        cmocka_unit_test(test_hil_row10_bad_setpoints_are_rejected),
+        cmocka_unit_test(test_hil_row11_non_finite_dynamics_stop_in_the_same_period),
+        cmocka_unit_test(test_hil_row18_transmit_refused_stops_then_disables),
+        cmocka_unit_test(test_hil_row21_three_overruns_in_a_row_stop),
+        cmocka_unit_test(test_hil_row23_restart_latched_until_reset),
         cmocka_unit_test(test_hil_row19_interface_down_disables_and_latches),
         cmocka_unit_test(test_hil_row20_bus_off_disables_and_latches),
         cmocka_unit_test(test_hil_row16_drive_fault_stops),
