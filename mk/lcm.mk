@@ -135,3 +135,12 @@ test-lcm: $(LCM_TEST_BIN) $(LCM_JAR) $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok $(B)/
 	exit $$status
 
 TEST_STEPS += test-lcm
+
+# Row 22: a long run of the real-time loop (tools/soak: rtd-ctl on the wall clock against
+# rtd-sim-lcm, in a private namespace), then its timing report. A benchmark, not a test: it
+# reports overruns and what the machine did meanwhile, and sets no threshold.
+#   make soak [SOAK_S=3600]
+SOAK_S ?= 3600
+.PHONY: soak
+soak: deps $(B)/rtd-ctl $(SIM_LCM) $(LCM_SEND)
+	@tools/soak --duration $(SOAK_S)

@@ -9,6 +9,7 @@
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -373,6 +374,10 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
     print_stat("period jitter", &s->jitter);
     printf("  overruns %llu (longest run %llu), skipped releases %llu\n", (unsigned long long)s->overruns,
            (unsigned long long)s->overrun_run_max, (unsigned long long)s->skipped);
+    struct rusage ru; /* this thread is the loop's: what else took its CPU */
+    if (getrusage(RUSAGE_THREAD, &ru) == 0)
+        printf("  loop thread: involuntary context switches %ld, voluntary %ld, major page faults %ld\n", ru.ru_nivcsw,
+               ru.ru_nvcsw, ru.ru_majflt);
     printf("\nsupervisor: %s, faults latched 0x%04x (first: %s)\n", rtd_sup_state_name(L->ctl->sup.state),
            L->ctl->sup.faults, rtd_sup_fault_name(L->ctl->sup.first_fault));
     printf("  periods with a joint missing %u, held %u; good in the last %u periods: %u\n", d->miss_periods,
