@@ -22,7 +22,7 @@ $(HIL_BIN): $(HIL_OBJ) $(HIL_SUPPORT_OBJ) $(LIB)
 
 .PHONY: test-hil
 TEST_STEPS += test-hil
-test-hil: $(HIL_BIN) $$(SIM_BIN) $(CTL_BIN)
+test-hil: $(HIL_BIN) $$(SIM_BIN) $(CTL_BIN) $(CTL_FI_BIN) $$(LCM_SEND)
 	@RTD_BIN=$(B) tools/vcan-run $(HIL_BIN)
 
 # ---------------------------------------------------------------- the main job

@@ -143,4 +143,4 @@ TEST_STEPS += test-lcm
 SOAK_S ?= 3600
 .PHONY: soak
 soak: deps $(B)/rtd-ctl $(SIM_LCM) $(LCM_SEND)
-	@tools/soak --duration $(SOAK_S)
+	@B=$(B) tools/soak --duration $(SOAK_S)

@@ -209,7 +209,6 @@ rtd_real_t rtd_mit_dequantise(uint32_t u, rtd_real_t lo, rtd_real_t hi, unsigned
  * id = can_id, len 8, flags 0, bus = j->bus. O(1), no failure mode. diag may be NULL. */
 void rtd_mit_pack_cmd(const rtd_mit_joint_t *j, const rtd_mit_cmd_t *cmd, rtd_can_frame_t *out,
                       rtd_mit_diag_t *diag);
-/* The same from raw field values (no mapping, no clamping beyond the field widths). */
 /* A drive truncates each reply field: the code c stands for every value in [c, c + 1) LSB, and
  * its decoded value is the bottom of that cell, half an LSB low on average. This moves q, qd and
  * tau of a decoded reply to the centres of their cells (joint side: by sign LSB / 2). Where
@@ -224,6 +223,7 @@ void rtd_mit_centre_reply(const rtd_mit_joint_t *j, rtd_mit_reply_t *r);
  * frame sets *carry to 0. */
 void rtd_mit_pack_cmd_carry(const rtd_mit_joint_t *j, const rtd_mit_cmd_t *cmd, rtd_real_t *carry,
                             rtd_can_frame_t *out, rtd_mit_diag_t *diag);
+/* The same from raw field values (no mapping, no clamping beyond the field widths). */
 void rtd_mit_pack_raw_cmd(const rtd_mit_joint_t *j, const rtd_mit_raw_cmd_t *raw, rtd_can_frame_t *out);
 /* A special frame for joint j. */
 void rtd_mit_pack_special(const rtd_mit_joint_t *j, rtd_mit_special_t which, rtd_can_frame_t *out);

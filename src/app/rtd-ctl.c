@@ -101,6 +101,7 @@ typedef struct {
     int on;
 } lockstep_t;
 static lockstep_t g_ls;
+static struct rusage g_ru_run[2]; /* the loop thread's counters before and after the run */
 
 static int64_t real_ns(void)
 {
@@ -121,7 +122,9 @@ static void ls_sleep_until(void *ctx, const int64_t t_ns)
     lockstep_t *c = ctx;
     const int n = c->L->ctl->model->n;
     const int64_t deadline = real_ns() + c->timeout_ns;
-    while (!g_stop && real_ns() < deadline) {
+    /* a stop request ends the wait (the loop then ends); the shutdown's periods, run with no
+     * stop flag, wait for their replies like any other */
+    while (!(c->L->stop && *c->L->stop) && real_ns() < deadline) {
         rtd_bus_status_t bs;
         c->L->tr.ops->receive(c->L->tr.self, c->L->fb, n, &bs);
         int all = 1;
@@ -164,6 +167,7 @@ static int fi_parse(const char *s)
         used += more;
     }
     if (s[used] != '\0' || (strcmp(kind, "nan") && strcmp(kind, "overrun"))) return -1;
+    if (kind[0] == 'n' && p < 2) return -1; /* spoiled in the hook of the period before */
     g_fi[g_n_fi].kind = kind[0];
     g_fi[g_n_fi].from = p;
     g_fi[g_n_fi].count = k;
@@ -176,7 +180,9 @@ static void fi_apply(const uint64_t now, const rtd_loop_t *L)
 {
     for (int i = 0; i < g_n_fi; i++) {
         if (g_fi[i].kind == 'n' && now + 1 == g_fi[i].from && g_fi_model.n > 1) {
-            g_fi_links[1].mass = rtd_from_double(NAN); /* the next step is period `from` */
+            /* the next step is period `from`; fixed point has no NaN (rtd_from_double gives 0,
+             * a finite massless link): the closed-loop tests run the double build */
+            g_fi_links[1].mass = rtd_from_double(NAN);
         } else if (g_fi[i].kind == 'o' && now >= g_fi[i].from && now < g_fi[i].from + g_fi[i].count) {
             const int64_t until = L->prev_wake_ns + L->period_ns * 8 / 5;
             if (g_ls.on) {
@@ -374,10 +380,10 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
     print_stat("period jitter", &s->jitter);
     printf("  overruns %llu (longest run %llu), skipped releases %llu\n", (unsigned long long)s->overruns,
            (unsigned long long)s->overrun_run_max, (unsigned long long)s->skipped);
-    struct rusage ru; /* this thread is the loop's: what else took its CPU */
-    if (getrusage(RUSAGE_THREAD, &ru) == 0)
-        printf("  loop thread: involuntary context switches %ld, voluntary %ld, major page faults %ld\n", ru.ru_nivcsw,
-               ru.ru_nvcsw, ru.ru_majflt);
+    /* this thread runs the loop: what else took its CPU while it ran (shutdown excluded) */
+    printf("  loop thread: involuntary context switches %ld, voluntary %ld, major page faults %ld\n",
+           g_ru_run[1].ru_nivcsw - g_ru_run[0].ru_nivcsw, g_ru_run[1].ru_nvcsw - g_ru_run[0].ru_nvcsw,
+           g_ru_run[1].ru_majflt - g_ru_run[0].ru_majflt);
     printf("\nsupervisor: %s, faults latched 0x%04x (first: %s)\n", rtd_sup_state_name(L->ctl->sup.state),
            L->ctl->sup.faults, rtd_sup_fault_name(L->ctl->sup.first_fault));
     printf("  periods with a joint missing %u, held %u; good in the last %u periods: %u\n", d->miss_periods,
@@ -457,7 +463,7 @@ int main(int argc, char **argv)
 #ifdef RTD_CTL_FAULT_INJECTION
         } else if (!strcmp(a, "--inject") && i + 1 < argc) {
             if (fi_parse(argv[++i])) {
-                fprintf(stderr, "rtd-ctl: --inject: '%s' is not nan@P or overrun@P[xK] (P, K >= 1; at most %d)\n",
+                fprintf(stderr, "rtd-ctl: --inject: '%s' is not nan@P (P >= 2) or overrun@P[xK] (P, K >= 1); at most %d\n",
                         argv[i], FI_MAX);
                 return 2;
             }
@@ -670,7 +676,9 @@ int main(int argc, char **argv)
     g_loop.hook_ctx = &h;
     rtd_loop_prepare(&g_loop);
     const uint64_t max = g_cfg.duration_s > 0 ? (uint64_t)(g_cfg.duration_s * g_cfg.rate_hz + 0.5) : 0;
+    (void)getrusage(RUSAGE_THREAD, &g_ru_run[0]);
     rtd_loop_run(&g_loop, max);
+    (void)getrusage(RUSAGE_THREAD, &g_ru_run[1]);
 
     /* shutdown: controlled stop, then exit motor mode everywhere */
     g_loop.stop = NULL;

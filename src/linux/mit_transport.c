@@ -91,7 +91,7 @@ int rtd_mit_transport_pack(rtd_mit_transport_t *t, const rtd_ctl_cmd_t *cmd, con
         switch (cmd[j].kind) {
         case RTD_CMD_SET: {
             const rtd_mit_cmd_t c = { cmd[j].p_des, cmd[j].v_des, cmd[j].kp, cmd[j].kd, cmd[j].t_ff };
-            if (t->debias) {
+            if (t->debias) { /* the carry assumes the frame gets there; one refused costs < 1 LSB once */
                 rtd_mit_pack_cmd_carry(&t->joints[j], &c, &t->carry[j], &t->tx[m++], &t->diag);
             } else {
                 rtd_mit_pack_cmd(&t->joints[j], &c, &t->tx[m++], &t->diag);

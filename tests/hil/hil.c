@@ -251,7 +251,8 @@ int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
     for (int i = 0; spec->sim_args && spec->sim_args[i] && k < 62; i++) sargv[k++] = spec->sim_args[i];
     sargv[k] = NULL;
     const char *cargv[64] = { ctl_bin, "--config", conf, "--duration", dur, "--record", rec, "--lockstep", "20" };
-    k = spec->realtime ? 7 : 9; /* the real-time scenario runs the controller on the wall clock */
+    k = 9; /* the controller paces itself on the replies even against a simulator on the wall
+            * clock (spec->realtime): a TCG guest cannot hold its 1 kHz wall clock */
     for (int i = 0; spec->ctl_args && spec->ctl_args[i] && k < 62; i++) cargv[k++] = spec->ctl_args[i];
     cargv[k] = NULL;
 
@@ -259,6 +260,7 @@ int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
     sleep_s(0.3); /* its sockets are open before the controller's first frame */
     const pid_t ctl = spawn((char *const *)cargv, ctl_log);
     if (spec->shell_cmd) {
+        setenv("RTD_HIL_DIR", r->dir, 1); /* where this run's files are, for the command */
         sleep_s(spec->shell_after_s);
         if (system(spec->shell_cmd) != 0) fprintf(stderr, "hil: '%s' failed\n", spec->shell_cmd);
     }

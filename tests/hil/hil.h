@@ -53,10 +53,12 @@ typedef struct {
     const char *const *sim_args; /* extra rtd-sim arguments, NULL-terminated (may be NULL) */
     const char *const *ctl_args; /* extra rtd-ctl arguments */
     double duration_s;       /* rtd-ctl --duration */
-    int realtime;            /* rtd-sim on the wall clock instead of lockstep */
+    int realtime;            /* rtd-sim on the wall clock instead of lockstep (rtd-ctl stays in
+                                lockstep: it sends as soon as every reply is in) */
     double kill_ctl_after_s; /* > 0: SIGKILL rtd-ctl after this long, let the sim run on */
     double sim_after_kill_s; /* how long the sim runs after the kill */
-    const char *shell_cmd;   /* a command run this long after the controller starts (NULL: none) */
+    const char *shell_cmd;   /* a command run this long after the controller starts (NULL: none);
+                                $RTD_HIL_DIR names the folder of the run's files */
     double shell_after_s;
     const char *shell_undo;  /* run after the scenario, whatever happened */
     double busoff_after_s;   /* > 0: an error frame "bus-off" on vcan0 this long after the start */

@@ -18,8 +18,9 @@
 #define N 6
 /* The loop's rate. Both programs run in lockstep (rtd-sim --lockstep, rtd-ctl --lockstep): a
  * QEMU guest without acceleration (TCG) wakes a sleeping thread 0.2-80 ms late, far too late
- * for a real-time 1 kHz loop, and lockstep makes every run deterministic (the real-time loop is
- * exercised by the watchdog scenario and by make demo where the kernel has vcan). */
+ * for a real-time 1 kHz loop, and lockstep makes every run deterministic. The watchdog scenario
+ * runs the simulator on the wall clock (its drives' 25 ms watchdog); the controller's own
+ * real-time loop runs in make demo where the kernel has vcan, and in make soak over LCM. */
 #define RATE_HZ 1000
 #define T (1.0 / RATE_HZ)
 #define STR2(x) #x
@@ -119,6 +120,69 @@ static void drift(const hil_run_t *r, double t_from, double t_to, double *d)
     assert_true(have);
 }
 
+/* The k-th frame to the first drive (vcan0, id 1) is the controller's k-th period: it sends
+ * each drive one frame a period in every state. Returns that frame's index, or -1. */
+static int period_frame(const hil_run_t *r, int k)
+{
+    for (int i = 0; i < r->n_frames; i++) {
+        const hil_frame_t *f = &r->frames[i];
+        if (f->bus == 0 && f->id == 1 && f->kind != 'f' && --k == 0) return i;
+    }
+    return -1;
+}
+
+/* The first period (as above) whose frame to the first drive is the controlled stop's. */
+static int first_stop_period(const hil_run_t *r)
+{
+    int k = 0;
+    for (int i = 0; i < r->n_frames; i++) {
+        const hil_frame_t *f = &r->frames[i];
+        if (f->bus != 0 || f->id != 1 || f->kind == 'f') continue;
+        k++;
+        if (f->kind == 'c' && fabs(f->kd - STOP_KD[0]) < 0.01) return k;
+    }
+    return -1;
+}
+
+static unsigned latched_faults(const hil_run_t *r)
+{
+    const char *lat = strstr(r->ctl_text, "faults latched 0x");
+    unsigned faults = 0;
+    assert_non_null(lat);
+    assert_int_equal(sscanf(lat, "faults latched 0x%x", &faults), 1);
+    return faults;
+}
+
+/* The index of the last frame the simulator received on bus b (fault lines aside), or -1. */
+static int last_frame_on(const hil_run_t *r, int b)
+{
+    int last = -1;
+    for (int k = 0; k < r->n_frames; k++) {
+        if (r->frames[k].bus == b && r->frames[k].kind != 'f') last = k;
+    }
+    return last;
+}
+
+/* After frame k0, the controller's periods counted by its frames to the first drive (vcan0,
+ * id 1), in the log's order (with one bus cut off the simulator's rounds, and its clock, lag a
+ * frame): the period of the first stop frame and of the first exit frame (-1 where none), and
+ * the exit frame's index. */
+static void periods_after(const hil_run_t *r, int k0, int *p_stop, int *p_exit, int *k_exit)
+{
+    int periods = 0;
+    *p_stop = *p_exit = *k_exit = -1;
+    for (int k = k0 + 1; k < r->n_frames && *p_exit < 0; k++) {
+        const hil_frame_t *f = &r->frames[k];
+        if (f->bus != 0) continue;
+        if (f->id == 1 && f->kind != 'f') periods++;
+        if (*p_stop < 0 && f->kind == 'c' && fabs(f->kd - STOP_KD[f->joint]) < 0.01) *p_stop = periods;
+        if (f->kind == 'x') {
+            *p_exit = periods;
+            *k_exit = k;
+        }
+    }
+}
+
 /* Gravity compensation with the drives' damping holds UR5 still: drift under 1 mrad over 5 s.
  * On the frictionless model nothing but the damping resists a constant torque error, and the
  * wire format makes one: every field truncates, so each command's torque falls short by up to
@@ -135,6 +199,7 @@ static void test_hil_gravity_compensation_holds_ur5(void **state)
     run_or_fail(&s, &r);
     const double t_run = running_since(&r);
     assert_true(t_run < 1.0);
+    assert_true(first_stop(&r, 0, 0) > t_run + 5.5); /* held by the controller, not stopped */
     double d[N];
     drift(&r, t_run + 0.5, t_run + 5.5, d);
     printf("gravity-hold: drift over 5 s (mrad):");
@@ -328,7 +393,7 @@ static void test_hil_row5_random_loss_stops_only_on_three_in_a_row(void **state)
            nr, n_bad, 100.0 * n_bad / nr, t3, held1, held2, t_stop);
     assert_true(held1 > 0 && held2 > 0);
     assert_true(t_stop > t3 + 1e-9);         /* never before the third miss */
-    assert_true(t_stop <= t3 + 2 * T + 1e-9); /* the next period, or the one after */
+    assert_true(t_stop <= t3 + T + 1e-9);     /* in the next period */
     /* the reported success rate: the rounds judged in the last 100 periods (the last round is
      * the shutdown's exit frames, whose replies nobody judges) */
     const char *g = strstr(r.ctl_text, "good in the last ");
@@ -337,6 +402,7 @@ static void test_hil_row5_random_loss_stops_only_on_three_in_a_row(void **state)
     assert_int_equal(sscanf(g, "good in the last %u periods: %u", &win, &good), 2);
     assert_int_equal(win, 100);
     int truth = 0;
+    assert_true(nr > 101);
     for (int i = nr - 1 - 100; i < nr - 1; i++) truth += !bad[i];
     printf("row5: reported good %u of the last 100 periods; the frame log's drops give %d\n", good, truth);
     assert_true(abs((int)good - truth) <= 2); /* the window's edges: which round pairs with which period */
@@ -433,17 +499,9 @@ static void test_hil_rows12_13_15_torque_clamped_rate_limited_overspeed_stops(vo
     hil_free(&r);
 }
 
-/* Row 19: the interface goes down (ip link set vcan1 down, in this namespace or guest): the
- * controller disables every drive it can still reach and latches. From the frame log: after
- * the last frame on vcan1, the drives on vcan0 get exit-motor-mode within 2 command rounds. */
-/* Row 18: the kernel refuses to transmit. A pfifo qdisc of length 0 on vcan1 drops every frame
- * at enqueue, and CAN_RAW's send then fails with ENOBUFS, as it does on hardware whose queue
- * is full. The loop must not block or retry: bus 0's commands go on period by period, the
- * stop reaches the drives on vcan0 within 3 periods of the first refused one and the exit
- * frames within 20, and the report counts the refusals and latches tx and tx_long. */
 /* The command channel: rtd-ctl takes setpoints and mode requests on LCM (--lcm), sent by
  * rtd-lcm-send inside the run's namespace (tools/vcan-run routes multicast on its loopback). */
-#define LCM_SEND "$RTD_BIN/rtd-lcm-send"
+#define LCM_SEND "${RTD_BIN:-build/f64}/rtd-lcm-send"
 static const char *const LCM_ARGS[] = { "--lcm", NULL };
 
 /* Row 10: a valid setpoint moves the shoulder to 0.3 rad; then a NaN, an Inf and a huge one
@@ -484,6 +542,8 @@ static void test_hil_row10_bad_setpoints_are_rejected(void **state)
            t_at, 1e3 * worst, t_stop, rec, acc, nonfin, lim);
     assert_true(t_at < t_stop - 1.0); /* it got there, and held there through the bad ones */
     assert_true(worst < 2e-3);
+    assert_non_null(strstr(r.ctl_text, "(first: stop_request)")); /* nothing latched before the shutdown */
+    assert_int_equal(latched_faults(&r), 0x3000u);                /* nor during it */
     assert_int_equal(rec, 4);
     assert_int_equal(acc, 1);
     assert_int_equal(nonfin, 2);
@@ -504,9 +564,9 @@ static void test_hil_row23_restart_latched_until_reset(void **state)
                      .ctl_args = LCM_ARGS, .duration_s = 60,
                      /* the frame log shows the drives back for a while (exit frames after the
                       * last silent reply), then the reset */
-                     .shell_cmd = "F=/tmp/rtd-hil-$PPID/hil-row23.frames; n=0; w=0; "
+                     .shell_cmd = "F=\"$RTD_HIL_DIR/hil-row23.frames\"; n=0; w=0; "
                                   "while [ \"$n\" -lt 300 ] && [ $w -lt 600 ]; do sleep 0.1; w=$((w+1)); "
-                                  "n=$(awk '/ fault [0-9]+ silent/{s=NR; c=0} s && / special exit/{c++} END{print c+0}' $F); "
+                                  "n=$(awk '/ fault [0-9]+ silent/{s=NR; c=0} s && / special exit/{c++} END{print c+0}' \"$F\"); "
                                   "done; " LCM_SEND " mode reset && sleep 1.5",
                      .shell_after_s = 0.5, .term_after_s = 0.1 };
     hil_run_t r;
@@ -569,39 +629,6 @@ static void test_hil_row23_restart_latched_until_reset(void **state)
     }
     assert_true(worst_step <= 1.0 + 1e-6);
     hil_free(&r);
-}
-
-/* The k-th frame to the first drive (vcan0, id 1) is the controller's k-th period: it sends
- * each drive one frame a period in every state. Returns that frame's index, or -1. */
-static int period_frame(const hil_run_t *r, int k)
-{
-    for (int i = 0; i < r->n_frames; i++) {
-        const hil_frame_t *f = &r->frames[i];
-        if (f->bus == 0 && f->id == 1 && f->kind != 'f' && --k == 0) return i;
-    }
-    return -1;
-}
-
-/* The first period (as above) whose frame to the first drive is the controlled stop's. */
-static int first_stop_period(const hil_run_t *r)
-{
-    int k = 0;
-    for (int i = 0; i < r->n_frames; i++) {
-        const hil_frame_t *f = &r->frames[i];
-        if (f->bus != 0 || f->id != 1 || f->kind == 'f') continue;
-        k++;
-        if (f->kind == 'c' && fabs(f->kd - STOP_KD[0]) < 0.01) return k;
-    }
-    return -1;
-}
-
-static unsigned latched_faults(const hil_run_t *r)
-{
-    const char *lat = strstr(r->ctl_text, "faults latched 0x");
-    unsigned faults = 0;
-    assert_non_null(lat);
-    assert_int_equal(sscanf(lat, "faults latched 0x%x", &faults), 1);
-    return faults;
 }
 
 /* Row 11: a non-finite value inside the dynamics (rtd-ctl-fi spoils a link's mass from period
@@ -674,6 +701,11 @@ static void test_hil_row21_three_overruns_in_a_row_stop(void **state)
     hil_free(&r);
 }
 
+/* Row 18: the kernel refuses to transmit. A pfifo qdisc of length 0 on vcan1 drops every frame
+ * at enqueue, and CAN_RAW's send then fails with ENOBUFS, as it does on hardware whose queue
+ * is full. The loop must not block or retry: bus 0's commands go on period by period, the
+ * stop reaches the drives on vcan0 within 3 periods of the first refused one and the exit
+ * frames within 20, and the report counts the refusals and latches tx and tx_long. */
 static void test_hil_row18_transmit_refused_stops_then_disables(void **state)
 {
     (void)state;
@@ -682,23 +714,12 @@ static void test_hil_row18_transmit_refused_stops_then_disables(void **state)
                      .shell_after_s = 0.6, .shell_undo = "tc qdisc del dev vcan1 root", .term_after_s = 0.3 };
     hil_run_t r;
     run_or_fail(&s, &r);
-    int k_last1 = -1; /* the last frame that got through on vcan1 */
-    for (int k = 0; k < r.n_frames; k++) {
-        if (r.frames[k].bus == 1 && r.frames[k].kind != 'f') k_last1 = k;
-    }
+    const int k_last1 = last_frame_on(&r, 1); /* the last frame that got through on vcan1 */
     assert_true(k_last1 > 0);
     const double t_last1 = r.frames[k_last1].t;
     assert_true(t_last1 > 0.1);
-    /* periods counted by the controller's frames to the first drive on vcan0, in the log's
-     * order (with half the joints silent the simulator's rounds, and its clock, lag a frame) */
-    int rounds = 0, round_stop = -1, round_exit = -1;
-    for (int k = k_last1 + 1; k < r.n_frames && round_exit < 0; k++) {
-        const hil_frame_t *f = &r.frames[k];
-        if (f->bus != 0) continue;
-        if (f->id == 1) rounds++;
-        if (round_stop < 0 && f->kind == 'c' && fabs(f->kd - STOP_KD[f->joint]) < 0.01) round_stop = rounds;
-        if (f->kind == 'x') round_exit = rounds;
-    }
+    int round_stop, round_exit, k_exit;
+    periods_after(&r, k_last1, &round_stop, &round_exit, &k_exit);
     const char *tx = strstr(r.ctl_text, "transmit refused ");
     unsigned refused = 0;
     assert_non_null(tx);
@@ -718,6 +739,9 @@ static void test_hil_row18_transmit_refused_stops_then_disables(void **state)
     hil_free(&r);
 }
 
+/* Row 19: the interface goes down (ip link set vcan1 down, in this namespace or guest): the
+ * controller disables every drive it can still reach and latches. From the frame log: after
+ * the last frame on vcan1, the drives on vcan0 get exit-motor-mode within 2 command rounds. */
 static void test_hil_row19_interface_down_disables_and_latches(void **state)
 {
     (void)state;
@@ -726,22 +750,15 @@ static void test_hil_row19_interface_down_disables_and_latches(void **state)
                      .shell_after_s = 0.6, .shell_undo = "ip link set vcan1 up", .term_after_s = 0.3 };
     hil_run_t r;
     run_or_fail(&s, &r);
-    double t_down = -1;
-    for (int k = 0; k < r.n_frames; k++) {
-        if (r.frames[k].bus == 1) t_down = r.frames[k].t;
-    }
-    int rounds = 0;
-    double t_exit = INFINITY;
-    for (int k = 0; k < r.n_frames && t_exit == INFINITY; k++) {
-        const hil_frame_t *f = &r.frames[k];
-        if (f->t <= t_down || f->bus != 0) continue;
-        if (f->id == 1) rounds++;
-        if (f->kind == 'x') t_exit = f->t;
-    }
-    const int exits_after = t_exit < INFINITY;
+    const int k_down = last_frame_on(&r, 1);
+    assert_true(k_down > 0);
+    const double t_down = r.frames[k_down].t;
+    int p_stop, rounds, k_exit;
+    periods_after(&r, k_down, &p_stop, &rounds, &k_exit);
+    const int exits_after = k_exit >= 0;
     int more_torque = 0;
-    for (int k = 0; k < r.n_frames; k++) {
-        if (r.frames[k].t > t_exit && r.frames[k].kind == 'c') more_torque++;
+    for (int k = k_exit + 1; exits_after && k < r.n_frames; k++) {
+        if (r.frames[k].kind == 'c') more_torque++;
     }
     printf("row19: vcan1 down after t = %.3f s; exit frames on vcan0 in round %d; %d torque commands after; "
            "rtd-ctl exit %d\n", t_down, rounds, more_torque, r.ctl_status);
