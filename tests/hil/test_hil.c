@@ -247,36 +247,44 @@ static void test_hil_pd_and_gravity_hold_ur5_within_1_mrad(void **state)
     hil_free(&r);
 }
 
-static void test_hil_computed_torque_tracks_a_quintic(void **state)
+#define CT_TRAJ "[trajectory]\nwaypoint = 0.4 -1.2 1.2 -1.3 -1.2 0.4\nwaypoint = 0.0 -1.57 1.57 -1.57 -1.57 0.0\n"
+
+/* Tracking error in RUN from the trajectory's start, over every joint (the controller's
+ * recording: q as accepted, q_des); returns the RMS, *worst and *travel in rad. */
+static double tracking(const hil_run_t *r, double *worst, double *travel)
 {
-    (void)state;
-    hil_spec_t s = { .name = "ct-track",
-                     .config = config("controller = computed_torque\n", CT_GAINS,
-                                      "[trajectory]\nwaypoint = 0.4 -1.2 1.2 -1.3 -1.2 0.4\n"
-                                      "waypoint = 0.0 -1.57 1.57 -1.57 -1.57 0.0\n"),
-                     .sim_args = HOME_ARGS, .duration_s = 6 };
-    hil_run_t r;
-    run_or_fail(&s, &r);
-    assert_true(r.n_rec > 400);
-    double sum = 0, worst = 0, travel = 0;
+    double sum = 0;
     int count = 0, moving = 0;
-    for (int k = 0; k < r.n_rec; k++) {
-        const hil_rec_t *p = &r.rec[k];
+    *worst = *travel = 0;
+    for (int k = 0; k < r->n_rec; k++) {
+        const hil_rec_t *p = &r->rec[k];
         if (p->state != 1) continue; /* RUN */
         /* from the trajectory's start (after the ramp-in, the arm at rest at its start) */
-        for (int j = 0; j < N && !moving; j++) moving = fabs(p->q_des[j] - r.rec[0].q_des[j]) > 1e-9 && k > 0;
+        for (int j = 0; j < N && !moving; j++) moving = fabs(p->q_des[j] - r->rec[0].q_des[j]) > 1e-9 && k > 0;
         if (!moving) continue;
         for (int j = 0; j < N; j++) {
             const double e = p->q[j] - p->q_des[j];
             sum += e * e;
-            worst = fmax(worst, fabs(e));
-            travel = fmax(travel, fabs(p->q_des[j] - r.rec[0].q_des[j]));
+            *worst = fmax(*worst, fabs(e));
+            *travel = fmax(*travel, fabs(p->q_des[j] - r->rec[0].q_des[j]));
         }
         count += N;
     }
-    const double rms = sqrt(sum / count);
-    printf("ct-track: %d joint-periods in RUN, travel %.3f rad, RMS error %.3f mrad, largest %.3f mrad\n",
-           count / N, travel, 1e3 * rms, 1e3 * worst);
+    assert_true(count > 0);
+    return sqrt(sum / count);
+}
+
+static void test_hil_computed_torque_tracks_a_quintic(void **state)
+{
+    (void)state;
+    hil_spec_t s = { .name = "ct-track", .config = config("controller = computed_torque\n", CT_GAINS, CT_TRAJ),
+                     .sim_args = HOME_ARGS, .duration_s = 6 };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    assert_true(r.n_rec > 400);
+    double worst, travel;
+    const double rms = tracking(&r, &worst, &travel);
+    printf("ct-track: travel %.3f rad, RMS error %.3f mrad, largest %.3f mrad\n", travel, 1e3 * rms, 1e3 * worst);
     assert_true(travel > 0.3);
     assert_true(rms < 1e-3);
     assert_true(worst < 5e-3);
@@ -631,6 +639,37 @@ static void test_hil_row23_restart_latched_until_reset(void **state)
     hil_free(&r);
 }
 
+/* Row 17: the monitoring channel goes down mid-trajectory (the multicast route of the run's
+ * namespace is deleted, so every LCM publish fails). The control loop is unaffected: the same
+ * tracking targets as ct-track, no stop before the run's end, nothing latched; the monitor
+ * counts its failures. */
+static void test_hil_row17_monitor_down_leaves_the_loop_alone(void **state)
+{
+    (void)state;
+    hil_spec_t s = { .name = "row17", .config = config("controller = computed_torque\n", CT_GAINS, CT_TRAJ),
+                     .sim_args = HOME_ARGS, .ctl_args = LCM_ARGS, .duration_s = 6,
+                     .shell_cmd = "ip route del 224.0.0.0/4 dev lo", .shell_after_s = 1.0,
+                     .shell_undo = "ip route add 224.0.0.0/4 dev lo" };
+    hil_run_t r;
+    run_or_fail(&s, &r);
+    double worst, travel;
+    const double rms = tracking(&r, &worst, &travel);
+    const char *m = strstr(r.ctl_text, "LCM monitor: ");
+    unsigned pushed = 0, published = 0, dropped = 0, failed = 0;
+    assert_non_null(m);
+    assert_int_equal(sscanf(m, "LCM monitor: %u snapshots pushed, %u published, %u dropped (oldest), %u publish failures",
+                            &pushed, &published, &dropped, &failed), 4);
+    printf("row17: monitor %u pushed, %u published, %u dropped, %u failed; tracking RMS %.3f mrad, largest %.3f mrad; "
+           "rtd-ctl exit %d\n", pushed, published, dropped, failed, 1e3 * rms, 1e3 * worst, r.ctl_status);
+    assert_true(failed > 0);      /* the monitor was down */
+    assert_true(published > 0);   /* and had been up */
+    assert_true(travel > 0.3);
+    assert_true(rms < 1e-3);
+    assert_true(worst < 5e-3);
+    assert_int_equal(r.ctl_status, 0); /* nothing latched */
+    hil_free(&r);
+}
+
 /* Row 11: a non-finite value inside the dynamics (rtd-ctl-fi spoils a link's mass from period
  * 1000 on, so every dynamics result is NaN from then). Nothing non-finite reaches the bus: the
  * stop is in period 1000's own frames, holding the last finite feed-forward with the drives'
@@ -919,6 +958,7 @@ int main(void)
         cmocka_unit_test(test_hil_row14_beyond_the_position_limit_stops),
         cmocka_unit_test(test_hil_row10_bad_setpoints_are_rejected),
         cmocka_unit_test(test_hil_row11_non_finite_dynamics_stop_in_the_same_period),
+        cmocka_unit_test(test_hil_row17_monitor_down_leaves_the_loop_alone),
         cmocka_unit_test(test_hil_row18_transmit_refused_stops_then_disables),
         cmocka_unit_test(test_hil_row21_three_overruns_in_a_row_stop),
         cmocka_unit_test(test_hil_row23_restart_latched_until_reset),
