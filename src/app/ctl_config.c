@@ -159,6 +159,20 @@ static void joint_list(const rtd_model_t *m, char *out, size_t len)
     }
 }
 
+/* The next line of *s into buf (cap bytes), without its newline; *s moves past it. Returns the
+ * line's length, or -1 (buf untouched) when it does not fit. */
+static long next_line(const char **s, char *buf, const size_t cap)
+{
+    const char *nl = strchr(*s, '\n');
+    const size_t len = nl ? (size_t)(nl - *s) : strlen(*s);
+    const char *start = *s;
+    *s = nl ? nl + 1 : *s + len;
+    if (len >= cap) return -1;
+    memcpy(buf, start, len);
+    buf[len] = 0;
+    return (long)len;
+}
+
 /* Find `model = NAME` first (joint sections need the model to name their joints). */
 static int find_model(parse_t *P, const char *text, const rtd_ctl_model_entry_t *models, const int n_models,
                       const rtd_model_t **out)
@@ -168,12 +182,8 @@ static int find_model(parse_t *P, const char *text, const rtd_ctl_model_entry_t 
     const char *s = text;
     while (*s) {
         line++;
-        const char *nl = strchr(s, '\n');
-        const size_t len = nl ? (size_t)(nl - s) : strlen(s);
         char buf[MAX_VAL + 128];
-        if (len < sizeof buf) {
-            memcpy(buf, s, len);
-            buf[len] = 0;
+        if (next_line(&s, buf, sizeof buf) >= 0) {
             char *hash = strchr(buf, '#');
             if (hash) *hash = 0;
             char *t = trim(buf);
@@ -187,7 +197,6 @@ static int find_model(parse_t *P, const char *text, const rtd_ctl_model_entry_t 
                 }
             }
         }
-        s = nl ? nl + 1 : s + len;
     }
     if (!found_line) {
         return fail(P, 0, "model", "missing: name the robot at the top of the file, e.g. 'model = %s'",
@@ -215,15 +224,12 @@ static int read_lines(parse_t *P, const char *text, const rtd_model_t *m)
     const char *s = text;
     while (*s) {
         line++;
-        const char *nl = strchr(s, '\n');
-        const size_t len = nl ? (size_t)(nl - s) : strlen(s);
         char buf[MAX_VAL + 128];
-        if (len >= sizeof buf) {
+        const long n = next_line(&s, buf, sizeof buf);
+        if (n < 0) {
             return fail(P, line, NULL, "line longer than %zu characters", sizeof buf - 1);
         }
-        memcpy(buf, s, len);
-        buf[len] = 0;
-        s = nl ? nl + 1 : s + len;
+        const size_t len = (size_t)n;
         for (size_t k = 0; k < len; k++) {
             if (buf[k] == 0 || (!isprint((unsigned char)buf[k]) && buf[k] != '\t' && buf[k] != '\r')) {
                 return fail(P, line, NULL, "a control character or a byte outside ASCII (code %u)", (unsigned char)buf[k]);
