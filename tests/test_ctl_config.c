@@ -82,6 +82,18 @@ static void expect(const char *text, const char *prefix, const char *part)
     }
 }
 
+/* One bad file: line `line` of the good one replaced by `repl` (or `extra` appended), and the
+ * message expected of it (see expect). */
+typedef struct {
+    int line;
+    const char *repl, *extra, *prefix, *part;
+} bad_case_t;
+
+static void expect_all(const bad_case_t *c, const int n)
+{
+    for (int i = 0; i < n; i++) expect(variant(c[i].line, c[i].repl, c[i].extra), c[i].prefix, c[i].part);
+}
+
 static void test_ctl_config_good_file_is_applied(void **state)
 {
     (void)state;
@@ -129,12 +141,15 @@ static void test_ctl_config_good_file_is_applied(void **state)
 static void test_ctl_config_syntax_errors_name_line(void **state)
 {
     (void)state;
-    expect(variant(6, "miss_stop 4", NULL), "t.conf:6: expected 'key = value'", NULL);
-    expect(variant(5, "[supervisor", NULL), "t.conf:5: a section header", NULL);
-    expect(variant(5, "[limits]", NULL), "t.conf:5: unknown section [limits]", NULL);
-    expect(variant(6, " = 4", NULL), "t.conf:6: a key is missing", NULL);
-    expect(variant(7, "ramp_s =", NULL), "t.conf:7: key 'ramp_s': no value", NULL);
-    expect(variant(2, "rate_hz = 500\x01", NULL), "t.conf:2: a control character", NULL);
+    static const bad_case_t cases[] = {
+        { 6, "miss_stop 4", NULL, "t.conf:6: expected 'key = value'", NULL },
+        { 5, "[supervisor", NULL, "t.conf:5: a section header", NULL },
+        { 5, "[limits]", NULL, "t.conf:5: unknown section [limits]", NULL },
+        { 6, " = 4", NULL, "t.conf:6: a key is missing", NULL },
+        { 7, "ramp_s =", NULL, "t.conf:7: key 'ramp_s': no value", NULL },
+        { 2, "rate_hz = 500\x01", NULL, "t.conf:2: a control character", NULL },
+    };
+    expect_all(cases, (int)(sizeof cases / sizeof cases[0]));
     char longline[2000];
     memset(longline, 'x', sizeof longline - 1);
     longline[sizeof longline - 1] = 0;
@@ -144,33 +159,40 @@ static void test_ctl_config_syntax_errors_name_line(void **state)
 static void test_ctl_config_unknown_and_repeated_keys(void **state)
 {
     (void)state;
-    expect(variant(12, "kq = 150", NULL), "t.conf:12: key 'kq': unknown key", NULL);
-    expect(variant(4, "kp = 3", NULL), "t.conf:4: key 'kp': unknown in the top of the file; it belongs in [joint NAME]", NULL);
-    expect(variant(7, "rate_hz = 100", NULL), "t.conf:7: key 'rate_hz': unknown in [supervisor]", NULL);
-    expect(variant(4, "rate_hz = 100", NULL), "t.conf:4: key 'rate_hz': given twice (first on line 2)", NULL);
+    static const bad_case_t cases[] = {
+        { 12, "kq = 150", NULL, "t.conf:12: key 'kq': unknown key", NULL },
+        { 4, "kp = 3", NULL, "t.conf:4: key 'kp': unknown in the top of the file; it belongs in [joint NAME]", NULL },
+        { 7, "rate_hz = 100", NULL, "t.conf:7: key 'rate_hz': unknown in [supervisor]", NULL },
+        { 4, "rate_hz = 100", NULL, "t.conf:4: key 'rate_hz': given twice (first on line 2)", NULL },
+        { 0, NULL, "[joint base_yaw]\n", "t.conf:34: section [joint base_yaw] repeated (first on line 8)", NULL },
+    };
+    expect_all(cases, (int)(sizeof cases / sizeof cases[0]));
     if (parse(variant(17, "kp = 1", NULL)) != 0) fail_msg("a kp in another joint: %s", ERR);
-    expect(variant(0, NULL, "[joint base_yaw]\n"), "t.conf:34: section [joint base_yaw] repeated (first on line 8)", NULL);
 }
 
 static void test_ctl_config_bad_values(void **state)
 {
     (void)state;
-    expect(variant(12, "kp = 1O", NULL), "t.conf:12: key 'kp': not a finite number: '1O'", NULL);
-    expect(variant(12, "kp = nan", NULL), "t.conf:12: key 'kp': not a finite number", NULL);
-    expect(variant(12, "kp = -3", NULL), "t.conf:12: key 'kp': -3 must be >= 0", NULL);
-    expect(variant(2, "rate_hz = 0", NULL), "t.conf:2: key 'rate_hz': 0 is out of range 1..100000", NULL);
-    expect(variant(2, "rate_hz = 1e3", NULL), "t.conf:2: key 'rate_hz': not an integer: '1e3'", NULL);
-    expect(variant(3, "controller = lqr", NULL), "t.conf:3: key 'controller': expected gravity, pd", NULL);
-    expect(variant(17, "sign = 0", NULL), "t.conf:17: key 'sign': 0: the sign is 1 or -1", NULL);
-    expect(variant(27, "reply_len = 7", NULL), "t.conf:27: key 'reply_len': 7: replies have 6 or 8 bytes", NULL);
-    expect(variant(10, "can_id = 0x800", NULL), "t.conf:10: key 'can_id': 2048 is out of range 1..2047", NULL);
-    expect(variant(11, "drive = AK99", NULL), "t.conf:11: key 'drive': unknown drive 'AK99'", NULL);
-    expect(variant(6, "miss_stop = 0", NULL), "t.conf:6: key 'miss_stop': 0 is out of range", NULL);
-    expect(variant(6, "miss_stop = 30", NULL), "t.conf: key 'miss_disable': 20 is below miss_stop 30", NULL);
-    expect(variant(0, NULL, "friction = maybe\n"), "t.conf:34: key 'friction'", "unknown in [trajectory]");
-    expect(variant(4, "friction = maybe", NULL), "t.conf:4: key 'friction': expected yes or no, got 'maybe'", NULL);
-    expect(variant(22, "tau_step = 0", NULL), "t.conf:22: key 'tau_step': 0 must be above 0", NULL);
-    expect(variant(12, "derate_min = 2", NULL), "t.conf:12: key 'derate_min': 2 must be in 0..1", NULL);
+    static const bad_case_t cases[] = {
+        { 12, "kp = 1O", NULL, "t.conf:12: key 'kp': not a finite number: '1O'", NULL },
+        { 12, "kp = nan", NULL, "t.conf:12: key 'kp': not a finite number", NULL },
+        { 12, "kp = -3", NULL, "t.conf:12: key 'kp': -3 must be >= 0", NULL },
+        { 2, "rate_hz = 0", NULL, "t.conf:2: key 'rate_hz': 0 is out of range 1..100000", NULL },
+        { 2, "rate_hz = 1e3", NULL, "t.conf:2: key 'rate_hz': not an integer: '1e3'", NULL },
+        { 3, "controller = lqr", NULL, "t.conf:3: key 'controller': expected gravity, pd", NULL },
+        { 17, "sign = 0", NULL, "t.conf:17: key 'sign': 0: the sign is 1 or -1", NULL },
+        { 27, "reply_len = 7", NULL, "t.conf:27: key 'reply_len': 7: replies have 6 or 8 bytes", NULL },
+        { 10, "can_id = 0x800", NULL, "t.conf:10: key 'can_id': 2048 is out of range 1..2047", NULL },
+        { 11, "drive = AK99", NULL, "t.conf:11: key 'drive': unknown drive 'AK99'", NULL },
+        { 6, "miss_stop = 0", NULL, "t.conf:6: key 'miss_stop': 0 is out of range", NULL },
+        { 6, "miss_stop = 30", NULL, "t.conf: key 'miss_disable': 20 is below miss_stop 30", NULL },
+        { 0, NULL, "friction = maybe\n", "t.conf:34: key 'friction'", "unknown in [trajectory]" },
+        { 4, "friction = maybe", NULL, "t.conf:4: key 'friction': expected yes or no, got 'maybe'", NULL },
+        { 4, "debias = maybe", NULL, "t.conf:4: key 'debias': expected yes or no, got 'maybe'", NULL },
+        { 22, "tau_step = 0", NULL, "t.conf:22: key 'tau_step': 0 must be above 0", NULL },
+        { 12, "derate_min = 2", NULL, "t.conf:12: key 'derate_min': 2 must be in 0..1", NULL },
+    };
+    expect_all(cases, (int)(sizeof cases / sizeof cases[0]));
 }
 
 static void test_ctl_config_model_and_joints(void **state)

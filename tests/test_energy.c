@@ -20,8 +20,6 @@
 #define DURATION 0.5   /* s */
 #define N_STARTS 4
 
-static const rtd_model_t *const models[] = { &rtd_model_arm5, &rtd_model_lecture_2link };
-#define N_MODELS (int)(sizeof models / sizeof models[0])
 
 static double energy(const rtd_model_t *m, rtd_ws_t *ws, const double *q, const double *qd)
 {
@@ -120,8 +118,8 @@ static void test_energy_conserved_without_torque_and_friction(void **state)
 {
     (void)state;
     const double tol = TOL(2e-8, 1e-4); /* J, over 0.5 s of motion */
-    for (int mi = 0; mi < N_MODELS; mi++) {
-        const rtd_model_t *m = models[mi];
+    for (int mi = 0; mi < DYN_N_MODELS; mi++) {
+        const rtd_model_t *m = dyn_models[mi];
         double worst = 0, T_max = 0;
         for (int k = 0; k < N_STARTS; k++) {
             double q[NMAX], qd[NMAX];
@@ -172,8 +170,8 @@ static void test_energy_rate_equals_friction_power(void **state)
     static const double x[4] = { -2, -1, 1, 2 }, wt[4] = { 1.0 / 12, -8.0 / 12, 8.0 / 12, -1.0 / 12 };
     dyn_err_t e = { "dE/dt (central difference along the motion) vs -qd.tau_f", TOL(2e-10, 3e-3), 0 };
     const double h = TOL(1e-3, 3e-2);
-    for (int mi = 0; mi < N_MODELS; mi++) {
-        const rtd_model_t *m = models[mi];
+    for (int mi = 0; mi < DYN_N_MODELS; mi++) {
+        const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
         orc_model_t o;
         orc_load(&o, m);
@@ -215,8 +213,8 @@ static void test_energy_kinetic_is_half_qd_M_qd(void **state)
 {
     (void)state;
     dyn_err_t e = { "rtd_kinetic_energy vs 1/2 qd' rtd_crba qd", TOL(1e-14, 3e-6), 0 };
-    for (int mi = 0; mi < N_MODELS; mi++) {
-        const rtd_model_t *m = models[mi];
+    for (int mi = 0; mi < DYN_N_MODELS; mi++) {
+        const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
         rtd_ws_t ws;
         for (int k = 0; k < 2000; k++) {

@@ -24,8 +24,6 @@
 #define N_STATES 2000
 #define NMAX RTD_MAX_LINKS
 
-static const rtd_model_t *const models[] = { &rtd_model_arm5, &rtd_model_lecture_2link };
-#define N_MODELS (int)(sizeof models / sizeof models[0])
 
 typedef struct {
     int n;
@@ -77,8 +75,8 @@ static void test_identities_rnea_is_mass_matrix_plus_bias(void **state)
     (void)state;
     dyn_err_t e = { "RNEA(q,qd,qdd) vs M qdd + RNEA(q,qd,0)", TOL(1e-13, 3e-5), 0 };
     dyn_err_t ef = { "  ... with friction and external wrenches", TOL(1e-13, 3e-5), 0 };
-    for (int mi = 0; mi < N_MODELS; mi++) {
-        const rtd_model_t *m = models[mi];
+    for (int mi = 0; mi < DYN_N_MODELS; mi++) {
+        const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
         rtd_ws_t ws;
         for (int k = 0; k < N_STATES; k++) {
@@ -113,8 +111,8 @@ static void test_identities_forward_dynamics_inverts_rnea(void **state)
     dyn_err_t e[3] = { { "FD(q,qd,RNEA(q,qd,qdd)) vs qdd", TOL(2e-12, 5e-4), 0 },
                        { "  ... with RTD_DYN_FRICTION", TOL(2e-12, 5e-4), 0 },
                        { "  ... with friction and external wrenches", TOL(2e-12, 5e-4), 0 } };
-    for (int mi = 0; mi < N_MODELS; mi++) {
-        const rtd_model_t *m = models[mi];
+    for (int mi = 0; mi < DYN_N_MODELS; mi++) {
+        const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
         rtd_ws_t ws;
         for (int k = 0; k < N_STATES; k++) {
@@ -165,8 +163,8 @@ static void test_identities_forward_dynamics_null_arguments(void **state)
 static void test_identities_mass_matrix_symmetric_positive_definite(void **state)
 {
     (void)state;
-    for (int mi = 0; mi < N_MODELS; mi++) {
-        const rtd_model_t *m = models[mi];
+    for (int mi = 0; mi < DYN_N_MODELS; mi++) {
+        const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
         rtd_ws_t ws;
         double min_pivot = INFINITY, worst_asym = 0;
@@ -219,8 +217,8 @@ static void test_identities_mdot_minus_2c_is_skew(void **state)
     dyn_err_t e_skew = { "dM/dt - 2C skew (C by polarising the RNEA)", TOL(5e-11, 2e-3), 0 };
     dyn_err_t e_skew_chr = { "dM/dt - 2C skew (C Christoffel of dM/dq)", TOL(5e-11, 2e-3), 0 };
     dyn_err_t e_c = { "C from the RNEA vs C from Christoffel symbols", TOL(1e-11, 3e-4), 0 };
-    for (int mi = 0; mi < N_MODELS; mi++) {
-        const rtd_model_t *m = models[mi];
+    for (int mi = 0; mi < DYN_N_MODELS; mi++) {
+        const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
         rtd_ws_t ws;
         for (int k = 0; k < 300; k++) {
@@ -289,8 +287,8 @@ static void test_identities_gravity_bias_friction_are_special_cases(void **state
     dyn_err_t eg = { "rtd_gravity vs RNEA(q, 0, 0)", TOL(1e-14, 1e-6), 0 };
     dyn_err_t eb = { "rtd_bias vs RNEA(q, qd, 0), with and without friction", TOL(1e-14, 1e-6), 0 };
     dyn_err_t ef = { "RNEA friction part vs damping qd + coulomb sgn_smooth", TOL(1e-13, 2e-5), 0 };
-    for (int mi = 0; mi < N_MODELS; mi++) {
-        const rtd_model_t *m = models[mi];
+    for (int mi = 0; mi < DYN_N_MODELS; mi++) {
+        const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
         orc_model_t o;
         orc_load(&o, m);

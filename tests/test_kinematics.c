@@ -16,15 +16,13 @@
 #define NMAX RTD_MAX_LINKS
 #define N_STATES 1000
 
-static const rtd_model_t *const models[] = { &rtd_model_arm5, &rtd_model_lecture_2link };
-#define N_MODELS (int)(sizeof models / sizeof models[0])
 
 static void test_kinematics_fk_matches_homogeneous_transforms(void **state)
 {
     (void)state;
     dyn_err_t e = { "rtd_fk links and tool vs oracle 4x4 products", TOL(1e-14, 2e-6), 0 };
-    for (int mi = 0; mi < N_MODELS; mi++) {
-        const rtd_model_t *m = models[mi];
+    for (int mi = 0; mi < DYN_N_MODELS; mi++) {
+        const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
         orc_model_t o;
         orc_load(&o, m);
@@ -32,8 +30,7 @@ static void test_kinematics_fk_matches_homogeneous_transforms(void **state)
         for (int k = 0; k < N_STATES; k++) {
             double q[NMAX];
             rtd_real_t rq[NMAX];
-            dyn_random_state(m, 0, q, NULL, NULL);
-            to_real(rq, q, n);
+            dyn_random_both(m, 0, q, NULL, NULL, rq, NULL, NULL);
             rtd_pose_t tool;
             rtd_fk(m, &ws, rq, &tool);
             orc_tf_t T[ORC_MAX], Tt;
@@ -125,8 +122,8 @@ static void test_kinematics_jacobian_matches_fk_differences(void **state)
     dyn_err_t e = { "rtd_jacobian vs central differences of rtd_fk", TOL(3e-12, 5e-5), 0 };
     dyn_err_t eo = { "rtd_jacobian vs oracle geometric Jacobian", TOL(1e-14, 2e-6), 0 };
     const double h = TOL(1e-3, 2e-2);
-    for (int mi = 0; mi < N_MODELS; mi++) {
-        const rtd_model_t *m = models[mi];
+    for (int mi = 0; mi < DYN_N_MODELS; mi++) {
+        const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
         orc_model_t o;
         orc_load(&o, m);
@@ -136,8 +133,7 @@ static void test_kinematics_jacobian_matches_fk_differences(void **state)
         for (int k = 0; k < 300; k++) {
             double q[NMAX], J[6 * NMAX], J_fd[6 * NMAX], J_o[6 * NMAX];
             rtd_real_t rq[NMAX], rJ[6 * NMAX];
-            dyn_random_state(m, 0, q, NULL, NULL);
-            to_real(rq, q, n);
+            dyn_random_both(m, 0, q, NULL, NULL, rq, NULL, NULL);
             rtd_jacobian(m, &ws, rq, rJ);
             to_double(J, rJ, 6 * n);
             jacobian_by_differences(m, &ws, q, m->tool_link, tool_p, h, J_fd);
@@ -167,8 +163,7 @@ static void test_kinematics_jacobian_point_any_link(void **state)
         const double pt[3] = { dyn_exact(rtd_test_uniform(-0.2, 0.2)), dyn_exact(rtd_test_uniform(-0.2, 0.2)),
                                dyn_exact(rtd_test_uniform(-0.2, 0.2)) };
         rtd_real_t rq[NMAX], rJ[6 * NMAX];
-        dyn_random_state(m, 0, q, NULL, NULL);
-        to_real(rq, q, n);
+        dyn_random_both(m, 0, q, NULL, NULL, rq, NULL, NULL);
         rtd_jacobian_point(m, &ws, rq, link, rtd_v3(rtd_from_double(pt[0]), rtd_from_double(pt[1]), rtd_from_double(pt[2])),
                            rJ);
         to_double(J, rJ, 6 * n);

@@ -17,8 +17,6 @@
 #define NMAX RTD_MAX_LINKS
 #define N_STATES 2000
 
-static const rtd_model_t *const models[] = { &rtd_model_arm5, &rtd_model_lecture_2link };
-#define N_MODELS (int)(sizeof models / sizeof models[0])
 
 /* F (base coordinates, moment about the point P0) -> the wrench on link k in link terms. */
 static rtd_wrench_t to_link_wrench(const orc_tf_t T_k, const double P0[3], const double F[6])
@@ -65,8 +63,8 @@ static void test_wrench_at_tool_adds_JtF(void **state)
 {
     (void)state;
     dyn_err_t e = { "RNEA(f_ext) - RNEA vs J^T F, F at the tool", TOL(1e-13, 3e-5), 0 };
-    for (int mi = 0; mi < N_MODELS; mi++) {
-        const rtd_model_t *m = models[mi];
+    for (int mi = 0; mi < DYN_N_MODELS; mi++) {
+        const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
         orc_model_t o;
         orc_load(&o, m);

@@ -8,8 +8,15 @@
 #include <math.h>
 #include <stdio.h>
 
+#include "oracle.h"
+#include "rtd/dynamics.h"
 #include "rtd/model.h"
+#include "rtd/models.h"
 #include "rtd_test.h"
+
+/* The hand-written models every oracle test runs on. */
+static const rtd_model_t *const dyn_models[] = { &rtd_model_arm5, &rtd_model_lecture_2link };
+#define DYN_N_MODELS (int)(sizeof dyn_models / sizeof dyn_models[0])
 
 /* Rounded to the build's scalar, so that the core and a double oracle see the same number. */
 static inline double dyn_exact(double x) { return rtd_to_double(rtd_from_double(x)); }
@@ -28,6 +35,24 @@ static inline void dyn_random_state(const rtd_model_t *m, double qdd_max, double
         if (qdd) qdd[i] = dyn_exact(rtd_test_uniform(-qdd_max, qdd_max));
     }
 }
+
+/* The oracle tests' loop: for each of dyn_models, its oracle and a workspace, then n_states
+ * calls of one_state (which draws its own random state). */
+typedef void (*dyn_state_fn)(const rtd_model_t *m, const orc_model_t *o, rtd_ws_t *ws, void *ctx);
+static inline void dyn_each_state(const int n_states, dyn_state_fn one_state, void *ctx)
+{
+    for (int mi = 0; mi < DYN_N_MODELS; mi++) {
+        orc_model_t o;
+        orc_load(&o, dyn_models[mi]);
+        rtd_ws_t ws;
+        for (int s = 0; s < n_states; s++) one_state(dyn_models[mi], &o, &ws, ctx);
+    }
+}
+
+/* dyn_random_state, and the same values as reals for the core (any of rq, rqd, rqdd NULL:
+ * not wanted). Out of line (dyn_test.c): inline, gcc cannot see that it writes rq. */
+void dyn_random_both(const rtd_model_t *m, double qdd_max, double *q, double *qd, double *qdd, rtd_real_t *rq,
+                     rtd_real_t *rqd, rtd_real_t *rqdd);
 
 /* The worst of |a - ref| / max(1, |ref|) over a test. */
 typedef struct {

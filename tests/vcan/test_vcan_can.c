@@ -51,6 +51,26 @@ static rtd_err_t open_drives(rtd_can_t *can, const rtd_can_ops_t *ops, void *ctx
     return rtd_can_open(can, cfg, 2, ops, ctx);
 }
 
+/* The host (the controller's sockets for the joints j, filtered to their replies) and a peer on
+ * both buses: the drives (filtered to their commands) or, unfiltered, any other node. */
+static void open_pair(rtd_mit_joint_t *j, rtd_can_t *host, rtd_can_t *peer, const int drives)
+{
+    make_joints(j);
+    assert_int_equal(rtd_can_open_mit(host, IFACES, 2, j, NJ, NULL, NULL), RTD_OK);
+    if (drives) {
+        assert_int_equal(open_drives(peer, NULL, NULL), RTD_OK);
+    } else {
+        rtd_can_bus_cfg_t cfg[2] = { { .ifname = "vcan0" }, { .ifname = "vcan1" } };
+        assert_int_equal(rtd_can_open(peer, cfg, 2, NULL, NULL), RTD_OK);
+    }
+}
+
+static void close_pair(rtd_can_t *host, rtd_can_t *peer)
+{
+    rtd_can_close(host);
+    rtd_can_close(peer);
+}
+
 static int64_t now_ns(void)
 {
     struct timespec t;
@@ -94,10 +114,8 @@ static void test_vcan_commands_and_replies_through_two_sockets(void **state)
 {
     (void)state;
     rtd_mit_joint_t j[NJ];
-    make_joints(j);
     rtd_can_t host, drives;
-    assert_int_equal(rtd_can_open_mit(&host, IFACES, 2, j, NJ, NULL, NULL), RTD_OK);
-    assert_int_equal(open_drives(&drives, NULL, NULL), RTD_OK);
+    open_pair(j, &host, &drives, 1);
     for (int round = 0; round < 50; round++) {
         rtd_can_frame_t cmd[NJ], got[16];
         rtd_mit_cmd_t want[NJ];
@@ -149,19 +167,15 @@ static void test_vcan_commands_and_replies_through_two_sockets(void **state)
     assert_int_equal(rtd_can_recv(&drives, extra, 4), 0);
     assert_int_equal(host.bus[0].diag.tx_frames, 100);
     assert_int_equal(host.bus[1].diag.rx_frames, 100);
-    rtd_can_close(&host);
-    rtd_can_close(&drives);
+    close_pair(&host, &drives);
 }
 
 static void test_vcan_filters_drop_foreign_ids(void **state)
 {
     (void)state;
     rtd_mit_joint_t j[NJ];
-    make_joints(j);
     rtd_can_t host, other;
-    assert_int_equal(rtd_can_open_mit(&host, IFACES, 2, j, NJ, NULL, NULL), RTD_OK);
-    rtd_can_bus_cfg_t cfg[2] = { { .ifname = "vcan0" }, { .ifname = "vcan1" } };
-    assert_int_equal(rtd_can_open(&other, cfg, 2, NULL, NULL), RTD_OK);
+    open_pair(j, &host, &other, 0);
     /* On vcan0 the host owns id 0 only; on vcan1 ids 0 and 0x10. */
     rtd_can_frame_t f[10];
     memset(f, 0, sizeof f);
@@ -191,8 +205,7 @@ static void test_vcan_filters_drop_foreign_ids(void **state)
     assert_int_equal(got[0].flags, 0);
     assert_int_equal(got[1].bus, 1);
     assert_int_equal(got[1].id, 0x10);
-    rtd_can_close(&host);
-    rtd_can_close(&other);
+    close_pair(&host, &other);
 }
 
 /* vcan has no controller to report errors, but the kernel delivers a frame sent with
@@ -201,11 +214,8 @@ static void test_vcan_error_frames_are_reported(void **state)
 {
     (void)state;
     rtd_mit_joint_t j[NJ];
-    make_joints(j);
     rtd_can_t host, other;
-    assert_int_equal(rtd_can_open_mit(&host, IFACES, 2, j, NJ, NULL, NULL), RTD_OK);
-    rtd_can_bus_cfg_t cfg[2] = { { .ifname = "vcan0" }, { .ifname = "vcan1" } };
-    assert_int_equal(rtd_can_open(&other, cfg, 2, NULL, NULL), RTD_OK);
+    open_pair(j, &host, &other, 0);
     rtd_can_frame_t e[4];
     memset(e, 0, sizeof e);
     for (int i = 0; i < 4; i++) {
@@ -240,8 +250,7 @@ static void test_vcan_error_frames_are_reported(void **state)
     assert_int_equal(host.bus[1].diag.rx_restarted, 1);
     assert_int_equal(host.bus[0].diag.rx_error_frames, 0);
     assert_int_equal(d.rx_error_frame, 4);
-    rtd_can_close(&host);
-    rtd_can_close(&other);
+    close_pair(&host, &other);
 }
 
 /* ENOBUFS cannot happen on vcan (no queue limit): injected through the seam around real calls. */
@@ -289,8 +298,7 @@ static void test_vcan_injected_enobufs_drops_and_recovers(void **state)
     assert_int_equal(recv_n(&drives, got, NJ, 16), NJ);
     sleep_ms(10);
     assert_int_equal(rtd_can_recv(&drives, got, 16), 0);
-    rtd_can_close(&host);
-    rtd_can_close(&drives);
+    close_pair(&host, &drives);
 }
 
 /* ENETDOWN for real: the interface is set down under the open sockets. */
@@ -298,10 +306,8 @@ static void test_vcan_interface_down_gives_enetdown_path(void **state)
 {
     (void)state;
     rtd_mit_joint_t j[NJ];
-    make_joints(j);
     rtd_can_t host, drives;
-    assert_int_equal(rtd_can_open_mit(&host, IFACES, 2, j, NJ, NULL, NULL), RTD_OK);
-    assert_int_equal(open_drives(&drives, NULL, NULL), RTD_OK);
+    open_pair(j, &host, &drives, 1);
     rtd_can_frame_t cmd[NJ], got[16];
     const rtd_mit_cmd_t zero = { 0 };
     for (int i = 0; i < NJ; i++) rtd_mit_pack_cmd(&j[i], &zero, &cmd[i], NULL);
@@ -329,8 +335,7 @@ static void test_vcan_interface_down_gives_enetdown_path(void **state)
     assert_int_equal(rtd_can_send(&host, cmd, NJ, st), NJ);
     assert_int_equal(host.bus[1].state, RTD_CAN_STATE_ACTIVE);
     assert_int_equal(recv_n(&drives, got, NJ, 16), NJ);
-    rtd_can_close(&host);
-    rtd_can_close(&drives);
+    close_pair(&host, &drives);
 }
 
 /* The kernel's own count of frames dropped for a full receive queue (SO_RXQ_OVFL): flood the
@@ -339,10 +344,8 @@ static void test_vcan_kernel_drops_are_counted(void **state)
 {
     (void)state;
     rtd_mit_joint_t j[NJ];
-    make_joints(j);
     rtd_can_t host, drives;
-    assert_int_equal(rtd_can_open_mit(&host, IFACES, 2, j, NJ, NULL, NULL), RTD_OK);
-    assert_int_equal(open_drives(&drives, NULL, NULL), RTD_OK);
+    open_pair(j, &host, &drives, 1);
     rtd_can_frame_t rep, got[64];
     rtd_mit_pack_reply(&j[0], rtd_zero(), rtd_zero(), rtd_zero(), 25, 0, &rep);
     int sent = 0;
@@ -357,8 +360,7 @@ static void test_vcan_kernel_drops_are_counted(void **state)
     assert_int_equal(recv_n(&host, got, 1, 64), 1);
     printf("flood: %d sent, %d queued, kernel dropped %u\n", sent, drained, host.bus[0].diag.rx_kernel_drops);
     assert_int_equal(host.bus[0].diag.rx_kernel_drops, (unsigned)(sent - drained));
-    rtd_can_close(&host);
-    rtd_can_close(&drives);
+    close_pair(&host, &drives);
 }
 
 static void test_vcan_open_errors(void **state)
@@ -377,10 +379,8 @@ static void test_vcan_no_allocation_in_the_loop(void **state)
 {
     (void)state;
     rtd_mit_joint_t j[NJ];
-    make_joints(j);
     rtd_can_t host, drives;
-    assert_int_equal(rtd_can_open_mit(&host, IFACES, 2, j, NJ, NULL, NULL), RTD_OK);
-    assert_int_equal(open_drives(&drives, NULL, NULL), RTD_OK);
+    open_pair(j, &host, &drives, 1);
     rtd_can_frame_t cmd[NJ], got[16];
     const rtd_mit_cmd_t zero = { 0 };
     for (int i = 0; i < NJ; i++) rtd_mit_pack_cmd(&j[i], &zero, &cmd[i], NULL);
@@ -396,8 +396,7 @@ static void test_vcan_no_allocation_in_the_loop(void **state)
     assert_int_equal(total, 0);
     assert_true(before.uordblks == after.uordblks);
     assert_true(before.hblkhd == after.hblkhd);
-    rtd_can_close(&host);
-    rtd_can_close(&drives);
+    close_pair(&host, &drives);
 }
 
 /* ------------------------------------------------------------- a logged run, for the DBC check */
@@ -527,8 +526,7 @@ static void test_vcan_candump_log_of_a_run(void **state)
     assert_int_equal(synced, 0);
     printf("logged %d protocol frames to %s\n", frames, log);
     assert_true(frames >= 2 * 60 * NJ - 4);
-    rtd_can_close(&host);
-    rtd_can_close(&drives);
+    close_pair(&host, &drives);
 }
 
 int main(void)
