@@ -11,7 +11,7 @@
 # The host part (configuration, loop, MIT transport) is a library that the unit tests
 # tests/test_ctl_config.c and tests/test_ctl_loop.c link as well.
 
-CTL_HOST_SRC := src/app/ctl_config.c src/linux/loop.c src/linux/mit_transport.c
+CTL_HOST_SRC := src/app/ctl_config.c src/linux/loop.c src/linux/mit_transport.c src/linux/lockstep.c
 CTL_HOST_OBJ := $(CTL_HOST_SRC:%.c=$(B)/obj/%.o)
 CTL_HOST_LIB := $(B)/librtd-ctl.a
 CTL_BIN := $(B)/rtd-ctl
@@ -66,7 +66,7 @@ rtd-ctl: $(CTL_BIN)
 # Unit tests of the host part link it (unit.mk puts these before librtd.a).
 # tests/test_sim_ctl.c: the step in closed loop with the simulator (sim/, linked by mk/sim.mk)
 # through the MIT codec on both sides.
-$(B)/tests/test_ctl_config $(B)/tests/test_ctl_loop $(B)/tests/test_sim_ctl: $(CTL_HOST_LIB) $(CAN_LIB)
+$(B)/tests/test_ctl_config $(B)/tests/test_ctl_loop $(B)/tests/test_sim_ctl $(B)/tests/test_lockstep: $(CTL_HOST_LIB) $(CAN_LIB)
 $(B)/obj/tests/test_ctl_config.o $(B)/obj/tests/test_ctl_loop.o: TEST_CFLAGS += -Isrc/app
 
 # ---------------------------------------------------------------- coverage

@@ -19,6 +19,7 @@
 #include <time.h>
 
 #include "rtd/can.h"
+#include "rtd/lockstep.h"
 #include "sim/sim.h"
 #include "sim/sim_config.h"
 
@@ -37,7 +38,20 @@ static void usage(FILE *out)
             "Emulates the arm of FILE's model and one MIT drive per joint on FILE's CAN buses.\n"
             "\n"
             "  --config FILE      the controller's configuration (model, buses, drive ranges)\n"
-            "  --lockstep         advance exactly one period per command round (deterministic)\n"
+            "  --lockstep         keep the run's virtual clock with rtd-ctl --lockstep over a local clock\n"
+            "                     channel (rtd/lockstep.h): a period ends when every frame the controller\n"
+            "                     sent in it has been applied; no wall-clock deadline (deterministic)\n"
+            "  --clock NAME       the clock channel (default " RTD_LS_DEFAULT_CLOCK "; '@': abstract, local to\n"
+            "                     the network namespace)\n"
+            "  --watchdog S       lockstep: give up (exit 4) when the controller has not connected or\n"
+            "                     sent its period's tick for S s of wall time (default 5)\n"
+            "  --at 'T [lcm=N] CMD'  lockstep: run the shell command CMD when the simulated time reaches\n"
+            "                     T s, with the controller waiting (repeatable): a signal, a bus going\n"
+            "                     down, a command sent from outside lands in the same period every run;\n"
+            "                     lcm=N: CMD sends N LCM commands that rtd-ctl must have handled before\n"
+            "                     its next period\n"
+            "  --coast S          lockstep: after the controller closes the clock, go on S s of simulated\n"
+            "                     time without it (its drives' watchdog takes over), then stop\n"
             "  --realtime         run on the wall clock, answer each command at once (default)\n"
             "  --period S         lockstep period, s (default: the configuration's rate)\n"
             "  --substep S        longest integration step, s (default 1e-4: 10 kHz)\n"
@@ -50,7 +64,8 @@ static void usage(FILE *out)
             "  --fault SPEC       inject a fault (repeatable); SPEC is\n"
             "                     KIND [joint=J|all] [from=T0] [to=T1] [p=PROB] [value=V]\n"
             "                     KIND: drop delay stale corrupt short rtr eff flood drive-error\n"
-            "                     over-temp silent restart jump; times in s since start\n"
+            "                     over-temp silent restart jump bus-off (value = the bus); times\n"
+            "                     in s since start\n"
             "  --script FILE      faults from a file, one SPEC per line ('#' comments)\n"
             "  --log FILE         frame log: every frame received, with time and decoded values, and\n"
             "                     every fault applied to a reply (drop, stale, corrupt, ...)\n"
@@ -109,6 +124,71 @@ static double now_s(void)
 
 static rtd_sim_t sim;
 static rtd_can_t can;
+static rtd_sim_config_t cfg;
+
+/* --at: events in simulated time (lockstep). */
+#define MAX_EVENTS 32
+typedef struct {
+    double t;
+    int lcm;          /* LCM commands the command sends to the controller */
+    char cmd[400];
+    int done;
+} sim_event_t;
+static sim_event_t events[MAX_EVENTS];
+static int n_events;
+
+static int parse_event(const char *v)
+{
+    if (n_events >= MAX_EVENTS) {
+        fprintf(stderr, "rtd-sim: more than %d --at options\n", MAX_EVENTS);
+        return -1;
+    }
+    sim_event_t *e = &events[n_events];
+    char *end;
+    errno = 0;
+    e->t = strtod(v, &end);
+    if (end == v || errno || !isfinite(e->t) || e->t < 0 || (*end != ' ' && *end != '\t')) {
+        fprintf(stderr, "rtd-sim: --at '%s': expected 'T [lcm=N] CMD' with T a time in s >= 0\n", v);
+        return -1;
+    }
+    const char *p = end + strspn(end, " \t");
+    e->lcm = 0;
+    if (strncmp(p, "lcm=", 4) == 0) {
+        const long k = strtol(p + 4, &end, 10);
+        if (end == p + 4 || k < 0 || k > 1000 || (*end != ' ' && *end != '\t')) {
+            fprintf(stderr, "rtd-sim: --at '%s': lcm=N needs a count 0..1000 and then the command\n", v);
+            return -1;
+        }
+        e->lcm = (int)k;
+        p = end + strspn(end, " \t");
+    }
+    if (!*p || strlen(p) >= sizeof e->cmd) {
+        fprintf(stderr, "rtd-sim: --at '%s': %s\n", v, *p ? "the command is too long" : "no command");
+        return -1;
+    }
+    strcpy(e->cmd, p);
+    n_events++;
+    return 0;
+}
+
+/* Run every event due by the plant's time; returns the LCM commands they sent. */
+static int run_events(void)
+{
+    int lcm = 0;
+    for (int k = 0; k < n_events; k++) {
+        sim_event_t *e = &events[k];
+        if (e->done || e->t > sim.plant.t + 1e-9) continue;
+        e->done = 1;
+        if (sim.log) {
+            fprintf(sim.log, "# %.6f event: %s\n", sim.plant.t, e->cmd);
+            fflush(sim.log);
+        }
+        const int rc = system(e->cmd);
+        if (rc != 0) fprintf(stderr, "rtd-sim: --at %.6f '%s': exit status %d\n", e->t, e->cmd, rc);
+        lcm += e->lcm;
+    }
+    return lcm;
+}
 
 /* Every frame waiting on the buses in, every reply due by time t out (t: simulated time in
  * lockstep, seconds since start in real time). */
@@ -116,6 +196,162 @@ static int by_time(const void *a, const void *b)
 {
     const int64_t x = ((const rtd_can_frame_t *)a)->timestamp_ns, y = ((const rtd_can_frame_t *)b)->timestamp_ns;
     return (x > y) - (x < y);
+}
+
+/* ---------------------------------------------------------------- lockstep on the clock */
+/* The frames of one controller period, in the order the kernel received them; ties (one
+ * timestamp for two frames) in the order the controller sends them: by joint. */
+typedef struct {
+    rtd_can_frame_t f;
+    int joint, index;
+} pending_t;
+#define MAX_PENDING 1024
+static pending_t pend[MAX_PENDING];
+static int n_pend;
+
+static int by_arrival(const void *a, const void *b)
+{
+    const pending_t *x = a, *y = b;
+    if (x->f.timestamp_ns != y->f.timestamp_ns) return x->f.timestamp_ns < y->f.timestamp_ns ? -1 : 1;
+    if (x->joint != y->joint) return x->joint < y->joint ? -1 : 1;
+    return (x->index > y->index) - (x->index < y->index);
+}
+
+static void drain(void)
+{
+    rtd_can_frame_t in[64];
+    int got;
+    while (n_pend < MAX_PENDING && (got = rtd_can_recv(&can, in, 64)) > 0) {
+        for (int i = 0; i < got && n_pend < MAX_PENDING; i++) {
+            if (in[i].flags & RTD_CAN_FLAG_ERR) continue;
+            pending_t *p = &pend[n_pend];
+            p->f = in[i];
+            p->index = n_pend++;
+            p->joint = sim.n;
+            for (int j = 0; j < sim.n; j++) {
+                if (cfg.joints[j].can_id == in[i].id && cfg.joints[j].bus == in[i].bus) p->joint = j;
+            }
+        }
+    }
+}
+
+/* A frame the controller's kernel filter passes (rtd_can_open_mit: standard data frames on the
+ * reply ids of the bus, and error frames): what its side of the clock counts. */
+static int ctl_receives(const rtd_can_frame_t *f)
+{
+    if (f->flags & RTD_CAN_FLAG_ERR) return 1;
+    if (f->flags & (RTD_CAN_FLAG_EFF | RTD_CAN_FLAG_RTR)) return 0;
+    for (int j = 0; j < sim.n; j++) {
+        if (cfg.joints[j].bus == f->bus && cfg.joints[j].reply_id == f->id) return 1;
+    }
+    return 0;
+}
+
+static int frames_in(const rtd_ls_msg_t *m)
+{
+    for (int b = 0; b < cfg.n_bus; b++) {
+        if (can.bus[b].diag.rx_frames < m->frames[b]) return 0;
+    }
+    return 1;
+}
+
+/* One poll (100 ms at most) on the clock channel (fd >= 0) or else on the buses. */
+static void wait_on(int fd)
+{
+    struct pollfd p[RTD_CAN_MAX_BUSES];
+    int np = 0;
+    if (fd >= 0) p[np++] = (struct pollfd){ fd, POLLIN, 0 };
+    for (int b = 0; fd < 0 && b < cfg.n_bus; b++) p[np++] = (struct pollfd){ can.bus[b].fd, POLLIN, 0 };
+    (void)poll(p, (nfds_t)np, 100);
+}
+
+/* The clocked run: returns the program's exit status. */
+static int run_clocked(const char *clock, double watchdog, double duration, double coast)
+{
+    char err[300];
+    const int lfd = rtd_ls_listen(clock, err, sizeof err);
+    if (lfd < 0) {
+        fprintf(stderr, "rtd-sim: --lockstep: %s\n", err);
+        return 2;
+    }
+    fprintf(stderr, "rtd-sim: lockstep clock %s: waiting for the controller (watchdog %g s)\n", clock, watchdog);
+    int fd = -2;
+    const double t_listen = rtd_ls_wall_s();
+    while (fd == -2 && !stop_requested) {
+        fd = rtd_ls_accept(lfd, 100);
+        if (fd == -2 && rtd_ls_wall_s() - t_listen > watchdog) {
+            fprintf(stderr, "rtd-sim: lockstep: no controller connected to %s within %g s (wall time)\n", clock, watchdog);
+            close(lfd);
+            return RTD_LS_EXIT_PEER;
+        }
+    }
+    close(lfd);
+    if (fd < 0) return stop_requested ? 0 : 1;
+    uint64_t to_ctl[RTD_LS_MAX_BUS] = { 0 }, cmds = 0, period = 0;
+    int status = 0;
+    for (;;) {
+        rtd_ls_msg_t m;
+        int r;
+        double since = rtd_ls_wall_s();
+        /* the controller's frames wait in their sockets until its tick says how many */
+        while ((r = rtd_ls_recv(fd, &m)) == 0) {
+            if (stop_requested) goto out;
+            if (rtd_ls_wall_s() - since > watchdog) {
+                fprintf(stderr, "rtd-sim: lockstep: the controller has not sent period %llu's tick for %g s (wall time)\n",
+                        (unsigned long long)period, watchdog);
+                status = RTD_LS_EXIT_PEER;
+                goto out;
+            }
+            wait_on(fd);
+        }
+        if (r == -1) break; /* the controller closed the clock: its run is over */
+        if (r == -2 || m.kind != RTD_LS_TICK || m.period != period) {
+            fprintf(stderr, "rtd-sim: lockstep: period %llu: not the tick expected on the clock channel\n",
+                    (unsigned long long)period);
+            status = RTD_LS_EXIT_PEER;
+            goto out;
+        }
+        since = rtd_ls_wall_s();
+        for (drain(); !frames_in(&m) && n_pend < MAX_PENDING; drain()) {
+            if (stop_requested) goto out;
+            if (rtd_ls_wall_s() - since > watchdog) {
+                fprintf(stderr, "rtd-sim: lockstep: period %llu: the controller's frames did not arrive within %g s\n",
+                        (unsigned long long)period, watchdog);
+                status = RTD_LS_EXIT_PEER;
+                goto out;
+            }
+            wait_on(-1);
+        }
+        qsort(pend, (size_t)n_pend, sizeof pend[0], by_arrival);
+        for (int i = 0; i < n_pend; i++) rtd_sim_on_frame(&sim, &pend[i].f, sim.plant.t);
+        n_pend = 0;
+        const double t_end = (double)m.t_ns * 1e-9;
+        rtd_sim_end_round(&sim, t_end > sim.plant.t ? t_end : sim.plant.t);
+        cmds += (uint64_t)run_events();
+        rtd_can_frame_t out[RTD_SIM_OUT_QUEUE];
+        rtd_err_t st[RTD_SIM_OUT_QUEUE];
+        const int k = rtd_sim_take(&sim, sim.plant.t, out, RTD_SIM_OUT_QUEUE);
+        if (k > 0) rtd_can_send(&can, out, k, st);
+        for (int i = 0; i < k; i++) {
+            if (st[i] == RTD_OK && ctl_receives(&out[i]) && out[i].bus < RTD_LS_MAX_BUS) to_ctl[out[i].bus]++;
+        }
+        rtd_ls_msg_t tock;
+        memset(&tock, 0, sizeof tock);
+        tock.kind = RTD_LS_TOCK;
+        tock.period = period++;
+        memcpy(tock.frames, to_ctl, sizeof tock.frames);
+        tock.cmds = cmds;
+        if (rtd_ls_send(fd, &tock) != 0) break; /* the controller is gone */
+        if (sim.plant.t >= duration) goto out;
+    }
+    /* the controller is gone: its drives go on without it (their watchdog takes over) */
+    for (const double t_stop = sim.plant.t + coast; sim.plant.t < t_stop - 1e-12;) {
+        rtd_sim_end_round(&sim, sim.plant.t + sim.period);
+        (void)run_events();
+    }
+out:
+    close(fd);
+    return status;
 }
 
 static void exchange(double t)
@@ -135,11 +371,13 @@ static void exchange(double t)
 
 int main(int argc, char **argv)
 {
-    enum { O_CONFIG = 1, O_LOCKSTEP, O_REALTIME, O_PERIOD, O_SUBSTEP, O_INTEGRATOR, O_NOFRICTION, O_BRAKES, O_Q0, O_NOISE_Q,
+    enum { O_CONFIG = 1, O_LOCKSTEP, O_REALTIME, O_CLOCK, O_WATCHDOG, O_AT, O_COAST, O_PERIOD, O_SUBSTEP, O_INTEGRATOR, O_NOFRICTION, O_BRAKES, O_Q0, O_NOISE_Q,
            O_NOISE_QD, O_FAULT, O_SCRIPT, O_LOG, O_STATE, O_TRACE, O_DURATION, O_SEED, O_PRIORITY, O_HELP };
     static const struct option opts[] = {
         { "config", required_argument, 0, O_CONFIG }, { "lockstep", no_argument, 0, O_LOCKSTEP },
         { "realtime", no_argument, 0, O_REALTIME }, { "period", required_argument, 0, O_PERIOD },
+        { "clock", required_argument, 0, O_CLOCK }, { "watchdog", required_argument, 0, O_WATCHDOG },
+        { "at", required_argument, 0, O_AT }, { "coast", required_argument, 0, O_COAST },
         { "substep", required_argument, 0, O_SUBSTEP }, { "integrator", required_argument, 0, O_INTEGRATOR },
         { "no-friction", no_argument, 0, O_NOFRICTION },
         { "brakes", no_argument, 0, O_BRAKES }, { "q0", required_argument, 0, O_Q0 },
@@ -154,6 +392,8 @@ int main(int argc, char **argv)
     const char *config = NULL, *q0_text = NULL, *script = NULL, *log_path = NULL, *state_path = NULL, *trace_path = NULL;
     const char *faults[RTD_SIM_MAX_FAULTS];
     int n_faults = 0, lockstep = 0, brakes = 0, friction = 1, rk4 = 0;
+    const char *clock = RTD_LS_DEFAULT_CLOCK;
+    double watchdog = RTD_LS_DEFAULT_WATCHDOG_S, coast = 0;
     double period = 0, substep = 1e-4, noise_q = 0, noise_qd = 0, duration = INFINITY, seed = 1, priority = 0;
     int c;
     opterr = 0;
@@ -162,6 +402,10 @@ int main(int argc, char **argv)
         case O_CONFIG: config = optarg; break;
         case O_LOCKSTEP: lockstep = 1; break;
         case O_REALTIME: lockstep = 0; break;
+        case O_CLOCK: clock = optarg; break;
+        case O_WATCHDOG: if (parse_num("--watchdog", optarg, 0.1, 3600, &watchdog)) return 2; break;
+        case O_AT: if (parse_event(optarg)) return 2; break;
+        case O_COAST: if (parse_num("--coast", optarg, 0, 1e4, &coast)) return 2; break;
         case O_PERIOD: if (parse_num("--period", optarg, 1e-5, 1, &period)) return 2; break;
         case O_SUBSTEP: if (parse_num("--substep", optarg, 1e-6, 1e-2, &substep)) return 2; break;
         case O_INTEGRATOR:
@@ -205,7 +449,6 @@ int main(int argc, char **argv)
         fprintf(stderr, "rtd-sim: --config FILE is required (see --help)\n");
         return 2;
     }
-    static rtd_sim_config_t cfg;
     char err[512];
     if (rtd_sim_config_load(config, &cfg, err, sizeof err)) {
         fprintf(stderr, "rtd-sim: %s\n", err);
@@ -218,6 +461,11 @@ int main(int argc, char **argv)
 
     rtd_sim_init(&sim, cfg.model, cfg.joints, q0, (uint64_t)seed);
     sim.lockstep = lockstep;
+    sim.clocked = lockstep;
+    if (n_events && !lockstep) {
+        fprintf(stderr, "rtd-sim: --at needs --lockstep (events happen in simulated time)\n");
+        return 2;
+    }
     sim.brakes = brakes;
     sim.period = period > 0 ? period : cfg.period;
     sim.plant.substep = substep;
@@ -276,12 +524,10 @@ int main(int argc, char **argv)
             cfg.model->name, n, cfg.n_bus, lockstep ? "lockstep" : "real time", sim.period, substep,
             rk4 ? "rk4" : "semi-implicit euler");
     const double t_start = now_s();
-    while (!stop_requested) {
-        if (lockstep) {
-            if (sim.plant.t >= duration) break;
-            poll(pfd, (nfds_t)cfg.n_bus, 100);
-            exchange(sim.plant.t);
-        } else {
+    int status = 0;
+    if (lockstep) status = run_clocked(clock, watchdog, duration, coast);
+    while (!lockstep && !stop_requested) {
+        {
             const double t = now_s() - t_start;
             if (t >= duration) break;
             poll(pfd, (nfds_t)cfg.n_bus, 0);
@@ -314,5 +560,5 @@ int main(int argc, char **argv)
         fprintf(fp, "\n");
         fclose(fp);
     }
-    return 0;
+    return status;
 }

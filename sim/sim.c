@@ -8,7 +8,7 @@
 
 static const char *const fault_names[RTD_SIM_FAULT__COUNT] = {
     "drop", "delay", "stale", "corrupt", "short", "rtr", "eff", "flood", "drive-error", "over-temp", "silent",
-    "restart", "jump",
+    "restart", "jump", "bus-off",
 };
 
 static uint64_t next_u64(rtd_sim_t *s)
@@ -145,6 +145,10 @@ int rtd_sim_parse_fault(const char *text, int n_joints, rtd_sim_fault_t *f, char
         snprintf(err, errlen, "p=%g: a probability is between 0 and 1", f->prob);
         return -1;
     }
+    if (f->kind == RTD_SIM_FAULT_BUS_OFF && !(f->value >= 0 && f->value < RTD_CAN_MAX_BUSES && f->value == floor(f->value))) {
+        snprintf(err, errlen, "bus-off: value=%g must be a bus index 0..%d", f->value, RTD_CAN_MAX_BUSES - 1);
+        return -1;
+    }
     if (f->kind == RTD_SIM_FAULT_SHORT && !(f->value >= 0 && f->value < 6 && f->value == floor(f->value))) {
         snprintf(err, errlen, "short: value=%g must be a length 0..5", f->value);
         return -1;
@@ -195,6 +199,22 @@ static const rtd_sim_fault_t *active(rtd_sim_t *s, rtd_sim_fault_kind_t kind, in
     return NULL;
 }
 
+static void push(rtd_sim_t *s, const rtd_can_frame_t *f, double due);
+
+/* An error frame as a CAN controller's driver reports bus-off (CAN_ERR_BUSOFF in the id,
+ * CAN_ERR_DLC bytes): the host's sockets that subscribed to errors receive it. */
+static void send_bus_off(rtd_sim_t *s, int bus, double t)
+{
+    rtd_can_frame_t fr;
+    memset(&fr, 0, sizeof fr);
+    fr.id = 0x40u; /* CAN_ERR_BUSOFF */
+    fr.flags = RTD_CAN_FLAG_ERR;
+    fr.bus = (uint8_t)bus;
+    fr.len = 8;
+    push(s, &fr, t);
+    if (s->log) fprintf(s->log, "# %.6f bus-off error frame sent on bus %d\n", t, bus);
+}
+
 /* Faults that change a drive's state when their window opens. */
 static void apply_state_faults(rtd_sim_t *s, double t)
 {
@@ -202,6 +222,10 @@ static void apply_state_faults(rtd_sim_t *s, double t)
         rtd_sim_fault_t *f = &s->faults[k];
         if (f->started || t < f->t0) continue;
         f->started = 1;
+        if (f->kind == RTD_SIM_FAULT_BUS_OFF) {
+            send_bus_off(s, (int)f->value, t);
+            continue;
+        }
         for (int j = 0; j < s->n; j++) {
             if (f->joint >= 0 && f->joint != j) continue;
             if (f->kind == RTD_SIM_FAULT_RESTART) {
@@ -300,6 +324,7 @@ static void flood(rtd_sim_t *s, double t)
 {
     const rtd_sim_fault_t *f = active(s, RTD_SIM_FAULT_FLOOD, -1, t);
     if (!f) return;
+    if (s->log) fprintf(s->log, "%.6f %u 000 0 - fault -1 flood %d frames on unknown ids\n", t, s->joints[0].bus, (int)f->value);
     for (int k = 0; k < (int)f->value; k++) {
         rtd_can_frame_t fr;
         memset(&fr, 0, sizeof fr);
@@ -361,14 +386,14 @@ static void log_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t, int j, c
     }
 }
 
-/* The end of a command round: one period of physics, then every drive of the round answers
- * with the new state. */
-static void close_round(rtd_sim_t *s, double t)
+/* The end of a command round: physics up to t_end, then every drive of the round answers with
+ * the new state (faults judged at t, the round's start). */
+static void close_round(rtd_sim_t *s, double t, double t_end)
 {
     const uint32_t mask = s->round_mask;
     s->round_mask = 0;
     s->rounds++;
-    rtd_sim_advance(s, s->plant.t + s->period);
+    rtd_sim_advance(s, t_end);
     rtd_sim_trace(s);
     for (int k = 0; k < s->n; k++) {
         if (mask & (1u << k)) reply(s, k, t);
@@ -409,12 +434,23 @@ void rtd_sim_on_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t)
         reply(s, j, t);
         return;
     }
+    if (s->clocked) { /* the clock ends the round (rtd_sim_end_round) */
+        s->round_mask |= 1u << j;
+        return;
+    }
     /* A second frame for a joint before the round is complete: the controller has moved on to
      * its next period (some frames of the last one were lost or late), so that round ends now
      * and this frame opens the next. */
-    if (s->round_mask & (1u << j)) close_round(s, t);
+    if (s->round_mask & (1u << j)) close_round(s, t, s->plant.t + s->period);
     s->round_mask |= 1u << j;
-    if (s->round_mask == (1u << s->n) - 1u) close_round(s, t);
+    if (s->round_mask == (1u << s->n) - 1u) close_round(s, t, s->plant.t + s->period);
+}
+
+void rtd_sim_end_round(rtd_sim_t *s, const double t_end)
+{
+    const double t = s->plant.t;
+    apply_state_faults(s, t);
+    close_round(s, t, t_end);
 }
 
 int rtd_sim_take(rtd_sim_t *s, double t, rtd_can_frame_t *out, int max)

@@ -45,6 +45,7 @@ typedef enum {
     RTD_SIM_FAULT_SILENT,     /* the drive stops replying (and applying commands) */
     RTD_SIM_FAULT_RESTART,    /* drives reset (motor mode off) at t0, silent until t1 */
     RTD_SIM_FAULT_JUMP,       /* reported position offset by `value` rad (an implausible jump) */
+    RTD_SIM_FAULT_BUS_OFF,    /* at from=: one bus-off error frame on bus `value` (default 0) */
     RTD_SIM_FAULT__COUNT
 } rtd_sim_fault_kind_t;
 
@@ -73,6 +74,8 @@ typedef struct {
     rtd_sim_plant_t plant;
     rtd_sim_drive_t drive[RTD_MAX_LINKS];
     int lockstep;
+    int clocked;                   /* lockstep on the clock channel (rtd/lockstep.h): a round ends
+                                      at rtd_sim_end_round(), not when every joint was commanded */
     int brakes;                    /* joints out of motor mode are held by a brake (arms that
                                       would fall while unpowered have one) */
     int braked[RTD_MAX_LINKS];
@@ -103,7 +106,8 @@ int rtd_sim_add_fault(rtd_sim_t *s, const rtd_sim_fault_t *f);
 /*
  * Parse one fault description, the syntax of the command line's --fault and of a script line:
  *   KIND [joint=J|all] [from=T0] [to=T1] [p=PROB] [value=V]
- * KIND: drop delay stale corrupt short rtr eff flood drive-error over-temp silent restart jump.
+ * KIND: drop delay stale corrupt short rtr eff flood drive-error over-temp silent restart jump
+ * bus-off.
  * Returns 0, or -1 with a message naming the bad word in err (size errlen).
  */
 int rtd_sim_parse_fault(const char *text, int n_joints, rtd_sim_fault_t *f, char *err, size_t errlen);
@@ -113,6 +117,10 @@ int rtd_sim_load_script(rtd_sim_t *s, const char *path, char *err, size_t errlen
 /* A frame from the bus at time t. Logs it, decodes it as a command for one of the drives and
  * queues that drive's reply (lockstep: after the round completes). */
 void rtd_sim_on_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t);
+/* Clocked lockstep: the controller's period is over (every frame of it went through
+ * rtd_sim_on_frame): physics up to t_end (s), then the replies of every drive commanded in the
+ * round are queued, due at t_end; one trace line. A round with no command still advances. */
+void rtd_sim_end_round(rtd_sim_t *s, double t_end);
 /* Real-time mode: advance the plant from its time to t with the drives' torques. */
 void rtd_sim_advance(rtd_sim_t *s, double t);
 /* Frames due at time t, at most max, oldest first; returns how many were written. */

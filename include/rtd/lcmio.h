@@ -179,6 +179,8 @@ typedef struct {
     _Atomic uint32_t rej_decode, rej_fingerprint, rej_size, rej_nonfinite, rej_limits, rej_mode;
     _Atomic int last_err;             /* rtd_err_t of the last rejection, 0 none */
     _Atomic int last_kind;            /* its rtd_lcm_in_kind_t */
+    _Atomic uint32_t handled;         /* messages whose judgement is complete (queued, dropped or
+                                         rejected): lockstep waits on it (rtd/lockstep.h) */
 } rtd_lcm_cmd_diag_t;
 
 typedef struct {

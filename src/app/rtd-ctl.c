@@ -8,6 +8,8 @@
 #define _GNU_SOURCE
 #include <errno.h>
 #include <math.h>
+#include <poll.h>
+#include <pthread.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <stdio.h>
@@ -20,6 +22,7 @@
 #include "ctl_models.h"
 #include "rtd/lcm_transport.h"
 #include "rtd/lcmio.h"
+#include "rtd/lockstep.h"
 #include "rtd/loop.h"
 #include "rtd/mit_transport.h"
 
@@ -45,10 +48,15 @@ static const char USAGE[] =
     "                  more (up to 16). Replaces the configuration's [trajectory]; run once the arm\n"
     "                  is up and ramped in, ending at rest on the last one.\n"
     "  --no-rt         do not ask for SCHED_FIFO or mlockall (the report says what the loop got).\n"
-    "  --lockstep [MS] for tests against rtd-sim --lockstep: a period begins when every joint has\n"
-    "                  answered the previous one, or after MS ms of wall time (default 100), and\n"
-    "                  the loop's clock is virtual (one period T per period; compute time is\n"
-    "                  still measured): deterministic closed loops even on a slow virtual machine.\n"
+    "  --lockstep      for closed loops against rtd-sim --lockstep: the loop's clock is virtual and\n"
+    "                  kept by the simulator over a local clock channel (rtd/lockstep.h): a period\n"
+    "                  begins when the simulator has applied every frame of the last one and every\n"
+    "                  reply it sent has been received; no wall-clock deadline decides anything, so\n"
+    "                  a run is the same on an idle and on a loaded machine (compute times stay real).\n"
+    "  --clock NAME    the clock channel (default " RTD_LS_DEFAULT_CLOCK "; '@' = abstract, local to the\n"
+    "                  network namespace).\n"
+    "  --watchdog S    lockstep: end the run when the simulator has not answered for S s of wall\n"
+    "                  time (default 5): the report says so and rtd-ctl exits with status 4.\n"
     "  --record FILE   keep the last 120 s of periods (state, q, q_des, commanded torque) in memory\n"
     "                  reserved before the first period, and write them to FILE at exit.\n"
     "  --transport T   can (default): the configured buses; lcm: joint states and commands over LCM\n"
@@ -70,7 +78,8 @@ static const char USAGE[] =
     "time, receive-to-send latency, period jitter: min, p50, p99, p99.9, max; overruns).\n"
     "\n"
     "exit status: 0 stopped on request with no latched fault; 1 a fault was latched during the run;\n"
-    "2 usage or configuration error; 3 the buses could not be opened.\n";
+    "2 usage or configuration error; 3 the buses could not be opened; 4 lockstep: the simulator\n"
+    "stopped answering (or never answered) on the clock channel.\n";
 
 static volatile sig_atomic_t g_stop;
 static void on_signal(int sig)
@@ -88,20 +97,30 @@ static rtd_loop_t g_loop;
 static rtd_lcm_mon_t g_mon;
 static rtd_lcm_cmdin_t g_cmdin;
 
-/* --lockstep: a virtual clock for the loop's seam. now_ns is the period's virtual release time
- * plus the real time since the wake-up (capped below one period: in virtual time nothing
- * overruns), so compute and receive-to-send times stay real while releases never drift; sleep_until returns when every joint's reply to the last send is in
- * (seq moved since the hook ran, that is since the step) or after the wall timeout, receiving
- * into the loop's feedback as it waits, and makes the release time the new virtual time. */
+/* --lockstep: the loop's clock is virtual and kept by the simulator (rtd/lockstep.h). now_ns
+ * is the period's virtual release time, exactly, at the wake-up (so the step's dt is an exact
+ * multiple of T), and after it the release time plus the real time since the wake-up (capped
+ * below one period: in virtual time nothing overruns unless rtd-ctl-fi stretches it), so compute
+ * and receive-to-send times stay real. sleep_until is one exchange on the clock channel: the
+ * TICK with what this period sent, then the TOCK, then every reply and command the TOCK
+ * announces, received into the loop's feedback as they come. Only the watchdog looks at the
+ * wall clock, and only to end a run whose simulator has stopped answering. */
 typedef struct {
-    int64_t virt_ns, wake_real_ns, timeout_ns;
-    int64_t stretch_ns;   /* rtd-ctl-fi's injected overrun: now_ns at least virt_ns + this */
-    uint32_t seq_at_step[RTD_MAX_LINKS];
-    rtd_loop_t *L;
     int on;
+    const char *clock;
+    double watchdog_s;
+    int fd;
+    int64_t virt_ns, wake_real_ns, t0_ns;
+    int64_t stretch_ns;   /* rtd-ctl-fi's injected overrun: now_ns at least virt_ns + this */
+    int fresh;            /* the next reading is the wake-up's: the release time itself */
+    uint64_t ticks;
+    int failed;           /* the watchdog or the channel ended the exchange */
+    char why[256];
+    rtd_loop_t *L;
 } lockstep_t;
-static lockstep_t g_ls;
+static lockstep_t g_ls = { .watchdog_s = RTD_LS_DEFAULT_WATCHDOG_S, .fd = -1 };
 static struct rusage g_ru_run[2]; /* the loop thread's counters before and after the run */
+static volatile sig_atomic_t g_stop_boundary; /* lockstep: g_stop, taken over at a period's end */
 
 static int64_t real_ns(void)
 {
@@ -111,31 +130,139 @@ static int64_t real_ns(void)
 }
 static int64_t ls_now(void *ctx)
 {
-    const lockstep_t *c = ctx;
+    lockstep_t *c = ctx;
+    if (c->fresh) {
+        c->fresh = 0;
+        return c->virt_ns;
+    }
     const int64_t elapsed = real_ns() - c->wake_real_ns;
     const int64_t cap = c->L->period_ns - 1; /* a virtual period never overruns */
     const int64_t v = elapsed < cap ? elapsed : cap;
     return c->virt_ns + (v > c->stretch_ns ? v : c->stretch_ns);
 }
+
+static int g_use_lcm_transport, g_lcm_on;
+
+/* What this side has sent (tx) or received (rx) on bus b since the start, as the clock
+ * channel counts it: every frame the kernel took or gave, error frames included. */
+static uint64_t ls_count(const int b, const int tx)
+{
+    if (g_use_lcm_transport) return b == 0 ? (tx ? g_ltr.j.diag.tx_msgs : g_ltr.j.diag.rx_msgs) : 0;
+    if (b >= g_tr.can.n_bus) return 0;
+    const rtd_can_bus_diag_t *d = &g_tr.can.bus[b].diag;
+    return tx ? d->tx_frames : (uint64_t)d->rx_frames + d->rx_error_frames;
+}
+
+static void ls_fail(lockstep_t *c, const char *what)
+{
+    c->failed = 1;
+    snprintf(c->why, sizeof c->why, "%s", what);
+    g_stop = 1;
+}
+
+/* Wait until done() says 1 (or -1: failed), sleeping in poll() on the clock channel alone
+ * (on_bus 0: the replies wait in their sockets meanwhile, so one wake-up a period suffices) or
+ * on the buses alone (on_bus 1, receiving into the loop's feedback as frames come); 0, or -1
+ * when the watchdog ran out. The LCM joint transport and command receiver have no descriptor
+ * here: a short nap between looks. */
+static int ls_wait(lockstep_t *c, int (*done)(lockstep_t *, const rtd_ls_msg_t *), const rtd_ls_msg_t *m,
+                   const int on_bus)
+{
+    const int n = c->L->ctl->model->n;
+    struct pollfd p[RTD_CAN_MAX_BUSES];
+    int np = 0;
+    if (!on_bus) {
+        p[np++] = (struct pollfd){ c->fd, POLLIN, 0 };
+    } else if (!g_use_lcm_transport) {
+        for (int b = 0; b < g_tr.can.n_bus; b++) {
+            if (g_tr.can.bus[b].fd >= 0) p[np++] = (struct pollfd){ g_tr.can.bus[b].fd, POLLIN, 0 };
+        }
+    }
+    const int nap = on_bus && (g_use_lcm_transport || g_lcm_on);
+    const double start = rtd_ls_wall_s();
+    for (;;) {
+        if (on_bus) {
+            rtd_bus_status_t bs;
+            c->L->tr.ops->receive(c->L->tr.self, c->L->fb, n, &bs);
+        }
+        const int d = done(c, m);
+        if (d) return d > 0 ? 0 : -1;
+        if (rtd_ls_wall_s() - start > c->watchdog_s) return -1;
+        (void)poll(p, (nfds_t)np, nap ? 1 : 100);
+    }
+}
+
+static rtd_ls_msg_t g_tock;
+static int ls_have_tock(lockstep_t *c, const rtd_ls_msg_t *m)
+{
+    (void)m;
+    const int r = rtd_ls_recv(c->fd, &g_tock);
+    if (r == 1 && g_tock.kind == RTD_LS_TOCK && g_tock.period == c->ticks) return 1;
+    if (r == 1) {
+        snprintf(c->why, sizeof c->why, "lockstep: the simulator answered period %llu with a %s for period %llu",
+                 (unsigned long long)c->ticks, g_tock.kind == RTD_LS_TOCK ? "TOCK" : "TICK",
+                 (unsigned long long)g_tock.period);
+        return -1;
+    }
+    if (r < 0) {
+        snprintf(c->why, sizeof c->why, "lockstep: the simulator %s the clock channel in period %llu",
+                 r == -1 ? "closed" : "sent garbage on", (unsigned long long)c->ticks);
+        return -1;
+    }
+    return 0;
+}
+static int ls_replies_in(lockstep_t *c, const rtd_ls_msg_t *m)
+{
+    (void)c;
+    for (int b = 0; b < RTD_LS_MAX_BUS; b++) {
+        if (ls_count(b, 0) < m->frames[b]) return 0;
+    }
+    if (g_lcm_on && atomic_load_explicit(&g_cmdin.diag.handled, memory_order_acquire) < m->cmds) return 0;
+    return 1;
+}
+
+static void ls_exchange(lockstep_t *c, const int64_t t_ns)
+{
+    rtd_ls_msg_t tick;
+    memset(&tick, 0, sizeof tick);
+    tick.kind = RTD_LS_TICK;
+    tick.period = c->ticks;
+    tick.t_ns = t_ns - c->t0_ns + c->L->period_ns; /* the first period begins at T */
+    for (int b = 0; b < RTD_LS_MAX_BUS; b++) tick.frames[b] = ls_count(b, 1);
+    char why[256];
+    if (rtd_ls_send(c->fd, &tick) != 0) {
+        snprintf(why, sizeof why, "lockstep: the clock channel failed in period %llu: %s", (unsigned long long)c->ticks,
+                 strerror(errno));
+        ls_fail(c, why);
+        return;
+    }
+    c->why[0] = '\0';
+    if (ls_wait(c, ls_have_tock, NULL, 0) != 0) {
+        if (!c->why[0])
+            snprintf(c->why, sizeof c->why, "lockstep: the simulator has not answered period %llu for %g s (wall time)",
+                     (unsigned long long)c->ticks, c->watchdog_s);
+        snprintf(why, sizeof why, "%s", c->why);
+        ls_fail(c, why);
+        return;
+    }
+    if (ls_wait(c, ls_replies_in, &g_tock, 1) != 0) {
+        snprintf(why, sizeof why, "lockstep: period %llu: the simulator announced replies or commands that did not "
+                 "arrive within %g s (wall time)", (unsigned long long)c->ticks, c->watchdog_s);
+        ls_fail(c, why);
+        return;
+    }
+    c->ticks++;
+}
+
 static void ls_sleep_until(void *ctx, const int64_t t_ns)
 {
     lockstep_t *c = ctx;
-    const int n = c->L->ctl->model->n;
-    const int64_t deadline = real_ns() + c->timeout_ns;
-    /* a stop request ends the wait (the loop then ends); the shutdown's periods, run with no
-     * stop flag, wait for their replies like any other */
-    while (!(c->L->stop && *c->L->stop) && real_ns() < deadline) {
-        rtd_bus_status_t bs;
-        c->L->tr.ops->receive(c->L->tr.self, c->L->fb, n, &bs);
-        int all = 1;
-        for (int j = 0; j < n; j++) all = all && c->L->fb[j].seq != c->seq_at_step[j];
-        if (all) break;
-        const struct timespec nap = { 0, 50000 };
-        nanosleep(&nap, NULL);
-    }
+    if (!c->failed) ls_exchange(c, t_ns);
+    /* once failed, time goes on without the simulator: the shutdown's periods run at once */
     c->virt_ns = t_ns;
     c->wake_real_ns = real_ns();
     c->stretch_ns = 0;
+    c->fresh = 1;
 }
 
 #ifdef RTD_CTL_FAULT_INJECTION
@@ -205,9 +332,25 @@ typedef struct {
     uint8_t state;
 } rec_row_t;
 
+/* Each fault as it latched, with the host's wake-up latency then: on a host that cannot hold
+ * the period (a loaded VM without real-time scheduling) the report says plainly which late
+ * wake-ups stopped the arm. */
+#define LATCH_MAX 8
+#define WAKE_HIST 100
+typedef struct {
+    uint64_t period;
+    uint32_t bits;        /* the faults new in that period */
+    int64_t wake_ns;      /* that period's wake-up latency */
+    int64_t worst_ns;     /* the largest in the WAKE_HIST periods up to it */
+} latch_t;
+
 typedef struct {
     const rtd_ctl_config_t *cfg;
     int submitted;
+    uint32_t seen_faults;
+    latch_t latch[LATCH_MAX];
+    int n_latch;
+    int64_t wake_hist[WAKE_HIST];
     int shutdown;   /* 1: request a stop once; 2: request disable once */
     rec_row_t *rec;
     uint64_t rec_cap, rec_count;
@@ -272,13 +415,30 @@ static void hook_lcm(hook_t *h, const rtd_ctl_t *ctl, rtd_ctl_in_t *next)
     }
 }
 
+static void note_latches(hook_t *h, const rtd_ctl_t *ctl)
+{
+    const rtd_loop_t *L = h->loop;
+    const uint64_t k = L->st.periods; /* this period, counted from 0 */
+    h->wake_hist[k % WAKE_HIST] = L->prev_wake_ns - L->release_ns;
+    const uint32_t fresh = ctl->sup.faults & ~h->seen_faults;
+    h->seen_faults |= ctl->sup.faults;
+    if (!fresh || h->n_latch >= LATCH_MAX) return;
+    latch_t *e = &h->latch[h->n_latch++];
+    e->period = k + 1;
+    e->bits = fresh;
+    e->wake_ns = h->wake_hist[k % WAKE_HIST];
+    e->worst_ns = 0;
+    for (uint64_t i = 0; i < WAKE_HIST && i <= k; i++) {
+        const int64_t w = h->wake_hist[(k - i) % WAKE_HIST];
+        if (w > e->worst_ns) e->worst_ns = w;
+    }
+}
+
 static void hook(void *ctx, const rtd_ctl_t *ctl, rtd_ctl_in_t *next)
 {
     hook_t *h = ctx;
+    note_latches(h, ctl);
     if (h->rec) record(h, ctl);
-    if (g_ls.on) {
-        for (int j = 0; j < ctl->model->n; j++) g_ls.seq_at_step[j] = g_ls.L->fb[j].seq;
-    }
     if (h->shutdown == 1) {
         next->stop = 1;
         h->shutdown = 3;
@@ -297,6 +457,9 @@ static void hook(void *ctx, const rtd_ctl_t *ctl, rtd_ctl_in_t *next)
 #ifdef RTD_CTL_FAULT_INJECTION
     fi_apply(h->loop->st.periods + 1, h->loop);
 #endif
+    /* lockstep: a stop request ends the run at this period's end, never inside the clock's
+     * exchange, so the period it takes effect in is the same in every run */
+    if (g_ls.on && g_stop) g_stop_boundary = 1;
 }
 
 static void print_stat(const char *name, const rtd_tstats_t *s)
@@ -347,9 +510,21 @@ static void print_plan(const rtd_ctl_config_t *c, const char *path)
     if (c->n_wp) printf("  trajectory: %d waypoints after the ramp-in\n", c->n_wp);
 }
 
-static int g_use_lcm_transport, g_lcm_on;
+static void print_latches(const hook_t *h)
+{
+    for (int i = 0; i < h->n_latch; i++) {
+        const latch_t *e = &h->latch[i];
+        printf("  latched in period %llu:", (unsigned long long)e->period);
+        for (uint32_t b = 1; b; b <<= 1) {
+            if (e->bits & b) printf(" %s", rtd_sup_fault_name(b));
+        }
+        if (g_ls.on) printf(" (lockstep: virtual time, the host's latency plays no part)\n");
+        else printf(" (wake-up latency then %.1f us, largest in the %d periods before %.1f us)\n", e->wake_ns / 1e3,
+                    WAKE_HIST, e->worst_ns / 1e3);
+    }
+}
 
-static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const rtd_ctl_config_t *c)
+static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const rtd_ctl_config_t *c, const hook_t *h)
 {
     const rtd_loop_stats_t *s = &L->st;
     const rtd_ctl_diag_t *d = &L->ctl->diag;
@@ -365,8 +540,10 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
     }
     printf("  memory %s\n", rt->mlocked ? "locked (mlockall)" : "NOT locked");
     if (g_ls.on) {
-        printf("  clock: LOCKSTEP (virtual releases, each after every reply or %lld ms): wake-up latency and\n"
-               "  jitter are not measured, compute and receive-to-send times are\n", (long long)(g_ls.timeout_ns / 1000000));
+        printf("  clock: LOCKSTEP on %s (virtual releases kept by the simulator, %llu exchanges; watchdog %g s):\n"
+               "  wake-up latency and jitter are of the virtual clock, compute and receive-to-send times are real\n",
+               g_ls.clock, (unsigned long long)g_ls.ticks, g_ls.watchdog_s);
+        if (g_ls.failed) printf("  LOCKSTEP ENDED EARLY: %s\n", g_ls.why);
     }
     if (rt->cpu >= 0) printf("  pinned to CPU %d\n", rt->cpu);
     printf("  running on %s%s\n", g_use_lcm_transport ? "the LCM joint transport (no CAN bus)" : vcan ? "vcan" : "CAN interfaces",
@@ -386,6 +563,7 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
            g_ru_run[1].ru_majflt - g_ru_run[0].ru_majflt);
     printf("\nsupervisor: %s, faults latched 0x%04x (first: %s)\n", rtd_sup_state_name(L->ctl->sup.state),
            L->ctl->sup.faults, rtd_sup_fault_name(L->ctl->sup.first_fault));
+    print_latches(h);
     printf("  periods with a joint missing %u, held %u; good in the last %u periods: %u\n", d->miss_periods,
            d->hold_periods, d->window, d->good_last100);
     for (int j = 0; j < c->model->n; j++) {
@@ -470,15 +648,19 @@ int main(int argc, char **argv)
 #endif
         } else if (!strcmp(a, "--lockstep")) {
             g_ls.on = 1;
-            g_ls.timeout_ns = 100000000LL;
             if (i + 1 < argc && argv[i + 1][0] >= '0' && argv[i + 1][0] <= '9') {
-                char *end;
-                const long ms = strtol(argv[++i], &end, 10);
-                if (*end || ms < 1 || ms > 60000) {
-                    fprintf(stderr, "rtd-ctl: --lockstep: '%s' is not a timeout in ms (1..60000)\n", argv[i]);
-                    return 2;
-                }
-                g_ls.timeout_ns = ms * 1000000LL;
+                fprintf(stderr, "rtd-ctl: --lockstep takes no deadline ('%s'): a period begins when the simulator's "
+                        "clock says so; --watchdog S ends a run whose simulator stopped answering\n", argv[i + 1]);
+                return 2;
+            }
+        } else if (!strcmp(a, "--clock") && i + 1 < argc) {
+            g_ls.clock = argv[++i];
+        } else if (!strcmp(a, "--watchdog") && i + 1 < argc) {
+            char *end;
+            g_ls.watchdog_s = strtod(argv[++i], &end);
+            if (*end || !(g_ls.watchdog_s >= 0.1 && g_ls.watchdog_s <= 3600)) {
+                fprintf(stderr, "rtd-ctl: --watchdog: '%s' is not a number of seconds (0.1..3600)\n", argv[i]);
+                return 2;
             }
         } else if (!strcmp(a, "--record") && i + 1 < argc) {
             record_path = argv[++i];
@@ -586,6 +768,14 @@ int main(int argc, char **argv)
         return 0;
     }
 
+    /* SIGINT and SIGTERM stay blocked in every thread started from here on (LCM's among them)
+     * and are unblocked in this one, the loop's, when it starts: a signal always lands here. */
+    sigset_t stop_sigs, old_sigs;
+    sigemptyset(&stop_sigs);
+    sigaddset(&stop_sigs, SIGINT);
+    sigaddset(&stop_sigs, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stop_sigs, &old_sigs);
+
     memcpy(g_tr.joints, g_cfg.joints, sizeof g_cfg.joints);
     g_tr.n = g_cfg.model->n;
     for (int b = 0; b < g_cfg.n_bus; b++) g_tr.ifnames[b] = g_cfg.bus[b];
@@ -612,6 +802,17 @@ int main(int argc, char **argv)
     sa.sa_handler = on_signal;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    if (g_ls.on) {
+        if (!g_ls.clock) g_ls.clock = RTD_LS_DEFAULT_CLOCK;
+        char lerr[300];
+        g_ls.fd = rtd_ls_connect(g_ls.clock, g_ls.watchdog_s, lerr, sizeof lerr);
+        if (g_ls.fd < 0) {
+            fprintf(stderr, "rtd-ctl: --lockstep: %s\n", lerr);
+            tr.ops->close(tr.self);
+            return RTD_LS_EXIT_PEER;
+        }
+        printf("rtd-ctl: lockstep on clock %s (watchdog %g s)\n", g_ls.clock, g_ls.watchdog_s);
+    }
 
     rtd_rt_report_t rt;
     rtd_rt_setup(no_rt ? 0 : g_cfg.priority, no_rt ? -1 : g_cfg.cpu, 256 * 1024, &rt);
@@ -671,12 +872,14 @@ int main(int argc, char **argv)
         g_loop.clk.ctx = &g_ls;
     }
     g_loop.period_ns = 1000000000LL / g_cfg.rate_hz;
-    g_loop.stop = &g_stop;
+    g_loop.stop = g_ls.on ? &g_stop_boundary : &g_stop;
     g_loop.hook = hook;
     g_loop.hook_ctx = &h;
     rtd_loop_prepare(&g_loop);
+    g_ls.t0_ns = g_loop.t0_ns; /* virtual time counts from the first release */
     const uint64_t max = g_cfg.duration_s > 0 ? (uint64_t)(g_cfg.duration_s * g_cfg.rate_hz + 0.5) : 0;
     (void)getrusage(RUSAGE_THREAD, &g_ru_run[0]);
+    pthread_sigmask(SIG_SETMASK, &old_sigs, NULL);
     rtd_loop_run(&g_loop, max);
     (void)getrusage(RUSAGE_THREAD, &g_ru_run[1]);
 
@@ -687,6 +890,10 @@ int main(int argc, char **argv)
     rtd_loop_run(&g_loop, g_loop.st.periods + stop_periods);
     h.shutdown = 2;
     rtd_loop_run(&g_loop, g_loop.st.periods + 10);
+    if (g_ls.on) { /* one last exchange: the simulator applies the last period's frames */
+        if (!g_ls.failed) ls_exchange(&g_ls, g_loop.release_ns);
+        close(g_ls.fd);
+    }
     tr.ops->close(tr.self);
     if (h.lcm) {
         h.lcm = 0;
@@ -694,10 +901,14 @@ int main(int argc, char **argv)
         rtd_lcm_mon_close(&g_mon);
     }
 
-    print_report(&rt, &g_loop, &g_cfg);
+    print_report(&rt, &g_loop, &g_cfg, &h);
     if (record_path && write_record(&h, record_path, g_cfg.model->n, g_cfg.rate_hz)) {
         fprintf(stderr, "rtd-ctl: --record %s: %s\n", record_path, strerror(errno));
     }
     const uint32_t shutdown_bits = RTD_FAULT_STOP_REQ | RTD_FAULT_DISABLE_REQ;
+    if (g_ls.failed) {
+        fprintf(stderr, "rtd-ctl: %s\n", g_ls.why);
+        return RTD_LS_EXIT_PEER;
+    }
     return (g_ctl.sup.faults & ~shutdown_bits) ? 1 : 0;
 }

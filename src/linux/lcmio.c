@@ -349,6 +349,7 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
             inc(&c->diag.accepted);
         else
             inc(&c->diag.ring_full);
+        atomic_fetch_add_explicit(&c->diag.handled, 1u, memory_order_release);
         return;
     case RTD_E_LCM_FINGERPRINT: inc(&c->diag.rej_fingerprint); break;
     case RTD_E_LCM_SIZE: inc(&c->diag.rej_size); break;
@@ -359,6 +360,7 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
     }
     atomic_store_explicit(&c->diag.last_err, (int)e, memory_order_relaxed);
     atomic_store_explicit(&c->diag.last_kind, (int)sc->kind, memory_order_relaxed);
+    atomic_fetch_add_explicit(&c->diag.handled, 1u, memory_order_release);
 }
 
 rtd_err_t rtd_lcm_cmdin_open(rtd_lcm_cmdin_t *c, const rtd_lcm_cmdin_cfg_t *cfg)

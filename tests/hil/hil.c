@@ -8,11 +8,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <linux/can.h>
-#include <linux/can/error.h>
-#include <net/if.h>
-#include <sys/ioctl.h>
-#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -63,10 +58,19 @@ static void sleep_s(double s)
     }
 }
 
-static pid_t spawn(char *const argv[], const char *log)
+/* pidfile (may be NULL): the child writes its pid there before it becomes the program, so the
+ * file is there before the program can take part in the run. */
+static pid_t spawn(char *const argv[], const char *log, const char *pidfile)
 {
     const pid_t pid = fork();
     if (pid == 0) {
+        if (pidfile) {
+            FILE *pf = fopen(pidfile, "w");
+            if (pf) {
+                fprintf(pf, "%d\n", (int)getpid());
+                fclose(pf);
+            }
+        }
         const int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
         if (fd >= 0) {
             dup2(fd, 1);
@@ -80,10 +84,14 @@ static pid_t spawn(char *const argv[], const char *log)
     return pid;
 }
 
-/* Wait up to timeout_s; returns the exit status, -signal, or -1000 after killing it. */
-static int wait_for(pid_t pid, double timeout_s)
+/* Wait for the program to end; returns the exit status or -signal. No deadline decides a
+ * verdict: both programs end themselves (the run's end, or their lockstep watchdog when the
+ * other stops answering). HIL_SAFETY_S only keeps a broken build from hanging CI for ever;
+ * past it the program is killed and -1000 returned. */
+#define HIL_SAFETY_S 1800.0
+static int wait_for(pid_t pid)
 {
-    for (double t = 0; t < timeout_s; t += 0.01) {
+    for (double t = 0; t < HIL_SAFETY_S; t += 0.01) {
         int st;
         const pid_t r = waitpid(pid, &st, WNOHANG);
         if (r == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
@@ -92,6 +100,14 @@ static int wait_for(pid_t pid, double timeout_s)
     kill(pid, SIGKILL);
     waitpid(pid, NULL, 0);
     return -1000;
+}
+
+/* The lockstep watchdog of both programs: wall seconds without an answer before a run is
+ * declared broken (RTD_HIL_WATCHDOG overrides). It decides nothing in a run that works. */
+static const char *watchdog_s(void)
+{
+    const char *w = getenv("RTD_HIL_WATCHDOG");
+    return w && *w ? w : "60";
 }
 
 static int read_frames(const char *path, hil_run_t *r)
@@ -197,30 +213,6 @@ static int read_record(const char *path, hil_run_t *r)
     return 0;
 }
 
-/* An error frame as the controller's CAN driver would report bus-off (vcan passes frames with
- * CAN_ERR_FLAG to every socket that subscribed to errors). Returns 0 when it was sent. */
-static int send_busoff(const char *ifname)
-{
-    const int fd = socket(PF_CAN, SOCK_RAW, CAN_RAW);
-    if (fd < 0) return -1;
-    struct ifreq ifr;
-    memset(&ifr, 0, sizeof ifr);
-    snprintf(ifr.ifr_name, sizeof ifr.ifr_name, "%s", ifname);
-    struct sockaddr_can addr;
-    memset(&addr, 0, sizeof addr);
-    int ok = ioctl(fd, SIOCGIFINDEX, &ifr) == 0;
-    addr.can_family = AF_CAN;
-    addr.can_ifindex = ifr.ifr_ifindex;
-    ok = ok && bind(fd, (struct sockaddr *)&addr, sizeof addr) == 0;
-    struct can_frame f;
-    memset(&f, 0, sizeof f);
-    f.can_id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
-    f.can_dlc = CAN_ERR_DLC;
-    ok = ok && write(fd, &f, sizeof f) == (ssize_t)sizeof f;
-    close(fd);
-    return ok ? 0 : -1;
-}
-
 int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
 {
     memset(r, 0, sizeof *r);
@@ -242,47 +234,51 @@ int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
     fputs(spec->config, fp);
     fclose(fp);
 
-    char sim_bin[600], ctl_bin[600];
+    char sim_bin[600], ctl_bin[600], clock[96], pidfile[600];
     snprintf(sim_bin, sizeof sim_bin, "%s/rtd-sim", bindir());
     snprintf(ctl_bin, sizeof ctl_bin, "%s/%s", bindir(), spec->fault_injection ? "rtd-ctl-fi" : "rtd-ctl");
-    const char *sargv[64] = { sim_bin, "--config", conf, spec->realtime ? "--realtime" : "--lockstep", "--log", frames,
-                              "--trace", trace, "--priority", "70" };
-    int k = 10;
+    snprintf(clock, sizeof clock, "@rtd-hil-%d-%s", (int)getpid(), spec->name);
+    snprintf(pidfile, sizeof pidfile, "%s/hil-%s.ctl.pid", r->dir, spec->name);
+    char coast[32];
+    snprintf(coast, sizeof coast, "%g", spec->coast_s);
+    /* under load (spec->busy) both programs run without a real-time priority, so that the busy
+     * processes really compete with them */
+    const char *sargv[64] = { sim_bin, "--config", conf, "--lockstep", "--clock", clock, "--watchdog", watchdog_s(),
+                              "--log", frames, "--trace", trace, "--coast", coast, "--priority", "70" };
+    int k = spec->busy ? 14 : 16;
+    for (int i = 0; i < HIL_MAX_AT && spec->at[i] && k < 60; i++) {
+        sargv[k++] = "--at";
+        sargv[k++] = spec->at[i];
+    }
     for (int i = 0; spec->sim_args && spec->sim_args[i] && k < 62; i++) sargv[k++] = spec->sim_args[i];
     sargv[k] = NULL;
-    const char *cargv[64] = { ctl_bin, "--config", conf, "--duration", dur, "--record", rec, "--lockstep", "20" };
-    k = 9; /* the controller paces itself on the replies even against a simulator on the wall
-            * clock (spec->realtime): a TCG guest cannot hold its 1 kHz wall clock */
+    const char *cargv[64] = { ctl_bin, "--config", conf, "--duration", dur, "--record", rec, "--lockstep", "--clock", clock,
+                              "--watchdog", watchdog_s(), "--no-rt" };
+    k = spec->busy ? 13 : 12;
     for (int i = 0; spec->ctl_args && spec->ctl_args[i] && k < 62; i++) cargv[k++] = spec->ctl_args[i];
     cargv[k] = NULL;
 
-    const pid_t sim = spawn((char *const *)sargv, sim_log);
-    sleep_s(0.3); /* its sockets are open before the controller's first frame */
-    const pid_t ctl = spawn((char *const *)cargv, ctl_log);
-    if (spec->shell_cmd) {
-        setenv("RTD_HIL_DIR", r->dir, 1); /* where this run's files are, for the command */
-        sleep_s(spec->shell_after_s);
-        if (system(spec->shell_cmd) != 0) fprintf(stderr, "hil: '%s' failed\n", spec->shell_cmd);
+    /* a loaded host: busy processes compete with both programs for the whole run */
+    pid_t busy[16];
+    const int n_busy = spec->busy < 16 ? spec->busy : 16;
+    for (int b = 0; b < n_busy; b++) {
+        busy[b] = fork();
+        if (busy[b] == 0) {
+            execl("/bin/sh", "sh", "-c", "while :; do :; done", (char *)NULL);
+            _exit(127);
+        }
     }
-    if (spec->busoff_after_s > 0) {
-        sleep_s(spec->busoff_after_s);
-        if (send_busoff("vcan0")) fprintf(stderr, "hil: the bus-off error frame could not be sent: %s\n", strerror(errno));
+    setenv("RTD_HIL_DIR", r->dir, 1); /* for the events' commands */
+    setenv("RTD_HIL_CTL_PIDFILE", pidfile, 1);
+    unlink(pidfile);
+    const pid_t sim = spawn((char *const *)sargv, sim_log, NULL);
+    const pid_t ctl = spawn((char *const *)cargv, ctl_log, pidfile);
+    r->ctl_status = wait_for(ctl);
+    r->sim_status = wait_for(sim); /* it ends when the controller closes the clock (and --coast) */
+    for (int b = 0; b < n_busy; b++) {
+        kill(busy[b], SIGKILL);
+        waitpid(busy[b], NULL, 0);
     }
-    if (spec->term_after_s > 0) {
-        sleep_s(spec->term_after_s);
-        kill(ctl, SIGTERM);
-    }
-    if (spec->kill_ctl_after_s > 0) {
-        sleep_s(spec->kill_ctl_after_s);
-        kill(ctl, SIGKILL);
-        r->ctl_status = wait_for(ctl, 5);
-        sleep_s(spec->sim_after_kill_s);
-    } else {
-        /* generous: a VM without acceleration runs the pair slower than real time */
-        r->ctl_status = wait_for(ctl, 30 + 20 * spec->duration_s);
-    }
-    kill(sim, SIGTERM);
-    r->sim_status = wait_for(sim, 10);
     if (spec->shell_undo && system(spec->shell_undo) != 0) fprintf(stderr, "hil: '%s' failed\n", spec->shell_undo);
     if (read_frames(frames, r) || read_states(trace, r)) {
         copy_out(sim_log);
@@ -291,6 +287,9 @@ int hil_run(const hil_spec_t *spec, int n_joints, hil_run_t *r)
         return -1;
     }
     read_record(rec, r); /* absent when the controller was killed */
+    snprintf(r->frames_path, sizeof r->frames_path, "%s", frames);
+    snprintf(r->trace_path, sizeof r->trace_path, "%s", trace);
+    snprintf(r->rec_path, sizeof r->rec_path, "%s", rec);
     FILE *lf = fopen(ctl_log, "r");
     r->ctl_text = calloc(1, 1 << 20);
     if (lf) {

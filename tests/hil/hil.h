@@ -42,29 +42,34 @@ typedef struct {
     hil_rec_t *rec;
     int n_rec;
     int ctl_status;       /* exit status of rtd-ctl, or -signal */
+    char frames_path[600], trace_path[600], rec_path[600]; /* the run's files (copies in outdir) */
     char *ctl_text;       /* what rtd-ctl printed (its plan and report) */
     int sim_status;
     char dir[512];        /* where this run's files are */
 } hil_run_t;
+
+/* Both programs run in lockstep on a clock channel of the run's own (rtd/lockstep.h): a
+ * period ends when the simulator has applied the controller's frames and the controller has its
+ * replies, never after a wall-clock delay. Every event of a scenario (a signal, a kill, a
+ * command from outside, a bus going down) is an rtd-sim --at event in simulated time, run while
+ * the controller waits: it lands in the same period in every run, on any machine. */
+#define HIL_MAX_AT 8
+/* rtd-sim --at events for the common cases; $RTD_HIL_CTL_PIDFILE holds rtd-ctl's pid */
+#define HIL_TERM_AT(t) #t " kill -TERM $(cat \"$RTD_HIL_CTL_PIDFILE\")"
+#define HIL_KILL_AT(t) #t " kill -KILL $(cat \"$RTD_HIL_CTL_PIDFILE\")"
 
 typedef struct {
     const char *name;        /* files: $RTD_VCAN_OUT/hil-NAME.* */
     const char *config;      /* the configuration text, written to a file for both programs */
     const char *const *sim_args; /* extra rtd-sim arguments, NULL-terminated (may be NULL) */
     const char *const *ctl_args; /* extra rtd-ctl arguments */
-    double duration_s;       /* rtd-ctl --duration */
-    int realtime;            /* rtd-sim on the wall clock instead of lockstep (rtd-ctl stays in
-                                lockstep: it sends as soon as every reply is in) */
-    double kill_ctl_after_s; /* > 0: SIGKILL rtd-ctl after this long, let the sim run on */
-    double sim_after_kill_s; /* how long the sim runs after the kill */
-    const char *shell_cmd;   /* a command run this long after the controller starts (NULL: none);
-                                $RTD_HIL_DIR names the folder of the run's files */
-    double shell_after_s;
+    double duration_s;       /* rtd-ctl --duration (simulated time) */
+    const char *at[HIL_MAX_AT]; /* rtd-sim --at 'T [lcm=N] CMD' events, NULL-terminated; CMD sees
+                                $RTD_HIL_DIR (the run's folder) and $RTD_HIL_CTL_PIDFILE */
+    double coast_s;          /* rtd-sim --coast: simulated time after the controller is gone */
     const char *shell_undo;  /* run after the scenario, whatever happened */
-    double busoff_after_s;   /* > 0: an error frame "bus-off" on vcan0 this long after the start */
-    double term_after_s;     /* > 0: SIGTERM to rtd-ctl this long after those actions (it then
-                                stops, disables and reports as at the end of its duration) */
     int fault_injection;     /* run rtd-ctl-fi, the build with --inject, in place of rtd-ctl */
+    int busy;                /* > 0: this many busy processes compete with the run (a loaded host) */
 } hil_spec_t;
 
 /* Run one scenario; returns 0, or -1 with a message (failures to start are test failures). */

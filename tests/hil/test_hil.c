@@ -2,8 +2,10 @@
  * Closed-loop tests over vcan: rtd-ctl drives rtd-sim's UR5 through real SocketCAN buses, two
  * of them, exactly as it would drive hardware. Every verdict comes from the simulator's frame
  * log (what reached the bus) and its state trace (what the arm did); the controller's recording
- * gives only the reference q_des. Fault times are simulated time (lockstep: one period per
- * command round), so "within k periods" means k command rounds.
+ * gives only the reference q_des. Both programs keep one virtual clock (rtd/lockstep.h): fault
+ * and event times are simulated time, "within k periods" means k of the controller's periods,
+ * and no wall-clock delay decides anything, so every verdict is the same on an idle and on a
+ * loaded machine (test_hil_runs_are_the_same_under_load proves it).
  *
  * Run by tools/vcan-run (a network namespace where the kernel has vcan, else a QEMU guest).
  */
@@ -11,15 +13,15 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "hil.h"
 #include "rtd_test.h"
 
 #define N 6
 /* The loop's rate. Both programs run in lockstep (rtd-sim --lockstep, rtd-ctl --lockstep): a
- * QEMU guest without acceleration (TCG) wakes a sleeping thread 0.2-80 ms late, far too late
- * for a real-time 1 kHz loop, and lockstep makes every run deterministic. The watchdog scenario
- * runs the simulator on the wall clock (its drives' 25 ms watchdog); the controller's own
+ * guest without acceleration wakes a sleeping thread 0.2-80 ms late, far too late for a
+ * real-time 1 kHz loop, and lockstep makes every run deterministic. The controller's own
  * real-time loop runs in make demo where the kernel has vcan, and in make soak over LCM. */
 #define RATE_HZ 1000
 #define T (1.0 / RATE_HZ)
@@ -92,12 +94,45 @@ static double first_exit_after(const hil_run_t *r, double t0)
     return INFINITY;
 }
 
-static void run_or_fail(const hil_spec_t *s, hil_run_t *r)
+/* Run the scenario and check that it ran as intended before any verdict on what it did: both
+ * programs ended as expected (the simulator cleanly, rtd-ctl with expect_ctl: 0 nothing latched,
+ * 1 a fault latched, -9 killed), every joint was powered and running (the trace), and the
+ * controller's recording has periods in RUN (when it lived to write it). */
+static void run_or_fail(const hil_spec_t *s, hil_run_t *r, int expect_ctl)
 {
     if (hil_run(s, N, r)) fail_msg("scenario %s did not run", s->name);
-    printf("%s: %d frames logged, %d trace lines, %d recorded periods, rtd-ctl exit %d\n", s->name, r->n_frames,
-           r->n_states, r->n_rec, r->ctl_status);
+    printf("%s: %d frames logged, %d trace lines, %d recorded periods, rtd-ctl exit %d, rtd-sim exit %d\n", s->name,
+           r->n_frames, r->n_states, r->n_rec, r->ctl_status, r->sim_status);
     assert_true(r->n_frames > 100);
+    assert_int_equal(r->sim_status, 0);
+    assert_int_equal(r->ctl_status, expect_ctl);
+    assert_true(running_since(r) < INFINITY);
+    if (expect_ctl >= 0) {
+        int in_run = 0;
+        for (int k = 0; k < r->n_rec; k++) in_run += r->rec[k].state == 1;
+        assert_true(in_run > 0);
+        assert_non_null(strstr(r->ctl_text, "clock: LOCKSTEP"));
+        assert_null(strstr(r->ctl_text, "LOCKSTEP ENDED EARLY"));
+    }
+}
+
+/* The first fault the controller latched, by name (its report). */
+static void assert_first_fault(const hil_run_t *r, const char *name)
+{
+    char want[64];
+    snprintf(want, sizeof want, "(first: %s)", name);
+    if (!strstr(r->ctl_text, want)) {
+        const char *f = strstr(r->ctl_text, "(first: ");
+        fail_msg("expected the first latched fault %s, the report says %.40s", name, f ? f : "nothing");
+    }
+}
+
+/* How many fault lines of this kind the frame log has (what the simulator really did). */
+static int faults_applied(const hil_run_t *r, const char *kind)
+{
+    int k = 0;
+    for (int i = 0; i < r->n_frames; i++) k += r->frames[i].kind == 'f' && !strcmp(r->frames[i].fault, kind);
+    return k;
 }
 
 /* Largest |q - q(t_from)| per joint over [t_from, t_to] of the trace; fails if any joint was
@@ -116,8 +151,10 @@ static void drift(const hil_run_t *r, double t_from, double t_to, double *d)
         }
         for (int j = 0; j < N; j++) d[j] = fmax(d[j], fabs(st->q[j] - q0[j]));
         assert_int_equal(st->motor_on, (1u << N) - 1u); /* powered the whole time */
+        have++;
     }
-    assert_true(have);
+    /* one trace line a period over the whole window: the run did last that long */
+    assert_true(have >= (int)((t_to - t_from) * RATE_HZ) - 1);
 }
 
 /* The k-th frame to the first drive (vcan0, id 1) is the controller's k-th period: it sends
@@ -196,7 +233,7 @@ static void test_hil_gravity_compensation_holds_ur5(void **state)
     hil_spec_t s = { .name = "gravity-hold", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
                      .sim_args = HOME_ARGS, .duration_s = 6.0 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 0);
     const double t_run = running_since(&r);
     assert_true(t_run < 1.0);
     assert_true(first_stop(&r, 0, 0) > t_run + 5.5); /* held by the controller, not stopped */
@@ -212,7 +249,7 @@ static void test_hil_gravity_compensation_holds_ur5(void **state)
     hil_spec_t s2 = s;
     s2.name = "gravity-hold-no-debias";
     s2.config = config("controller = gravity\ndebias = no\n", GRAVITY_KD, NULL);
-    run_or_fail(&s2, &r);
+    run_or_fail(&s2, &r, 0);
     drift(&r, running_since(&r) + 0.5, running_since(&r) + 5.5, d);
     double worst = 0;
     printf("gravity-hold without debias: drift over 5 s (mrad):");
@@ -236,7 +273,7 @@ static void test_hil_pd_and_gravity_hold_ur5_within_1_mrad(void **state)
     hil_spec_t s = { .name = "pd-hold", .config = config("controller = pd\n", PD, NULL), .sim_args = HOME_ARGS,
                      .duration_s = 6.5 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 0);
     const double t_run = running_since(&r);
     assert_true(t_run < 1.0);
     double d[N], worst = 0;
@@ -250,26 +287,32 @@ static void test_hil_pd_and_gravity_hold_ur5_within_1_mrad(void **state)
 #define CT_TRAJ "[trajectory]\nwaypoint = 0.4 -1.2 1.2 -1.3 -1.2 0.4\nwaypoint = 0.0 -1.57 1.57 -1.57 -1.57 0.0\n"
 
 /* Tracking error in RUN from the trajectory's start, over every joint (the controller's
- * recording: q as accepted, q_des); returns the RMS, *worst and *travel in rad. */
+ * recording: q as accepted, q_des); returns the RMS, *worst and *travel in rad. Travel is
+ * measured from q_des where RUN begins (the arm at rest at home), so a trajectory that never
+ * ran has none; the controller must have accepted exactly one trajectory. */
 static double tracking(const hil_run_t *r, double *worst, double *travel)
 {
     double sum = 0;
-    int count = 0, moving = 0;
+    int count = 0, moving = 0, k_run = -1;
     *worst = *travel = 0;
+    assert_non_null(strstr(r->ctl_text, "trajectories accepted 1, rejected 0"));
     for (int k = 0; k < r->n_rec; k++) {
         const hil_rec_t *p = &r->rec[k];
         if (p->state != 1) continue; /* RUN */
+        if (k_run < 0) k_run = k;
+        const hil_rec_t *home = &r->rec[k_run];
         /* from the trajectory's start (after the ramp-in, the arm at rest at its start) */
-        for (int j = 0; j < N && !moving; j++) moving = fabs(p->q_des[j] - r->rec[0].q_des[j]) > 1e-9 && k > 0;
+        for (int j = 0; j < N && !moving; j++) moving = fabs(p->q_des[j] - home->q_des[j]) > 1e-9;
         if (!moving) continue;
         for (int j = 0; j < N; j++) {
             const double e = p->q[j] - p->q_des[j];
             sum += e * e;
             *worst = fmax(*worst, fabs(e));
-            *travel = fmax(*travel, fabs(p->q_des[j] - r->rec[0].q_des[j]));
+            *travel = fmax(*travel, fabs(p->q_des[j] - home->q_des[j]));
         }
         count += N;
     }
+    assert_true(k_run >= 0);
     assert_true(count > 0);
     return sqrt(sum / count);
 }
@@ -280,7 +323,7 @@ static void test_hil_computed_torque_tracks_a_quintic(void **state)
     hil_spec_t s = { .name = "ct-track", .config = config("controller = computed_torque\n", CT_GAINS, CT_TRAJ),
                      .sim_args = HOME_ARGS, .duration_s = 6 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 0);
     assert_true(r.n_rec > 400);
     double worst, travel;
     const double rms = tracking(&r, &worst, &travel);
@@ -291,16 +334,19 @@ static void test_hil_computed_torque_tracks_a_quintic(void **state)
     hil_free(&r);
 }
 
-/* A fault window opens at t0 (simulated time); the arm must stop within `within` periods, by a
- * controlled stop (or a disable), and not before t0. */
-static void fault_row_cfg(const char *name, const char *fault, double t0, int within, int want_exit, const char *cfg)
+/* A fault window opens at t0 (simulated time); the fault must have been applied (the frame
+ * log's fault lines of kind `applied`), and the arm must stop within `within` periods, by a
+ * controlled stop (or a disable), not before t0, for the reason `first` (the first fault the
+ * controller latched). */
+static void fault_row_cfg(const char *name, const char *fault, double t0, int within, int want_exit, const char *cfg,
+                          const char *applied, const char *first)
 {
     const char *args[] = { HOME_ARGS[0], HOME_ARGS[1], HOME_ARGS[2], "--fault", fault, NULL };
-    /* past the verdict only the shutdown follows; a silent bus costs the lockstep timeout per
-     * period, so the run ends soon after the window */
     hil_spec_t s = { .name = name, .config = cfg, .sim_args = args, .duration_s = t0 + within * T + 0.1 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 1);
+    assert_first_fault(&r, first);
+    if (applied) assert_true(faults_applied(&r, applied) > 0);
     const double t_run = running_since(&r);
     assert_true(t_run < t0);
     assert_true(first_stop(&r, 0, 0) >= t0 - 1e-9);    /* nothing stopped before the fault */
@@ -311,9 +357,10 @@ static void fault_row_cfg(const char *name, const char *fault, double t0, int wi
     hil_free(&r);
 }
 
-static void fault_row(const char *name, const char *fault, double t0, int within, int want_exit)
+static void fault_row(const char *name, const char *fault, double t0, int within, int want_exit, const char *applied,
+                      const char *first)
 {
-    fault_row_cfg(name, fault, t0, within, want_exit, config("controller = gravity\n", GRAVITY_KD, NULL));
+    fault_row_cfg(name, fault, t0, within, want_exit, config("controller = gravity\n", GRAVITY_KD, NULL), applied, first);
 }
 
 static void test_hil_row1_two_missing_periods_are_held(void **state)
@@ -323,25 +370,25 @@ static void test_hil_row1_two_missing_periods_are_held(void **state)
     hil_spec_t s = { .name = "row1", .config = config("controller = gravity\n", GRAVITY_KD, NULL), .sim_args = args,
                      .duration_s = 1 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 0);                      /* no fault latched */
+    assert_int_equal(faults_applied(&r, "drop"), 2 * N); /* two periods with every reply lost */
     assert_true(first_exit_after(&r, 0.3) > 0.95); /* no disable before the run's own end */
-    assert_true(r.ctl_status == 0);             /* no fault latched */
     hil_free(&r);
 }
 static void test_hil_row2_three_missing_stop(void **state)
 {
     (void)state;
-    fault_row("row2", "drop from=0.5 to=0.52", 0.5, 4, 0);
+    fault_row("row2", "drop from=0.5 to=0.52", 0.5, 4, 0, "drop", "missing");
 }
 static void test_hil_row3_twenty_missing_disable(void **state)
 {
     (void)state;
-    fault_row("row3", "drop from=0.5 to=0.55", 0.5, 21, 1);
+    fault_row("row3", "drop from=0.5 to=0.55", 0.5, 21, 1, "drop", "missing");
 }
 static void test_hil_row4_one_silent_joint_stops_the_arm(void **state)
 {
     (void)state;
-    fault_row("row4", "silent joint=4 from=0.5 to=0.52", 0.5, 4, 0);
+    fault_row("row4", "silent joint=4 from=0.5 to=0.52", 0.5, 4, 0, "silent", "missing");
 }
 /* Row 5: each reply lost with probability 5 % (the simulator's seeded generator; its frame log
  * names every reply it dropped). With six joints about a quarter of the periods miss a reply,
@@ -358,7 +405,8 @@ static void test_hil_row5_random_loss_stops_only_on_three_in_a_row(void **state)
     hil_spec_t s = { .name = "row5", .config = config("controller = gravity\n", GRAVITY_KD, NULL), .sim_args = args,
                      .duration_s = 2.5 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 1);
+    assert_first_fault(&r, "missing");
     assert_true(running_since(&r) < t0);
     /* rounds: the distinct times of command frames; a round is incomplete if a reply of it
      * was dropped (faults are logged at the round's time) */
@@ -424,22 +472,23 @@ static void test_hil_row6_stale_replies_are_missing(void **state)
      * while it moves, so the arm follows a trajectory here (the shoulder lifts 0.6 rad) */
     fault_row_cfg("row6", "stale joint=0 from=0.7", 0.7, 5, 0,
                   config("controller = computed_torque\n", CT_GAINS,
-                         "[trajectory]\nwaypoint = 1.5 -1.57 1.57 -1.57 -1.57 0.0\n"));
+                         "[trajectory]\nwaypoint = 1.5 -1.57 1.57 -1.57 -1.57 0.0\n"),
+                  "stale", "missing");
 }
 static void test_hil_row7_malformed_frames_are_missing(void **state)
 {
     (void)state;
-    fault_row("row7", "short joint=2 from=0.5 to=0.52", 0.5, 4, 0);
+    fault_row("row7", "short joint=2 from=0.5 to=0.52", 0.5, 4, 0, "short", "missing");
 }
 static void test_hil_row8_implausible_jumps_stop(void **state)
 {
     (void)state;
-    fault_row("row8", "jump joint=3 value=0.5 from=0.5", 0.5, 4, 0);
+    fault_row("row8", "jump joint=3 value=0.5 from=0.5", 0.5, 4, 0, "jump", "missing");
 }
 static void test_hil_row16_drive_fault_stops(void **state)
 {
     (void)state;
-    fault_row("row16", "drive-error joint=0 value=2 from=0.5", 0.5, 2, 0);
+    fault_row("row16", "drive-error joint=0 value=2 from=0.5", 0.5, 2, 0, NULL, "drive");
 }
 
 /* Rows 12 and 13 from the frame log: a shoulder limited to 10 N m (it needs about 15 to hold
@@ -460,7 +509,9 @@ static void test_hil_rows12_13_15_torque_clamped_rate_limited_overspeed_stops(vo
     memcpy(lim, "tau_max = 10 ", 13);
     hil_spec_t s = { .name = "row12-13", .config = cfg, .sim_args = HOME_ARGS, .duration_s = 2.0 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 1);
+    assert_first_fault(&r, "velocity");
+    assert_non_null(strstr(r.ctl_text, "trajectories accepted 1"));
     double last[N], worst_step = 0, worst_shoulder = 0;
     int have[N] = { 0 }, cmds = 0;
     for (int k = 0; k < r.n_frames; k++) {
@@ -521,13 +572,12 @@ static void test_hil_row10_bad_setpoints_are_rejected(void **state)
     (void)state;
     hil_spec_t s = { .name = "row10", .config = config("controller = computed_torque\n", CT_GAINS, NULL),
                      .sim_args = HOME_ARGS, .ctl_args = LCM_ARGS, .duration_s = 60,
-                     .shell_cmd = LCM_SEND " --n 6 setpoint 0.3,-1.57,1.57,-1.57,-1.57,0 && sleep 2 && "
-                                  LCM_SEND " --n 6 setpoint nan,-1.57,1.57,-1.57,-1.57,0 && sleep 0.3 && "
-                                  LCM_SEND " --n 6 setpoint 0.3,-1.57,inf,-1.57,-1.57,0 && sleep 0.3 && "
-                                  LCM_SEND " --n 6 setpoint 0.3,-1.57,1.57,-1.57,1e9,0 && sleep 1",
-                     .shell_after_s = 1.0, .term_after_s = 0.1 };
+                     .at = { "1.0 lcm=1 " LCM_SEND " --n 6 setpoint 0.3,-1.57,1.57,-1.57,-1.57,0",
+                             "3.0 lcm=1 " LCM_SEND " --n 6 setpoint nan,-1.57,1.57,-1.57,-1.57,0",
+                             "3.3 lcm=1 " LCM_SEND " --n 6 setpoint 0.3,-1.57,inf,-1.57,-1.57,0",
+                             "3.6 lcm=1 " LCM_SEND " --n 6 setpoint 0.3,-1.57,1.57,-1.57,1e9,0", HIL_TERM_AT(4.6) } };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 0);
     const double t_stop = first_stop(&r, 0, 0); /* the SIGTERM's controlled stop */
     double t_at = INFINITY, worst = 0;
     for (int k = 0; k < r.n_states; k++) {
@@ -548,7 +598,8 @@ static void test_hil_row10_bad_setpoints_are_rejected(void **state)
     printf("row10: shoulder at 0.3 rad from %.3f s, off by at most %.2f mrad until the stop at %.3f s; "
            "commands received %u, accepted %u, rejected non-finite %u, limits %u\n",
            t_at, 1e3 * worst, t_stop, rec, acc, nonfin, lim);
-    assert_true(t_at < t_stop - 1.0); /* it got there, and held there through the bad ones */
+    assert_true(t_stop >= 4.6 && t_stop <= 4.6 + 2 * T + 1e-9); /* the SIGTERM's own period */
+    assert_true(t_at > 1.0 && t_at < 3.0); /* it got there after the setpoint, before the bad ones */
     assert_true(worst < 2e-3);
     assert_non_null(strstr(r.ctl_text, "(first: stop_request)")); /* nothing latched before the shutdown */
     assert_int_equal(latched_faults(&r), 0x3000u);                /* nor during it */
@@ -570,15 +621,10 @@ static void test_hil_row23_restart_latched_until_reset(void **state)
     const char *args[] = { HOME_ARGS[0], HOME_ARGS[1], HOME_ARGS[2], "--fault", "restart from=0.6 to=0.7", NULL };
     hil_spec_t s = { .name = "row23", .config = config("controller = gravity\n", GRAVITY_KD, NULL), .sim_args = args,
                      .ctl_args = LCM_ARGS, .duration_s = 60,
-                     /* the frame log shows the drives back for a while (exit frames after the
-                      * last silent reply), then the reset */
-                     .shell_cmd = "F=\"$RTD_HIL_DIR/hil-row23.frames\"; n=0; w=0; "
-                                  "while [ \"$n\" -lt 300 ] && [ $w -lt 600 ]; do sleep 0.1; w=$((w+1)); "
-                                  "n=$(awk '/ fault [0-9]+ silent/{s=NR; c=0} s && / special exit/{c++} END{print c+0}' \"$F\"); "
-                                  "done; " LCM_SEND " mode reset && sleep 1.5",
-                     .shell_after_s = 0.5, .term_after_s = 0.1 };
+                     /* the drives are back at 0.7 s; the operator's reset 0.3 s later */
+                     .at = { "1.0 lcm=1 " LCM_SEND " mode reset", HIL_TERM_AT(2.5) } };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 0); /* the reset clears what had latched; the SIGTERM's stop is requested */
     double t_back = -1;
     int k_back = -1;
     for (int k = 0; k < r.n_frames; k++) {
@@ -648,10 +694,9 @@ static void test_hil_row17_monitor_down_leaves_the_loop_alone(void **state)
     (void)state;
     hil_spec_t s = { .name = "row17", .config = config("controller = computed_torque\n", CT_GAINS, CT_TRAJ),
                      .sim_args = HOME_ARGS, .ctl_args = LCM_ARGS, .duration_s = 6,
-                     .shell_cmd = "ip route del 224.0.0.0/4 dev lo", .shell_after_s = 1.0,
-                     .shell_undo = "ip route add 224.0.0.0/4 dev lo" };
+                     .at = { "2.0 ip route del 224.0.0.0/4 dev lo" }, .shell_undo = "ip route add 224.0.0.0/4 dev lo" };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 0); /* nothing latched */
     double worst, travel;
     const double rms = tracking(&r, &worst, &travel);
     const char *m = strstr(r.ctl_text, "LCM monitor: ");
@@ -666,7 +711,6 @@ static void test_hil_row17_monitor_down_leaves_the_loop_alone(void **state)
     assert_true(travel > 0.3);
     assert_true(rms < 1e-3);
     assert_true(worst < 5e-3);
-    assert_int_equal(r.ctl_status, 0); /* nothing latched */
     hil_free(&r);
 }
 
@@ -681,7 +725,8 @@ static void test_hil_row11_non_finite_dynamics_stop_in_the_same_period(void **st
     hil_spec_t s = { .name = "row11", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
                      .sim_args = HOME_ARGS, .ctl_args = inj, .duration_s = 1.5, .fault_injection = 1 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 1);
+    assert_first_fault(&r, "nonfinite");
     const int k_stop = first_stop_period(&r);
     const int i999 = period_frame(&r, 999), i1000 = period_frame(&r, 1000);
     assert_true(i999 > 0 && i1000 > 0);
@@ -707,7 +752,6 @@ static void test_hil_row11_non_finite_dynamics_stop_in_the_same_period(void **st
     assert_int_equal(running_after, 0);
     assert_true(worst <= 1e-6);
     assert_true(faults & 0x0004u); /* RTD_FAULT_NONFINITE */
-    assert_int_equal(r.ctl_status, 1);
     hil_free(&r);
 }
 
@@ -723,7 +767,8 @@ static void test_hil_row21_three_overruns_in_a_row_stop(void **state)
     hil_spec_t s = { .name = "row21", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
                      .sim_args = HOME_ARGS, .ctl_args = inj, .duration_s = 1.8, .fault_injection = 1 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 1);
+    assert_first_fault(&r, "overrun");
     const int k_stop = first_stop_period(&r);
     unsigned overruns = 0, longest = 0, skipped = 0;
     const char *o = strstr(r.ctl_text, "  overruns ");
@@ -749,10 +794,12 @@ static void test_hil_row18_transmit_refused_stops_then_disables(void **state)
 {
     (void)state;
     hil_spec_t s = { .name = "row18", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
-                     .sim_args = HOME_ARGS, .duration_s = 30, .shell_cmd = "tc qdisc add dev vcan1 root pfifo limit 0",
-                     .shell_after_s = 0.6, .shell_undo = "tc qdisc del dev vcan1 root", .term_after_s = 0.3 };
+                     .sim_args = HOME_ARGS, .duration_s = 30,
+                     .at = { "0.6 tc qdisc add dev vcan1 root pfifo limit 0", HIL_TERM_AT(1.0) },
+                     .shell_undo = "tc qdisc del dev vcan1 root" };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 1);
+    assert_first_fault(&r, "missing"); /* the qdisc drops the drives' replies on vcan1 as well */
     const int k_last1 = last_frame_on(&r, 1); /* the last frame that got through on vcan1 */
     assert_true(k_last1 > 0);
     const double t_last1 = r.frames[k_last1].t;
@@ -774,7 +821,9 @@ static void test_hil_row18_transmit_refused_stops_then_disables(void **state)
     assert_true(refused >= 20);
     assert_true(faults & 0x0080u); /* RTD_FAULT_TX */
     assert_true(faults & 0x0100u); /* RTD_FAULT_TX_LONG */
-    assert_int_equal(r.ctl_status, 1);
+    /* an event at T runs when the round that ends at T is over: the controller's frames of the
+     * period before got through, the next ones are refused */
+    assert_true(fabs(t_last1 - (0.6 - T)) < 1e-9);
     hil_free(&r);
 }
 
@@ -785,10 +834,11 @@ static void test_hil_row19_interface_down_disables_and_latches(void **state)
 {
     (void)state;
     hil_spec_t s = { .name = "row19", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
-                     .sim_args = HOME_ARGS, .duration_s = 30, .shell_cmd = "ip link set vcan1 down",
-                     .shell_after_s = 0.6, .shell_undo = "ip link set vcan1 up", .term_after_s = 0.3 };
+                     .sim_args = HOME_ARGS, .duration_s = 30, .at = { "0.6 ip link set vcan1 down", HIL_TERM_AT(1.0) },
+                     .shell_undo = "ip link set vcan1 up" };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 1);
+    assert_first_fault(&r, "link_down");
     const int k_down = last_frame_on(&r, 1);
     assert_true(k_down > 0);
     const double t_down = r.frames[k_down].t;
@@ -801,11 +851,10 @@ static void test_hil_row19_interface_down_disables_and_latches(void **state)
     }
     printf("row19: vcan1 down after t = %.3f s; exit frames on vcan0 in round %d; %d torque commands after; "
            "rtd-ctl exit %d\n", t_down, rounds, more_torque, r.ctl_status);
-    assert_true(t_down > 0.1); /* after the arm was up (the wall time of the command) */
+    assert_true(fabs(t_down - (0.6 - T)) < 1e-9); /* the period before the event's, as in row 18 */
     assert_true(exits_after);
     assert_true(rounds <= 2);
     assert_int_equal(more_torque, 0); /* latched: no automatic resume */
-    assert_int_equal(r.ctl_status, 1);
     hil_free(&r);
 }
 
@@ -815,10 +864,14 @@ static void test_hil_row19_interface_down_disables_and_latches(void **state)
 static void test_hil_row20_bus_off_disables_and_latches(void **state)
 {
     (void)state;
+    /* the simulator sends the error frame at 0.6 s; the SIGTERM at 1.0 s would bring the
+     * shutdown's own exit frames, so the reaction must be on the bus well before that */
+    const char *args[] = { HOME_ARGS[0], HOME_ARGS[1], HOME_ARGS[2], "--fault", "bus-off value=0 from=0.6", NULL };
     hil_spec_t s = { .name = "row20", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
-                     .sim_args = HOME_ARGS, .duration_s = 30, .busoff_after_s = 0.6, .term_after_s = 0.3 };
+                     .sim_args = args, .duration_s = 30, .at = { HIL_TERM_AT(1.0) } };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 1);
+    assert_first_fault(&r, "bus_off");
     double t_exit[2] = { INFINITY, INFINITY };
     for (int k = 0; k < r.n_frames; k++) {
         const hil_frame_t *f = &r.frames[k];
@@ -833,8 +886,8 @@ static void test_hil_row20_bus_off_disables_and_latches(void **state)
            t_exit[0], t_exit[1], torque_after, r.ctl_status);
     assert_true(t_exit[0] < INFINITY && t_exit[1] < INFINITY);
     assert_true(fabs(t_exit[0] - t_exit[1]) <= T + 1e-9); /* the whole arm, at once */
+    assert_true(t_first >= 0.6 - 1e-9 && t_first <= 0.6 + 2 * T + 1e-9); /* the bus-off's reaction */
     assert_int_equal(torque_after, 0);
-    assert_int_equal(r.ctl_status, 1);
     assert_non_null(strstr(r.ctl_text, "bus_off"));
     hil_free(&r);
 }
@@ -859,7 +912,7 @@ static void test_hil_row14_beyond_the_position_limit_stops(void **state)
     snprintf(eol + 1, sizeof cfg - (size_t)(eol + 1 - cfg), "q_max = 1.65\n%s", rest);
     hil_spec_t s = { .name = "row14", .config = cfg, .sim_args = HOME_ARGS, .duration_s = 2.0 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 1);
     double t_beyond = INFINITY, q_at_stop = 0;
     for (int k = 0; k < r.n_states && t_beyond == INFINITY; k++) {
         if (r.states[k].q[2] > 1.65 + 0.05) t_beyond = r.states[k].t;
@@ -872,8 +925,7 @@ static void test_hil_row14_beyond_the_position_limit_stops(void **state)
            "rtd-ctl exit %d\n", t_beyond, t_stop, (t_stop - t_beyond) / T, q_at_stop, r.ctl_status);
     assert_true(t_beyond < INFINITY);
     assert_true(t_stop >= t_beyond - 2 * T - 1e-9 && t_stop <= t_beyond + 2 * T + 1e-9);
-    assert_int_equal(r.ctl_status, 1);
-    assert_non_null(strstr(r.ctl_text, "first: position"));
+    assert_first_fault(&r, "position");
     hil_free(&r);
 }
 
@@ -884,9 +936,9 @@ static void test_hil_row9_flood_of_unknown_ids_changes_nothing(void **state)
     hil_spec_t s = { .name = "row9", .config = config("controller = gravity\n", GRAVITY_KD, NULL), .sim_args = args,
                      .duration_s = 1.2 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 0); /* nothing latched */
+    assert_true(faults_applied(&r, "flood") > 600); /* 40 frames in every period from 0.5 s */
     assert_true(first_exit_after(&r, 0.3) > 1.15);
-    assert_true(r.ctl_status == 0);
     hil_free(&r);
 }
 
@@ -897,7 +949,8 @@ static void test_hil_row25_no_torque_until_every_joint_is_fresh(void **state)
     hil_spec_t s = { .name = "row25", .config = config("controller = gravity\n", GRAVITY_KD, NULL), .sim_args = args,
                      .duration_s = 1.5 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, 0);
+    assert_true(faults_applied(&r, "silent") > 0);
     double first_enter = INFINITY, first_torque = INFINITY;
     for (int k = 0; k < r.n_frames; k++) {
         const hil_frame_t *f = &r.frames[k];
@@ -906,6 +959,7 @@ static void test_hil_row25_no_torque_until_every_joint_is_fresh(void **state)
     }
     printf("row25: joint 5 back at 0.500 s, motor mode at %.3f s, first torque at %.3f s\n", first_enter,
            first_torque);
+    assert_true(first_enter < INFINITY && first_torque < INFINITY); /* it did power up */
     assert_true(first_enter >= 0.5 + 10 * T - 1e-9);
     assert_true(first_torque >= first_enter);
     hil_free(&r);
@@ -915,10 +969,9 @@ static void test_hil_row24_drive_watchdog_takes_over_when_the_controller_dies(vo
 {
     (void)state;
     hil_spec_t s = { .name = "row24", .config = config("controller = gravity\n", GRAVITY_KD, NULL),
-                     .sim_args = HOME_ARGS, .duration_s = 10, .realtime = 1, .kill_ctl_after_s = 1.5,
-                     .sim_after_kill_s = 0.5 };
+                     .sim_args = HOME_ARGS, .duration_s = 10, .at = { HIL_KILL_AT(1.5) }, .coast_s = 0.5 };
     hil_run_t r;
-    run_or_fail(&s, &r);
+    run_or_fail(&s, &r, -9);
     /* the last command reached the bus at t_last; 25 ms later every drive applies nothing */
     const double t_last = r.frames[r.n_frames - 1].t;
     int checked = 0;
@@ -934,9 +987,70 @@ static void test_hil_row24_drive_watchdog_takes_over_when_the_controller_dies(vo
     }
     printf("row24: controller killed, last frame at %.3f s; %d trace lines after +30 ms all at zero torque "
            "(shoulder held %.1f N m before)\n", t_last, checked, tau_before);
+    assert_true(t_last >= 1.5 - T - 1e-9 && t_last <= 1.5 + 1e-9); /* killed in the event's period */
     assert_true(tau_before > 1.0);
-    assert_true(checked > 30);
+    assert_true(checked > 400); /* the 0.5 s coast, less the watchdog's 25 ms */
     hil_free(&r);
+}
+
+static char *slurp(const char *path, size_t *len)
+{
+    FILE *fp = fopen(path, "rb");
+    assert_non_null(fp);
+    fseek(fp, 0, SEEK_END);
+    const long n = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    char *buf = malloc((size_t)n + 1);
+    assert_non_null(buf);
+    *len = fread(buf, 1, (size_t)n, fp);
+    fclose(fp);
+    return buf;
+}
+
+/* Two files the same byte for byte, but for their names in nothing. */
+static void assert_same_file(const char *what, const char *a, const char *b)
+{
+    size_t na, nb;
+    char *x = slurp(a, &na), *y = slurp(b, &nb);
+    size_t k = 0;
+    while (k < na && k < nb && x[k] == y[k]) k++;
+    if (k < na || k < nb) {
+        size_t line = 1;
+        for (size_t i = 0; i < k; i++) line += x[i] == '\n';
+        fail_msg("%s: %s and %s differ from line %zu (%zu and %zu bytes)", what, a, b, line, na, nb);
+    }
+    printf("same-under-load: %s identical, %zu bytes\n", what, na);
+    free(x);
+    free(y);
+}
+
+/* The virtual clock is one: the same scenario twice, the second with one busy process per
+ * core competing and neither program at a real-time priority, gives the same frame log, the
+ * same state trace and the same recording, byte for byte (none of them holds a wall-clock
+ * time). The scenario has what could let the wall clock leak in: seeded random reply loss, a
+ * reply delayed by a few periods, a setpoint from outside over LCM and a SIGTERM, the last two
+ * as events in simulated time. */
+static void test_hil_runs_are_the_same_under_load(void **state)
+{
+    (void)state;
+    const char *args[] = { HOME_ARGS[0], HOME_ARGS[1], HOME_ARGS[2], "--seed", "7", "--fault", "drop p=0.01 from=0.8 to=1.6",
+                           "--fault", "delay joint=4 value=0.002 from=1.2 to=1.201", NULL };
+    hil_spec_t s = { .name = "same-idle", .config = config("controller = computed_torque\n", CT_GAINS, NULL),
+                     .sim_args = args, .ctl_args = LCM_ARGS, .duration_s = 60,
+                     .at = { "1.0 lcm=1 " LCM_SEND " --n 6 setpoint 0.2,-1.5,1.5,-1.57,-1.57,0", HIL_TERM_AT(2.0) } };
+    hil_run_t a, b;
+    run_or_fail(&s, &a, 0);
+    s.name = "same-busy";
+    s.busy = (int)sysconf(_SC_NPROCESSORS_ONLN);
+    run_or_fail(&s, &b, 0);
+    printf("same-under-load: %d busy processes in the second run; %d frames, %d trace lines, %d periods recorded\n",
+           s.busy, b.n_frames, b.n_states, b.n_rec);
+    assert_true(faults_applied(&a, "drop") > 0 && faults_applied(&a, "delay") > 0);
+    assert_same_file("frame log", a.frames_path, b.frames_path);
+    assert_same_file("state trace", a.trace_path, b.trace_path);
+    assert_same_file("recording", a.rec_path, b.rec_path);
+    hil_free(&a);
+    hil_free(&b);
 }
 
 int main(void)
@@ -967,6 +1081,7 @@ int main(void)
         cmocka_unit_test(test_hil_row16_drive_fault_stops),
         cmocka_unit_test(test_hil_row25_no_torque_until_every_joint_is_fresh),
         cmocka_unit_test(test_hil_row24_drive_watchdog_takes_over_when_the_controller_dies),
+        cmocka_unit_test(test_hil_runs_are_the_same_under_load),
     };
     const char *filter = getenv("RTD_TEST_FILTER"); /* e.g. "*row2*" */
     if (filter && *filter) cmocka_set_test_filter(filter);
