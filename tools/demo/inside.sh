@@ -2,21 +2,50 @@
 # The demo's run, inside the network namespace or the VM that tools/vcan-run made, with vcan0 and
 # vcan1 up: candump records both buses, rtd-sim plays the UR5 and its drives, rtd-ctl drives them.
 # usage: inside.sh CONFIG OUTDIR RATE_HZ DURATION_S Q0 realtime|lockstep
+#
+# lockstep: both programs keep one virtual clock over a local clock channel (rtd/lockstep.h): a
+# period ends when the simulator has applied the controller's frames and the controller has the
+# replies; the watchdog (60 s of wall time without an answer) only ends a run whose partner died.
 set -u
 conf=$1 out=$2 rate=$3 dur=$4 q0=$5 clock=$6
-if [ "$clock" = lockstep ]; then sim_clock=--lockstep; ctl_clock="--lockstep 20"; else sim_clock=--realtime; ctl_clock=; fi
+ls_clock=@rtd-demo-$$
+if [ "$clock" = lockstep ]; then
+    sim_clock="--lockstep --clock $ls_clock --watchdog 60"
+    ctl_clock="--lockstep --clock $ls_clock --watchdog 60"
+else
+    sim_clock=--realtime ctl_clock=
+fi
 mkdir -p "$out"
+# the logs are written to a local folder first (in the VM the project is a 9p share, where every
+# write of candump's would stall it and its socket would overflow), then copied to OUTDIR
+tmp=$(mktemp -d /tmp/rtd-demo.XXXXXX)
 # a large receive buffer and a real-time priority: candump must not fall behind the loop
-chrt -f 60 candump -L -r 8000000 vcan0 vcan1 >"$out/candump.log" 2>"$out/candump.err" &
+# (line-buffered, so that what it has written can be counted while it runs)
+chrt -f 60 stdbuf -oL candump -L -r 8000000 vcan0 vcan1 >"$tmp/candump.log" 2>"$tmp/candump.err" &
 dump=$!
-build/f64/rtd-sim --config "$conf" $sim_clock --priority 70 --brakes --q0 "$q0" --log "$out/frames.log" \
-    --trace "$out/trace.txt" >"$out/sim.txt" 2>&1 &
+build/f64/rtd-sim --config "$conf" $sim_clock --priority 70 --brakes --q0 "$q0" --log "$tmp/frames.log" \
+    --trace "$tmp/trace.txt" >"$tmp/sim.txt" 2>&1 &
 sim=$!
-sleep 0.3
-build/f64/rtd-ctl --config "$conf" --rate "$rate" --duration "$dur" $ctl_clock --record "$out/record.txt" \
-    >"$out/ctl.txt" 2>&1
-echo $? >"$out/ctl.status"
-kill "$sim" 2>/dev/null; wait "$sim" 2>/dev/null
+[ "$clock" = lockstep ] || sleep 0.3 # real time: its sockets are open before the first frame
+build/f64/rtd-ctl --config "$conf" --rate "$rate" --duration "$dur" $ctl_clock --record "$tmp/record.txt" \
+    >"$tmp/ctl.txt" 2>&1
+echo $? >"$tmp/ctl.status"
+# lockstep: the simulator ends when the controller closes the clock; real time: stop it
+[ "$clock" = lockstep ] || kill "$sim" 2>/dev/null
+wait "$sim"
+echo $? >"$tmp/sim.status"
+# candump is done when it has written every frame the simulator received and sent (its last
+# line says how many); it is stopped then, or after 10 s without a new line (a broken candump)
+want=$(sed -n 's/.* \([0-9]*\) frames in, \([0-9]*\) out.*/\1 \2/p' "$tmp/sim.txt" | awk '{print $1 + $2}')
+last=-1 still=0
+while :; do
+    have=$(wc -l <"$tmp/candump.log")
+    [ "$have" -ge "${want:-0}" ] && break
+    if [ "$have" = "$last" ]; then still=$((still + 1)); [ "$still" -ge 100 ] && break; else still=0; fi
+    last=$have
+    sleep 0.1
+done
 kill "$dump" 2>/dev/null; wait "$dump" 2>/dev/null
-echo "demo: run finished, rtd-ctl exit $(cat "$out/ctl.status")"
+cp "$tmp"/* "$out"/ && rm -rf "$tmp"
+echo "demo: run finished, rtd-ctl exit $(cat "$out/ctl.status"), rtd-sim exit $(cat "$out/sim.status")"
 exit 0
