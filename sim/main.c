@@ -265,6 +265,16 @@ static void wait_on(int fd)
     (void)poll(p, (nfds_t)np, 100);
 }
 
+/* The watchdog: 1 (and why, on stderr) when the controller has made no progress for
+ * watchdog seconds of wall time since `since`. */
+static int overdue(const double since, const double watchdog, const uint64_t period, const char *what)
+{
+    if (rtd_ls_wall_s() - since <= watchdog) return 0;
+    fprintf(stderr, "rtd-sim: lockstep: period %llu: the controller has not %s for %g s (wall time)\n",
+            (unsigned long long)period, what, watchdog);
+    return 1;
+}
+
 /* The clocked run: returns the program's exit status. */
 static int run_clocked(const char *clock, double watchdog, double duration, double coast)
 {
@@ -296,9 +306,7 @@ static int run_clocked(const char *clock, double watchdog, double duration, doub
         /* the controller's frames wait in their sockets until its tick says how many */
         while ((r = rtd_ls_recv(fd, &m)) == 0) {
             if (stop_requested) goto out;
-            if (rtd_ls_wall_s() - since > watchdog) {
-                fprintf(stderr, "rtd-sim: lockstep: the controller has not sent period %llu's tick for %g s (wall time)\n",
-                        (unsigned long long)period, watchdog);
+            if (overdue(since, watchdog, period, "sent its tick")) {
                 status = RTD_LS_EXIT_PEER;
                 goto out;
             }
@@ -314,9 +322,7 @@ static int run_clocked(const char *clock, double watchdog, double duration, doub
         since = rtd_ls_wall_s();
         for (drain(); !frames_in(&m) && n_pend < MAX_PENDING; drain()) {
             if (stop_requested) goto out;
-            if (rtd_ls_wall_s() - since > watchdog) {
-                fprintf(stderr, "rtd-sim: lockstep: period %llu: the controller's frames did not arrive within %g s\n",
-                        (unsigned long long)period, watchdog);
+            if (overdue(since, watchdog, period, "let the frames its tick counts arrive")) {
                 status = RTD_LS_EXIT_PEER;
                 goto out;
             }
