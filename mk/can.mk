@@ -6,6 +6,10 @@
 #
 #   make test-can    all of it (one step of `make test`)
 #   make dbc         build/can/mit-example.dbc, the DBC of an example joint table
+#   make bench-can   what a system call, a frame pair and a control period's exchange cost on
+#                    vcan, and the system calls per period (tools/bench-can; a report, no
+#                    thresholds): through tools/vcan-run, so RTD_VCAN_MODE=uml|vm|direct picks
+#                    where; RTD_BENCH_STRACE=1 adds a run under strace -c -f
 
 CAN_OBJ := $(B)/obj/src/linux/can.o
 CAN_LIB := $(B)/librtd-can.a
@@ -55,8 +59,18 @@ build/can/mit-example.dbc: tools/rtd-dbc include/rtd/mit.h
 	@mkdir -p $(dir $@)
 	$(PYTHON) tools/rtd-dbc $(CAN_EXAMPLE_JOINTS) -o $@
 
-.PHONY: dbc test-can
+.PHONY: dbc test-can bench-can
 dbc: build/can/mit-example.dbc
+
+CAN_BENCH := $(B)/bench/bench-can
+$(CAN_BENCH): tools/bench-can/bench-can.c $$(CTL_HOST_LIB) $(CAN_LIB) $(LIB)
+	@mkdir -p $(dir $@)
+	@echo '  LD      $@'
+	$(Q)$(CC) $(APP_CFLAGS) $< $(CTL_HOST_LIB) $(CAN_LIB) $(LIB) -o $@ $(LDLIBS)
+
+bench-can: $(CAN_BENCH)
+	@$(if $(filter 1,$(RTD_BENCH_STRACE)),tools/ensure-deps strace)
+	@tools/vcan-run --exec tools/bench-can/inside.sh $(CAN_BENCH) $(BENCH_CAN_ARGS)
 
 # Host seam tests, then the vcan tests (both plain and under the sanitizers) (namespace or VM), then the DBC checks of the vcan
 # run's candump log. Each part writes its counts into build/test-results/.

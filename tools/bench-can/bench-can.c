@@ -1,0 +1,188 @@
+/*
+ * bench-can - what the CAN path costs on this kernel (real vcan0 and vcan1: run it through
+ * tools/vcan-run, `make bench-can`). A report, never a test.
+ *
+ *   null     one getppid(): the price of entering the kernel at all
+ *   pair     one send() of a classic frame on vcan0 and its recv() on a second socket
+ *   period   one control period of the MIT exchange, 4 joints on 2 buses: the host (rtd-ctl's
+ *            transport, rtd/mit_transport.h) sends a command per joint, the drives (rtd/can.h)
+ *            read them and answer in one rtd_can_send, the host's receive drains its buses
+ *
+ * The period's system calls are counted through the transport's seam (every call rtd_can makes
+ * goes through rtd_can_ops_t), per side and per kind; the host's side is what rtd-ctl pays.
+ *
+ * usage: bench-can [PERIODS]   (default 20000; the null and pair loops run 10 times as many)
+ */
+#define _GNU_SOURCE
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <linux/can.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <sys/socket.h>
+
+#include "rtd/can.h"
+#include "rtd/mit.h"
+#include "rtd/mit_transport.h"
+
+static int64_t now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+/* ------------------------------------------------------------------ the counting seam */
+
+typedef struct {
+    long send, sendmmsg, recvmsg, recvmmsg;
+} counts_t;
+
+static counts_t *cnt(void *c)
+{
+    return c;
+}
+static ssize_t c_send(void *c, int fd, const void *buf, size_t len, int flags)
+{
+    cnt(c)->send++;
+    return rtd_can_sys_ops.send(NULL, fd, buf, len, flags);
+}
+static ssize_t c_recvmsg(void *c, int fd, struct msghdr *m, int flags)
+{
+    cnt(c)->recvmsg++;
+    return rtd_can_sys_ops.recvmsg(NULL, fd, m, flags);
+}
+
+static rtd_can_ops_t counting_ops(void)
+{
+    rtd_can_ops_t o = rtd_can_sys_ops;
+    o.send = c_send;
+    o.recvmsg = c_recvmsg;
+    return o;
+}
+
+static long total(const counts_t *k)
+{
+    return k->send + k->sendmmsg + k->recvmsg + k->recvmmsg;
+}
+
+/* ------------------------------------------------------------------------- the loops */
+
+static void bench_null(long n)
+{
+    const int64_t t0 = now_ns();
+    for (long i = 0; i < n; i++) (void)getppid();
+    printf("null     getppid                       %8.0f ns\n", (double)(now_ns() - t0) / (double)n);
+}
+
+static int raw_socket(int ifindex)
+{
+    const int s = socket(PF_CAN, SOCK_RAW, CAN_RAW);
+    struct sockaddr_can a;
+    memset(&a, 0, sizeof a);
+    a.can_family = AF_CAN;
+    a.can_ifindex = ifindex;
+    if (s < 0 || bind(s, (struct sockaddr *)&a, sizeof a) < 0) {
+        perror("bench-can: CAN_RAW socket on vcan0");
+        exit(2);
+    }
+    return s;
+}
+
+static void bench_pair(long n)
+{
+    const int ifindex = (int)if_nametoindex("vcan0");
+    const int tx = raw_socket(ifindex), rx = raw_socket(ifindex);
+    struct can_frame f = { .can_id = 0x123, .len = 8 }, g;
+    const int64_t t0 = now_ns();
+    for (long i = 0; i < n; i++) {
+        f.data[0] = (uint8_t)i;
+        if (send(tx, &f, sizeof f, 0) != (ssize_t)sizeof f || recv(rx, &g, sizeof g, 0) != (ssize_t)sizeof g) {
+            perror("bench-can: pair");
+            exit(1);
+        }
+    }
+    printf("pair     send + recv of one frame      %8.0f ns\n", (double)(now_ns() - t0) / (double)n);
+    close(tx);
+    close(rx);
+}
+
+#define NJ 4
+
+static void bench_period(long periods)
+{
+    const rtd_mit_range_t r = RTD_MIT_RANGE_AK80_9;
+    const rtd_can_ops_t ops = counting_ops();
+    counts_t kh = { 0 }, kd = { 0 };
+    static rtd_mit_transport_t host;
+    static rtd_can_t drives;
+    memset(&host, 0, sizeof host);
+    const rtd_mit_joint_t j[NJ] = {
+        { .can_id = 1, .reply_id = 0, .bus = 0, .reply_len = 8, .sign = 1, .range = r },
+        { .can_id = 2, .reply_id = 0, .bus = 0, .reply_len = 8, .sign = 1, .range = r },
+        { .can_id = 3, .reply_id = 0, .bus = 1, .reply_len = 6, .sign = 1, .range = r },
+        { .can_id = 4, .reply_id = 0x10, .bus = 1, .reply_len = 6, .sign = 1, .range = r },
+    };
+    memcpy(host.joints, j, sizeof j);
+    host.n = NJ;
+    host.ifnames[0] = "vcan0";
+    host.ifnames[1] = "vcan1";
+    host.n_bus = 2;
+    host.ops = &ops;
+    host.ops_ctx = &kh;
+    const rtd_transport_t tr = rtd_mit_transport(&host);
+    const rtd_can_bus_cfg_t cfg[2] = { { .ifname = "vcan0", .rx_ids = { 1, 2 }, .n_rx_ids = 2 },
+                                       { .ifname = "vcan1", .rx_ids = { 3, 4 }, .n_rx_ids = 2 } };
+    if (tr.ops->open(tr.self) != RTD_OK || rtd_can_open(&drives, cfg, 2, &ops, &kd) != RTD_OK) {
+        fprintf(stderr, "bench-can: cannot open vcan0 and vcan1\n");
+        exit(2);
+    }
+    rtd_ctl_cmd_t cmd[NJ];
+    memset(cmd, 0, sizeof cmd);
+    for (int i = 0; i < NJ; i++) cmd[i].kind = RTD_CMD_SET;
+    rtd_can_frame_t rep[NJ], in[64];
+    for (int i = 0; i < NJ; i++) rtd_mit_pack_reply(&j[i], rtd_zero(), rtd_zero(), rtd_zero(), 30, 0, &rep[i]);
+    rtd_ctl_fb_t fb[NJ];
+    memset(fb, 0, sizeof fb);
+    long lost = 0;
+    uint32_t seq0 = 0;
+    const int64_t t0 = now_ns();
+    for (long p = 0; p < periods; p++) {
+        lost += tr.ops->send(tr.self, cmd, NJ);
+        int n = 0;
+        for (int w = 0; w < 100000 && n < NJ; w++) n += rtd_can_recv(&drives, in + n, 64 - n);
+        lost += NJ - n;
+        lost += NJ - rtd_can_send(&drives, rep, NJ, NULL);
+        rtd_bus_status_t st = { 0 };
+        tr.ops->receive(tr.self, fb, NJ, &st);
+    }
+    const double ns = (double)(now_ns() - t0) / (double)periods;
+    for (int i = 0; i < NJ; i++) seq0 += fb[i].seq;
+    lost += (long)NJ * periods - (long)seq0; /* replies the host did not take */
+    printf("period   4 commands + 4 replies        %8.0f ns   (%ld frames lost)\n", ns, lost);
+    const double P = (double)periods;
+    printf("calls per period  host: %.2f (send %.2f, sendmmsg %.2f, recvmsg %.2f, recvmmsg %.2f)\n", (double)total(&kh) / P,
+           (double)kh.send / P, (double)kh.sendmmsg / P, (double)kh.recvmsg / P, (double)kh.recvmmsg / P);
+    printf("                drives: %.2f (send %.2f, sendmmsg %.2f, recvmsg %.2f, recvmmsg %.2f)\n", (double)total(&kd) / P,
+           (double)kd.send / P, (double)kd.sendmmsg / P, (double)kd.recvmsg / P, (double)kd.recvmmsg / P);
+    tr.ops->close(tr.self);
+    rtd_can_close(&drives);
+}
+
+int main(int argc, char **argv)
+{
+    const long periods = argc > 1 ? atol(argv[1]) : 20000;
+    if (periods <= 0) {
+        fprintf(stderr, "usage: bench-can [PERIODS]\n");
+        return 2;
+    }
+    printf("bench-can: %ld periods\n", periods);
+    bench_null(10 * periods);
+    bench_pair(10 * periods);
+    bench_period(periods);
+    return 0;
+}
