@@ -20,6 +20,12 @@
  *   EPERM, EACCES -> RTD_E_CAN_PERM  EINVAL, EMSGSIZE -> RTD_E_CAN_FRAME
  *   EMFILE, ENFILE, ENOMEM -> RTD_E_CAN_RESOURCE         anything else -> RTD_E_CAN_IO
  *
+ * System calls: a batch per bus. rtd_can_recv reads up to RTD_CAN_BATCH frames per recvmmsg,
+ * each with its own timestamp and drop count; rtd_can_send gives each bus its frames in one
+ * sendmmsg (RTD_CAN_BATCH at a time), in their order within the bus; the order between buses
+ * is not kept (they are separate sockets on separate interfaces). A period of rtd-ctl costs one
+ * call per bus each way, where a frame per call cost one per frame plus an empty read per bus.
+ *
  * The paths of a failed send (rtd_can_send), per frame, never blocking, never retrying (the
  * next period's command supersedes a lost one):
  *   ENOBUFS  (transmit queue full; on a real bus usually: nothing acknowledges, drives off)
@@ -34,8 +40,8 @@
  * Other buses are never affected by one bus's failure.
  *
  * The seam: every system call goes through an rtd_can_ops_t. rtd_can_sys_ops makes the real
- * calls; tests wrap it to inject faults (ENOBUFS on the n-th send, a failure at each step of
- * open in turn) while the rest still runs on real vcan sockets.
+ * calls; tests wrap it to inject faults (ENOBUFS on the n-th frame sent, a failure at each step
+ * of open in turn) while the rest still runs on real vcan sockets.
  */
 #ifndef RTD_CAN_H
 #define RTD_CAN_H
@@ -51,16 +57,21 @@
 
 #define RTD_CAN_MAX_RX_IDS 32 /* kernel filter entries per bus */
 #define RTD_CAN_IFNAME_MAX 16 /* IFNAMSIZ, with the terminating zero */
+#define RTD_CAN_BATCH 16      /* frames per recvmmsg and per sendmmsg */
+
+struct mmsghdr; /* <sys/socket.h> declares it with _GNU_SOURCE; the seam needs only the pointer */
 
 /* The system calls the transport makes; ctx is rtd_can_t.ops_ctx. Each returns what the
- * system call returns and sets errno as it does. */
+ * system call returns and sets errno as it does: sendmmsg and recvmmsg the number of messages
+ * done, and -1 only when the first one failed (an error after that shows on the next call),
+ * msg_len of each done message its bytes. recvmmsg is called without a timeout. */
 typedef struct {
     int (*socket)(void *ctx, int domain, int type, int protocol);
     int (*setsockopt)(void *ctx, int fd, int level, int name, const void *val, socklen_t len);
     int (*ifindex)(void *ctx, int fd, const char *ifname); /* ioctl SIOCGIFINDEX: index or -1 */
     int (*bind)(void *ctx, int fd, const struct sockaddr *addr, socklen_t len);
-    ssize_t (*send)(void *ctx, int fd, const void *buf, size_t len, int flags);
-    ssize_t (*recvmsg)(void *ctx, int fd, struct msghdr *msg, int flags);
+    int (*sendmmsg)(void *ctx, int fd, struct mmsghdr *msgs, unsigned int vlen, int flags);
+    int (*recvmmsg)(void *ctx, int fd, struct mmsghdr *msgs, unsigned int vlen, int flags);
     int (*close)(void *ctx, int fd);
 } rtd_can_ops_t;
 
@@ -86,7 +97,7 @@ typedef struct {
     uint32_t rx_restarted;    /* CAN_ERR_RESTARTED */
     uint32_t rx_kernel_drops; /* the kernel's SO_RXQ_OVFL count: frames lost for a full queue */
     uint32_t rx_bad;          /* reads that were not one classic frame (truncated, wrong size) */
-    uint32_t rx_fail;         /* recvmsg failures other than EAGAIN */
+    uint32_t rx_fail;         /* receive failures other than EAGAIN */
     uint32_t tx_frames;       /* frames sent */
     uint32_t tx_no_buffer;    /* ENOBUFS */
     uint32_t tx_again;        /* EAGAIN */
@@ -116,9 +127,10 @@ typedef struct {
     int failed_bus;         /* after a failed open: the bus that failed, else -1 */
     const rtd_can_ops_t *ops;
     void *ops_ctx;
-    /* receive buffers: one struct can_frame and the control messages of one frame */
-    _Alignas(8) unsigned char rx_buf[16];
-    _Alignas(8) unsigned char cmsg_buf[128];
+    /* a batch's buffers: struct can_frame each, and each received frame's control messages */
+    _Alignas(8) unsigned char rx_buf[RTD_CAN_BATCH][16];
+    _Alignas(8) unsigned char cmsg_buf[RTD_CAN_BATCH][64];
+    _Alignas(8) unsigned char tx_buf[RTD_CAN_BATCH][16];
 } rtd_can_t;
 
 /* Open n_bus buses (1..RTD_CAN_MAX_BUSES), bus b on cfg[b].ifname. ops NULL means
@@ -137,14 +149,19 @@ RTD_MUST_USE rtd_err_t rtd_can_open_mit(rtd_can_t *can, const char *const ifname
 /* Drain every bus without blocking: reads frames, bus 0 first, until each bus has nothing left
  * or max frames were read (the rest wait for the next call). Data frames and error frames both
  * go to out[] (error frames with RTD_CAN_FLAG_ERR; they also update state and counters), each
- * with its bus index and kernel timestamp. Returns the number of frames written. A read
- * failure other than EAGAIN stops that bus for this call (last_err, rx_fail). O(frames). */
+ * with its bus index and kernel timestamp. Returns the number of frames written: fewer than
+ * max only when every bus had nothing left or stopped (so a caller need not call again to
+ * learn that the buses are empty). A read failure other than EAGAIN stops that bus for this
+ * call (last_err, rx_fail); one that follows frames of the same batch shows on the next call.
+ * Reads that are not one classic frame are skipped (rx_bad), at most max of them per bus and
+ * call. O(frames), one system call per RTD_CAN_BATCH frames and bus. */
 int rtd_can_recv(rtd_can_t *can, rtd_can_frame_t *out, int max);
 
 /* Send n frames, each on frames[i].bus, without blocking; status[i] (may be NULL) receives
  * RTD_OK or the frame's error (the paths are at the top of this header; a frame for a bus that
  * is not open or with len > 8 gets RTD_E_ARG / RTD_E_CAN_FRAME without a system call). Returns
- * the number of frames sent. O(n). */
+ * the number of frames sent. O(n x buses), one system call per RTD_CAN_BATCH frames and bus
+ * (one more after a failure within a batch). */
 int rtd_can_send(rtd_can_t *can, const rtd_can_frame_t *frames, int n, rtd_err_t *status);
 
 /* Close every socket (idempotent). */

@@ -14,10 +14,11 @@
 
 #include "rtd/can.h"
 
-_Static_assert(sizeof(struct can_frame) <= sizeof(((rtd_can_t *)0)->rx_buf), "rx_buf holds a can_frame");
+_Static_assert(sizeof(struct can_frame) == sizeof(((rtd_can_t *)0)->rx_buf[0]), "rx_buf holds can_frames");
+_Static_assert(sizeof(struct can_frame) == sizeof(((rtd_can_t *)0)->tx_buf[0]), "tx_buf holds can_frames");
 _Static_assert(CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(uint32_t)) <=
-                   sizeof(((rtd_can_t *)0)->cmsg_buf),
-               "cmsg_buf holds a timestamp and a drop count");
+                   sizeof(((rtd_can_t *)0)->cmsg_buf[0]),
+               "cmsg_buf holds a timestamp and a drop count per frame");
 _Static_assert(RTD_CAN_IFNAME_MAX == IFNAMSIZ, "interface name size");
 
 /* ------------------------------------------------------------------------- the real calls */
@@ -48,15 +49,15 @@ static int sys_bind(void *ctx, int fd, const struct sockaddr *addr, socklen_t le
     (void)ctx;
     return bind(fd, addr, len);
 }
-static ssize_t sys_send(void *ctx, int fd, const void *buf, size_t len, int flags)
+static int sys_sendmmsg(void *ctx, int fd, struct mmsghdr *msgs, unsigned int vlen, int flags)
 {
     (void)ctx;
-    return send(fd, buf, len, flags);
+    return sendmmsg(fd, msgs, vlen, flags);
 }
-static ssize_t sys_recvmsg(void *ctx, int fd, struct msghdr *msg, int flags)
+static int sys_recvmmsg(void *ctx, int fd, struct mmsghdr *msgs, unsigned int vlen, int flags)
 {
     (void)ctx;
-    return recvmsg(fd, msg, flags);
+    return recvmmsg(fd, msgs, vlen, flags, NULL);
 }
 static int sys_close(void *ctx, int fd)
 {
@@ -64,8 +65,8 @@ static int sys_close(void *ctx, int fd)
     return close(fd);
 }
 
-const rtd_can_ops_t rtd_can_sys_ops = { sys_socket, sys_setsockopt, sys_ifindex, sys_bind,
-                                        sys_send,   sys_recvmsg,    sys_close };
+const rtd_can_ops_t rtd_can_sys_ops = { sys_socket,   sys_setsockopt, sys_ifindex, sys_bind,
+                                        sys_sendmmsg, sys_recvmmsg,   sys_close };
 
 /* ---------------------------------------------------------------------------------- helpers */
 
@@ -268,44 +269,17 @@ static void note_error_frame(rtd_can_bus_t *b, const struct can_frame *cf)
     }
 }
 
-/* One read from bus b: 1 frame written, 0 nothing left, -1 stop this bus. */
-static int recv_one(rtd_can_t *can, const int bi, rtd_can_frame_t *out)
+/* One received message of bus b into out: 1 a frame written, 0 a bad read (skipped). */
+static int take_frame(rtd_can_bus_t *b, const int bi, struct mmsghdr *m, rtd_can_frame_t *out)
 {
-    rtd_can_bus_t *const b = &can->bus[bi];
-    struct iovec iov = { .iov_base = can->rx_buf, .iov_len = sizeof(struct can_frame) };
-    struct msghdr msg;
-    memset(&msg, 0, sizeof msg);
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = can->cmsg_buf;
-    msg.msg_controllen = sizeof can->cmsg_buf;
-    for (;;) {
-        const ssize_t n = can->ops->recvmsg(can->ops_ctx, b->fd, &msg, MSG_DONTWAIT);
-        if (n < 0) {
-            const int e = errno;
-            if (e == EAGAIN || e == EWOULDBLOCK) {
-                return 0;
-            }
-            if (e == EINTR) {
-                continue;
-            }
-            b->last_err = rtd_can_errno(e);
-            if (e == ENETDOWN) {
-                b->state = RTD_CAN_STATE_DOWN;
-            }
-            bump(&b->diag.rx_fail);
-            return -1;
-        }
-        if ((size_t)n != sizeof(struct can_frame) || (msg.msg_flags & MSG_TRUNC)) {
-            bump(&b->diag.rx_bad);
-            return 2; /* skip it, read on */
-        }
-        break;
+    if (m->msg_len != sizeof(struct can_frame) || (m->msg_hdr.msg_flags & MSG_TRUNC)) {
+        bump(&b->diag.rx_bad);
+        return 0;
     }
     struct can_frame cf;
-    memcpy(&cf, can->rx_buf, sizeof cf);
+    memcpy(&cf, m->msg_hdr.msg_iov[0].iov_base, sizeof cf);
     out->timestamp_ns = 0;
-    for (struct cmsghdr *c = CMSG_FIRSTHDR(&msg); c != NULL; c = CMSG_NXTHDR(&msg, c)) {
+    for (struct cmsghdr *c = CMSG_FIRSTHDR(&m->msg_hdr); c != NULL; c = CMSG_NXTHDR(&m->msg_hdr, c)) {
         if (c->cmsg_level != SOL_SOCKET) {
             continue;
         }
@@ -340,21 +314,59 @@ static int recv_one(rtd_can_t *can, const int bi, rtd_can_frame_t *out)
     return 1;
 }
 
+/* Drain bus bi into out[0..max): frames written. Reads RTD_CAN_BATCH messages a call; a batch
+ * that comes back short means the queue was empty, so draining costs no extra empty read. */
+static int recv_bus(rtd_can_t *can, const int bi, rtd_can_frame_t *out, const int max)
+{
+    rtd_can_bus_t *const b = &can->bus[bi];
+    struct mmsghdr m[RTD_CAN_BATCH];
+    struct iovec iov[RTD_CAN_BATCH];
+    int got = 0;
+    int taken = 0; /* messages read, bad ones included: at most 2 max */
+    while (got < max && taken < 2 * max) {
+        int want = max - got < 2 * max - taken ? max - got : 2 * max - taken;
+        want = want < RTD_CAN_BATCH ? want : RTD_CAN_BATCH;
+        memset(m, 0, sizeof m[0] * (size_t)want);
+        for (int k = 0; k < want; k++) {
+            iov[k].iov_base = can->rx_buf[k];
+            iov[k].iov_len = sizeof(struct can_frame);
+            m[k].msg_hdr.msg_iov = &iov[k];
+            m[k].msg_hdr.msg_iovlen = 1;
+            m[k].msg_hdr.msg_control = can->cmsg_buf[k];
+            m[k].msg_hdr.msg_controllen = sizeof can->cmsg_buf[k];
+        }
+        const int r = can->ops->recvmmsg(can->ops_ctx, b->fd, m, (unsigned int)want, MSG_DONTWAIT);
+        if (r < 0) {
+            const int e = errno;
+            if (e == EINTR) {
+                continue;
+            }
+            if (e != EAGAIN && e != EWOULDBLOCK) {
+                b->last_err = rtd_can_errno(e);
+                if (e == ENETDOWN) {
+                    b->state = RTD_CAN_STATE_DOWN;
+                }
+                bump(&b->diag.rx_fail);
+            }
+            break;
+        }
+        for (int k = 0; k < r && k < want; k++) {
+            got += take_frame(b, bi, &m[k], &out[got]);
+        }
+        taken += r;
+        if (r < want) {
+            break; /* nothing left */
+        }
+    }
+    return got;
+}
+
 int rtd_can_recv(rtd_can_t *can, rtd_can_frame_t *out, const int max)
 {
     int got = 0;
     for (int bi = 0; bi < can->n_bus && got < max; bi++) {
-        if (can->bus[bi].fd < 0) {
-            continue;
-        }
-        /* Bounded: at most max reads that return a frame, plus as many skipped bad reads. */
-        for (int tries = 0; got < max && tries < 2 * max; tries++) {
-            const int r = recv_one(can, bi, &out[got]);
-            if (r == 1) {
-                got++;
-            } else if (r <= 0) {
-                break;
-            }
+        if (can->bus[bi].fd >= 0) {
+            got += recv_bus(can, bi, out + got, max - got);
         }
     }
     return got;
@@ -362,68 +374,133 @@ int rtd_can_recv(rtd_can_t *can, rtd_can_frame_t *out, const int max)
 
 /* -------------------------------------------------------------------------------------- send */
 
-int rtd_can_send(rtd_can_t *can, const rtd_can_frame_t *frames, const int n, rtd_err_t *status)
+static void set_status(rtd_err_t *status, const int i, const rtd_err_t e)
 {
-    /* A bus whose send failed with ENOBUFS, EAGAIN or ENETDOWN in this batch is skipped. */
-    rtd_err_t blocked[RTD_CAN_MAX_BUSES] = { RTD_OK };
+    if (status != NULL) {
+        status[i] = e;
+    }
+}
+
+/* A frame the kernel refused with err: its status and counters; returns the error that blocks
+ * the rest of the bus in this batch (ENOBUFS, EAGAIN, ENETDOWN), else RTD_OK. */
+static rtd_err_t refused(rtd_can_bus_t *b, const int err, rtd_err_t *e)
+{
+    *e = rtd_can_errno(err);
+    b->last_err = *e;
+    if (err == ENOBUFS) {
+        bump(&b->diag.tx_no_buffer);
+        return *e;
+    }
+    if (err == EAGAIN || err == EWOULDBLOCK) {
+        bump(&b->diag.tx_again);
+        return *e;
+    }
+    if (err == ENETDOWN) {
+        bump(&b->diag.tx_down);
+        b->state = RTD_CAN_STATE_DOWN;
+        return *e;
+    }
+    bump(&b->diag.tx_other);
+    return RTD_OK;
+}
+
+/* The k frames frames[idx[0..k)] of bus b (in can->tx_buf) out in as few sendmmsg calls as the
+ * kernel allows; statuses set; returns the frames sent. *blocked: the bus's blocking error. */
+static int send_run(rtd_can_t *can, rtd_can_bus_t *b, const int *idx, const int k, rtd_err_t *blocked,
+                    rtd_err_t *status)
+{
+    struct mmsghdr m[RTD_CAN_BATCH];
+    struct iovec iov[RTD_CAN_BATCH];
+    memset(m, 0, sizeof m[0] * (size_t)k);
+    for (int j = 0; j < k; j++) {
+        iov[j].iov_base = can->tx_buf[j];
+        iov[j].iov_len = sizeof(struct can_frame);
+        m[j].msg_hdr.msg_iov = &iov[j];
+        m[j].msg_hdr.msg_iovlen = 1;
+    }
     int sent = 0;
-    for (int i = 0; i < n; i++) {
-        const rtd_can_frame_t *const f = &frames[i];
-        rtd_err_t e = RTD_OK;
-        if (f->bus >= can->n_bus || can->bus[f->bus].fd < 0) {
-            e = RTD_E_ARG;
-        } else if (f->len > CAN_MAX_DLEN || ((f->flags & RTD_CAN_FLAG_EFF) ? f->id > CAN_EFF_MASK : f->id > CAN_SFF_MASK)) {
-            e = RTD_E_CAN_FRAME;
-            bump(&can->bus[f->bus].diag.tx_other);
-        } else if (blocked[f->bus] != RTD_OK) {
-            e = blocked[f->bus];
-            bump(&can->bus[f->bus].diag.tx_skipped);
-        } else {
-            rtd_can_bus_t *const b = &can->bus[f->bus];
-            struct can_frame cf;
-            memset(&cf, 0, sizeof cf);
-            cf.can_id = f->id | ((f->flags & RTD_CAN_FLAG_EFF) ? CAN_EFF_FLAG : 0u) |
-                        ((f->flags & RTD_CAN_FLAG_RTR) ? CAN_RTR_FLAG : 0u) |
-                        ((f->flags & RTD_CAN_FLAG_ERR) ? CAN_ERR_FLAG : 0u);
-            cf.len = f->len;
-            memcpy(cf.data, f->data, f->len);
-            ssize_t r;
-            do {
-                r = can->ops->send(can->ops_ctx, b->fd, &cf, sizeof cf, MSG_DONTWAIT);
-            } while (r < 0 && errno == EINTR);
-            if (r == (ssize_t)sizeof cf) {
+    int done = 0;
+    while (done < k && *blocked == RTD_OK) {
+        const int r = can->ops->sendmmsg(can->ops_ctx, b->fd, m + done, (unsigned int)(k - done), MSG_DONTWAIT);
+        if (r < 0 && errno == EINTR) {
+            continue;
+        }
+        if (r <= 0) { /* the first frame of the rest failed (0: a kernel that sent nothing, no errno) */
+            rtd_err_t e;
+            *blocked = refused(b, r < 0 ? errno : EIO, &e);
+            set_status(status, idx[done++], e);
+            continue;
+        }
+        for (int j = done; j < done + r && j < k; j++) {
+            if (m[j].msg_len == sizeof(struct can_frame)) {
                 bump(&b->diag.tx_frames);
                 if (b->state == RTD_CAN_STATE_DOWN) {
                     b->state = RTD_CAN_STATE_ACTIVE;
                 }
-            } else if (r >= 0) {
-                e = RTD_E_CAN_IO;
+                set_status(status, idx[j], RTD_OK);
+                sent++;
+            } else { /* a short write */
                 bump(&b->diag.tx_other);
-            } else {
-                const int err = errno;
-                e = rtd_can_errno(err);
-                if (err == ENOBUFS) {
-                    bump(&b->diag.tx_no_buffer);
-                    blocked[f->bus] = e;
-                } else if (err == EAGAIN || err == EWOULDBLOCK) {
-                    bump(&b->diag.tx_again);
-                    blocked[f->bus] = e;
-                } else if (err == ENETDOWN) {
-                    bump(&b->diag.tx_down);
-                    b->state = RTD_CAN_STATE_DOWN;
-                    blocked[f->bus] = e;
-                } else {
+                b->last_err = RTD_E_CAN_IO;
+                set_status(status, idx[j], RTD_E_CAN_IO);
+            }
+        }
+        done += r;
+    }
+    for (; done < k; done++) { /* after ENOBUFS, EAGAIN or ENETDOWN: not attempted */
+        bump(&b->diag.tx_skipped);
+        set_status(status, idx[done], *blocked);
+    }
+    return sent;
+}
+
+int rtd_can_send(rtd_can_t *can, const rtd_can_frame_t *frames, const int n, rtd_err_t *status)
+{
+    int sent = 0;
+    for (int i = 0; i < n; i++) { /* frames for no open bus never reach a bus's pass below */
+        if (frames[i].bus >= can->n_bus || can->bus[frames[i].bus].fd < 0) {
+            set_status(status, i, RTD_E_ARG);
+        }
+    }
+    /* Bus by bus, each bus's frames in their order, RTD_CAN_BATCH a system call. A bus whose
+     * send failed with ENOBUFS, EAGAIN or ENETDOWN is skipped for the rest of this batch. */
+    int idx[RTD_CAN_BATCH];
+    for (int bi = 0; bi < can->n_bus; bi++) {
+        rtd_can_bus_t *const b = &can->bus[bi];
+        if (b->fd < 0) {
+            continue;
+        }
+        rtd_err_t blocked = RTD_OK;
+        int i = 0;
+        while (i < n) {
+            int k = 0;
+            for (; i < n && k < RTD_CAN_BATCH; i++) {
+                const rtd_can_frame_t *const f = &frames[i];
+                if (f->bus != bi) {
+                    continue;
+                }
+                if (f->len > CAN_MAX_DLEN || ((f->flags & RTD_CAN_FLAG_EFF) ? f->id > CAN_EFF_MASK : f->id > CAN_SFF_MASK)) {
                     bump(&b->diag.tx_other);
+                    set_status(status, i, RTD_E_CAN_FRAME);
+                } else if (blocked != RTD_OK) {
+                    bump(&b->diag.tx_skipped);
+                    set_status(status, i, blocked);
+                } else {
+                    struct can_frame cf;
+                    memset(&cf, 0, sizeof cf);
+                    cf.can_id = f->id | ((f->flags & RTD_CAN_FLAG_EFF) ? CAN_EFF_FLAG : 0u) |
+                                ((f->flags & RTD_CAN_FLAG_RTR) ? CAN_RTR_FLAG : 0u) |
+                                ((f->flags & RTD_CAN_FLAG_ERR) ? CAN_ERR_FLAG : 0u);
+                    cf.len = f->len;
+                    memcpy(cf.data, f->data, f->len);
+                    memcpy(can->tx_buf[k], &cf, sizeof cf);
+                    idx[k++] = i;
                 }
             }
-            if (e != RTD_OK) {
-                b->last_err = e;
+            if (k > 0) {
+                sent += send_run(can, b, idx, k, &blocked, status);
             }
         }
-        if (status != NULL) {
-            status[i] = e;
-        }
-        sent += e == RTD_OK;
     }
     return sent;
 }

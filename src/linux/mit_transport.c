@@ -63,7 +63,8 @@ static void mt_receive(void *self, rtd_ctl_fb_t *fb, const int n, rtd_bus_status
     rtd_mit_transport_t *t = self;
     int budget = t->rx_budget;
     while (budget > 0) {
-        const int got = rtd_can_recv(&t->can, t->rx, budget < RTD_MIT_RX_BATCH ? budget : RTD_MIT_RX_BATCH);
+        const int ask = budget < RTD_MIT_RX_BATCH ? budget : RTD_MIT_RX_BATCH;
+        const int got = rtd_can_recv(&t->can, t->rx, ask);
         if (got <= 0) {
             break;
         }
@@ -71,6 +72,9 @@ static void mt_receive(void *self, rtd_ctl_fb_t *fb, const int n, rtd_bus_status
         const int64_t now = mt_stamp(self);
         for (int k = 0; k < got; k++) {
             (void)rtd_mit_transport_take(t, &t->rx[k], fb, n, now);
+        }
+        if (got < ask) {
+            break; /* every bus had nothing left: asking again would cost an empty read per bus */
         }
     }
     if (budget <= 0) {

@@ -1,8 +1,9 @@
 /*
  * The SocketCAN transport's logic through its seam, on any host (no CAN needed): errno mapping,
  * a failure injected at each system call of open in turn, every send failure path, error
- * frames, timestamps and drop counts on receive. tests/vcan/ runs the same transport on real
- * vcan sockets.
+ * frames, timestamps and drop counts on receive, and the batches (sendmmsg and recvmmsg: a
+ * partial send, a failure in the middle of a batch, mixed frames in one read). tests/vcan/ runs
+ * the same transport on real vcan sockets.
  */
 #define _GNU_SOURCE
 #include <errno.h>
@@ -25,19 +26,26 @@
 typedef struct {
     int next_fd;
     int open_fds;     /* sockets open now */
-    int calls;        /* system calls so far */
-    int fail_at;      /* the call number that fails (-1 none) */
+    int calls;        /* set-up system calls so far */
+    int fail_at;      /* the set-up call number that fails (-1 none) */
     int fail_errno;
-    int send_calls;
-    int send_fail_at; /* send call number that fails (-1 none) */
+    /* sendmmsg: messages count across calls (on send_fail_fd only, when it is >= 0) */
+    int send_calls;   /* sendmmsg calls */
+    int send_msgs;    /* messages the kernel took or refused */
+    int send_fd_msgs; /* of those, on send_fail_fd */
+    int send_fail_fd; /* -1: any */
+    int send_fail_at; /* message number that fails (-1 none) */
     int send_errno;
-    int send_short;   /* send returns fewer bytes */
+    int send_partial; /* > 0: at most this many messages per call, without an error */
+    int send_short;   /* each message is sent short */
     struct can_frame sent[MAX_Q];
     int sent_fd[MAX_Q];
     int n_sent;
     /* receive queue: frames with the fd they arrive on, or an errno to return */
     struct { int fd; struct can_frame cf; int err; int64_t ts_ns; int drops; int size; } q[MAX_Q];
     int nq, qi;
+    int recv_calls;
+    int recv_max_vlen;
     int setsockopt_names[32];
     int n_setsockopt;
 } fake_t;
@@ -79,36 +87,44 @@ static int f_bind(void *c, int fd, const struct sockaddr *a, socklen_t len)
     (void)fd, (void)a, (void)len;
     return step(c);
 }
-static ssize_t f_send(void *c, int fd, const void *buf, size_t len, int flags)
+/* The kernel's sendmmsg: messages in order until one fails; -1 with errno when the first fails,
+ * else the number done (the failing one is then first in the caller's next call). */
+static int f_sendmmsg(void *c, int fd, struct mmsghdr *m, unsigned int vlen, int flags)
 {
     fake_t *f = c;
     assert_true(flags & MSG_DONTWAIT);
-    assert_int_equal(len, sizeof(struct can_frame));
-    if (f->send_calls++ == f->send_fail_at) {
-        errno = f->send_errno;
-        return -1;
+    assert_true(vlen >= 1 && vlen <= RTD_CAN_BATCH);
+    f->send_calls++;
+    int done = 0;
+    for (unsigned int k = 0; k < vlen; k++) {
+        if (f->send_partial > 0 && done == f->send_partial) break;
+        assert_int_equal(m[k].msg_hdr.msg_iovlen, 1);
+        assert_int_equal(m[k].msg_hdr.msg_iov[0].iov_len, sizeof(struct can_frame));
+        const int counted = f->send_fail_fd < 0 || f->send_fail_fd == fd;
+        const int n = f->send_fail_fd < 0 ? f->send_msgs : f->send_fd_msgs;
+        if (counted && n == f->send_fail_at) {
+            if (done > 0) break; /* reported by the next call */
+            f->send_msgs++;
+            f->send_fd_msgs++;
+            errno = f->send_errno;
+            return -1;
+        }
+        f->send_msgs++;
+        f->send_fd_msgs += counted;
+        if (f->n_sent < MAX_Q) {
+            memcpy(&f->sent[f->n_sent], m[k].msg_hdr.msg_iov[0].iov_base, sizeof(struct can_frame));
+            f->sent_fd[f->n_sent++] = fd;
+        }
+        m[k].msg_len = f->send_short ? 5 : (unsigned int)sizeof(struct can_frame);
+        done++;
     }
-    if (f->n_sent < MAX_Q) {
-        memcpy(&f->sent[f->n_sent], buf, sizeof(struct can_frame));
-        f->sent_fd[f->n_sent++] = fd;
-    }
-    return f->send_short ? 5 : (ssize_t)len;
+    return done;
 }
-static ssize_t f_recvmsg(void *c, int fd, struct msghdr *m, int flags)
+/* One message of the queue into m: a timestamp, then the drop count, as the kernel writes them. */
+static void deliver(fake_t *f, const int i, struct mmsghdr *mm)
 {
-    fake_t *f = c;
-    assert_true(flags & MSG_DONTWAIT);
-    if (f->qi >= f->nq || f->q[f->qi].fd != fd) {
-        errno = EAGAIN;
-        return -1;
-    }
-    const int i = f->qi++;
-    if (f->q[i].err) {
-        errno = f->q[i].err;
-        return -1;
-    }
+    struct msghdr *m = &mm->msg_hdr;
     memcpy(m->msg_iov[0].iov_base, &f->q[i].cf, sizeof(struct can_frame));
-    /* control messages: a timestamp, then the drop count */
     char *p = m->msg_control;
     size_t used = 0;
     struct cmsghdr *h = (struct cmsghdr *)(void *)p;
@@ -128,7 +144,31 @@ static ssize_t f_recvmsg(void *c, int fd, struct msghdr *m, int flags)
     assert_true(used <= m->msg_controllen);
     m->msg_controllen = used;
     m->msg_flags = 0;
-    return f->q[i].size ? f->q[i].size : (ssize_t)sizeof(struct can_frame);
+    mm->msg_len = f->q[i].size ? (unsigned int)f->q[i].size : (unsigned int)sizeof(struct can_frame);
+}
+/* The kernel's recvmmsg without waiting: queued messages of this fd up to vlen; an error first
+ * in line fails the call, one after messages waits for the next call. */
+static int f_recvmmsg(void *c, int fd, struct mmsghdr *m, unsigned int vlen, int flags)
+{
+    fake_t *f = c;
+    assert_true(flags & MSG_DONTWAIT);
+    assert_true(vlen >= 1 && vlen <= RTD_CAN_BATCH);
+    f->recv_calls++;
+    if ((int)vlen > f->recv_max_vlen) f->recv_max_vlen = (int)vlen;
+    int done = 0;
+    while (done < (int)vlen && f->qi < f->nq && f->q[f->qi].fd == fd) {
+        if (f->q[f->qi].err) {
+            if (done > 0) break;
+            errno = f->q[f->qi++].err;
+            return -1;
+        }
+        deliver(f, f->qi++, &m[done++]);
+    }
+    if (done == 0) {
+        errno = EAGAIN;
+        return -1;
+    }
+    return done;
 }
 static int f_close(void *c, int fd)
 {
@@ -137,13 +177,14 @@ static int f_close(void *c, int fd)
     f->open_fds--;
     return 0;
 }
-static const rtd_can_ops_t fake_ops = { f_socket, f_setsockopt, f_ifindex, f_bind, f_send, f_recvmsg, f_close };
+static const rtd_can_ops_t fake_ops = { f_socket, f_setsockopt, f_ifindex, f_bind, f_sendmmsg, f_recvmmsg, f_close };
 
 static void fake_init(fake_t *f)
 {
     memset(f, 0, sizeof *f);
     f->next_fd = 10;
     f->fail_at = -1;
+    f->send_fail_fd = -1;
     f->send_fail_at = -1;
 }
 
@@ -281,9 +322,10 @@ static void test_can_send_failure_paths(void **state)
         fake_init(&f);
         rtd_can_t can;
         assert_int_equal(rtd_can_open(&can, two_buses, 2, &fake_ops, &f), RTD_OK);
-        /* bus 0: three frames, bus 1: two, interleaved; the second send (bus 0's first) fails */
+        /* bus 0: three frames, bus 1: two, interleaved; bus 0's first fails */
         const rtd_can_frame_t fr[5] = { frame_on(1, 1), frame_on(0, 2), frame_on(0, 3), frame_on(1, 4), frame_on(0, 5) };
-        f.send_fail_at = 1;
+        f.send_fail_fd = can.bus[0].fd;
+        f.send_fail_at = 0;
         f.send_errno = paths[p].err;
         rtd_err_t st[5];
         const int sent = rtd_can_send(&can, fr, 5, st);
@@ -295,13 +337,15 @@ static void test_can_send_failure_paths(void **state)
             assert_int_equal(st[2], paths[p].code);
             assert_int_equal(st[4], paths[p].code);
             assert_int_equal(sent, 2);
-            assert_int_equal(f.send_calls, 3);
+            assert_int_equal(f.send_msgs, 3);
+            assert_int_equal(f.send_calls, 2); /* one per bus */
             assert_int_equal(b0->diag.tx_skipped, 2);
         } else {
             assert_int_equal(st[2], RTD_OK);
             assert_int_equal(st[4], RTD_OK);
             assert_int_equal(sent, 4);
-            assert_int_equal(f.send_calls, 5);
+            assert_int_equal(f.send_msgs, 5);
+            assert_int_equal(f.send_calls, 3); /* bus 0 again after its refused first frame */
             assert_int_equal(b0->diag.tx_other, 1);
         }
         assert_int_equal(b0->last_err, paths[p].code);
@@ -313,7 +357,9 @@ static void test_can_send_failure_paths(void **state)
         assert_int_equal(b0->state, paths[p].err == ENETDOWN ? RTD_CAN_STATE_DOWN : RTD_CAN_STATE_ACTIVE);
         /* the next batch tries again and recovers */
         f.send_fail_at = -1;
+        f.send_calls = 0;
         assert_int_equal(rtd_can_send(&can, fr, 5, st), 5);
+        assert_int_equal(f.send_calls, 2);
         assert_int_equal(b0->state, RTD_CAN_STATE_ACTIVE);
         rtd_can_close(&can);
     }
@@ -335,17 +381,21 @@ static void test_can_send_builds_kernel_frames(void **state)
     assert_int_equal(st[3], RTD_E_CAN_FRAME);
     assert_int_equal(st[4], RTD_E_ARG);
     assert_int_equal(f.n_sent, 3);
+    assert_int_equal(f.send_calls, 2); /* one per bus: bus 0's frames in their order, then bus 1's */
     assert_int_equal(f.sent[0].can_id, 0x123);
-    assert_int_equal(f.sent[1].can_id, 0x7FF);
+    assert_int_equal(f.sent[1].can_id, 0x1ABCDEF | CAN_EFF_FLAG);
+    assert_int_equal(f.sent[2].can_id, 0x7FF);
     assert_int_equal(f.sent_fd[0], can.bus[0].fd);
-    assert_int_equal(f.sent_fd[1], can.bus[1].fd);
-    assert_int_equal(f.sent[2].can_id, 0x1ABCDEF | CAN_EFF_FLAG);
+    assert_int_equal(f.sent_fd[1], can.bus[0].fd);
+    assert_int_equal(f.sent_fd[2], can.bus[1].fd);
     assert_int_equal(f.sent[0].len, 8);
     assert_memory_equal(f.sent[0].data, fr[0].data, 8);
     /* a short write is an I/O error */
     f.send_short = 1;
     assert_int_equal(rtd_can_send(&can, fr, 1, st), 0);
     assert_int_equal(st[0], RTD_E_CAN_IO);
+    assert_int_equal(can.bus[0].diag.tx_other, 2); /* fr[3]'s length, then the short write */
+    assert_int_equal(can.bus[0].last_err, RTD_E_CAN_IO);
     rtd_can_close(&can);
 }
 

@@ -253,18 +253,26 @@ static void test_vcan_error_frames_are_reported(void **state)
     close_pair(&host, &other);
 }
 
-/* ENOBUFS cannot happen on vcan (no queue limit): injected through the seam around real calls. */
+/* ENOBUFS cannot happen on vcan (no queue limit): injected through the seam around real calls.
+ * Frame fail_at (counted over all calls) fails as the kernel's sendmmsg fails one: the frames
+ * before it in the same call go out, and the call after reports the error. */
 typedef struct {
-    int send_calls, fail_at, err;
+    int frames_tried, fail_at, err;
 } inject_t;
-static ssize_t inject_send(void *c, int fd, const void *buf, size_t len, int flags)
+static int inject_sendmmsg(void *c, int fd, struct mmsghdr *m, unsigned int vlen, int flags)
 {
     inject_t *x = c;
-    if (x->send_calls++ == x->fail_at) {
-        errno = x->err;
-        return -1;
+    if (x->fail_at >= x->frames_tried && x->fail_at < x->frames_tried + (int)vlen) {
+        if (x->fail_at == x->frames_tried) {
+            x->frames_tried++;
+            errno = x->err;
+            return -1;
+        }
+        vlen = (unsigned int)(x->fail_at - x->frames_tried);
     }
-    return rtd_can_sys_ops.send(NULL, fd, buf, len, flags);
+    const int r = rtd_can_sys_ops.sendmmsg(NULL, fd, m, vlen, flags);
+    x->frames_tried += r > 0 ? r : 0;
+    return r;
 }
 
 static void test_vcan_injected_enobufs_drops_and_recovers(void **state)
@@ -273,7 +281,7 @@ static void test_vcan_injected_enobufs_drops_and_recovers(void **state)
     rtd_mit_joint_t j[NJ];
     make_joints(j);
     rtd_can_ops_t ops = rtd_can_sys_ops;
-    ops.send = inject_send;
+    ops.sendmmsg = inject_sendmmsg;
     inject_t x = { 0, 0, ENOBUFS };
     rtd_can_t host, drives;
     assert_int_equal(rtd_can_open_mit(&host, IFACES, 2, j, NJ, &ops, &x), RTD_OK);
@@ -287,7 +295,7 @@ static void test_vcan_injected_enobufs_drops_and_recovers(void **state)
     assert_int_equal(st[1], RTD_E_CAN_TX_FULL);
     assert_int_equal(st[2], RTD_OK);
     assert_int_equal(st[3], RTD_OK);
-    assert_int_equal(x.send_calls, 3);
+    assert_int_equal(x.frames_tried, 3);
     assert_int_equal(host.bus[0].diag.tx_no_buffer, 1);
     assert_int_equal(host.bus[0].diag.tx_skipped, 1);
     assert_int_equal(host.bus[0].last_err, RTD_E_CAN_TX_FULL);

@@ -39,35 +39,35 @@ static int64_t now_ns(void)
 /* ------------------------------------------------------------------ the counting seam */
 
 typedef struct {
-    long send, sendmmsg, recvmsg, recvmmsg;
+    long sendmmsg, recvmmsg;
 } counts_t;
 
 static counts_t *cnt(void *c)
 {
     return c;
 }
-static ssize_t c_send(void *c, int fd, const void *buf, size_t len, int flags)
+static int c_sendmmsg(void *c, int fd, struct mmsghdr *m, unsigned int vlen, int flags)
 {
-    cnt(c)->send++;
-    return rtd_can_sys_ops.send(NULL, fd, buf, len, flags);
+    cnt(c)->sendmmsg++;
+    return rtd_can_sys_ops.sendmmsg(NULL, fd, m, vlen, flags);
 }
-static ssize_t c_recvmsg(void *c, int fd, struct msghdr *m, int flags)
+static int c_recvmmsg(void *c, int fd, struct mmsghdr *m, unsigned int vlen, int flags)
 {
-    cnt(c)->recvmsg++;
-    return rtd_can_sys_ops.recvmsg(NULL, fd, m, flags);
+    cnt(c)->recvmmsg++;
+    return rtd_can_sys_ops.recvmmsg(NULL, fd, m, vlen, flags);
 }
 
 static rtd_can_ops_t counting_ops(void)
 {
     rtd_can_ops_t o = rtd_can_sys_ops;
-    o.send = c_send;
-    o.recvmsg = c_recvmsg;
+    o.sendmmsg = c_sendmmsg;
+    o.recvmmsg = c_recvmmsg;
     return o;
 }
 
 static long total(const counts_t *k)
 {
-    return k->send + k->sendmmsg + k->recvmsg + k->recvmmsg;
+    return k->sendmmsg + k->recvmmsg;
 }
 
 /* ------------------------------------------------------------------------- the loops */
@@ -165,10 +165,10 @@ static void bench_period(long periods)
     lost += (long)NJ * periods - (long)seq0; /* replies the host did not take */
     printf("period   4 commands + 4 replies        %8.0f ns   (%ld frames lost)\n", ns, lost);
     const double P = (double)periods;
-    printf("calls per period  host: %.2f (send %.2f, sendmmsg %.2f, recvmsg %.2f, recvmmsg %.2f)\n", (double)total(&kh) / P,
-           (double)kh.send / P, (double)kh.sendmmsg / P, (double)kh.recvmsg / P, (double)kh.recvmmsg / P);
-    printf("                drives: %.2f (send %.2f, sendmmsg %.2f, recvmsg %.2f, recvmmsg %.2f)\n", (double)total(&kd) / P,
-           (double)kd.send / P, (double)kd.sendmmsg / P, (double)kd.recvmsg / P, (double)kd.recvmmsg / P);
+    printf("calls per period  host: %.2f (sendmmsg %.2f, recvmmsg %.2f)\n", (double)total(&kh) / P, (double)kh.sendmmsg / P,
+           (double)kh.recvmmsg / P);
+    printf("                drives: %.2f (sendmmsg %.2f, recvmmsg %.2f)\n", (double)total(&kd) / P, (double)kd.sendmmsg / P,
+           (double)kd.recvmmsg / P);
     tr.ops->close(tr.self);
     rtd_can_close(&drives);
 }
