@@ -401,6 +401,9 @@ static void test_can_send_builds_kernel_frames(void **state)
 
 static void push(fake_t *f, int fd, canid_t id, uint8_t len, const uint8_t *data, int64_t ts, int drops)
 {
+    if (f->qi == f->nq) f->qi = f->nq = 0; /* all read: start the queue again */
+    assert_true(f->nq < MAX_Q);
+    memset(&f->q[f->nq], 0, sizeof f->q[0]);
     f->q[f->nq].fd = fd;
     f->q[f->nq].cf.can_id = id;
     f->q[f->nq].cf.len = len;
@@ -408,6 +411,11 @@ static void push(fake_t *f, int fd, canid_t id, uint8_t len, const uint8_t *data
     f->q[f->nq].ts_ns = ts;
     f->q[f->nq].drops = drops;
     f->nq++;
+}
+static void push_err(fake_t *f, int fd, int err)
+{
+    push(f, fd, 0, 0, NULL, 0, 0);
+    f->q[f->nq - 1].err = err;
 }
 
 static void test_can_recv_frames_errors_timestamps(void **state)
@@ -461,8 +469,7 @@ static void test_can_recv_frames_errors_timestamps(void **state)
     assert_int_equal(rtd_can_recv(&can, out, 16), 2);
     assert_int_equal(rtd_can_recv(&can, out, 16), 0);
     /* a read error stops that bus for this call, not the others; a wrong-size read is skipped */
-    f.q[f.nq].fd = fd0;
-    f.q[f.nq++].err = ENETDOWN;
+    push_err(&f, fd0, ENETDOWN);
     push(&f, fd1, 0x100, 6, d, 11, 0);
     push(&f, fd1, 0x100, 6, d, 12, 0);
     f.q[f.nq - 1].size = 5;
@@ -474,11 +481,206 @@ static void test_can_recv_frames_errors_timestamps(void **state)
     assert_int_equal(can.bus[1].diag.rx_bad, 1);
     assert_true(out[1].timestamp_ns == 13);
     /* EINTR is retried */
-    f.q[f.nq].fd = fd0;
-    f.q[f.nq++].err = EINTR;
+    push_err(&f, fd0, EINTR);
     push(&f, fd0, 0, 8, d, 14, 0);
     assert_int_equal(rtd_can_recv(&can, out, 16), 1);
     assert_int_equal(can.bus[0].state, RTD_CAN_STATE_ACTIVE); /* a frame came: up again */
+    rtd_can_close(&can);
+}
+
+/* Each bus's frames in one sendmmsg per RTD_CAN_BATCH, in their order; the buses apart. */
+static void test_can_send_batches_per_bus(void **state)
+{
+    (void)state;
+    fake_t f;
+    fake_init(&f);
+    rtd_can_t can;
+    assert_int_equal(rtd_can_open(&can, two_buses, 2, &fake_ops, &f), RTD_OK);
+    enum { N = 2 * RTD_CAN_BATCH + 8 };
+    rtd_can_frame_t fr[N];
+    for (int i = 0; i < N; i++) fr[i] = frame_on((uint8_t)(i % 2), (uint32_t)i);
+    rtd_err_t st[N];
+    assert_int_equal(rtd_can_send(&can, fr, N, st), N);
+    for (int i = 0; i < N; i++) assert_int_equal(st[i], RTD_OK);
+    /* 20 frames a bus: 16 + 4 each */
+    assert_int_equal(f.send_calls, 4);
+    assert_int_equal(f.n_sent, N);
+    uint32_t last[2] = { 0, 0 };
+    int seen[2] = { 0, 0 };
+    for (int k = 0; k < N; k++) {
+        const int b = f.sent_fd[k] == can.bus[0].fd ? 0 : 1;
+        assert_int_equal(f.sent_fd[k], can.bus[b].fd);
+        assert_int_equal(f.sent[k].can_id % 2, (uint32_t)b); /* on its own bus */
+        if (seen[b]++) assert_true(f.sent[k].can_id > last[b]); /* in order within the bus */
+        last[b] = f.sent[k].can_id;
+    }
+    assert_int_equal(can.bus[0].diag.tx_frames, N / 2);
+    assert_int_equal(can.bus[1].diag.tx_frames, N / 2);
+    rtd_can_close(&can);
+}
+
+/* A kernel that takes fewer messages than offered, without an error: the rest go in the next
+ * call; a failure in the middle of a batch: the frames before it went out, it gets its error,
+ * and the blocking errors skip the rest of the bus while the others let the rest go. */
+static void test_can_send_partial_and_failing_batches(void **state)
+{
+    (void)state;
+    const rtd_can_frame_t fr[4] = { frame_on(0, 1), frame_on(0, 2), frame_on(0, 3), frame_on(0, 4) };
+    rtd_err_t st[4];
+    fake_t f;
+    rtd_can_t can;
+    fake_init(&f);
+    f.send_partial = 1;
+    assert_int_equal(rtd_can_open(&can, two_buses, 2, &fake_ops, &f), RTD_OK);
+    assert_int_equal(rtd_can_send(&can, fr, 4, st), 4);
+    assert_int_equal(f.send_calls, 4);
+    for (int i = 0; i < 4; i++) assert_int_equal(f.sent[i].can_id, (canid_t)(i + 1));
+    assert_int_equal(can.bus[0].diag.tx_frames, 4);
+    rtd_can_close(&can);
+
+    const struct { int err; rtd_err_t code; int blocks; } paths[] = {
+        { ENOBUFS, RTD_E_CAN_TX_FULL, 1 }, { EAGAIN, RTD_E_CAN_AGAIN, 1 }, { ENETDOWN, RTD_E_CAN_DOWN, 1 },
+        { EINVAL, RTD_E_CAN_FRAME, 0 },    { EIO, RTD_E_CAN_IO, 0 },
+    };
+    for (size_t p = 0; p < sizeof paths / sizeof paths[0]; p++) {
+        fake_init(&f);
+        assert_int_equal(rtd_can_open(&can, two_buses, 2, &fake_ops, &f), RTD_OK);
+        f.send_fail_at = 2; /* the third of the four */
+        f.send_errno = paths[p].err;
+        const rtd_can_bus_diag_t *d = &can.bus[0].diag;
+        if (paths[p].blocks) {
+            assert_int_equal(rtd_can_send(&can, fr, 4, st), 2);
+            assert_int_equal(st[3], paths[p].code);
+            assert_int_equal(f.send_calls, 2); /* 2 sent, then the refusal */
+            assert_int_equal(d->tx_skipped, 1);
+            assert_int_equal(d->tx_other, 0);
+        } else {
+            assert_int_equal(rtd_can_send(&can, fr, 4, st), 3);
+            assert_int_equal(st[3], RTD_OK);
+            assert_int_equal(f.send_calls, 3); /* 2 sent, the refusal, the last one */
+            assert_int_equal(d->tx_skipped, 0);
+            assert_int_equal(d->tx_other, 1);
+            assert_int_equal(f.sent[2].can_id, 4);
+        }
+        assert_int_equal(st[0], RTD_OK);
+        assert_int_equal(st[1], RTD_OK);
+        assert_int_equal(st[2], paths[p].code);
+        assert_int_equal(d->tx_frames, 2 + !paths[p].blocks);
+        assert_int_equal(d->tx_no_buffer, paths[p].err == ENOBUFS);
+        assert_int_equal(d->tx_again, paths[p].err == EAGAIN);
+        assert_int_equal(d->tx_down, paths[p].err == ENETDOWN);
+        assert_int_equal(can.bus[0].last_err, paths[p].code);
+        assert_int_equal(can.bus[0].state, paths[p].err == ENETDOWN ? RTD_CAN_STATE_DOWN : RTD_CAN_STATE_ACTIVE);
+        rtd_can_close(&can);
+    }
+
+    /* a refusal first in a later batch of the same bus (more than RTD_CAN_BATCH frames) blocks
+     * what the scan of the frames has not reached yet, too */
+    fake_init(&f);
+    assert_int_equal(rtd_can_open(&can, two_buses, 2, &fake_ops, &f), RTD_OK);
+    enum { N = RTD_CAN_BATCH + 6 };
+    rtd_can_frame_t many[N];
+    rtd_err_t mst[N];
+    for (int i = 0; i < N; i++) many[i] = frame_on(0, (uint32_t)i);
+    f.send_fail_at = RTD_CAN_BATCH + 1;
+    f.send_errno = ENOBUFS;
+    assert_int_equal(rtd_can_send(&can, many, N, mst), RTD_CAN_BATCH + 1);
+    for (int i = 0; i < N; i++) assert_int_equal(mst[i], i <= RTD_CAN_BATCH ? RTD_OK : RTD_E_CAN_TX_FULL);
+    assert_int_equal(can.bus[0].diag.tx_no_buffer, 1);
+    assert_int_equal(can.bus[0].diag.tx_skipped, N - RTD_CAN_BATCH - 2);
+    assert_int_equal(f.send_calls, 3); /* 16, then 1 of the 6, then the refusal */
+    rtd_can_close(&can);
+}
+
+/* One recvmmsg brings data frames, error frames and a bad read together: each frame with its own
+ * timestamp, the counters as frame by frame, the drop count of the newest; a short batch means
+ * the bus is empty (no further read); a long queue takes RTD_CAN_BATCH a read. */
+static void test_can_recv_batches_mixed_frames(void **state)
+{
+    (void)state;
+    fake_t f;
+    fake_init(&f);
+    rtd_can_t can;
+    assert_int_equal(rtd_can_open(&can, two_buses, 2, &fake_ops, &f), RTD_OK);
+    const int fd0 = can.bus[0].fd, fd1 = can.bus[1].fd;
+    const uint8_t d[8] = { 9, 8, 7, 6, 5, 4, 3, 2 };
+    uint8_t ctrl[8] = { 0 };
+    push(&f, fd0, 0x000, 8, d, 100, 0);
+    push(&f, fd0, CAN_ERR_FLAG | CAN_ERR_CRTL, 8, (ctrl[1] = CAN_ERR_CRTL_RX_WARNING, ctrl), 101, 0);
+    push(&f, fd0, CAN_EFF_FLAG | 0x123, 4, d, 102, 1);
+    push(&f, fd0, 0x000, 8, d, 103, 1);
+    f.q[f.nq - 1].size = 3; /* a bad read among them */
+    push(&f, fd0, CAN_ERR_FLAG | CAN_ERR_PROT | CAN_ERR_BUSOFF, 8, NULL, 104, 2);
+    push(&f, fd0, 0x000, 2, d, 105, 5);
+    push(&f, fd1, 0x100, 6, d, 106, 0);
+    rtd_can_frame_t out[16];
+    assert_int_equal(rtd_can_recv(&can, out, 16), 6);
+    assert_int_equal(f.recv_calls, 2); /* one per bus: both batches came back short */
+    const int64_t ts[6] = { 100, 101, 102, 104, 105, 106 };
+    for (int i = 0; i < 6; i++) {
+        assert_true(out[i].timestamp_ns == ts[i]);
+        assert_int_equal(out[i].bus, i < 5 ? 0 : 1);
+    }
+    assert_int_equal(out[1].flags, RTD_CAN_FLAG_ERR);
+    assert_int_equal(out[2].flags, RTD_CAN_FLAG_EFF);
+    assert_int_equal(out[2].id, 0x123);
+    assert_int_equal(out[2].len, 4);
+    assert_int_equal(out[3].flags, RTD_CAN_FLAG_ERR);
+    assert_int_equal(out[3].id, CAN_ERR_PROT | CAN_ERR_BUSOFF);
+    assert_int_equal(out[4].flags, 0);
+    assert_int_equal(out[4].len, 2);
+    assert_memory_equal(out[4].data, d, 2);
+    const rtd_can_bus_diag_t *d0 = &can.bus[0].diag;
+    assert_int_equal(d0->rx_frames, 3);
+    assert_int_equal(d0->rx_error_frames, 2);
+    assert_int_equal(d0->rx_ctrl, 1);
+    assert_int_equal(d0->rx_prot, 1);
+    assert_int_equal(d0->rx_busoff, 1);
+    assert_int_equal(d0->rx_bad, 1);
+    assert_int_equal(d0->rx_kernel_drops, 5);
+    assert_int_equal(can.bus[0].state, RTD_CAN_STATE_BUS_OFF); /* a later data frame does not clear it */
+    assert_int_equal(can.bus[1].diag.rx_frames, 1);
+
+    /* a failure after frames of the same batch: the frames now, the failure on the next call */
+    f.recv_calls = 0;
+    push(&f, fd0, 0x000, 8, d, 200, 5);
+    push_err(&f, fd0, ENETDOWN);
+    assert_int_equal(rtd_can_recv(&can, out, 16), 1);
+    assert_int_equal(can.bus[0].diag.rx_fail, 0);
+    assert_int_equal(rtd_can_recv(&can, out, 16), 0);
+    assert_int_equal(can.bus[0].diag.rx_fail, 1);
+    assert_int_equal(can.bus[0].state, RTD_CAN_STATE_DOWN);
+    assert_int_equal(can.bus[0].last_err, RTD_E_CAN_DOWN);
+
+    /* 40 frames waiting: 16 + 16 + 8 (short: empty), and 1 read for the empty bus 1 */
+    f.recv_calls = 0;
+    f.recv_max_vlen = 0;
+    for (int i = 0; i < 40; i++) push(&f, fd0, 0, 8, d, 300 + i, 5);
+    rtd_can_frame_t big[64];
+    assert_int_equal(rtd_can_recv(&can, big, 64), 40);
+    assert_int_equal(f.recv_calls, 4);
+    assert_int_equal(f.recv_max_vlen, RTD_CAN_BATCH);
+    for (int i = 0; i < 40; i++) assert_true(big[i].timestamp_ns == 300 + i);
+    assert_int_equal(can.bus[0].state, RTD_CAN_STATE_ACTIVE); /* frames came: up again */
+    /* max is the bound: no more asked of the kernel than max frames */
+    f.recv_calls = 0;
+    f.recv_max_vlen = 0;
+    for (int i = 0; i < 5; i++) push(&f, fd0, 0, 8, d, i, 5);
+    assert_int_equal(rtd_can_recv(&can, big, 3), 3);
+    assert_int_equal(f.recv_calls, 1);
+    assert_int_equal(f.recv_max_vlen, 3);
+    assert_int_equal(rtd_can_recv(&can, big, 64), 2);
+    /* a bus of bad reads only: at most 2 max messages read per call, none of them returned */
+    f.recv_calls = 0;
+    f.recv_max_vlen = 0;
+    for (int i = 0; i < 20; i++) {
+        push(&f, fd0, 0, 8, d, i, 5);
+        f.q[f.nq - 1].size = 9;
+    }
+    const uint32_t bad0 = can.bus[0].diag.rx_bad;
+    assert_int_equal(rtd_can_recv(&can, big, 4), 0);
+    assert_int_equal(can.bus[0].diag.rx_bad - bad0, 8);
+    assert_int_equal(f.recv_calls, 3); /* 4 + 4 on bus 0 (the bound), then bus 1's empty read */
     rtd_can_close(&can);
 }
 
@@ -517,6 +719,9 @@ int main(void)
         cmocka_unit_test(test_can_send_failure_paths),
         cmocka_unit_test(test_can_send_builds_kernel_frames),
         cmocka_unit_test(test_can_recv_frames_errors_timestamps),
+        cmocka_unit_test(test_can_send_batches_per_bus),
+        cmocka_unit_test(test_can_send_partial_and_failing_batches),
+        cmocka_unit_test(test_can_recv_batches_mixed_frames),
         cmocka_unit_test(test_can_open_mit_builds_filters_from_joints),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

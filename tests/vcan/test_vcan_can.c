@@ -309,6 +309,58 @@ static void test_vcan_injected_enobufs_drops_and_recovers(void **state)
     close_pair(&host, &drives);
 }
 
+/* The batches on the kernel's own sockets: 40 frames of one bus go out in 3 sendmmsg calls
+ * (16 + 16 + 8) and, once they have all arrived, come in by 3 recvmmsg calls on that bus (the
+ * last one short: no empty read) and 1 on the idle bus, in order, each with its timestamp. */
+typedef struct {
+    int sendmmsg, recvmmsg;
+} calls_t;
+static int count_sendmmsg(void *c, int fd, struct mmsghdr *m, unsigned int vlen, int flags)
+{
+    ((calls_t *)c)->sendmmsg++;
+    return rtd_can_sys_ops.sendmmsg(NULL, fd, m, vlen, flags);
+}
+static int count_recvmmsg(void *c, int fd, struct mmsghdr *m, unsigned int vlen, int flags)
+{
+    ((calls_t *)c)->recvmmsg++;
+    return rtd_can_sys_ops.recvmmsg(NULL, fd, m, vlen, flags);
+}
+
+static void test_vcan_batches_cut_system_calls(void **state)
+{
+    (void)state;
+    rtd_mit_joint_t j[NJ];
+    make_joints(j);
+    rtd_can_ops_t ops = rtd_can_sys_ops;
+    ops.sendmmsg = count_sendmmsg;
+    ops.recvmmsg = count_recvmmsg;
+    calls_t ch = { 0 }, cd = { 0 };
+    rtd_can_t host, drives;
+    assert_int_equal(rtd_can_open_mit(&host, IFACES, 2, j, NJ, &ops, &ch), RTD_OK);
+    assert_int_equal(open_drives(&drives, &ops, &cd), RTD_OK);
+    enum { N = 40 };
+    rtd_can_frame_t f[N], got[64];
+    memset(f, 0, sizeof f);
+    for (int i = 0; i < N; i++) f[i] = (rtd_can_frame_t){ .id = 1u + (uint32_t)(i % 2), .len = 8, .bus = 0, .data = { (uint8_t)i } };
+    rtd_err_t st[N];
+    assert_int_equal(rtd_can_send(&host, f, N, st), N);
+    assert_int_equal(ch.sendmmsg, 3);
+    assert_int_equal(host.bus[0].diag.tx_frames, N);
+    sleep_ms(20);
+    assert_int_equal(rtd_can_recv(&drives, got, 64), N);
+    assert_int_equal(cd.recvmmsg, 4);
+    for (int i = 0; i < N; i++) {
+        assert_int_equal(got[i].bus, 0);
+        assert_int_equal(got[i].id, f[i].id);
+        assert_int_equal(got[i].data[0], i);
+        assert_true(got[i].timestamp_ns > 0);
+        if (i > 0) assert_true(got[i].timestamp_ns >= got[i - 1].timestamp_ns);
+    }
+    assert_int_equal(drives.bus[0].diag.rx_frames, N);
+    assert_int_equal(drives.bus[0].diag.rx_kernel_drops, 0);
+    close_pair(&host, &drives);
+}
+
 /* ENETDOWN for real: the interface is set down under the open sockets. */
 static void test_vcan_interface_down_gives_enetdown_path(void **state)
 {
@@ -545,6 +597,7 @@ int main(void)
         cmocka_unit_test(test_vcan_filters_drop_foreign_ids),
         cmocka_unit_test(test_vcan_error_frames_are_reported),
         cmocka_unit_test(test_vcan_injected_enobufs_drops_and_recovers),
+        cmocka_unit_test(test_vcan_batches_cut_system_calls),
         cmocka_unit_test(test_vcan_interface_down_gives_enetdown_path),
         cmocka_unit_test(test_vcan_kernel_drops_are_counted),
         cmocka_unit_test(test_vcan_open_errors),
