@@ -11,7 +11,8 @@
  * The period's system calls are counted through the transport's seam (every call rtd_can makes
  * goes through rtd_can_ops_t), per side and per kind; the host's side is what rtd-ctl pays.
  *
- * usage: bench-can [PERIODS]   (default 20000; the null and pair loops run 10 times as many)
+ * usage: bench-can [PERIODS [CALLS]]   (default 20000 periods; the null and pair loops run CALLS
+ *        times, default 10 x PERIODS; 0 leaves them out, e.g. for a count under strace -c)
  */
 #define _GNU_SOURCE
 #include <stdio.h>
@@ -176,13 +177,16 @@ static void bench_period(long periods)
 int main(int argc, char **argv)
 {
     const long periods = argc > 1 ? atol(argv[1]) : 20000;
-    if (periods <= 0) {
-        fprintf(stderr, "usage: bench-can [PERIODS]\n");
+    const long calls = argc > 2 ? atol(argv[2]) : 10 * periods;
+    if (periods <= 0 || calls < 0) {
+        fprintf(stderr, "usage: bench-can [PERIODS [CALLS]]\n");
         return 2;
     }
     printf("bench-can: %ld periods\n", periods);
-    bench_null(10 * periods);
-    bench_pair(10 * periods);
+    if (calls > 0) {
+        bench_null(calls);
+        bench_pair(calls);
+    }
     bench_period(periods);
     return 0;
 }
