@@ -11,7 +11,7 @@ LCM_GEN := build/lcm
 LCM_TYPES := $(sort $(wildcard lcm/*.lcm))
 LCM_C_NAMES := $(patsubst lcm/%.lcm,rtd_%,$(LCM_TYPES))
 LCM_C_OBJ := $(LCM_C_NAMES:%=$(B)/obj/lcmgen/%.o)
-LCM_OBJ := $(B)/obj/src/linux/lcmio.o $(B)/obj/src/linux/lcm_transport.o
+LCM_OBJ := $(B)/obj/src/linux/lcmio.o $(B)/obj/src/linux/lcm_transport.o $(B)/obj/src/linux/lcm_udpm.o
 LCM_LIB := $(B)/librtd-lcm.a
 LCM_CFLAGS := $(APP_CFLAGS) -I$(LCM_GEN)/c -I.
 LCM_LDLIBS := -llcm -pthread

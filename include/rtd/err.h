@@ -50,7 +50,8 @@ typedef enum {
     RTD_E_LCM_MODE = -53,       /* an unknown mode in a mode command */
     RTD_E_LCM_INIT = -54,       /* LCM could not be opened (URL, multicast route) or subscribed */
     RTD_E_LCM_THREAD = -55,     /* a thread could not be started */
-    RTD_E_LCM_PUBLISH = -56     /* lcm_publish failed (message dropped) */
+    RTD_E_LCM_PUBLISH = -56,    /* a publish or send failed (message dropped) */
+    RTD_E_LCM_STALE = -57       /* a message not newer than the last accepted one (seq, utime) */
 } rtd_err_t;
 
 /* One line, no trailing newline, never NULL. */

@@ -1,7 +1,7 @@
 /*
  * rtd/lcmio.h - LCM around the control loop (Linux only: src/linux/lcmio.c). Not for the core.
  *
- * Three parts, each with its own lcm_t, so none of them waits on another:
+ * Three parts, each with sockets of its own, so none of them waits on another:
  *
  *  1. The monitor (rtd_lcm_mon_t). The loop calls rtd_lcm_mon_push once per period with a
  *     status snapshot (an rtd_controller_status_t it fills); the push is a copy into a
@@ -10,38 +10,54 @@
  *     The monitor thread pops, keeps one snapshot in `decim` periods (by period index, so drops
  *     do not shift it), stamps the ring's counters into it (mon_pushed, mon_dropped,
  *     mon_publish_failed), encodes it into its own buffer (_encode, never _publish) and
- *     publishes it with lcm_publish on the status channel.
+ *     publishes it with lcm_publish on the status channel (liblcm: its lcm_t never subscribes,
+ *     so liblcm starts no thread of its own).
  *
- *  2. The command receiver (rtd_lcm_cmdin_t). A thread subscribed to the trajectory, setpoint
- *     and mode channels; every message is checked by rtd_lcm_cmd_parse (below) and only a valid
- *     one goes to the loop through a second, refuse-new SPSC ring (a stop is never overwritten);
- *     the loop takes them with rtd_lcm_cmdin_take (wait-free). Rejections are counted per
- *     reason, the last error and channel kept; nothing invalid ever reaches the loop.
+ *  2. The command receiver (rtd_lcm_cmdin_t). A thread that reads the trajectory, setpoint and
+ *     mode channels on a socket of its own (rtd/lcm_udpm.h, not liblcm: liblcm keeps every
+ *     channel name it ever sees, so a flood of names would grow the process without bound);
+ *     every message is checked by rtd_lcm_cmd_parse (below) and only a valid one goes to the
+ *     loop through a second, refuse-new SPSC ring (a stop is never overwritten); the loop takes
+ *     them with rtd_lcm_cmdin_take (wait-free). Rejections are counted per reason, the last
+ *     error and channel kept; nothing invalid ever reaches the loop.
  *
  *  3. The joint transport (rtd_lcm_joint_t): joint states in, joint commands out, for a
- *     controller and a simulator that have no CAN bus between them. Receiving drains the
- *     socket without blocking (lcm_handle_timeout with 0 ms); sending encodes into the
- *     transport's buffer and calls lcm_publish (a UDP send). Unlike SocketCAN this path runs
- *     inside LCM's library (glib, its own receive buffers), so it is a transport for
- *     simulation and tests, not a hard real-time one.
+ *     controller and a simulator that have no CAN bus between them. No thread: the loop's own
+ *     thread reads its socket (rtd/lcm_udpm.h) without blocking, at most rx_budget datagrams per
+ *     call, parses LCM's wire format and decodes into a fixed-size message itself, and sends on
+ *     its own socket without blocking. liblcm is not on this path at all.
  *
- * Untrusted input (rtd_lcm_cmd_parse and the joint transport's receive). Invariants, tested:
- *  - never reads past len; a message shorter than its type is RTD_E_LCM_DECODE, one with bytes
- *    past its end RTD_E_LCM_SIZE;
+ * Untrusted input (rtd_lcm_cmd_parse, the command receiver and the joint transport's receive).
+ * Invariants, tested:
+ *  - never reads past len (datagrams: rtd/lcm_udpm.h's parse; a datagram longer than
+ *    RTD_LCM_DGRAM_MAX is truncated, and on one of our channels rejected as RTD_E_LCM_SIZE);
+ *  - a datagram on another channel, a fragment or a datagram that is not LCM is counted and
+ *    dropped; nothing about it is stored (memory is the same after any number of names);
+ *  - a message shorter than its type is RTD_E_LCM_DECODE, one with bytes past its end
+ *    RTD_E_LCM_SIZE;
  *  - the first 8 bytes must be the type's fingerprint (RTD_E_LCM_FINGERPRINT);
  *  - the joint count must be the controller's, the waypoint count 1..RTD_LCM_MAX_WP
  *    (RTD_E_LCM_SIZE);
  *  - every value used is finite (RTD_E_NOT_FINITE) and every position inside the joint's soft
- *    limits (RTD_E_LIMITS); a mode is one of mode_command_t's (RTD_E_LCM_MODE).
+ *    limits (RTD_E_LIMITS); a mode is one of mode_command_t's (RTD_E_LCM_MODE);
+ *  - joint states and joint commands must be fresh by their seq and utime (rtd_lcm_fresh_check:
+ *    RTD_E_LCM_STALE otherwise).
  * A rejected message changes nothing but the counters.
  *
- * URLs: NULL means LCM's default (LCM_DEFAULT_URL or udpm://239.255.76.67:7667?ttl=0). Tests
- * use LCM only inside a network namespace of their own (tests/lcm/).
+ * URLs: NULL means LCM's default (LCM_DEFAULT_URL or udpm://239.255.76.67:7667?ttl=0). The
+ * command receiver and the joint transport read udpm:// URLs only (rtd/lcm_udpm.h). Tests use
+ * LCM only inside a network namespace of their own (tests/lcm/).
  *
  * Memory: every object is the caller's (static: the monitor holds its ring, tens of KiB);
- * LCM allocates inside lcm_create and while handling; nothing here allocates.
- * Threads: push (monitor), take (commands) and the joint transport's calls are the loop's;
- * the monitor and the command receiver each run their own thread between start and close.
+ * liblcm allocates inside lcm_create (the monitor's); nothing here allocates, and nothing grows
+ * with what arrives.
+ * Threads: push (monitor), take (commands) and the joint transport's calls are the loop's. The
+ * monitor and the command receiver each run a thread of their own between start and close,
+ * created with explicit attributes (nothing inherited from the caller): SCHED_FIFO at the
+ * priority in their configuration (the caller gives one below the loop's: the loop waits on
+ * neither), SCHED_OTHER when that is 0 or when SCHED_FIFO is refused (sched_priority and
+ * sched_errno say what the thread got), a stack of RTD_LCM_THREAD_STACK bytes, and SIGINT and
+ * SIGTERM blocked, so that a signal to the process is delivered to another thread (the loop's).
  */
 #ifndef RTD_LCMIO_H
 #define RTD_LCMIO_H
@@ -55,6 +71,7 @@
 
 #include "rtd/ctl.h"
 #include "rtd/err.h"
+#include "rtd/lcm_udpm.h"
 #include "rtd/model.h"
 #include "rtd/real.h"
 #include "rtd/ring.h"
@@ -76,6 +93,8 @@
 #define RTD_LCM_CH_JOINT_STATE "RTD_JOINT_STATE"
 #define RTD_LCM_CH_JOINT_COMMAND "RTD_JOINT_COMMAND"
 
+#define RTD_LCM_THREAD_STACK (256 * 1024) /* bytes of the monitor's and the receiver's stacks */
+
 /* The publish seam: lcm_publish by default; tests put a slow or failing channel here.
  * Returns 0 on success. Called from the monitor thread only. */
 typedef int (*rtd_lcm_publish_fn)(void *ctx, lcm_t *lcm, const char *channel, const void *data, unsigned len);
@@ -90,6 +109,7 @@ typedef struct {
     uint32_t idle_us;         /* the thread's sleep when the ring is empty (0: 1000) */
     rtd_lcm_publish_fn publish; /* NULL: lcm_publish */
     void *publish_ctx;
+    int priority;             /* the thread's SCHED_FIFO priority (below the loop's); 0: SCHED_OTHER */
 } rtd_lcm_mon_cfg_t;
 
 typedef struct {
@@ -100,6 +120,8 @@ typedef struct {
     rtd_ring_word_t store[RTD_RING_STORAGE(RTD_LCM_MON_CAP, sizeof(rtd_controller_status_t))];
     pthread_t thread;
     int running;
+    int sched_priority;       /* what the started thread got: its SCHED_FIFO priority, 0 SCHED_OTHER */
+    int sched_errno;          /* why not the asked priority (0: got it, or none was asked) */
     _Atomic int stop;
     /* the monitor thread's own */
     rtd_controller_status_t msg;
@@ -111,8 +133,9 @@ typedef struct {
 /* Open the monitor's lcm_t (RTD_E_LCM_INIT with a message on stderr naming the URL) and its
  * ring; the thread is not started. cfg may be NULL (defaults). */
 RTD_MUST_USE rtd_err_t rtd_lcm_mon_open(rtd_lcm_mon_t *m, const rtd_lcm_mon_cfg_t *cfg);
-/* Start the monitor thread (RTD_E_LCM_THREAD). A monitor that is opened and never started is
- * an absent monitor: pushes still succeed and overwrite the oldest snapshots. */
+/* Start the monitor thread (RTD_E_LCM_THREAD; its scheduling: see Threads above). A monitor that
+ * is opened and never started is an absent monitor: pushes still succeed and overwrite the
+ * oldest snapshots. */
 RTD_MUST_USE rtd_err_t rtd_lcm_mon_start(rtd_lcm_mon_t *m);
 /* The loop: copy one snapshot into the ring. Wait-free; always succeeds (1). */
 int rtd_lcm_mon_push(rtd_lcm_mon_t *m, const rtd_controller_status_t *snap);
@@ -170,42 +193,49 @@ RTD_MUST_USE rtd_err_t rtd_lcm_cmd_parse(rtd_lcm_in_kind_t kind, const void *dat
                                          const rtd_lcm_cmd_limits_t *lim, rtd_lcm_cmd_t *out, int *where,
                                          int *wp_where);
 
-#define RTD_LCM_CMD_CAP 16 /* commands waiting for the loop */
+#define RTD_LCM_CMD_CAP 16     /* commands waiting for the loop */
+#define RTD_LCM_CMDIN_BUDGET 64 /* datagrams read per rtd_lcm_cmdin_handle at most */
 
 typedef struct {
     _Atomic uint32_t received;        /* messages on the three channels */
     _Atomic uint32_t accepted;        /* valid and queued for the loop */
     _Atomic uint32_t ring_full;       /* valid but the loop's ring was full: dropped, counted */
     _Atomic uint32_t rej_decode, rej_fingerprint, rej_size, rej_nonfinite, rej_limits, rej_mode;
+    _Atomic uint32_t other;           /* datagrams on other channels, fragments, not LCM: dropped,
+                                         nothing stored */
     _Atomic int last_err;             /* rtd_err_t of the last rejection, 0 none */
     _Atomic int last_kind;            /* its rtd_lcm_in_kind_t */
 } rtd_lcm_cmd_diag_t;
 
 typedef struct {
-    const char *url;                  /* NULL: LCM's default */
+    const char *url;                  /* NULL: LCM's default; udpm:// only */
     const char *ch_traj, *ch_setpoint, *ch_mode; /* NULL: RTD_LCM_CH_* */
     rtd_lcm_cmd_limits_t lim;
+    int priority;                     /* the thread's SCHED_FIFO priority (below the loop's); 0: SCHED_OTHER */
 } rtd_lcm_cmdin_cfg_t;
 
 typedef struct {
     rtd_lcm_cmdin_cfg_t cfg;
-    lcm_t *lcm;
-    lcm_subscription_t *sub[3];
+    rtd_lcm_udpm_t sock;
+    char channel[3][RTD_LCM_CHANNEL_MAX + 1]; /* by rtd_lcm_in_kind_t */
     rtd_ring_t ring;
     rtd_ring_word_t store[RTD_RING_STORAGE(RTD_LCM_CMD_CAP, sizeof(rtd_lcm_cmd_t))];
     rtd_lcm_cmd_t scratch;            /* the receiver thread's */
     pthread_t thread;
     int running;
+    int sched_priority, sched_errno;  /* what the started thread got (as the monitor's) */
     _Atomic int stop;
     rtd_lcm_cmd_diag_t diag;
 } rtd_lcm_cmdin_t;
 
-/* Open and subscribe (RTD_E_LCM_INIT); RTD_E_ARG for limits that are not ordered or finite. */
+/* Open the socket (RTD_E_LCM_INIT); RTD_E_ARG for limits that are not ordered or finite, or a
+ * channel name that is empty or longer than 63 characters. */
 RTD_MUST_USE rtd_err_t rtd_lcm_cmdin_open(rtd_lcm_cmdin_t *c, const rtd_lcm_cmdin_cfg_t *cfg);
-/* Start the receiver thread (RTD_E_LCM_THREAD). */
+/* Start the receiver thread (RTD_E_LCM_THREAD; its scheduling: see Threads above). */
 RTD_MUST_USE rtd_err_t rtd_lcm_cmdin_start(rtd_lcm_cmdin_t *c);
-/* Receive for up to timeout_ms on the calling thread (the thread's body; tests without it).
- * Returns the messages handled. */
+/* Receive on the calling thread (the thread's body; tests without it): wait up to timeout_ms
+ * for a datagram, then read what is waiting, at most RTD_LCM_CMDIN_BUDGET datagrams. Returns
+ * the messages handled on the three channels. No allocation. */
 int rtd_lcm_cmdin_handle(rtd_lcm_cmdin_t *c, int timeout_ms);
 /* The loop: the oldest valid command, if any (1), else 0. Wait-free. */
 int rtd_lcm_cmdin_take(rtd_lcm_cmdin_t *c, rtd_lcm_cmd_t *out);
@@ -219,64 +249,124 @@ uint32_t rtd_lcm_cmdin_rejected(const rtd_lcm_cmdin_t *c);
 void rtd_lcm_cmdin_close(rtd_lcm_cmdin_t *c);
 
 /* ---------------------------------------------------------------- 3. joint transport */
+/* Datagrams read per poll by default: 4 times what a period brings (the peer's message and the
+ * echo of this side's own send: multicast loops every datagram back to this host). */
+#define RTD_LCM_RX_BUDGET 8
+#define RTD_LCM_RESYNC 3 /* stale messages in a row that take up a restarted sender (below) */
+
+/*
+ * Freshness of a stream of messages by their seq and utime (pure; any thread). A message is
+ * fresh when it is the first, or when its seq comes after the last accepted one in serial-number
+ * arithmetic on int32 (RFC 1982: (int32_t)(seq - last) > 0, so INT32_MAX -> INT32_MIN is a step
+ * forward and a seq 2^31 behind is behind) and its utime is not before the last accepted one's.
+ * Anything else is stale: a duplicate, a replay of an older message, the second of an
+ * out-of-order pair, a utime that went backwards.
+ * A restarted sender counts its seq from 0 again: its messages are stale although their utime
+ * moved on. After RTD_LCM_RESYNC stale messages in a row that follow each other (seq + 1 each,
+ * utime not decreasing) and all carry a utime after the last accepted one, the last of them is
+ * accepted and the stream follows the new seq (counted in resyncs). A replay of old messages
+ * never qualifies (its utime is older); a sender whose clock steps back stays stale until its
+ * clock passes the old time (the safe side: the supervisor sees missing states).
+ */
 typedef struct {
-    uint32_t rx_msgs;        /* valid messages received */
-    uint32_t rx_bad;         /* rejected: decode, fingerprint, size, joint count, non-finite */
-    uint32_t rx_overwritten; /* valid messages replaced by a newer one before the loop read it */
+    int have;                /* a message was accepted */
+    uint32_t seq;            /* the last accepted seq */
+    int64_t utime;           /* its utime, us */
+    int run;                 /* stale messages in a row that may come from a restarted sender */
+    uint32_t run_seq;        /* the last of them */
+    int64_t run_utime;
+    uint32_t resyncs;
+} rtd_lcm_fresh_t;
+
+/* Judge one message: 1 fresh (it is now the last accepted one), 0 stale. O(1). */
+int rtd_lcm_fresh_check(rtd_lcm_fresh_t *f, int32_t seq, int64_t utime);
+
+typedef struct {
+    uint32_t rx_msgs;        /* accepted: valid and fresh (the feedback's seq moves on these only) */
+    uint32_t rx_bad;         /* on this side's channel but rejected: truncated, decode, fingerprint,
+                                size, joint count, non-finite, unknown command kind */
+    uint32_t rx_stale;       /* valid but not fresh (rtd_lcm_fresh_check): replayed, duplicated,
+                                out of order, utime backwards */
+    uint32_t rx_resync;      /* restarted senders taken up again */
+    uint32_t rx_overwritten; /* accepted but replaced by a newer one before the loop read it */
+    uint32_t rx_other;       /* LCM messages on other channels, this side's own sends among them
+                                (multicast loops them back): dropped, nothing stored */
+    uint32_t rx_fragment;    /* fragments ("LC03"): dropped */
+    uint32_t rx_junk;        /* datagrams that are not LCM */
+    uint32_t rx_read;        /* datagrams read: all of the above */
+    uint32_t rx_budget_hit;  /* polls that read their whole budget (the rest waits in the socket) */
+    uint32_t rx_kernel_drops;/* datagrams the kernel dropped for a full socket (SO_RXQ_OVFL) */
+    uint32_t rx_error;       /* reads that failed */
     uint32_t tx_msgs;
-    uint32_t tx_fail;        /* lcm_publish failures */
+    uint32_t tx_fail;        /* sends the kernel refused (never retried) */
     rtd_err_t last_err;
 } rtd_lcm_joint_diag_t;
 
 typedef struct rtd_lcm_joint {
-    lcm_t *lcm;
-    lcm_subscription_t *sub;
+    rtd_lcm_udpm_t sock;
     int sim_side;            /* 0: the controller's side, 1: the simulator's */
-    char rx_channel[64], tx_channel[64];
+    char rx_channel[RTD_LCM_CHANNEL_MAX + 1], tx_channel[RTD_LCM_CHANNEL_MAX + 1];
     int n;
-    /* the newest valid message received (the side's type) and when LCM received it
-     * (recv_utime: CLOCK_REALTIME, in ns; rtd_lcm_stamp_ns is the same clock) */
+    int rx_budget;           /* datagrams read per poll at most, >= 1 (open: RTD_LCM_RX_BUDGET;
+                                the caller may change it after open) */
+    /* the newest fresh message received (the side's type) and its reception time (the
+     * kernel's, CLOCK_REALTIME in ns: rtd_lcm_stamp_ns's clock) */
     rtd_joint_state_t state; /* controller side */
     rtd_joint_command_t cmd; /* simulator side */
     int64_t rx_ns;
-    uint32_t rx_count;       /* valid messages received so far (wraps): the feedback's seq */
-    int unread;              /* a new message arrived since the last rtd_lcm_joint_poll */
+    uint32_t rx_count;       /* fresh messages accepted so far (wraps): the feedback's seq */
+    int unread;              /* a fresh message arrived since the last rtd_lcm_joint_poll */
+    rtd_lcm_fresh_t fresh;
     uint32_t tx_seq;
-    uint8_t buf[2048];
+    int tx_head;             /* bytes of the datagram's header and channel at the start of tx */
+    uint8_t tx[RTD_LCM_HEADER + RTD_LCM_CHANNEL_MAX + 1 + 1024];
     rtd_lcm_joint_diag_t diag;
-    /* optional: called for every valid message, inside rtd_lcm_joint_poll, after t->state or
+    /* optional: called for every fresh message, inside rtd_lcm_joint_poll, after t->state or
      * t->cmd was replaced (the simulator answers every command, not only the newest) */
     void (*on_msg)(void *ctx, struct rtd_lcm_joint *t);
     void *on_msg_ctx;
 } rtd_lcm_joint_t;
 
 /*
- * Open a joint transport of n joints. The controller's side receives joint_state_t on
+ * Open a joint transport of n joints on a udpm URL (rtd/lcm_udpm.h: a receive and a send
+ * socket; RTD_E_LCM_INIT). The controller's side receives joint_state_t on
  * RTD_LCM_CH_JOINT_STATE and sends joint_command_t on RTD_LCM_CH_JOINT_COMMAND; the
- * simulator's side the other way round. Every received message is checked (fingerprint,
- * decode, exact size, n, finite values) before it replaces the newest one; a rejected one is
- * counted in rx_bad and changes nothing else.
+ * simulator's side the other way round.
  */
 RTD_MUST_USE rtd_err_t rtd_lcm_joint_open(rtd_lcm_joint_t *t, const char *url, int n, int sim_side);
-/* Handle every message already received, waiting at most timeout_ms for the first (0: never
- * wait). Returns 1 when a new valid message is in t->state (controller side) or t->cmd
- * (simulator side) since the last call, else 0. */
+/*
+ * Read what has arrived, never more than rx_budget datagrams in one call, and without blocking
+ * when timeout_ms is 0; with timeout_ms > 0, wait (poll) up to timeout_ms in all for a fresh
+ * message, still within the budget. Datagrams beyond the budget stay in the socket for the next
+ * call (rx_budget_hit counts the calls that used it all; a socket that overflows drops what
+ * arrives, counted in rx_kernel_drops). Each datagram is parsed (rtd_lcm_dgram_parse); one on
+ * another channel, a fragment or junk is counted and dropped; one on this side's channel is
+ * checked (fingerprint, lcm-gen's _decode into the side's fixed-size type: no allocation, exact
+ * size, n, finite values, command kinds; rx_bad) and judged by rtd_lcm_fresh_check (rx_stale);
+ * a fresh one replaces t->state (controller side) or t->cmd (simulator side), sets rx_ns and
+ * increments rx_count (rx_msgs), and calls on_msg if set.
+ * Returns 1 when a fresh message arrived since the last call, else 0. Time: at most rx_budget
+ * recvmsg calls and decodes (plus one poll per wait). The loop's thread (one thread per object).
+ */
 int rtd_lcm_joint_poll(rtd_lcm_joint_t *t, int timeout_ms);
-/* Encode into the transport's buffer and publish: the controller's commands, the simulator's
- * states. utime and seq are filled in here. RTD_E_LCM_PUBLISH when the send failed
- * (counted); RTD_E_ARG from the wrong side. */
+/* Encode into the transport's buffer behind the datagram header and send it on the transport's
+ * socket (MSG_DONTWAIT: never blocks): the controller's commands, the simulator's states. utime
+ * (CLOCK_REALTIME, us), seq (+1 per message from 0) and n are filled in here. RTD_E_LCM_PUBLISH
+ * when the kernel refused it (counted in tx_fail); RTD_E_ARG from the wrong side. */
 RTD_MUST_USE rtd_err_t rtd_lcm_joint_send_cmd(rtd_lcm_joint_t *t, rtd_joint_command_t *cmd);
 RTD_MUST_USE rtd_err_t rtd_lcm_joint_send_state(rtd_lcm_joint_t *t, rtd_joint_state_t *st);
 void rtd_lcm_joint_close(rtd_lcm_joint_t *t);
 
 /* The controller's side as the loop sees it: after a poll that returned 1, write the newest
- * state into fb[0..n-1] (seq = rx_count for every joint, rx_ns = the reception time, in
- * rtd_lcm_stamp_ns's clock); otherwise leave fb untouched (every joint missing). */
+ * state into fb[0..n-1] (seq = rx_count for every joint: it moves only on a fresh state; rx_ns
+ * = the reception time, in rtd_lcm_stamp_ns's clock); otherwise leave fb untouched (every joint
+ * missing). */
 void rtd_lcm_joint_to_fb(const rtd_lcm_joint_t *t, rtd_ctl_fb_t *fb);
 /* This period's commands as one joint_command_t (kinds map one to one). */
 void rtd_lcm_joint_from_cmd(const rtd_ctl_cmd_t *cmd, int n, rtd_joint_command_t *out);
 
-/* CLOCK_MONOTONIC in ns; CLOCK_REALTIME in ns (the clock of rx_ns) and in us (utime). */
+/* CLOCK_MONOTONIC in ns; CLOCK_REALTIME in ns (the clock of rx_ns: the kernel's receive
+ * timestamps) and in us (utime). */
 int64_t rtd_lcm_now_ns(void);
 int64_t rtd_lcm_stamp_ns(void);
 int64_t rtd_lcm_utime(void);

@@ -26,6 +26,7 @@
 static const char USAGE[] =
     "usage: rtd-ctl --config FILE [--check] [--duration S] [--rate HZ] [--waypoint \"Q1 .. Qn\"]... [--no-rt]\n"
     "               [--transport can|lcm] [--lcm] [--lcm-decim N] [--lcm-url URL] [--lcm-joint-url URL]\n"
+    "               [--lcm-rx-budget N]\n"
     "       rtd-ctl --help | --help-config\n"
     "\n"
     "The control loop of rtdyn: reads every drive's reply, judges it, runs the supervisor, the\n"
@@ -62,6 +63,8 @@ static const char USAGE[] =
     "  --lcm-joint-url URL  the joint transport's own URL (default: --lcm-url). A port of its own keeps\n"
     "                  the 2 kHz joint traffic out of the command receiver's socket (UDP drops what\n"
     "                  does not fit while a thread is descheduled).\n"
+    "  --lcm-rx-budget N  datagrams the LCM joint transport reads per period at most (default 8); the\n"
+    "                  rest waits in the socket for the next period.\n"
     "  --help          this text.\n"
     "  --help-config   every configuration key with its unit, default and meaning.\n"
     "\n"
@@ -349,6 +352,16 @@ static void print_plan(const rtd_ctl_config_t *c, const char *path)
 
 static int g_use_lcm_transport, g_lcm_on;
 
+static void print_thread_sched(const char *what, const int asked, const int got, const int why)
+{
+    if (got)
+        printf("  %s: SCHED_FIFO priority %d\n", what, got);
+    else if (asked)
+        printf("  %s: SCHED_OTHER (SCHED_FIFO %d refused: %s)\n", what, asked, strerror(why));
+    else
+        printf("  %s: SCHED_OTHER (below the loop, which has no SCHED_FIFO)\n", what);
+}
+
 static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const rtd_ctl_config_t *c)
 {
     const rtd_loop_stats_t *s = &L->st;
@@ -402,20 +415,27 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
            (unsigned long long)s->tx_refused, d->link_down, d->bus_off, d->error_passive, d->overruns);
     if (g_use_lcm_transport) {
         const rtd_lcm_joint_diag_t *j = &g_ltr.j.diag;
-        printf("  LCM joint transport: states received %u, rejected %u, overwritten before read %u; commands sent %u, "
-               "failed %u\n", j->rx_msgs, j->rx_bad, j->rx_overwritten, j->tx_msgs, j->tx_fail);
+        printf("  LCM joint transport: states received %u, rejected %u, stale %u (resynced %u), overwritten before "
+               "read %u; datagrams read %u (other channels %u, fragments %u, not LCM %u, read errors %u), at most %d "
+               "per period: budget reached %u times, kernel drops %u; commands sent %u, failed %u\n", j->rx_msgs,
+               j->rx_bad, j->rx_stale, j->rx_resync, j->rx_overwritten, j->rx_read, j->rx_other, j->rx_fragment,
+               j->rx_junk, j->rx_error, g_ltr.j.rx_budget, j->rx_budget_hit, j->rx_kernel_drops, j->tx_msgs,
+               j->tx_fail);
     }
     if (g_lcm_on) {
         printf("  LCM monitor: %u snapshots pushed, %u published, %u dropped (oldest), %u publish failures\n",
                rtd_ring_pushed(&g_mon.ring), atomic_load(&g_mon.published), rtd_ring_dropped(&g_mon.ring),
                atomic_load(&g_mon.publish_failed));
+        print_thread_sched("LCM monitor thread", g_mon.cfg.priority, g_mon.sched_priority, g_mon.sched_errno);
+        print_thread_sched("LCM command thread", g_cmdin.cfg.priority, g_cmdin.sched_priority, g_cmdin.sched_errno);
         printf("  LCM commands: %u received, %u accepted, %u ring full; rejected: decode %u, fingerprint %u, size %u, "
-               "non-finite %u, limits %u, mode %u; last error: %s\n", atomic_load(&g_cmdin.diag.received),
+               "non-finite %u, limits %u, mode %u; last error: %s; other datagrams %u\n", atomic_load(&g_cmdin.diag.received),
                atomic_load(&g_cmdin.diag.accepted), atomic_load(&g_cmdin.diag.ring_full),
                atomic_load(&g_cmdin.diag.rej_decode), atomic_load(&g_cmdin.diag.rej_fingerprint),
                atomic_load(&g_cmdin.diag.rej_size), atomic_load(&g_cmdin.diag.rej_nonfinite),
                atomic_load(&g_cmdin.diag.rej_limits), atomic_load(&g_cmdin.diag.rej_mode),
-               atomic_load(&g_cmdin.diag.last_err) ? rtd_err_str(atomic_load(&g_cmdin.diag.last_err)) : "none");
+               atomic_load(&g_cmdin.diag.last_err) ? rtd_err_str(atomic_load(&g_cmdin.diag.last_err)) : "none",
+               atomic_load(&g_cmdin.diag.other));
     }
     if (g_use_lcm_transport)
         return;
@@ -433,6 +453,7 @@ int main(int argc, char **argv)
     int check = 0, no_rt = 0, use_lcm = 0;
     long lcm_decim = 10;
     const char *lcm_url = NULL, *lcm_joint_url = NULL;
+    long lcm_rx_budget = 0;
     double duration = -1;
     long rate = 0;
     const char *wp_arg[RTD_TRAJ_MAX_WP + 1];
@@ -519,6 +540,13 @@ int main(int argc, char **argv)
             lcm_url = argv[++i];
         } else if (!strcmp(a, "--lcm-joint-url") && i + 1 < argc) {
             lcm_joint_url = argv[++i];
+        } else if (!strcmp(a, "--lcm-rx-budget") && i + 1 < argc) {
+            char *end;
+            lcm_rx_budget = strtol(argv[++i], &end, 10);
+            if (*end || lcm_rx_budget < 1 || lcm_rx_budget > 10000) {
+                fprintf(stderr, "rtd-ctl: --lcm-rx-budget: '%s' is not a count of datagrams (1..10000)\n", argv[i]);
+                return 2;
+            }
         } else {
             fprintf(stderr, "rtd-ctl: unknown or incomplete option '%s'\n%s", a, USAGE);
             return 2;
@@ -593,6 +621,7 @@ int main(int argc, char **argv)
     g_tr.debias = g_cfg.debias;
     g_ltr.n = g_cfg.model->n;
     g_ltr.url = lcm_joint_url ? lcm_joint_url : lcm_url;
+    g_ltr.rx_budget = (int)lcm_rx_budget;
     const rtd_transport_t tr = g_use_lcm_transport ? rtd_lcm_transport(&g_ltr) : rtd_mit_transport(&g_tr);
     const rtd_err_t oe = tr.ops->open(tr.self);
     if (oe != RTD_OK && g_use_lcm_transport) {
@@ -630,8 +659,10 @@ int main(int argc, char **argv)
     }
     h.loop = &g_loop;
     if (use_lcm) {
-        const rtd_lcm_mon_cfg_t mc = { .url = lcm_url, .decim = (uint32_t)lcm_decim };
-        rtd_lcm_cmdin_cfg_t cc = { .url = lcm_url };
+        /* the loop waits on neither thread: both run below it (SCHED_OTHER if it has no SCHED_FIFO) */
+        const int aux_priority = rt.fifo_priority > 20 ? rt.fifo_priority - 20 : rt.fifo_priority > 1 ? 1 : 0;
+        const rtd_lcm_mon_cfg_t mc = { .url = lcm_url, .decim = (uint32_t)lcm_decim, .priority = aux_priority };
+        rtd_lcm_cmdin_cfg_t cc = { .url = lcm_url, .priority = aux_priority };
         cc.lim.n = g_cfg.model->n;
         for (int j = 0; j < g_cfg.model->n; j++) {
             cc.lim.q_min[j] = rtd_to_double(g_cfg.params.joint[j].q_soft_min);

@@ -38,7 +38,8 @@ const char *rtd_err_str(const int err)
     case RTD_E_LCM_MODE: return "LCM mode command with an unknown mode";
     case RTD_E_LCM_INIT: return "LCM could not be opened or subscribed (URL, multicast route?)";
     case RTD_E_LCM_THREAD: return "a thread for LCM could not be started";
-    case RTD_E_LCM_PUBLISH: return "lcm_publish failed: message dropped";
+    case RTD_E_LCM_PUBLISH: return "LCM publish or send failed: message dropped";
+    case RTD_E_LCM_STALE: return "LCM message not newer than the last accepted one (replayed, duplicated, out of order)";
     default: return "unknown error";
     }
 }

@@ -6,7 +6,10 @@
 static rtd_err_t lt_open(void *self)
 {
     rtd_lcm_transport_t *t = self;
-    return rtd_lcm_joint_open(&t->j, t->url, t->n, 0);
+    const rtd_err_t e = rtd_lcm_joint_open(&t->j, t->url, t->n, 0);
+    if (e == RTD_OK && t->rx_budget > 0)
+        t->j.rx_budget = t->rx_budget;
+    return e;
 }
 
 static void lt_receive(void *self, rtd_ctl_fb_t *fb, const int n, rtd_bus_status_t *st)

@@ -4,6 +4,8 @@
 
 #include <errno.h>
 #include <math.h>
+#include <sched.h>
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -25,7 +27,12 @@ int64_t rtd_lcm_now_ns(void)
     return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
-int64_t rtd_lcm_stamp_ns(void) { return rtd_lcm_utime() * 1000; }
+int64_t rtd_lcm_stamp_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
 
 int64_t rtd_lcm_utime(void)
 {
@@ -48,6 +55,55 @@ static lcm_t *open_lcm(const char *url, const char *who)
 static void copy_channel(char dst[64], const char *src, const char *dflt)
 {
     snprintf(dst, 64, "%s", src ? src : dflt);
+}
+
+static int create_thread(pthread_t *th, void *(*fn)(void *), void *arg, const int policy, const int priority)
+{
+    pthread_attr_t a;
+    int e = pthread_attr_init(&a);
+    if (e)
+        return e;
+    const struct sched_param sp = { .sched_priority = priority };
+    e = pthread_attr_setinheritsched(&a, PTHREAD_EXPLICIT_SCHED);
+    if (!e)
+        e = pthread_attr_setschedpolicy(&a, policy);
+    if (!e)
+        e = pthread_attr_setschedparam(&a, &sp);
+    if (!e)
+        e = pthread_attr_setstacksize(&a, RTD_LCM_THREAD_STACK);
+    if (!e)
+        e = pthread_create(th, &a, fn, arg);
+    pthread_attr_destroy(&a);
+    return e;
+}
+
+/* A thread that takes nothing from its creator (rtd/lcmio.h, Threads): the creator may be the
+ * loop's thread at its SCHED_FIFO priority, and a thread created with default attributes would
+ * inherit that policy and priority. SIGINT and SIGTERM are blocked in it (the mask is inherited
+ * at creation; the creator's own mask is restored after), so the kernel delivers them to a
+ * thread that has them unblocked: the loop's. */
+static rtd_err_t start_thread(pthread_t *th, void *(*fn)(void *), void *arg, const int priority, int *got,
+                              int *why)
+{
+    sigset_t block, old;
+    sigemptyset(&block);
+    sigaddset(&block, SIGINT);
+    sigaddset(&block, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &block, &old);
+    *got = 0;
+    *why = 0;
+    int e = -1;
+    if (priority > 0) {
+        e = create_thread(th, fn, arg, SCHED_FIFO, priority);
+        if (e == 0)
+            *got = priority;
+        else
+            *why = e; /* EPERM without CAP_SYS_NICE or RLIMIT_RTPRIO; EINVAL out of 1..99 */
+    }
+    if (e != 0)
+        e = create_thread(th, fn, arg, SCHED_OTHER, 0);
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
+    return e == 0 ? RTD_OK : RTD_E_LCM_THREAD;
 }
 
 /* The fingerprint check before decoding: a wrong type is told apart from a broken one. */
@@ -137,8 +193,9 @@ rtd_err_t rtd_lcm_mon_start(rtd_lcm_mon_t *m)
     if (!m || !m->lcm || m->running)
         return RTD_E_ARG;
     atomic_store(&m->stop, 0);
-    if (pthread_create(&m->thread, NULL, mon_thread, m) != 0)
-        return RTD_E_LCM_THREAD;
+    const rtd_err_t e = start_thread(&m->thread, mon_thread, m, m->cfg.priority, &m->sched_priority, &m->sched_errno);
+    if (e != RTD_OK)
+        return e;
     m->running = 1;
     return RTD_OK;
 }
@@ -329,27 +386,9 @@ rtd_err_t rtd_lcm_cmd_parse(const rtd_lcm_in_kind_t kind, const void *data, cons
     return RTD_E_ARG;
 }
 
-typedef struct {
-    rtd_lcm_cmdin_t *c;
-    rtd_lcm_in_kind_t kind;
-} sub_ctx_t;
-static sub_ctx_t sub_ctx_store[3 * 8]; /* up to 8 receivers per process */
-static _Atomic int sub_ctx_used;
-
-static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+static void count_rejection(rtd_lcm_cmdin_t *c, const rtd_lcm_in_kind_t kind, const rtd_err_t e)
 {
-    (void)channel;
-    const sub_ctx_t *sc = user;
-    rtd_lcm_cmdin_t *c = sc->c;
-    inc(&c->diag.received);
-    const rtd_err_t e = rtd_lcm_cmd_parse(sc->kind, rbuf->data, rbuf->data_size, &c->cfg.lim, &c->scratch, NULL, NULL);
     switch (e) {
-    case RTD_OK:
-        if (rtd_ring_push(&c->ring, &c->scratch))
-            inc(&c->diag.accepted);
-        else
-            inc(&c->diag.ring_full);
-        return;
     case RTD_E_LCM_FINGERPRINT: inc(&c->diag.rej_fingerprint); break;
     case RTD_E_LCM_SIZE: inc(&c->diag.rej_size); break;
     case RTD_E_NOT_FINITE: inc(&c->diag.rej_nonfinite); break;
@@ -358,7 +397,40 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
     default: inc(&c->diag.rej_decode); break;
     }
     atomic_store_explicit(&c->diag.last_err, (int)e, memory_order_relaxed);
-    atomic_store_explicit(&c->diag.last_kind, (int)sc->kind, memory_order_relaxed);
+    atomic_store_explicit(&c->diag.last_kind, (int)kind, memory_order_relaxed);
+}
+
+/* One datagram as read: on one of the three channels, checked and queued or counted; anything
+ * else counted in `other` and forgotten. Returns 1 for a message on our channels. */
+static int on_cmd_dgram(rtd_lcm_cmdin_t *c, const uint8_t *d, const size_t len, const int truncated)
+{
+    const char *ch;
+    const uint8_t *payload;
+    size_t plen;
+    if (rtd_lcm_dgram_parse(d, len, &ch, &payload, &plen) != RTD_LCM_DG_MSG) {
+        inc(&c->diag.other);
+        return 0;
+    }
+    int k = 0;
+    while (k < 3 && strcmp(ch, c->channel[k]) != 0)
+        k++;
+    if (k == 3) {
+        inc(&c->diag.other);
+        return 0;
+    }
+    const rtd_lcm_in_kind_t kind = (rtd_lcm_in_kind_t)k;
+    inc(&c->diag.received);
+    const rtd_err_t e = truncated ? RTD_E_LCM_SIZE
+                                  : rtd_lcm_cmd_parse(kind, payload, plen, &c->cfg.lim, &c->scratch, NULL, NULL);
+    if (e != RTD_OK) {
+        count_rejection(c, kind, e);
+        return 1;
+    }
+    if (rtd_ring_push(&c->ring, &c->scratch))
+        inc(&c->diag.accepted);
+    else
+        inc(&c->diag.ring_full);
+    return 1;
 }
 
 rtd_err_t rtd_lcm_cmdin_open(rtd_lcm_cmdin_t *c, const rtd_lcm_cmdin_cfg_t *cfg)
@@ -368,44 +440,40 @@ rtd_err_t rtd_lcm_cmdin_open(rtd_lcm_cmdin_t *c, const rtd_lcm_cmdin_cfg_t *cfg)
     for (int j = 0; j < cfg->lim.n; j++)
         if (!isfinite(cfg->lim.q_min[j]) || !isfinite(cfg->lim.q_max[j]) || !(cfg->lim.q_min[j] <= cfg->lim.q_max[j]))
             return RTD_E_ARG;
-    memset(c, 0, sizeof *c);
-    c->cfg = *cfg;
-    rtd_err_t e = rtd_ring_init(&c->ring, c->store, sizeof c->store / sizeof c->store[0], RTD_LCM_CMD_CAP,
-                                sizeof(rtd_lcm_cmd_t), RTD_RING_REFUSE_NEW);
-    if (e != RTD_OK)
-        return e;
-    const int slot = atomic_fetch_add(&sub_ctx_used, 3);
-    if (slot + 3 > (int)(sizeof sub_ctx_store / sizeof sub_ctx_store[0]))
-        return RTD_E_ARG;
-    c->lcm = open_lcm(cfg->url, "commands");
-    if (!c->lcm)
-        return RTD_E_LCM_INIT;
     const char *ch[3] = { cfg->ch_traj ? cfg->ch_traj : RTD_LCM_CH_TRAJECTORY,
                           cfg->ch_setpoint ? cfg->ch_setpoint : RTD_LCM_CH_SETPOINT,
                           cfg->ch_mode ? cfg->ch_mode : RTD_LCM_CH_MODE };
     for (int k = 0; k < 3; k++) {
-        sub_ctx_store[slot + k] = (sub_ctx_t){ c, (rtd_lcm_in_kind_t)k };
-        c->sub[k] = lcm_subscribe(c->lcm, ch[k], on_cmd, &sub_ctx_store[slot + k]);
-        if (!c->sub[k]) {
-            fprintf(stderr, "commands: cannot subscribe to LCM channel '%s'\n", ch[k]);
-            lcm_destroy(c->lcm);
-            c->lcm = NULL;
-            return RTD_E_LCM_INIT;
-        }
+        const size_t n = strnlen(ch[k], RTD_LCM_CHANNEL_MAX + 1);
+        if (n == 0 || n > RTD_LCM_CHANNEL_MAX)
+            return RTD_E_ARG;
     }
-    return RTD_OK;
+    memset(c, 0, sizeof *c);
+    c->cfg = *cfg;
+    c->sock.rx_fd = c->sock.tx_fd = -1;
+    for (int k = 0; k < 3; k++)
+        copy_channel(c->channel[k], ch[k], NULL);
+    const rtd_err_t e = rtd_ring_init(&c->ring, c->store, sizeof c->store / sizeof c->store[0], RTD_LCM_CMD_CAP,
+                                      sizeof(rtd_lcm_cmd_t), RTD_RING_REFUSE_NEW);
+    if (e != RTD_OK)
+        return e;
+    return rtd_lcm_udpm_open(&c->sock, cfg->url, 1, "commands");
 }
 
 int rtd_lcm_cmdin_handle(rtd_lcm_cmdin_t *c, const int timeout_ms)
 {
+    if (c->sock.rx_fd < 0)
+        return 0;
+    if (timeout_ms > 0 && !rtd_lcm_udpm_wait(&c->sock, timeout_ms))
+        return 0;
     int handled = 0;
-    int wait = timeout_ms;
-    for (;;) {
-        const int r = lcm_handle_timeout(c->lcm, wait);
-        if (r <= 0)
+    for (int reads = 0; reads < RTD_LCM_CMDIN_BUDGET; reads++) {
+        size_t len;
+        int64_t rx_ns;
+        int truncated;
+        if (rtd_lcm_udpm_recv(&c->sock, &len, &rx_ns, &truncated) != 1)
             break;
-        handled++;
-        wait = 0;
+        handled += on_cmd_dgram(c, c->sock.rx, len, truncated);
     }
     return handled;
 }
@@ -420,11 +488,13 @@ static void *cmdin_thread(void *arg)
 
 rtd_err_t rtd_lcm_cmdin_start(rtd_lcm_cmdin_t *c)
 {
-    if (!c || !c->lcm || c->running)
+    if (!c || c->sock.rx_fd < 0 || c->running)
         return RTD_E_ARG;
     atomic_store(&c->stop, 0);
-    if (pthread_create(&c->thread, NULL, cmdin_thread, c) != 0)
-        return RTD_E_LCM_THREAD;
+    const rtd_err_t e =
+        start_thread(&c->thread, cmdin_thread, c, c->cfg.priority, &c->sched_priority, &c->sched_errno);
+    if (e != RTD_OK)
+        return e;
     c->running = 1;
     return RTD_OK;
 }
@@ -463,13 +533,7 @@ void rtd_lcm_cmdin_close(rtd_lcm_cmdin_t *c)
         pthread_join(c->thread, NULL);
         c->running = 0;
     }
-    if (c->lcm) {
-        for (int k = 0; k < 3; k++)
-            if (c->sub[k])
-                lcm_unsubscribe(c->lcm, c->sub[k]);
-        lcm_destroy(c->lcm);
-    }
-    c->lcm = NULL;
+    rtd_lcm_udpm_close(&c->sock);
 }
 
 /* ================================================================ 3. joint transport */
@@ -510,33 +574,75 @@ static rtd_err_t check_cmd(const rtd_lcm_joint_t *t, const void *data, size_t le
     return RTD_OK;
 }
 
-static void on_joint(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+int rtd_lcm_fresh_check(rtd_lcm_fresh_t *f, const int32_t seq, const int64_t utime)
 {
-    (void)channel;
-    rtd_lcm_joint_t *t = user;
-    rtd_err_t e;
-    if (t->sim_side) {
-        rtd_joint_command_t m;
-        e = check_cmd(t, rbuf->data, rbuf->data_size, &m);
-        if (e == RTD_OK)
-            t->cmd = m;
-    } else {
-        rtd_joint_state_t m;
-        e = check_state(t, rbuf->data, rbuf->data_size, &m);
-        if (e == RTD_OK)
-            t->state = m;
+    const uint32_t s = (uint32_t)seq;
+    /* serial-number arithmetic: the difference modulo 2^32 read as a signed number */
+    if (!f->have || ((int32_t)(s - f->seq) > 0 && utime >= f->utime)) {
+        f->have = 1;
+        f->seq = s;
+        f->utime = utime;
+        f->run = 0;
+        return 1;
+    }
+    if (utime <= f->utime) { /* a replay, a duplicate, or a clock that went back: never resyncs */
+        f->run = 0;
+        return 0;
+    }
+    const int follows = f->run > 0 && s == f->run_seq + 1u && utime >= f->run_utime;
+    f->run = follows ? f->run + 1 : 1;
+    f->run_seq = s;
+    f->run_utime = utime;
+    if (f->run < RTD_LCM_RESYNC)
+        return 0;
+    f->seq = s;
+    f->utime = utime;
+    f->run = 0;
+    f->resyncs++;
+    return 1;
+}
+
+/* One datagram of this side's channel: checked, judged, taken. */
+static void on_joint_msg(rtd_lcm_joint_t *t, const uint8_t *payload, const size_t len, const int truncated,
+                         const int64_t rx_ns)
+{
+    rtd_err_t e = RTD_E_LCM_SIZE;
+    int32_t seq = 0;
+    int64_t utime = 0;
+    /* decoded into a scratch copy first: a rejected message must not touch the newest one */
+    rtd_joint_command_t mc;
+    rtd_joint_state_t ms;
+    if (!truncated) {
+        if (t->sim_side) {
+            e = check_cmd(t, payload, len, &mc);
+            seq = mc.seq;
+            utime = mc.utime;
+        } else {
+            e = check_state(t, payload, len, &ms);
+            seq = ms.seq;
+            utime = ms.utime;
+        }
     }
     if (e != RTD_OK) {
         t->diag.rx_bad++;
         t->diag.last_err = e;
         return;
     }
+    const uint32_t resyncs = t->fresh.resyncs;
+    if (!rtd_lcm_fresh_check(&t->fresh, seq, utime)) {
+        t->diag.rx_stale++;
+        t->diag.last_err = RTD_E_LCM_STALE;
+        return;
+    }
+    t->diag.rx_resync += t->fresh.resyncs - resyncs;
+    if (t->sim_side)
+        t->cmd = mc;
+    else
+        t->state = ms;
     if (t->unread)
         t->diag.rx_overwritten++;
     t->unread = 1;
-    /* LCM's own receive time of the datagram (CLOCK_REALTIME, us), not the time we handled it:
-     * a reply that waited in the socket is as old as it is */
-    t->rx_ns = rbuf->recv_utime > 0 ? rbuf->recv_utime * 1000 : rtd_lcm_utime() * 1000;
+    t->rx_ns = rx_ns; /* the kernel's receive time: a reply that waited in the socket is as old as it is */
     t->rx_count++;
     t->diag.rx_msgs++;
     if (t->on_msg) {
@@ -550,35 +656,74 @@ rtd_err_t rtd_lcm_joint_open(rtd_lcm_joint_t *t, const char *url, const int n, c
     if (!t || n < 1 || n > RTD_LCM_MAX_JOINTS)
         return RTD_E_ARG;
     memset(t, 0, sizeof *t);
+    t->sock.rx_fd = t->sock.tx_fd = -1;
     t->n = n;
     t->sim_side = sim_side ? 1 : 0;
+    t->rx_budget = RTD_LCM_RX_BUDGET;
     copy_channel(t->rx_channel, NULL, sim_side ? RTD_LCM_CH_JOINT_COMMAND : RTD_LCM_CH_JOINT_STATE);
     copy_channel(t->tx_channel, NULL, sim_side ? RTD_LCM_CH_JOINT_STATE : RTD_LCM_CH_JOINT_COMMAND);
-    t->lcm = open_lcm(url, "joint transport");
-    if (!t->lcm)
-        return RTD_E_LCM_INIT;
-    t->sub = lcm_subscribe(t->lcm, t->rx_channel, on_joint, t);
-    if (!t->sub) {
-        lcm_destroy(t->lcm);
-        t->lcm = NULL;
-        return RTD_E_LCM_INIT;
-    }
-    return RTD_OK;
+    t->tx_head = rtd_lcm_dgram_header(t->tx, sizeof t->tx, t->tx_channel);
+    if (t->tx_head < 0)
+        return RTD_E_ARG;
+    return rtd_lcm_udpm_open(&t->sock, url, 1, "joint transport");
 }
 
 int rtd_lcm_joint_poll(rtd_lcm_joint_t *t, const int timeout_ms)
 {
-    int wait = timeout_ms;
-    while (lcm_handle_timeout(t->lcm, wait) > 0)
-        wait = 0;
+    if (t->sock.rx_fd < 0)
+        return 0;
+    const int budget = t->rx_budget > 0 ? t->rx_budget : 1;
+    const int64_t deadline = timeout_ms > 0 ? rtd_lcm_now_ns() + (int64_t)timeout_ms * 1000000 : 0;
+    const uint32_t before = t->diag.rx_msgs;
+    int reads = 0;
+    for (;;) {
+        while (reads < budget) {
+            size_t len;
+            int64_t rx_ns;
+            int truncated;
+            const int r = rtd_lcm_udpm_recv(&t->sock, &len, &rx_ns, &truncated);
+            if (r == 0)
+                break;
+            if (r < 0) {
+                t->diag.rx_error++;
+                reads = budget; /* no retry in this call */
+                break;
+            }
+            reads++;
+            t->diag.rx_read++;
+            const char *ch;
+            const uint8_t *payload;
+            size_t plen;
+            switch (rtd_lcm_dgram_parse(t->sock.rx, len, &ch, &payload, &plen)) {
+            case RTD_LCM_DG_MSG:
+                if (strcmp(ch, t->rx_channel) == 0)
+                    on_joint_msg(t, payload, plen, truncated, rx_ns);
+                else
+                    t->diag.rx_other++;
+                break;
+            case RTD_LCM_DG_FRAGMENT: t->diag.rx_fragment++; break;
+            case RTD_LCM_DG_JUNK: t->diag.rx_junk++; break;
+            }
+        }
+        t->diag.rx_kernel_drops = t->sock.rx_kernel_drops;
+        if (reads >= budget) {
+            t->diag.rx_budget_hit++;
+            break;
+        }
+        if (t->diag.rx_msgs != before || timeout_ms <= 0)
+            break;
+        const int64_t left_ms = (deadline - rtd_lcm_now_ns() + 999999) / 1000000;
+        if (left_ms <= 0 || !rtd_lcm_udpm_wait(&t->sock, (int)left_ms))
+            break;
+    }
     const int got = t->unread;
     t->unread = 0;
     return got;
 }
 
-static rtd_err_t publish_buf(rtd_lcm_joint_t *t, int len)
+static rtd_err_t send_buf(rtd_lcm_joint_t *t, const int len)
 {
-    if (len < 0 || lcm_publish(t->lcm, t->tx_channel, t->buf, (unsigned)len) != 0) {
+    if (len < 0 || rtd_lcm_udpm_send(&t->sock, t->tx, (size_t)(t->tx_head + len)) != RTD_OK) {
         t->diag.tx_fail++;
         t->diag.last_err = RTD_E_LCM_PUBLISH;
         return RTD_E_LCM_PUBLISH;
@@ -594,7 +739,7 @@ rtd_err_t rtd_lcm_joint_send_cmd(rtd_lcm_joint_t *t, rtd_joint_command_t *cmd)
     cmd->utime = rtd_lcm_utime();
     cmd->seq = (int32_t)t->tx_seq++;
     cmd->n = (int8_t)t->n;
-    return publish_buf(t, rtd_joint_command_t_encode(t->buf, 0, (int)sizeof t->buf, cmd));
+    return send_buf(t, rtd_joint_command_t_encode(t->tx, t->tx_head, (int)sizeof t->tx - t->tx_head, cmd));
 }
 
 rtd_err_t rtd_lcm_joint_send_state(rtd_lcm_joint_t *t, rtd_joint_state_t *st)
@@ -604,16 +749,13 @@ rtd_err_t rtd_lcm_joint_send_state(rtd_lcm_joint_t *t, rtd_joint_state_t *st)
     st->utime = rtd_lcm_utime();
     st->seq = (int32_t)t->tx_seq++;
     st->n = (int8_t)t->n;
-    return publish_buf(t, rtd_joint_state_t_encode(t->buf, 0, (int)sizeof t->buf, st));
+    return send_buf(t, rtd_joint_state_t_encode(t->tx, t->tx_head, (int)sizeof t->tx - t->tx_head, st));
 }
 
 void rtd_lcm_joint_close(rtd_lcm_joint_t *t)
 {
-    if (!t || !t->lcm)
-        return;
-    lcm_unsubscribe(t->lcm, t->sub);
-    lcm_destroy(t->lcm);
-    t->lcm = NULL;
+    if (t)
+        rtd_lcm_udpm_close(&t->sock);
 }
 
 void rtd_lcm_joint_to_fb(const rtd_lcm_joint_t *t, rtd_ctl_fb_t *fb)

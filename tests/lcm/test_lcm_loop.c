@@ -176,6 +176,11 @@ static void test_closed_loop_over_lcm(void **state)
     S.sim.log = fdopen(fd, "w+");
     assert_int_equal(rtd_lcm_joint_open(&S.tr, url, N, 1), RTD_OK);
     assert_int_equal(rtd_lcm_joint_open(&tr, url, N, 0), RTD_OK);
+    /* this URL also carries the monitor's status, every period, and lockstep runs at several kHz:
+     * the monitor thread publishes in bursts of a dozen between its sleeps, each of which reaches
+     * both joint sockets; the default budget (8: what a joint port of its own needs) would end a
+     * waiting poll before the reply is read */
+    tr.rx_budget = S.tr.rx_budget = 64;
     /* commands on a port of their own: the joint and status traffic of a lockstep run (10 kHz)
      * would otherwise fill the receiver's socket whenever its thread is descheduled, and UDP
      * drops what does not fit (a real installation would do the same) */
