@@ -41,8 +41,9 @@
  *    each datagram sent, this process's own receive sockets included.
  *
  * Time: every call is one system call at most (open and close: a few), none blocks except
- * rtd_lcm_udpm_wait for its timeout. Memory: the caller's rtd_lcm_udpm_t (its receive buffer
- * is RTD_LCM_DGRAM_MAX bytes); nothing is allocated. Threads: one thread per object at a time.
+ * rtd_lcm_udpm_wait for its timeout; one read (recvmmsg) takes up to RTD_LCM_RX_BATCH datagrams.
+ * Memory: the caller's rtd_lcm_udpm_t (its receive buffers: RTD_LCM_RX_BATCH x
+ * RTD_LCM_DGRAM_MAX bytes); nothing is allocated. Threads: one thread per object at a time.
  */
 #ifndef RTD_LCM_UDPM_H
 #define RTD_LCM_UDPM_H
@@ -61,6 +62,7 @@
 #define RTD_LCM_HEADER 8                /* bytes of the small-message header */
 #define RTD_LCM_CHANNEL_MAX 63          /* characters of a channel name (LCM's limit) */
 #define RTD_LCM_DGRAM_MAX 4096          /* bytes read of a datagram; a longer one is truncated */
+#define RTD_LCM_RX_BATCH 16             /* datagrams read by one rtd_lcm_udpm_recv at most */
 
 typedef struct {
     struct in_addr group;               /* multicast group */
@@ -95,22 +97,26 @@ typedef struct {
     uint32_t tx_counter;                /* the header's message counter of the next send */
     uint32_t rx_kernel_drops;           /* SO_RXQ_OVFL: the kernel's running count of datagrams
                                            dropped because the receive socket was full */
+    /* the datagrams of the last rtd_lcm_udpm_recv: k < its return value */
+    uint8_t rx[RTD_LCM_RX_BATCH][RTD_LCM_DGRAM_MAX];
+    size_t rx_len[RTD_LCM_RX_BATCH];    /* bytes in rx[k] (at most RTD_LCM_DGRAM_MAX) */
+    uint8_t rx_truncated[RTD_LCM_RX_BATCH]; /* 1: the datagram was longer; its rest is lost */
+    int64_t rx_ns[RTD_LCM_RX_BATCH];    /* the kernel's receive time, CLOCK_REALTIME in ns */
     union {
         struct cmsghdr align;
         uint8_t buf[CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(uint32_t)) + 64];
-    } cmsg;
-    uint8_t rx[RTD_LCM_DGRAM_MAX];      /* the datagram last received */
+    } cmsg[RTD_LCM_RX_BATCH];
 } rtd_lcm_udpm_t;
 
 /* Open the send socket and, when receive is 1, the receive socket (above). RTD_E_LCM_INIT with
  * a message on stderr naming the URL and the failing step (no multicast route: ENODEV,
  * ENETUNREACH). who names the caller in that message. */
 RTD_MUST_USE rtd_err_t rtd_lcm_udpm_open(rtd_lcm_udpm_t *s, const char *url, int receive, const char *who);
-/* Read one datagram, if one is waiting (never blocks): 1 and *len = the bytes now in s->rx (at
- * most RTD_LCM_DGRAM_MAX; *truncated = 1 when the datagram was longer and its rest is lost),
- * 0 when none is waiting, -1 on a socket error. *rx_ns: the kernel's receive time, CLOCK_REALTIME
- * in ns (the time of the call when the kernel gave none). */
-int rtd_lcm_udpm_recv(rtd_lcm_udpm_t *s, size_t *len, int64_t *rx_ns, int *truncated);
+/* Read the datagrams waiting, at most max of them (1..RTD_LCM_RX_BATCH), in one system call
+ * (recvmmsg, MSG_DONTWAIT: never blocks). Returns how many were read, each in s->rx[k] with
+ * rx_len, rx_truncated and rx_ns (the time of the call when the kernel gave none); 0 when none
+ * is waiting; -1 on a socket error. */
+int rtd_lcm_udpm_recv(rtd_lcm_udpm_t *s, int max);
 /* Wait until a datagram is waiting or timeout_ms passed (poll). 1: one is waiting, 0: not. */
 int rtd_lcm_udpm_wait(rtd_lcm_udpm_t *s, int timeout_ms);
 /* Send one datagram that starts with a header from rtd_lcm_dgram_header: its counter is set

@@ -659,8 +659,10 @@ int main(int argc, char **argv)
     }
     h.loop = &g_loop;
     if (use_lcm) {
-        /* the loop waits on neither thread: both run below it (SCHED_OTHER if it has no SCHED_FIFO) */
-        const int aux_priority = rt.fifo_priority > 20 ? rt.fifo_priority - 20 : rt.fifo_priority > 1 ? 1 : 0;
+        /* The loop waits on neither thread, so both run below everything it does wait on: the
+         * kernel's network and IRQ threads (50 on PREEMPT_RT) and its peer (the simulator at 45
+         * in tools/soak and tools/lcm-demo --rt). SCHED_OTHER when the loop has no SCHED_FIFO. */
+        const int aux_priority = rt.fifo_priority > 60 ? rt.fifo_priority - 60 : rt.fifo_priority > 1 ? 1 : 0;
         const rtd_lcm_mon_cfg_t mc = { .url = lcm_url, .decim = (uint32_t)lcm_decim, .priority = aux_priority };
         rtd_lcm_cmdin_cfg_t cc = { .url = lcm_url, .priority = aux_priority };
         cc.lim.n = g_cfg.model->n;

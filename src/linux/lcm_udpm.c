@@ -206,39 +206,51 @@ static int64_t realtime_ns(void)
     return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
-int rtd_lcm_udpm_recv(rtd_lcm_udpm_t *s, size_t *len, int64_t *rx_ns, int *truncated)
+int rtd_lcm_udpm_recv(rtd_lcm_udpm_t *s, const int max)
 {
-    if (s->rx_fd < 0)
+    if (s->rx_fd < 0 || max < 1)
         return -1;
-    struct iovec iov = { .iov_base = s->rx, .iov_len = sizeof s->rx };
-    struct msghdr msg;
-    memset(&msg, 0, sizeof msg);
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = s->cmsg.buf;
-    msg.msg_controllen = sizeof s->cmsg.buf;
-    ssize_t n;
+    const unsigned want = (unsigned)(max < RTD_LCM_RX_BATCH ? max : RTD_LCM_RX_BATCH);
+    struct mmsghdr mm[RTD_LCM_RX_BATCH];
+    struct iovec iov[RTD_LCM_RX_BATCH];
+    memset(mm, 0, want * sizeof mm[0]);
+    for (unsigned k = 0; k < want; k++) {
+        iov[k].iov_base = s->rx[k];
+        iov[k].iov_len = RTD_LCM_DGRAM_MAX;
+        mm[k].msg_hdr.msg_iov = &iov[k];
+        mm[k].msg_hdr.msg_iovlen = 1;
+        mm[k].msg_hdr.msg_control = s->cmsg[k].buf;
+        mm[k].msg_hdr.msg_controllen = sizeof s->cmsg[k].buf;
+    }
+    int n;
     do {
-        n = recvmsg(s->rx_fd, &msg, MSG_DONTWAIT | MSG_TRUNC); /* MSG_TRUNC: n is the datagram's length */
+        /* MSG_TRUNC: msg_len is the datagram's whole length */
+        n = recvmmsg(s->rx_fd, mm, want, MSG_DONTWAIT | MSG_TRUNC, NULL);
     } while (n < 0 && errno == EINTR);
     if (n < 0)
         return errno == EAGAIN || errno == EWOULDBLOCK ? 0 : -1;
-    *truncated = (size_t)n > sizeof s->rx || (msg.msg_flags & MSG_TRUNC) != 0;
-    *len = (size_t)n < sizeof s->rx ? (size_t)n : sizeof s->rx;
-    int64_t t = 0;
-    for (struct cmsghdr *c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
-        if (c->cmsg_level != SOL_SOCKET)
-            continue;
-        if (c->cmsg_type == SCM_TIMESTAMPNS && c->cmsg_len >= CMSG_LEN(sizeof(struct timespec))) {
-            struct timespec ts;
-            memcpy(&ts, CMSG_DATA(c), sizeof ts);
-            t = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-        } else if (c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(uint32_t))) {
-            memcpy(&s->rx_kernel_drops, CMSG_DATA(c), sizeof s->rx_kernel_drops);
+    int64_t now = 0;
+    for (int k = 0; k < n; k++) {
+        struct msghdr *const msg = &mm[k].msg_hdr;
+        const size_t whole = mm[k].msg_len;
+        s->rx_truncated[k] = whole > RTD_LCM_DGRAM_MAX || (msg->msg_flags & MSG_TRUNC) != 0;
+        s->rx_len[k] = whole < RTD_LCM_DGRAM_MAX ? whole : RTD_LCM_DGRAM_MAX;
+        s->rx_ns[k] = 0;
+        for (struct cmsghdr *c = CMSG_FIRSTHDR(msg); c; c = CMSG_NXTHDR(msg, c)) {
+            if (c->cmsg_level != SOL_SOCKET)
+                continue;
+            if (c->cmsg_type == SCM_TIMESTAMPNS && c->cmsg_len >= CMSG_LEN(sizeof(struct timespec))) {
+                struct timespec ts;
+                memcpy(&ts, CMSG_DATA(c), sizeof ts);
+                s->rx_ns[k] = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+            } else if (c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(uint32_t))) {
+                memcpy(&s->rx_kernel_drops, CMSG_DATA(c), sizeof s->rx_kernel_drops);
+            }
         }
+        if (!s->rx_ns[k])
+            s->rx_ns[k] = now ? now : (now = realtime_ns());
     }
-    *rx_ns = t ? t : realtime_ns();
-    return 1;
+    return n;
 }
 
 int rtd_lcm_udpm_wait(rtd_lcm_udpm_t *s, const int timeout_ms)

@@ -467,13 +467,13 @@ int rtd_lcm_cmdin_handle(rtd_lcm_cmdin_t *c, const int timeout_ms)
     if (timeout_ms > 0 && !rtd_lcm_udpm_wait(&c->sock, timeout_ms))
         return 0;
     int handled = 0;
-    for (int reads = 0; reads < RTD_LCM_CMDIN_BUDGET; reads++) {
-        size_t len;
-        int64_t rx_ns;
-        int truncated;
-        if (rtd_lcm_udpm_recv(&c->sock, &len, &rx_ns, &truncated) != 1)
+    for (int reads = 0; reads < RTD_LCM_CMDIN_BUDGET;) {
+        const int got = rtd_lcm_udpm_recv(&c->sock, RTD_LCM_CMDIN_BUDGET - reads);
+        if (got <= 0)
             break;
-        handled += on_cmd_dgram(c, c->sock.rx, len, truncated);
+        for (int k = 0; k < got; k++)
+            handled += on_cmd_dgram(c, c->sock.rx[k], c->sock.rx_len[k], c->sock.rx_truncated[k]);
+        reads += got;
     }
     return handled;
 }
@@ -651,6 +651,24 @@ static void on_joint_msg(rtd_lcm_joint_t *t, const uint8_t *payload, const size_
     }
 }
 
+/* Datagram k of the last read: classified, and taken when it is on this side's channel. */
+static void on_joint_dgram(rtd_lcm_joint_t *t, const int k)
+{
+    const char *ch;
+    const uint8_t *payload;
+    size_t plen;
+    switch (rtd_lcm_dgram_parse(t->sock.rx[k], t->sock.rx_len[k], &ch, &payload, &plen)) {
+    case RTD_LCM_DG_MSG:
+        if (strcmp(ch, t->rx_channel) == 0)
+            on_joint_msg(t, payload, plen, t->sock.rx_truncated[k], t->sock.rx_ns[k]);
+        else
+            t->diag.rx_other++;
+        break;
+    case RTD_LCM_DG_FRAGMENT: t->diag.rx_fragment++; break;
+    case RTD_LCM_DG_JUNK: t->diag.rx_junk++; break;
+    }
+}
+
 rtd_err_t rtd_lcm_joint_open(rtd_lcm_joint_t *t, const char *url, const int n, const int sim_side)
 {
     if (!t || n < 1 || n > RTD_LCM_MAX_JOINTS)
@@ -678,32 +696,18 @@ int rtd_lcm_joint_poll(rtd_lcm_joint_t *t, const int timeout_ms)
     int reads = 0;
     for (;;) {
         while (reads < budget) {
-            size_t len;
-            int64_t rx_ns;
-            int truncated;
-            const int r = rtd_lcm_udpm_recv(&t->sock, &len, &rx_ns, &truncated);
-            if (r == 0)
+            const int got = rtd_lcm_udpm_recv(&t->sock, budget - reads);
+            if (got == 0)
                 break;
-            if (r < 0) {
+            if (got < 0) {
                 t->diag.rx_error++;
                 reads = budget; /* no retry in this call */
                 break;
             }
-            reads++;
-            t->diag.rx_read++;
-            const char *ch;
-            const uint8_t *payload;
-            size_t plen;
-            switch (rtd_lcm_dgram_parse(t->sock.rx, len, &ch, &payload, &plen)) {
-            case RTD_LCM_DG_MSG:
-                if (strcmp(ch, t->rx_channel) == 0)
-                    on_joint_msg(t, payload, plen, truncated, rx_ns);
-                else
-                    t->diag.rx_other++;
-                break;
-            case RTD_LCM_DG_FRAGMENT: t->diag.rx_fragment++; break;
-            case RTD_LCM_DG_JUNK: t->diag.rx_junk++; break;
-            }
+            reads += got;
+            t->diag.rx_read += (uint32_t)got;
+            for (int k = 0; k < got; k++)
+                on_joint_dgram(t, k);
         }
         t->diag.rx_kernel_drops = t->sock.rx_kernel_drops;
         if (reads >= budget) {
