@@ -96,7 +96,8 @@ typedef struct {
     struct sockaddr_in dest;
     uint32_t tx_counter;                /* the header's message counter of the next send */
     uint32_t rx_kernel_drops;           /* SO_RXQ_OVFL: the kernel's running count of datagrams
-                                           dropped because the receive socket was full */
+                                           dropped because the receive socket was full (it comes
+                                           with the next datagram queued after the drops) */
     /* the datagrams of the last rtd_lcm_udpm_recv: k < its return value */
     uint8_t rx[RTD_LCM_RX_BATCH][RTD_LCM_DGRAM_MAX];
     size_t rx_len[RTD_LCM_RX_BATCH];    /* bytes in rx[k] (at most RTD_LCM_DGRAM_MAX) */
