@@ -257,8 +257,9 @@ void rtd_lcm_cmdin_close(rtd_lcm_cmdin_t *c);
 /*
  * Freshness of a stream of messages by their seq and utime (pure; any thread). A message is
  * fresh when it is the first, or when its seq comes after the last accepted one in serial-number
- * arithmetic on int32 (RFC 1982: (int32_t)(seq - last) > 0, so INT32_MAX -> INT32_MIN is a step
- * forward and a seq 2^31 behind is behind) and its utime is not before the last accepted one's.
+ * arithmetic on 32 bits (RFC 1982: 0 < seq - last < 2^31 modulo 2^32, so INT32_MAX -> INT32_MIN
+ * is a step forward and a seq 2^31 away is not ahead) and its utime is not before the last
+ * accepted one's.
  * Anything else is stale: a duplicate, a replay of an older message, the second of an
  * out-of-order pair, a utime that went backwards.
  * A restarted sender counts its seq from 0 again: its messages are stale although their utime

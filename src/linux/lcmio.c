@@ -577,8 +577,9 @@ static rtd_err_t check_cmd(const rtd_lcm_joint_t *t, const void *data, size_t le
 int rtd_lcm_fresh_check(rtd_lcm_fresh_t *f, const int32_t seq, const int64_t utime)
 {
     const uint32_t s = (uint32_t)seq;
-    /* serial-number arithmetic: the difference modulo 2^32 read as a signed number */
-    if (!f->have || ((int32_t)(s - f->seq) > 0 && utime >= f->utime)) {
+    /* serial-number arithmetic (RFC 1982): newer when 0 < s - last < 2^31, modulo 2^32 */
+    const uint32_t ahead = s - f->seq;
+    if (!f->have || (ahead != 0 && ahead < 0x80000000u && utime >= f->utime)) {
         f->have = 1;
         f->seq = s;
         f->utime = utime;

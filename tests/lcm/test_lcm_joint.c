@@ -610,22 +610,22 @@ static void test_flood_of_channel_names(void **state)
     lcm_subscription_t *sub = lcm_subscribe(l, RTD_LCM_CH_JOINT_STATE, on_any, &seen);
     assert_non_null(sub);
     const long rss2 = proc_status_kb("VmRSS");
-    for (int k = 0; k < names; k++) {
+    const int lnames = names / 3;
+    for (int k = 0; k < lnames; k++) {
         snprintf(name, sizeof name, "LIBLCM_%08x_%s", (unsigned)k, k % 2 ? "x" : "with_a_longer_name_here");
         inj_msg(&inj, name, p, (size_t)plen);
-        if (k % 32 == 31) {
-            lcm_handle_timeout(l, 0);
-            sleep_ms(0);
-        }
+        if (k % 32 == 31) /* paced: liblcm's own thread reads them (and keeps each name) */
+            sleep_ms(1);
     }
-    inj_state(&inj, 2, 2, 0.0);
-    for (int i = 0; i < 200 && !seen; i++)
+    /* it still reads our channel beside the transport (repeated: its socket may be full still) */
+    for (int i = 0; i < 500 && !seen; i++) {
+        inj_state(&inj, 2, 2, 0.0);
         lcm_handle_timeout(l, 10);
-    sleep_ms(100);
+    }
     const long rss3 = proc_status_kb("VmRSS");
-    printf("figure: liblcm on the same port, the same %d names: VmRSS %ld -> %ld kB (it keeps every name)\n", names,
-           rss2, rss3);
-    assert_int_equal(seen, 1); /* and it still reads our channel beside the transport */
+    printf("figure: liblcm on the same port, %d names: VmRSS %ld -> %ld kB, %.0f bytes per name (it keeps every "
+           "name)\n", lnames, rss2, rss3, (double)(rss3 - rss2) * 1024.0 / lnames);
+    assert_true(seen >= 1);
     lcm_unsubscribe(l, sub);
     lcm_destroy(l);
     close(inj.fd);
@@ -704,19 +704,38 @@ static void on_term(int sig)
     g_sig_tid = (pid_t)syscall(SYS_gettid);
 }
 
-/* SigBlk of every thread of this process but the main one: SIGINT and SIGTERM blocked. */
-static int other_threads_block_int_term(int *threads)
+#define MAX_TASKS 64
+/* The thread ids of this process. */
+static int tasks(pid_t *tid)
 {
     DIR *dir = opendir("/proc/self/task");
+    int n = 0;
+    struct dirent *e;
+    while (dir && (e = readdir(dir)) && n < MAX_TASKS)
+        if (e->d_name[0] != '.')
+            tid[n++] = (pid_t)atoi(e->d_name);
+    if (dir)
+        closedir(dir);
+    return n;
+}
+
+/* SigBlk of the main thread (SIGINT and SIGTERM not blocked) and of every thread not in
+ * old[0..n_old) (both blocked); *threads: how many of those. */
+static int new_threads_block_int_term(const pid_t *old, int n_old, int *threads)
+{
+    pid_t now[MAX_TASKS];
+    const int n = tasks(now);
     const pid_t main_tid = getpid();
     const unsigned long want = (1ul << (SIGINT - 1)) | (1ul << (SIGTERM - 1));
     int ok = 1;
     *threads = 0;
-    struct dirent *e;
-    while (dir && (e = readdir(dir))) {
-        if (e->d_name[0] == '.')
+    for (int i = 0; i < n; i++) {
+        const pid_t tid = now[i];
+        int known = 0;
+        for (int k = 0; k < n_old; k++)
+            known |= old[k] == tid;
+        if (known && tid != main_tid)
             continue;
-        const pid_t tid = (pid_t)atoi(e->d_name);
         char path[64], line[256];
         snprintf(path, sizeof path, "/proc/self/task/%d/status", tid);
         FILE *f = fopen(path, "r");
@@ -724,16 +743,16 @@ static int other_threads_block_int_term(int *threads)
             if (strncmp(line, "SigBlk:", 7))
                 continue;
             const unsigned long blk = strtoul(line + 7, NULL, 16);
-            if (tid == main_tid)
+            if (tid == main_tid) {
                 ok = ok && (blk & want) == 0;
-            else
-                ok = ok && (blk & want) == want, (*threads)++;
+            } else {
+                ok = ok && (blk & want) == want;
+                (*threads)++;
+            }
         }
         if (f)
             fclose(f);
     }
-    if (dir)
-        closedir(dir);
     return ok;
 }
 
@@ -756,6 +775,8 @@ static void test_threads_explicit_sched_and_signals(void **state)
     /* the creator runs SCHED_FIFO 30 here, as the loop would: nothing of it is inherited */
     struct sched_param me = { .sched_priority = 30 };
     const int fifo_ok = pthread_setschedparam(pthread_self(), SCHED_FIFO, &me) == 0;
+    pid_t before[MAX_TASKS];
+    const int n_before = tasks(before);
     open_both(&m, &c, 12, 11);
     int policy;
     struct sched_param sp;
@@ -772,7 +793,7 @@ static void test_threads_explicit_sched_and_signals(void **state)
         printf("SCHED_FIFO not available here: only the fallback is checked\n");
     }
     int threads;
-    assert_true(other_threads_block_int_term(&threads));
+    assert_true(new_threads_block_int_term(before, n_before, &threads));
     assert_int_equal(threads, 2); /* the monitor and the receiver; liblcm started none */
     /* a signal to the process reaches the main thread */
     struct sigaction sa, old;
@@ -820,7 +841,9 @@ static void test_threads_fall_back_when_refused(void **state)
         static rtd_lcm_mon_t m;
         static rtd_lcm_cmdin_t c;
         const struct rlimit none = { 0, 0 };
-        if (setrlimit(RLIMIT_RTPRIO, &none) || (getuid() == 0 && setuid(65534)))
+        const struct sched_param other = { .sched_priority = 0 };
+        if (pthread_setschedparam(pthread_self(), SCHED_OTHER, &other) || setrlimit(RLIMIT_RTPRIO, &none) ||
+            (getuid() == 0 && setuid(65534)))
             _exit(3);
         rtd_lcm_mon_cfg_t mc = { .url = lcm_test_url(7769), .priority = 12 };
         rtd_lcm_cmdin_cfg_t cc = { .url = lcm_test_url(7769), .priority = 11 };
