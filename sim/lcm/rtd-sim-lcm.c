@@ -16,7 +16,8 @@
 static const char USAGE[] =
     "usage: rtd-sim-lcm [--config FILE | --model arm5|2link] [--q0 Q1,Q2,...] [--period-ms MS] [--url URL]\n"
     "                   [--log FILE] [--silent FROM:TO] [--duration S] [--idle-exit S]\n"
-    "  Receives rtd.joint_command_t on " RTD_LCM_CH_JOINT_COMMAND ", applies it to the emulated drives,\n"
+    "  Receives rtd.joint_command_t on " RTD_LCM_CH_JOINT_COMMAND " (a command whose seq and utime are not\n"
+    "  newer than the last one's is stale and not applied), applies it to the emulated drives,\n"
     "  advances the plant one period (default 1 ms) and publishes rtd.joint_state_t on\n"
     "  " RTD_LCM_CH_JOINT_STATE ".\n"
     "  --config FILE     the controller's configuration: its model, rate (the period) and q0\n"
@@ -163,9 +164,10 @@ int main(int argc, char **argv)
         }
     }
     fprintf(stderr,
-            "rtd-sim-lcm: t = %.3f s, %llu commands, %llu replies, %llu silenced, %u rejected messages\n",
+            "rtd-sim-lcm: t = %.3f s, %llu commands, %llu replies, %llu silenced, %u rejected messages, %u stale "
+            "(not newer than the last command: not applied)\n",
             sim.plant.t, (unsigned long long)sim.commands, (unsigned long long)sim.replies,
-            (unsigned long long)sim.silenced, tr.diag.rx_bad);
+            (unsigned long long)sim.silenced, tr.diag.rx_bad, tr.diag.rx_stale);
     if (sim.log)
         fclose(sim.log);
     rtd_lcm_joint_close(&tr);
