@@ -48,9 +48,10 @@
  * command receiver and the joint transport read udpm:// URLs only (rtd/lcm_udpm.h). Tests use
  * LCM only inside a network namespace of their own (tests/lcm/).
  *
- * Memory: every object is the caller's (static: the monitor holds its ring, tens of KiB);
- * liblcm allocates inside lcm_create (the monitor's); nothing here allocates, and nothing grows
- * with what arrives.
+ * Memory: every object is the caller's (static: the monitor holds its ring, tens of KiB; the
+ * command receiver and the joint transport their receive buffers, RTD_LCM_RX_BATCH x
+ * RTD_LCM_DGRAM_MAX = 64 KiB each); liblcm allocates inside lcm_create (the monitor's); nothing
+ * here allocates, and nothing grows with what arrives.
  * Threads: push (monitor), take (commands) and the joint transport's calls are the loop's. The
  * monitor and the command receiver each run a thread of their own between start and close,
  * created with explicit attributes (nothing inherited from the caller): SCHED_FIFO at the
