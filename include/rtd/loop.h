@@ -52,8 +52,9 @@ typedef struct {
     char preempt[32];       /* PREEMPT_RT, PREEMPT, PREEMPT_DYNAMIC, ... or "unknown" */
 } rtd_rt_report_t;
 
-/* Ask for SCHED_FIFO at `priority` (0: leave the policy), mlockall, pin to cpu (-1: no), and
- * pre-fault `stack_bytes` of stack. Never fails: the report says what was obtained. */
+/* Ask for SCHED_FIFO at `priority` (0: leave the policy), one malloc arena for all threads
+ * (M_ARENA_MAX 1: no per-thread arena reserved under MCL_FUTURE), mlockall, pin to cpu (-1: no),
+ * and pre-fault `stack_bytes` of stack. Never fails: the report says what was obtained. */
 void rtd_rt_setup(int priority, int cpu, int stack_bytes, rtd_rt_report_t *rep);
 
 typedef struct {

@@ -1,6 +1,7 @@
 /* The periodic loop, the real clock and the real-time set-up (rtd/loop.h). */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <malloc.h>
 #include <sched.h>
 #include <stdio.h>
 #include <string.h>
@@ -53,6 +54,10 @@ void rtd_rt_setup(const int priority, const int cpu, const int stack_bytes, rtd_
             rep->fifo_errno = errno;
         }
     }
+    /* One malloc arena for every thread: glibc gives a thread's first allocation an arena of its
+     * own, 64 MiB of address space reserved, which MCL_FUTURE counts as locked (and which fails
+     * under a small RLIMIT_MEMLOCK). liblcm's first publish allocates in the monitor's thread. */
+    mallopt(M_ARENA_MAX, 1);
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
         rep->mlocked = 1;
     } else {
