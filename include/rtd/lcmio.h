@@ -206,6 +206,8 @@ typedef struct {
                                          nothing stored */
     _Atomic int last_err;             /* rtd_err_t of the last rejection, 0 none */
     _Atomic int last_kind;            /* its rtd_lcm_in_kind_t */
+    _Atomic uint32_t handled;         /* messages whose judgement is complete (queued, dropped or
+                                         rejected): lockstep waits on it (rtd/lockstep.h) */
 } rtd_lcm_cmd_diag_t;
 
 typedef struct {

@@ -398,6 +398,7 @@ static void count_rejection(rtd_lcm_cmdin_t *c, const rtd_lcm_in_kind_t kind, co
     }
     atomic_store_explicit(&c->diag.last_err, (int)e, memory_order_relaxed);
     atomic_store_explicit(&c->diag.last_kind, (int)kind, memory_order_relaxed);
+    atomic_fetch_add_explicit(&c->diag.handled, 1u, memory_order_release);
 }
 
 /* One datagram as read: on one of the three channels, checked and queued or counted; anything
@@ -430,6 +431,7 @@ static int on_cmd_dgram(rtd_lcm_cmdin_t *c, const uint8_t *d, const size_t len, 
         inc(&c->diag.accepted);
     else
         inc(&c->diag.ring_full);
+    atomic_fetch_add_explicit(&c->diag.handled, 1u, memory_order_release);
     return 1;
 }
 
