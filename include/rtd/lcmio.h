@@ -301,6 +301,8 @@ typedef struct {
     uint32_t rx_budget_hit;  /* polls that read their whole budget (the rest waits in the socket) */
     uint32_t rx_kernel_drops;/* datagrams the kernel dropped for a full socket (SO_RXQ_OVFL) */
     uint32_t rx_error;       /* reads that failed */
+    uint64_t rx_arrived;     /* datagrams on this side's channel, whatever their verdict: rx_msgs +
+                                rx_bad + rx_stale (lockstep counts what the peer sent that came) */
     uint32_t tx_msgs;
     uint32_t tx_fail;        /* sends the kernel refused (never retried) */
     rtd_err_t last_err;

@@ -147,10 +147,13 @@ static int64_t ls_now(void *ctx)
 static int g_use_lcm_transport, g_lcm_on;
 
 /* What this side has sent (tx) or received (rx) on bus b since the start, as the clock
- * channel counts it: every frame the kernel took or gave, error frames included. */
+ * channel counts it: on CAN every frame the kernel took or gave, error frames included; on the
+ * LCM joint transport (one "bus") the commands published, and every datagram that came on the
+ * joint state channel, whatever its verdict (a stale or bad state came too: waiting for it would
+ * only wait for the watchdog). */
 static uint64_t ls_count(const int b, const int tx)
 {
-    if (g_use_lcm_transport) return b == 0 ? (tx ? g_ltr.j.diag.tx_msgs : g_ltr.j.diag.rx_msgs) : 0;
+    if (g_use_lcm_transport) return b == 0 ? (tx ? g_ltr.j.diag.tx_msgs : g_ltr.j.diag.rx_arrived) : 0;
     if (b >= g_tr.can.n_bus) return 0;
     const rtd_can_bus_diag_t *d = &g_tr.can.bus[b].diag;
     return tx ? d->tx_frames : (uint64_t)d->rx_frames + d->rx_error_frames;
@@ -163,11 +166,17 @@ static void ls_fail(lockstep_t *c, const char *what)
     g_stop = 1;
 }
 
+static int ls_cmds_in(const rtd_ls_msg_t *m)
+{
+    return !g_lcm_on || atomic_load_explicit(&g_cmdin.diag.handled, memory_order_acquire) >= m->cmds;
+}
+
 /* Wait until done() says 1 (or -1: failed), sleeping in poll() on the clock channel alone
  * (on_bus 0: the replies wait in their sockets meanwhile, so one wake-up a period suffices) or
- * on the buses alone (on_bus 1, receiving into the loop's feedback as frames come); 0, or -1
- * when the watchdog ran out. The LCM joint transport and command receiver have no descriptor
- * here: a short nap between looks. */
+ * on the transport's sockets alone (on_bus 1: the buses, or the LCM joint transport's receive
+ * socket, receiving into the loop's feedback as replies come); 0, or -1 when the watchdog ran
+ * out. The command receiver's thread has no descriptor to wait on: while the commands the TOCK
+ * announces are not all handled, a short nap between looks. */
 static int ls_wait(lockstep_t *c, int (*done)(lockstep_t *, const rtd_ls_msg_t *), const rtd_ls_msg_t *m,
                    const int on_bus)
 {
@@ -176,12 +185,13 @@ static int ls_wait(lockstep_t *c, int (*done)(lockstep_t *, const rtd_ls_msg_t *
     int np = 0;
     if (!on_bus) {
         p[np++] = (struct pollfd){ c->fd, POLLIN, 0 };
-    } else if (!g_use_lcm_transport) {
+    } else if (g_use_lcm_transport) {
+        p[np++] = (struct pollfd){ g_ltr.j.sock.rx_fd, POLLIN, 0 };
+    } else {
         for (int b = 0; b < g_tr.can.n_bus; b++) {
             if (g_tr.can.bus[b].fd >= 0) p[np++] = (struct pollfd){ g_tr.can.bus[b].fd, POLLIN, 0 };
         }
     }
-    const int nap = on_bus && (g_use_lcm_transport || g_lcm_on);
     const double start = rtd_ls_wall_s();
     for (;;) {
         if (on_bus) {
@@ -191,7 +201,7 @@ static int ls_wait(lockstep_t *c, int (*done)(lockstep_t *, const rtd_ls_msg_t *
         const int d = done(c, m);
         if (d) return d > 0 ? 0 : -1;
         if (rtd_ls_wall_s() - start > c->watchdog_s) return -1;
-        (void)poll(p, (nfds_t)np, nap ? 1 : 100);
+        (void)poll(p, (nfds_t)np, on_bus && !ls_cmds_in(m) ? 1 : 100);
     }
 }
 
@@ -220,8 +230,7 @@ static int ls_replies_in(lockstep_t *c, const rtd_ls_msg_t *m)
     for (int b = 0; b < RTD_LS_MAX_BUS; b++) {
         if (ls_count(b, 0) < m->frames[b]) return 0;
     }
-    if (g_lcm_on && atomic_load_explicit(&g_cmdin.diag.handled, memory_order_acquire) < m->cmds) return 0;
-    return 1;
+    return ls_cmds_in(m);
 }
 
 static void ls_exchange(lockstep_t *c, const int64_t t_ns)

@@ -615,6 +615,7 @@ static void on_joint_msg(rtd_lcm_joint_t *t, const uint8_t *payload, const size_
     /* decoded into a scratch copy first: a rejected message must not touch the newest one */
     rtd_joint_command_t mc;
     rtd_joint_state_t ms;
+    t->diag.rx_arrived++;
     if (!truncated) {
         if (t->sim_side) {
             e = check_cmd(t, payload, len, &mc);

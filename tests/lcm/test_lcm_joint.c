@@ -410,6 +410,7 @@ static void test_stale_states_leave_the_feedback(void **state)
     assert_int_equal(d->rx_msgs, 5);
     assert_int_equal(d->rx_bad, 0);
     assert_int_equal(d->rx_other, 0);
+    assert_int_equal(d->rx_arrived, d->rx_msgs + d->rx_stale); /* lockstep counts every one that came */
     printf("figure: %u read, %u accepted, %u stale\n", d->rx_read, d->rx_msgs, d->rx_stale);
     rig_close(&r);
 }
@@ -464,6 +465,7 @@ static void test_foreign_and_broken_datagrams(void **state)
     assert_int_equal(d->rx_fragment, 1);
     assert_int_equal(d->rx_msgs, 1);
     assert_int_equal(d->rx_stale, 0);
+    assert_int_equal(d->rx_arrived, 1 + 4); /* on the state channel: the good one and the rejected ones */
     assert_int_equal(r.fb[0].seq, 1);
     assert_near(rtd_to_double(r.fb[0].q), 0.25, 1e-9);
     assert_int_equal(r.tr.j.state.seq, 1);
