@@ -20,6 +20,7 @@
 
 #include "rtd/can.h"
 #include "rtd/lockstep.h"
+#include "sim/events.h"
 #include "sim/sim.h"
 #include "sim/sim_config.h"
 
@@ -126,69 +127,7 @@ static rtd_sim_t sim;
 static rtd_can_t can;
 static rtd_sim_config_t cfg;
 
-/* --at: events in simulated time (lockstep). */
-#define MAX_EVENTS 32
-typedef struct {
-    double t;
-    int lcm;          /* LCM commands the command sends to the controller */
-    char cmd[400];
-    int done;
-} sim_event_t;
-static sim_event_t events[MAX_EVENTS];
-static int n_events;
-
-static int parse_event(const char *v)
-{
-    if (n_events >= MAX_EVENTS) {
-        fprintf(stderr, "rtd-sim: more than %d --at options\n", MAX_EVENTS);
-        return -1;
-    }
-    sim_event_t *e = &events[n_events];
-    char *end;
-    errno = 0;
-    e->t = strtod(v, &end);
-    if (end == v || errno || !isfinite(e->t) || e->t < 0 || (*end != ' ' && *end != '\t')) {
-        fprintf(stderr, "rtd-sim: --at '%s': expected 'T [lcm=N] CMD' with T a time in s >= 0\n", v);
-        return -1;
-    }
-    const char *p = end + strspn(end, " \t");
-    e->lcm = 0;
-    if (strncmp(p, "lcm=", 4) == 0) {
-        const long k = strtol(p + 4, &end, 10);
-        if (end == p + 4 || k < 0 || k > 1000 || (*end != ' ' && *end != '\t')) {
-            fprintf(stderr, "rtd-sim: --at '%s': lcm=N needs a count 0..1000 and then the command\n", v);
-            return -1;
-        }
-        e->lcm = (int)k;
-        p = end + strspn(end, " \t");
-    }
-    if (!*p || strlen(p) >= sizeof e->cmd) {
-        fprintf(stderr, "rtd-sim: --at '%s': %s\n", v, *p ? "the command is too long" : "no command");
-        return -1;
-    }
-    strcpy(e->cmd, p);
-    n_events++;
-    return 0;
-}
-
-/* Run every event due by the plant's time; returns the LCM commands they sent. */
-static int run_events(void)
-{
-    int lcm = 0;
-    for (int k = 0; k < n_events; k++) {
-        sim_event_t *e = &events[k];
-        if (e->done || e->t > sim.plant.t + 1e-9) continue;
-        e->done = 1;
-        if (sim.log) {
-            fprintf(sim.log, "# %.6f event: %s\n", sim.plant.t, e->cmd);
-            fflush(sim.log);
-        }
-        const int rc = system(e->cmd);
-        if (rc != 0) fprintf(stderr, "rtd-sim: --at %.6f '%s': exit status %d\n", e->t, e->cmd, rc);
-        lcm += e->lcm;
-    }
-    return lcm;
-}
+static rtd_sim_events_t events; /* --at, in simulated time (lockstep) */
 
 /* Every frame waiting on the buses in, every reply due by time t out (t: simulated time in
  * lockstep, seconds since start in real time). */
@@ -247,117 +186,55 @@ static int ctl_receives(const rtd_can_frame_t *f)
     return 0;
 }
 
-static int frames_in(const rtd_ls_msg_t *m)
+/* The clocked run's parts (sim/events.h): the frames of the tick in, applied, the plant on to
+ * the tick's time, the replies out and counted as the controller's filter sees them. */
+static uint64_t to_ctl[RTD_LS_MAX_BUS];
+
+static int frames_in(void *ctx, const rtd_ls_msg_t *m)
 {
+    (void)ctx;
+    drain();
+    if (n_pend >= MAX_PENDING) return 1;
     for (int b = 0; b < cfg.n_bus; b++) {
         if (can.bus[b].diag.rx_frames < m->frames[b]) return 0;
     }
     return 1;
 }
 
-/* One poll (100 ms at most) on the clock channel (fd >= 0) or else on the buses. */
-static void wait_on(int fd)
+static void wait_frames(void *ctx)
 {
+    (void)ctx;
     struct pollfd p[RTD_CAN_MAX_BUSES];
-    int np = 0;
-    if (fd >= 0) p[np++] = (struct pollfd){ fd, POLLIN, 0 };
-    for (int b = 0; fd < 0 && b < cfg.n_bus; b++) p[np++] = (struct pollfd){ can.bus[b].fd, POLLIN, 0 };
-    (void)poll(p, (nfds_t)np, 100);
+    for (int b = 0; b < cfg.n_bus; b++) p[b] = (struct pollfd){ can.bus[b].fd, POLLIN, 0 };
+    (void)poll(p, (nfds_t)cfg.n_bus, 100);
 }
 
-/* The watchdog: 1 (and why, on stderr) when the controller has made no progress for
- * watchdog seconds of wall time since `since`. */
-static int overdue(const double since, const double watchdog, const uint64_t period, const char *what)
+static void apply_frames(void *ctx, const double t_end)
 {
-    if (rtd_ls_wall_s() - since <= watchdog) return 0;
-    fprintf(stderr, "rtd-sim: lockstep: period %llu: the controller has not %s for %g s (wall time)\n",
-            (unsigned long long)period, what, watchdog);
-    return 1;
+    (void)ctx;
+    qsort(pend, (size_t)n_pend, sizeof pend[0], by_arrival);
+    for (int i = 0; i < n_pend; i++) rtd_sim_on_frame(&sim, &pend[i].f, sim.plant.t);
+    n_pend = 0;
+    rtd_sim_end_round(&sim, t_end);
 }
 
-/* The clocked run: returns the program's exit status. */
-static int run_clocked(const char *clock, double watchdog, double duration, double coast)
+static void send_replies(void *ctx, rtd_ls_msg_t *tock)
 {
-    char err[300];
-    const int lfd = rtd_ls_listen(clock, err, sizeof err);
-    if (lfd < 0) {
-        fprintf(stderr, "rtd-sim: --lockstep: %s\n", err);
-        return 2;
+    (void)ctx;
+    rtd_can_frame_t out[RTD_SIM_OUT_QUEUE];
+    rtd_err_t st[RTD_SIM_OUT_QUEUE];
+    const int k = rtd_sim_take(&sim, sim.plant.t, out, RTD_SIM_OUT_QUEUE);
+    if (k > 0) rtd_can_send(&can, out, k, st);
+    for (int i = 0; i < k; i++) {
+        if (st[i] == RTD_OK && ctl_receives(&out[i]) && out[i].bus < RTD_LS_MAX_BUS) to_ctl[out[i].bus]++;
     }
-    fprintf(stderr, "rtd-sim: lockstep clock %s: waiting for the controller (watchdog %g s)\n", clock, watchdog);
-    int fd = -2;
-    const double t_listen = rtd_ls_wall_s();
-    while (fd == -2 && !stop_requested) {
-        fd = rtd_ls_accept(lfd, 100);
-        if (fd == -2 && rtd_ls_wall_s() - t_listen > watchdog) {
-            fprintf(stderr, "rtd-sim: lockstep: no controller connected to %s within %g s (wall time)\n", clock, watchdog);
-            close(lfd);
-            return RTD_LS_EXIT_PEER;
-        }
-    }
-    close(lfd);
-    if (fd < 0) return stop_requested ? 0 : 1;
-    uint64_t to_ctl[RTD_LS_MAX_BUS] = { 0 }, cmds = 0, period = 0;
-    int status = 0;
-    for (;;) {
-        rtd_ls_msg_t m;
-        int r;
-        double since = rtd_ls_wall_s();
-        /* the controller's frames wait in their sockets until its tick says how many */
-        while ((r = rtd_ls_recv(fd, &m)) == 0) {
-            if (stop_requested) goto out;
-            if (overdue(since, watchdog, period, "sent its tick")) {
-                status = RTD_LS_EXIT_PEER;
-                goto out;
-            }
-            wait_on(fd);
-        }
-        if (r == -1) break; /* the controller closed the clock: its run is over */
-        if (r == -2 || m.kind != RTD_LS_TICK || m.period != period) {
-            fprintf(stderr, "rtd-sim: lockstep: period %llu: not the tick expected on the clock channel\n",
-                    (unsigned long long)period);
-            status = RTD_LS_EXIT_PEER;
-            goto out;
-        }
-        since = rtd_ls_wall_s();
-        for (drain(); !frames_in(&m) && n_pend < MAX_PENDING; drain()) {
-            if (stop_requested) goto out;
-            if (overdue(since, watchdog, period, "let the frames its tick counts arrive")) {
-                status = RTD_LS_EXIT_PEER;
-                goto out;
-            }
-            wait_on(-1);
-        }
-        qsort(pend, (size_t)n_pend, sizeof pend[0], by_arrival);
-        for (int i = 0; i < n_pend; i++) rtd_sim_on_frame(&sim, &pend[i].f, sim.plant.t);
-        n_pend = 0;
-        const double t_end = (double)m.t_ns * 1e-9;
-        rtd_sim_end_round(&sim, t_end > sim.plant.t ? t_end : sim.plant.t);
-        cmds += (uint64_t)run_events();
-        rtd_can_frame_t out[RTD_SIM_OUT_QUEUE];
-        rtd_err_t st[RTD_SIM_OUT_QUEUE];
-        const int k = rtd_sim_take(&sim, sim.plant.t, out, RTD_SIM_OUT_QUEUE);
-        if (k > 0) rtd_can_send(&can, out, k, st);
-        for (int i = 0; i < k; i++) {
-            if (st[i] == RTD_OK && ctl_receives(&out[i]) && out[i].bus < RTD_LS_MAX_BUS) to_ctl[out[i].bus]++;
-        }
-        rtd_ls_msg_t tock;
-        memset(&tock, 0, sizeof tock);
-        tock.kind = RTD_LS_TOCK;
-        tock.period = period++;
-        memcpy(tock.frames, to_ctl, sizeof tock.frames);
-        tock.cmds = cmds;
-        if (rtd_ls_send(fd, &tock) != 0) break; /* the controller is gone */
-        if (sim.plant.t >= duration) goto out;
-    }
-    /* the controller is gone: its drives go on without it (their watchdog takes over) */
-    for (const double t_stop = sim.plant.t + coast; sim.plant.t < t_stop - 1e-12;) {
-        rtd_sim_end_round(&sim, sim.plant.t + sim.period);
-        (void)run_events();
-    }
-out:
-    close(fd);
-    return status;
+    memcpy(tock->frames, to_ctl, sizeof tock->frames);
+}
+
+static void coast_round(void *ctx)
+{
+    (void)ctx;
+    rtd_sim_end_round(&sim, sim.plant.t + sim.period);
 }
 
 static void exchange(double t)
@@ -410,7 +287,7 @@ int main(int argc, char **argv)
         case O_REALTIME: lockstep = 0; break;
         case O_CLOCK: clock = optarg; break;
         case O_WATCHDOG: if (parse_num("--watchdog", optarg, 0.1, 3600, &watchdog)) return 2; break;
-        case O_AT: if (parse_event(optarg)) return 2; break;
+        case O_AT: if (rtd_sim_event_parse(&events, "rtd-sim", optarg)) return 2; break;
         case O_COAST: if (parse_num("--coast", optarg, 0, 1e4, &coast)) return 2; break;
         case O_PERIOD: if (parse_num("--period", optarg, 1e-5, 1, &period)) return 2; break;
         case O_SUBSTEP: if (parse_num("--substep", optarg, 1e-6, 1e-2, &substep)) return 2; break;
@@ -468,7 +345,7 @@ int main(int argc, char **argv)
     rtd_sim_init(&sim, cfg.model, cfg.joints, q0, (uint64_t)seed);
     sim.lockstep = lockstep;
     sim.clocked = lockstep;
-    if (n_events && !lockstep) {
+    if (events.n && !lockstep) {
         fprintf(stderr, "rtd-sim: --at needs --lockstep (events happen in simulated time)\n");
         return 2;
     }
@@ -531,7 +408,15 @@ int main(int argc, char **argv)
             rk4 ? "rk4" : "semi-implicit euler");
     const double t_start = now_s();
     int status = 0;
-    if (lockstep) status = run_clocked(clock, watchdog, duration, coast);
+    if (lockstep) {
+        const rtd_sim_clocked_t run = { .prog = "rtd-sim", .clock = clock, .watchdog_s = watchdog, .duration_s = duration,
+                                        .coast_s = coast, .stop = &stop_requested,
+                                        .inputs = "let the frames its tick counts arrive", .events = &events,
+                                        .log = sim.log, .t = &sim.plant.t, .inputs_in = frames_in,
+                                        .wait_inputs = wait_frames, .advance = apply_frames, .reply = send_replies,
+                                        .coast_step = coast_round };
+        status = rtd_sim_clocked_run(&run);
+    }
     while (!lockstep && !stop_requested) {
         {
             const double t = now_s() - t_start;
