@@ -14,7 +14,12 @@ void rtd_sim_lcm_init(rtd_sim_lcm_t *s, const rtd_model_t *model, const double *
         rtd_sim_drive_init(&s->drive[j], rtd_to_double(model->links[j].tau_max));
 }
 
-int rtd_sim_lcm_on_command(rtd_sim_lcm_t *s, const rtd_joint_command_t *cmd)
+static int silent_now(const rtd_sim_lcm_t *s)
+{
+    return s->plant.t >= s->silent_from && s->plant.t < s->silent_to;
+}
+
+void rtd_sim_lcm_apply(rtd_sim_lcm_t *s, const rtd_joint_command_t *cmd)
 {
     const double t = s->plant.t;
     s->commands++;
@@ -25,30 +30,41 @@ int rtd_sim_lcm_on_command(rtd_sim_lcm_t *s, const rtd_joint_command_t *cmd)
                     cmd->kp[j], cmd->kd[j], cmd->t_ff[j]);
         fputc('\n', s->log);
     }
-    const int silent = t >= s->silent_from && t < s->silent_to;
-    if (!silent) {
-        for (int j = 0; j < s->n; j++) {
-            rtd_sim_drive_t *d = &s->drive[j];
-            switch (cmd->kind[j]) {
-            case RTD_JOINT_COMMAND_T_KIND_EXIT: rtd_sim_drive_exit(d); break;
-            case RTD_JOINT_COMMAND_T_KIND_ENTER: rtd_sim_drive_enter(d, t); break;
-            case RTD_JOINT_COMMAND_T_KIND_SET:
-                rtd_sim_drive_command(d, t, cmd->p_des[j], cmd->v_des[j], cmd->kp[j], cmd->kd[j], cmd->t_ff[j]);
-                break;
-            default: break;
-            }
+    if (silent_now(s))
+        return;
+    for (int j = 0; j < s->n; j++) {
+        rtd_sim_drive_t *d = &s->drive[j];
+        switch (cmd->kind[j]) {
+        case RTD_JOINT_COMMAND_T_KIND_EXIT: rtd_sim_drive_exit(d); break;
+        case RTD_JOINT_COMMAND_T_KIND_ENTER: rtd_sim_drive_enter(d, t); break;
+        case RTD_JOINT_COMMAND_T_KIND_SET:
+            rtd_sim_drive_command(d, t, cmd->p_des[j], cmd->v_des[j], cmd->kp[j], cmd->kd[j], cmd->t_ff[j]);
+            break;
+        default: break;
         }
     }
-    double tau[RTD_MAX_LINKS];
+}
+
+int rtd_sim_lcm_step(rtd_sim_lcm_t *s, const double dt)
+{
+    const double t = s->plant.t;
+    const int silent = silent_now(s);
+    double tau[RTD_MAX_LINKS] = { 0 };
     for (int j = 0; j < s->n; j++)
-        tau[j] = rtd_sim_drive_update(&s->drive[j], t, s->period, s->plant.q[j], s->plant.qd[j]);
-    rtd_sim_plant_step(&s->plant, s->period, tau);
+        tau[j] = rtd_sim_drive_update(&s->drive[j], t, dt, s->plant.q[j], s->plant.qd[j]);
+    rtd_sim_plant_step(&s->plant, dt, tau);
     if (silent) {
         s->silenced++;
         return 0;
     }
     s->replies++;
     return 1;
+}
+
+int rtd_sim_lcm_on_command(rtd_sim_lcm_t *s, const rtd_joint_command_t *cmd)
+{
+    rtd_sim_lcm_apply(s, cmd);
+    return rtd_sim_lcm_step(s, s->period);
 }
 
 void rtd_sim_lcm_state(const rtd_sim_lcm_t *s, rtd_joint_state_t *st)
