@@ -88,7 +88,7 @@ static void apply_and_step(void *ctx, const double t_end)
     if (cmd_fresh)
         rtd_sim_lcm_apply(&sim, &tr.cmd);
     cmd_fresh = 0;
-    reply_due = rtd_sim_lcm_step(&sim, t_end - sim.plant.t);
+    reply_due = rtd_sim_lcm_count_reply(&sim, rtd_sim_lcm_step(&sim, t_end - sim.plant.t));
     sim.plant.t = t_end; /* the tick's time exactly: no rounding drift over a long run */
 }
 

@@ -53,18 +53,22 @@ int rtd_sim_lcm_step(rtd_sim_lcm_t *s, const double dt)
     for (int j = 0; j < s->n; j++)
         tau[j] = rtd_sim_drive_update(&s->drive[j], t, dt, s->plant.q[j], s->plant.qd[j]);
     rtd_sim_plant_step(&s->plant, dt, tau);
-    if (silent) {
+    return !silent;
+}
+
+int rtd_sim_lcm_count_reply(rtd_sim_lcm_t *s, const int due)
+{
+    if (due)
+        s->replies++;
+    else
         s->silenced++;
-        return 0;
-    }
-    s->replies++;
-    return 1;
+    return due;
 }
 
 int rtd_sim_lcm_on_command(rtd_sim_lcm_t *s, const rtd_joint_command_t *cmd)
 {
     rtd_sim_lcm_apply(s, cmd);
-    return rtd_sim_lcm_step(s, s->period);
+    return rtd_sim_lcm_count_reply(s, rtd_sim_lcm_step(s, s->period));
 }
 
 void rtd_sim_lcm_state(const rtd_sim_lcm_t *s, rtd_joint_state_t *st)

@@ -31,7 +31,7 @@ typedef struct {
     rtd_sim_plant_t plant;
     rtd_sim_drive_t drive[RTD_MAX_LINKS];
     double silent_from, silent_to;     /* no replies in [from, to), s; from >= to: none */
-    uint64_t commands, replies, silenced;
+    uint64_t commands, replies, silenced; /* replies: periods answered; silenced: not (--silent) */
     FILE *log;                         /* one line per command received, or NULL */
 } rtd_sim_lcm_t;
 
@@ -42,7 +42,10 @@ void rtd_sim_lcm_apply(rtd_sim_lcm_t *s, const rtd_joint_command_t *cmd);
 /* The drives' torques at the plant's time, held while the plant advances dt. Returns 1 when a
  * reply is due (fill it with rtd_sim_lcm_state), 0 while silent (judged at the step's start). */
 int rtd_sim_lcm_step(rtd_sim_lcm_t *s, double dt);
-/* apply, then step one period (the simulator without a clock: one period per command). */
+/* Count a step's verdict in replies (due) or silenced; returns due. */
+int rtd_sim_lcm_count_reply(rtd_sim_lcm_t *s, int due);
+/* apply, step one period and count (the simulator without a clock: one period per command).
+ * Returns 1 when a reply is due, 0 while silent. */
 int rtd_sim_lcm_on_command(rtd_sim_lcm_t *s, const rtd_joint_command_t *cmd);
 /* The state now: positions, velocities, the drives' torques and temperatures, error codes. */
 void rtd_sim_lcm_state(const rtd_sim_lcm_t *s, rtd_joint_state_t *st);
