@@ -19,6 +19,12 @@
  *   controller  reads the buses until it has received frames[b] on each bus and its command
  *               receiver has handled cmds; then period k+1 begins at t_ns.
  *
+ * On the LCM joint transport (rtd-ctl --transport lcm against rtd-sim-lcm --lockstep) there is
+ * one "bus", frames[0]: the controller counts the commands it published, the simulator the
+ * states it published, and each side waits until that many datagrams have arrived on its
+ * channel, whatever their verdict (rtd_lcm_joint_diag_t.rx_arrived: a stale or rejected one
+ * came too); the simulator applies the newest command of the period.
+ *
  * Counts are cumulative, so nothing is lost or counted twice when several frames or events
  * fall into one period. Nothing in this exchange has a deadline: a peer that stops answering
  * is caught by the caller's watchdog (seconds of wall time without progress), which ends the
