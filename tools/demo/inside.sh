@@ -19,9 +19,10 @@ mkdir -p "$out"
 # the logs are written to a local folder first (in the VM the project is a 9p share, where every
 # write of candump's would stall it and its socket would overflow), then copied to OUTDIR
 tmp=$(mktemp -d /tmp/rtd-demo.XXXXXX)
-# a large receive buffer and a real-time priority: candump must not fall behind the loop
-# (line-buffered, so that what it has written can be counted while it runs)
-chrt -f 60 stdbuf -oL candump -L -r 8000000 vcan0 vcan1 >"$tmp/candump.log" 2>"$tmp/candump.err" &
+# a large receive buffer and a real-time priority above both programs' (rtd-ctl 80, rtd-sim
+# 70): candump must not fall behind the loop, also in a guest with one CPU (user-mode Linux);
+# line-buffered, so that what it has written can be counted while it runs
+chrt -f 90 stdbuf -oL candump -L -r 8000000 vcan0 vcan1 >"$tmp/candump.log" 2>"$tmp/candump.err" &
 dump=$!
 build/f64/rtd-sim --config "$conf" $sim_clock --priority 70 --brakes --q0 "$q0" --log "$tmp/frames.log" \
     --trace "$tmp/trace.txt" >"$tmp/sim.txt" 2>&1 &
