@@ -22,6 +22,10 @@ tmp=$(mktemp -d /tmp/rtd-demo.XXXXXX)
 # a large receive buffer and a real-time priority above both programs' (rtd-ctl 80, rtd-sim
 # 70): candump must not fall behind the loop, also in a guest with one CPU (user-mode Linux);
 # line-buffered, so that what it has written can be counted while it runs
+# In a guest kernel (lockstep) the cap on receive buffers is the guest's own: raise it so that
+# candump's -r is granted whole (the default cap, 208 KB, holds a few hundred frames); on a host
+# kernel (real time) the cap is the machine's and stays as it is.
+[ "$clock" = lockstep ] && echo 67108864 >/proc/sys/net/core/rmem_max
 chrt -f 90 stdbuf -oL candump -L -r 8000000 vcan0 vcan1 >"$tmp/candump.log" 2>"$tmp/candump.err" &
 dump=$!
 build/f64/rtd-sim --config "$conf" $sim_clock --priority 70 --brakes --q0 "$q0" --log "$tmp/frames.log" \
