@@ -28,6 +28,14 @@ tmp=$(mktemp -d /tmp/rtd-demo.XXXXXX)
 [ "$clock" = lockstep ] && echo 67108864 >/proc/sys/net/core/rmem_max
 chrt -f 90 stdbuf -oL candump -L -r 8000000 vcan0 vcan1 >"$tmp/candump.log" 2>"$tmp/candump.err" &
 dump=$!
+# the run starts once candump listens on both buses (a slow or loaded guest takes its time to
+# start it, and a lockstep run goes at full speed from its first period): probe frames on id
+# 0x7FF, which no drive or controller uses, until candump has logged one from each bus
+for i in $(seq 1 300); do
+    cansend vcan0 7FF#00 2>/dev/null; cansend vcan1 7FF#00 2>/dev/null
+    grep -q ' vcan0 7FF#' "$tmp/candump.log" && grep -q ' vcan1 7FF#' "$tmp/candump.log" && break
+    sleep 0.1
+done
 build/f64/rtd-sim --config "$conf" $sim_clock --priority 70 --brakes --q0 "$q0" --log "$tmp/frames.log" \
     --trace "$tmp/trace.txt" >"$tmp/sim.txt" 2>&1 &
 sim=$!
@@ -42,6 +50,7 @@ echo $? >"$tmp/sim.status"
 # candump is done when it has written every frame the simulator received and sent (its last
 # line says how many); it is stopped then, or after 10 s without a new line (a broken candump)
 want=$(sed -n 's/.* \([0-9]*\) frames in, \([0-9]*\) out.*/\1 \2/p' "$tmp/sim.txt" | awk '{print $1 + $2}')
+want=$((${want:-0} + $(grep -c ' 7FF#' "$tmp/candump.log"))) # and the probes
 last=-1 still=0
 while :; do
     have=$(wc -l <"$tmp/candump.log")
