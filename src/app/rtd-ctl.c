@@ -162,10 +162,10 @@ static uint64_t ls_count(const int b, const int tx)
     return tx ? d->tx_frames : (uint64_t)d->rx_frames + d->rx_error_frames;
 }
 
-static void ls_fail(lockstep_t *c, const char *what)
+/* The exchange cannot go on (c->why says why): the run ends at this period's end. */
+static void ls_fail(lockstep_t *c)
 {
     c->failed = 1;
-    snprintf(c->why, sizeof c->why, "%s", what);
     g_stop = 1;
 }
 
@@ -244,11 +244,10 @@ static void ls_exchange(lockstep_t *c, const int64_t t_ns)
     tick.period = c->ticks;
     tick.t_ns = t_ns - c->t0_ns + c->L->period_ns; /* the first period begins at T */
     for (int b = 0; b < RTD_LS_MAX_BUS; b++) tick.frames[b] = ls_count(b, 1);
-    char why[256];
     if (rtd_ls_send(c->fd, &tick) != 0) {
-        snprintf(why, sizeof why, "lockstep: the clock channel failed in period %llu: %s", (unsigned long long)c->ticks,
-                 strerror(errno));
-        ls_fail(c, why);
+        snprintf(c->why, sizeof c->why, "lockstep: the clock channel failed in period %llu: %s",
+                 (unsigned long long)c->ticks, strerror(errno));
+        ls_fail(c);
         return;
     }
     c->why[0] = '\0';
@@ -256,14 +255,13 @@ static void ls_exchange(lockstep_t *c, const int64_t t_ns)
         if (!c->why[0])
             snprintf(c->why, sizeof c->why, "lockstep: the simulator has not answered period %llu for %g s (wall time)",
                      (unsigned long long)c->ticks, c->watchdog_s);
-        snprintf(why, sizeof why, "%s", c->why);
-        ls_fail(c, why);
+        ls_fail(c);
         return;
     }
     if (ls_wait(c, ls_replies_in, &g_tock, 1) != 0) {
-        snprintf(why, sizeof why, "lockstep: period %llu: the simulator announced replies or commands that did not "
-                 "arrive within %g s (wall time)", (unsigned long long)c->ticks, c->watchdog_s);
-        ls_fail(c, why);
+        snprintf(c->why, sizeof c->why, "lockstep: period %llu: the simulator announced replies or commands that did "
+                 "not arrive within %g s (wall time)", (unsigned long long)c->ticks, c->watchdog_s);
+        ls_fail(c);
         return;
     }
     c->ticks++;
