@@ -74,7 +74,7 @@ static void test_model_check_link_count(void **state)
     ARM5(t);
     t.m.n = 0;
     assert_check(t, RTD_E_TOO_MANY_LINKS, -1);
-    /* RTD_MAX_LINKS is accepted, one more is not. */
+    /* Tables past the old fixed size are accepted; RTD_MODEL_MAX_N + 1 is not. */
     for (int i = t.m.n = 5; i < RTD_MAX_LINKS + 1; i++) {
         t.links[i] = rtd_model_arm5.links[4];
         t.links[i].parent = (int16_t)(i - 1);
@@ -82,6 +82,8 @@ static void test_model_check_link_count(void **state)
     t.m.n = RTD_MAX_LINKS;
     assert_check(t, RTD_OK, -1);
     t.m.n = RTD_MAX_LINKS + 1;
+    assert_check(t, RTD_OK, -1);
+    t.m.n = RTD_MODEL_MAX_N + 1; /* refused before a link is read */
     assert_check(t, RTD_E_TOO_MANY_LINKS, -1);
 }
 
@@ -226,18 +228,33 @@ static void test_model_check_triangle_inequality(void **state)
     /* diag(1, 1, 3) * 0.01 is positive definite, but 3 > 1 + 1: no mass distribution has it. */
     table_t t;
     ARM5(t);
+    /* It is a warning, not an error: the algorithms do not mind, and Pinocchio accepts it. */
     set_inertia(&t, 3, 0.01, 0.01, 0.03, 0, 0, 0);
-    assert_check(t, RTD_E_TRIANGLE, 3);
-    /* The same principal moments in rotated axes (full tensor): still caught. */
+    assert_check(t, RTD_OK, -1);
+    int link = -1;
+    assert_int_equal(rtd_model_next_warning(&t.m, &link), RTD_E_TRIANGLE);
+    assert_int_equal(link, 3);
+    assert_int_equal(rtd_model_next_warning(&t.m, &link), RTD_OK);
+    assert_int_equal(link, -1);
+    /* The same principal moments in rotated axes (full tensor): still found, and two links are
+     * found one after the other. */
     const rtd_mat3_t *Rot = &rtd_model_arm5.links[3].E;
     rtd_sym3_t D = { R(0.01), R(0.01), R(0.03), R(0), R(0), R(0) };
-    ARM5(t);
     t.links[2].inertia = rtd_inertia_rotate(Rot, &D);
-    assert_check(t, RTD_E_TRIANGLE, 2);
-    /* The equality case (a thin plate: zz = xx + yy) is physical and passes. */
+    link = -1;
+    assert_int_equal(rtd_model_next_warning(&t.m, &link), RTD_E_TRIANGLE);
+    assert_int_equal(link, 2);
+    assert_int_equal(rtd_model_next_warning(&t.m, &link), RTD_E_TRIANGLE);
+    assert_int_equal(link, 3);
+    assert_int_equal(rtd_model_next_warning(&t.m, &link), RTD_OK);
+    /* The equality case (a thin plate: zz = xx + yy) is physical: no warning. */
     ARM5(t);
     set_inertia(&t, 3, 0.01, 0.02, 0.03, 0, 0, 0);
-    assert_check(t, RTD_OK, -1);
+    link = -1;
+    assert_int_equal(rtd_model_next_warning(&t.m, &link), RTD_OK);
+    /* arm5 itself has none. */
+    link = -1;
+    assert_int_equal(rtd_model_next_warning(&rtd_model_arm5, &link), RTD_OK);
 }
 
 static void test_model_check_limits(void **state)
@@ -251,9 +268,9 @@ static void test_model_check_limits(void **state)
         { 2, 2.6 },   /* q_soft_max above q_max */
         { 3, -2.6 },  /* q_max below q_min */
         { 3, 2.3 },   /* q_max below q_soft_max */
-        { 4, 0 },     /* qd_max zero */
+        { 4, 0 },     /* qd_max zero: unknown, accepted */
         { 4, -1 },    /* qd_max negative */
-        { 5, 0 },     /* tau_max zero */
+        { 5, 0 },     /* tau_max zero: unknown, accepted */
         { 5, -5 },    /* tau_max negative */
     };
     for (unsigned k = 0; k < sizeof cases / sizeof cases[0]; k++) {
@@ -262,7 +279,8 @@ static void test_model_check_limits(void **state)
         rtd_link_t *L = &t.links[3];
         rtd_real_t *f[] = { &L->q_min, &L->q_soft_min, &L->q_soft_max, &L->q_max, &L->qd_max, &L->tau_max };
         *f[cases[k].field] = R(cases[k].value);
-        const rtd_err_t want = cases[k].field == 2 && cases[k].value < 2.5 ? RTD_OK : RTD_E_LIMITS;
+        const rtd_err_t want = (cases[k].field == 2 && cases[k].value < 2.5) || (cases[k].field >= 4 && cases[k].value == 0)
+                                   ? RTD_OK : RTD_E_LIMITS;
         int bad = 1234;
         const rtd_err_t e = rtd_model_check(&t.m, &bad);
         if (e != want || bad != (want == RTD_OK ? -1 : 3))
@@ -275,8 +293,16 @@ static void test_model_check_limits(void **state)
     t.links[0].q_min = R(1);
     t.links[0].q_max = R(-1);
     assert_check(t, RTD_OK, -1);
-    t.links[0].tau_max = R(0);
+    t.links[0].tau_max = R(-1);
     assert_check(t, RTD_E_LIMITS, 0);
+    /* Unknown position limits are not checked either (a controller must be given them). */
+    ARM5(t);
+    t.links[1].flags = RTD_LINK_POS_UNKNOWN;
+    t.links[1].q_min = t.links[1].q_soft_min = t.links[1].q_soft_max = t.links[1].q_max = R(0);
+    assert_check(t, RTD_OK, -1);
+    t.links[1].flags = 0;
+    t.links[1].q_min = R(0.5);
+    assert_check(t, RTD_E_LIMITS, 1);
 }
 
 static rtd_mat3_t rot_x(double a)

@@ -17,7 +17,7 @@
 typedef enum {
     RTD_OK = 0,
     RTD_E_ARG = -1,             /* a null pointer or an argument out of its domain */
-    RTD_E_TOO_MANY_LINKS = -2,  /* more links than RTD_MAX_LINKS, or none */
+    RTD_E_TOO_MANY_LINKS = -2,  /* more links than RTD_MODEL_MAX_N (or than a workspace holds), or none */
     RTD_E_PARENT = -3,          /* parent index not below the link's own index */
     RTD_E_JOINT_TYPE = -4,      /* joint type not revolute or prismatic */
     RTD_E_MASS = -5,            /* mass negative (a non-finite one is RTD_E_NOT_FINITE) */
@@ -29,7 +29,8 @@ typedef enum {
     RTD_E_NOT_FINITE = -11,     /* a parameter is NaN or infinite */
     RTD_E_FRICTION = -12,       /* negative armature, damping or Coulomb friction; coulomb_v <= 0 */
     RTD_E_MASSLESS = -13,       /* a joint that moves no mass, inertia or armature */
-    RTD_E__COUNT_NEG = -14,
+    RTD_E_URDF = -14,           /* a URDF file that cannot be read as a robot (rtd/urdf.h) */
+    RTD_E__COUNT_NEG = -15,
     /* CAN (rtd/mit.h, rtd/can.h): a block of its own, so other modules can append above. */
     RTD_E_CAN_CONFIG = -30,     /* a CAN joint or bus configuration is invalid */
     RTD_E_CAN_BUS_LOAD = -31,   /* a bus would carry more than the configured load limit */

@@ -31,8 +31,12 @@
 #include "rtd/err.h"
 #include "rtd/vec.h"
 
+/* The largest table rtd_model_check accepts: parent indices are int16_t. No array in the core is
+ * sized by it; workspaces are sized for each model (rtd/dynamics.h, RTD_WS_DEFINE). */
+#define RTD_MODEL_MAX_N 1024
+
 #ifndef RTD_MAX_LINKS
-#define RTD_MAX_LINKS 16
+#define RTD_MAX_LINKS 16 /* transitional: the fixed arrays that are still sized by it */
 #endif
 
 typedef enum {
@@ -41,7 +45,9 @@ typedef enum {
 } rtd_joint_type_t;
 
 /* rtd_link_t.flags */
-#define RTD_LINK_CONTINUOUS 0x01u /* no position limits (q_min, q_max are not enforced) */
+#define RTD_LINK_CONTINUOUS 0x01u  /* a joint that turns without end: q_min .. q_soft_max unused */
+#define RTD_LINK_POS_UNKNOWN 0x02u /* the source gave no position limits (q_min .. q_soft_max 0):
+                                    * dynamics need none; a controller must be given them */
 
 typedef struct {
     const char *name;      /* the joint's name, as the generator found it */
@@ -58,8 +64,8 @@ typedef struct {
     rtd_real_t coulomb;    /* Coulomb friction, N m (or N) */
     rtd_real_t q_min, q_max;           /* hard position limits */
     rtd_real_t q_soft_min, q_soft_max; /* soft limits, inside the hard ones */
-    rtd_real_t qd_max;     /* velocity limit, > 0 */
-    rtd_real_t tau_max;    /* torque (force) limit, > 0 */
+    rtd_real_t qd_max;     /* velocity limit, > 0; 0 when the source gave none (unknown) */
+    rtd_real_t tau_max;    /* torque (force) limit, > 0; 0 when the source gave none (unknown) */
 } rtd_link_t;
 
 typedef struct {
@@ -74,18 +80,30 @@ typedef struct {
 } rtd_model_t;
 
 /*
- * Validate a model. Returns RTD_OK or the first error found; *bad_link (if not NULL) receives
- * the index of the offending link, or -1 when the error is not a link's. Checks: 1 <= n <=
- * RTD_MAX_LINKS; parent ordering; joint type; every number finite; fixed rotations orthonormal
- * with determinant +1 (tolerance scaled to the scalar); mass >= 0; inertia positive
- * semi-definite and its principal moments obeying the triangle inequality; armature, damping,
- * Coulomb >= 0; q_min <= q_soft_min <= q_soft_max <= q_max unless continuous; qd_max > 0 and
- * tau_max > 0; coulomb_v > 0; every joint moves something (RTD_E_MASSLESS): its armature, or
- * for a prismatic joint mass in its subtree, for a revolute joint its own link's inertia about
- * the axis (I_zz + m (c_x^2 + c_y^2)) or a body further out with mass or inertia;
- * tool_link < n.
- * Memory: none. O(n). Any thread.
+ * Validate a model: everything the algorithms assume. Returns RTD_OK or the first error found;
+ * *bad_link (if not NULL) receives the index of the offending link, or -1 when the error is not a
+ * link's. Checks: 1 <= n <= RTD_MODEL_MAX_N; parent ordering; joint type; every number finite;
+ * fixed rotations orthonormal with determinant +1 (tolerance scaled to the scalar); mass >= 0;
+ * inertia positive semi-definite; armature, damping, Coulomb >= 0; q_min <= q_soft_min <=
+ * q_soft_max <= q_max unless continuous or unknown; qd_max >= 0 and tau_max >= 0 (0: unknown);
+ * coulomb_v > 0; every joint moves something (RTD_E_MASSLESS): its armature, or for a prismatic
+ * joint mass in its subtree, for a revolute joint its own link's inertia about the axis (I_zz +
+ * m (c_x^2 + c_y^2)) or a body further out with mass or inertia; tool_link < n.
+ * Memory: none. O(n) on a table whose every link carries mass (O(n^2 d) at worst). Any thread.
  */
 RTD_MUST_USE rtd_err_t rtd_model_check(const rtd_model_t *model, int *bad_link);
+
+/*
+ * What a physical body cannot have but no algorithm minds: principal moments of inertia that
+ * violate the triangle inequality (RTD_E_TRIANGLE; real files have them, on camera and finger
+ * links). Pinocchio accepts such tables, and so does rtd_model_check; a loader reports them as
+ * warnings and refuses them only when asked to be strict. Call on a model that passed
+ * rtd_model_check, with *link = -1 first: returns the next finding after link *link and sets
+ * *link to its link, or RTD_OK (and *link = -1) when there is none further.
+ *   for (int i = -1; (e = rtd_model_next_warning(m, &i)) != RTD_OK;) report(i, e);
+ * Memory: none. O(n) over all calls. Any thread.
+ */
+rtd_err_t rtd_model_next_warning(const rtd_model_t *model, int *link);
+
 
 #endif /* RTD_MODEL_H */

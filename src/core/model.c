@@ -8,18 +8,19 @@ const char *rtd_err_str(const int err)
     switch (err) {
     case RTD_OK: return "ok";
     case RTD_E_ARG: return "invalid argument";
-    case RTD_E_TOO_MANY_LINKS: return "link count is zero or above RTD_MAX_LINKS";
+    case RTD_E_TOO_MANY_LINKS: return "link count is zero, above RTD_MODEL_MAX_N or above what the workspace holds";
     case RTD_E_PARENT: return "parent index is not below the link's own index";
     case RTD_E_JOINT_TYPE: return "joint type is neither revolute nor prismatic";
     case RTD_E_MASS: return "mass is negative";
     case RTD_E_INERTIA: return "inertia tensor is not positive semi-definite";
     case RTD_E_TRIANGLE: return "principal moments of inertia violate the triangle inequality";
-    case RTD_E_LIMITS: return "limits out of order (need q_min <= q_soft_min <= q_soft_max <= q_max, qd_max > 0, tau_max > 0)";
+    case RTD_E_LIMITS: return "limits out of order (need q_min <= q_soft_min <= q_soft_max <= q_max, qd_max >= 0, tau_max >= 0)";
     case RTD_E_ROTATION: return "fixed rotation is not orthonormal with determinant +1";
     case RTD_E_TOOL: return "tool frame is fixed to a link that does not exist";
     case RTD_E_NOT_FINITE: return "a parameter is not finite";
     case RTD_E_FRICTION: return "armature, damping or Coulomb friction is negative, or coulomb_v is not positive";
     case RTD_E_MASSLESS: return "a joint moves no mass, inertia or armature (singular mass matrix)";
+    case RTD_E_URDF: return "the URDF file cannot be read as a robot";
     case RTD_E_CAN_CONFIG: return "invalid CAN joint configuration (ids, bus, reply length, sign or ranges)";
     case RTD_E_CAN_BUS_LOAD: return "a CAN bus would be loaded above its configured limit";
     case RTD_E_CAN_NO_CAN: return "the kernel has no CAN support (AF_CAN socket not supported)";
@@ -119,7 +120,7 @@ static rtd_err_t check_link(const rtd_model_t *model, const int i)
     if (!finite_m3(&L->E) || !finite_v3(L->p) || !finite_v3(L->com)) {
         return RTD_E_NOT_FINITE;
     }
-    if (!(L->flags & RTD_LINK_CONTINUOUS)) {
+    if (!(L->flags & (RTD_LINK_CONTINUOUS | RTD_LINK_POS_UNKNOWN))) {
         const rtd_real_t lim[] = { L->q_min, L->q_soft_min, L->q_soft_max, L->q_max };
         for (unsigned k = 0; k < 4; k++) {
             if (!rtd_isfinite(lim[k])) {
@@ -130,7 +131,7 @@ static rtd_err_t check_link(const rtd_model_t *model, const int i)
             }
         }
     }
-    if (!rtd_gt(L->qd_max, rtd_zero()) || !rtd_gt(L->tau_max, rtd_zero())) {
+    if (rtd_lt(L->qd_max, rtd_zero()) || rtd_lt(L->tau_max, rtd_zero())) {
         return RTD_E_LIMITS;
     }
     if (!is_rotation(&L->E)) {
@@ -141,13 +142,6 @@ static rtd_err_t check_link(const rtd_model_t *model, const int i)
     }
     if (!is_psd(I->xx, I->yy, I->zz, I->xy, I->xz, I->yz)) {
         return RTD_E_INERTIA;
-    }
-    /* Triangle inequality of the principal moments <=> the second moment of the mass
-     * distribution, tr(I)/2 E - I, is positive semi-definite: no eigen-decomposition needed. */
-    const rtd_real_t half_tr = rtd_mul(RTD_K(0.5), rtd_add(rtd_add(I->xx, I->yy), I->zz));
-    if (!is_psd(rtd_sub(half_tr, I->xx), rtd_sub(half_tr, I->yy), rtd_sub(half_tr, I->zz), rtd_neg(I->xy),
-                rtd_neg(I->xz), rtd_neg(I->yz))) {
-        return RTD_E_TRIANGLE;
     }
     if (rtd_lt(L->armature, rtd_zero()) || rtd_lt(L->damping, rtd_zero()) || rtd_lt(L->coulomb, rtd_zero())) {
         return RTD_E_FRICTION;
@@ -164,7 +158,7 @@ rtd_err_t rtd_model_check(const rtd_model_t *model, int *bad_link)
         return RTD_E_ARG;
     }
     const int n = model->n;
-    if (n < 1 || n > RTD_MAX_LINKS) {
+    if (n < 1 || n > RTD_MODEL_MAX_N) {
         return RTD_E_TOO_MANY_LINKS;
     }
     if (!finite_v3(model->gravity) || !rtd_isfinite(model->coulomb_v) || !finite_m3(&model->tool_R) ||
@@ -192,32 +186,57 @@ rtd_err_t rtd_model_check(const rtd_model_t *model, int *bad_link)
      * all of it); a revolute joint its own link's inertia about the axis, I_zz + m (c_x^2 + c_y^2),
      * which is fixed in the link's frame, or any body further out with mass or inertia (a
      * heuristic there: such a body could stay on the axis). Armature further out loads only its
-     * own joint and does not count, nor does inertia without mass on a prismatic joint. */
-    rtd_real_t sub_mass[RTD_MAX_LINKS]; /* mass of the subtree */
-    rtd_real_t beyond[RTD_MAX_LINKS];   /* mass and inertia trace of the bodies further out */
-    for (int i = 0; i < n; i++) {
-        sub_mass[i] = model->links[i].mass;
-        beyond[i] = rtd_zero();
-    }
-    for (int i = n - 1; i >= 0; i--) {
+     * own joint and does not count, nor does inertia without mass on a prismatic joint. No
+     * scratch: the subtree is searched for the first body that counts, which on a real table is
+     * the next link. */
+    for (int i = n - 1; i >= 0; i--) { /* outermost first, so the report names a leaf */
         const rtd_link_t *L = &model->links[i];
-        rtd_real_t moved;
-        if (L->type == RTD_JOINT_PRISMATIC) {
-            moved = rtd_add(L->armature, sub_mass[i]);
+        const int prismatic = L->type == RTD_JOINT_PRISMATIC;
+        rtd_real_t own = L->armature;
+        if (prismatic) {
+            own = rtd_add(own, L->mass);
         } else {
             const rtd_real_t r2 = rtd_madd(L->com.x, L->com.x, rtd_mul(L->com.y, L->com.y));
-            moved = rtd_add(rtd_add(L->armature, rtd_madd(L->mass, r2, L->inertia.zz)), beyond[i]);
+            own = rtd_add(own, rtd_madd(L->mass, r2, L->inertia.zz));
         }
-        if (!rtd_gt(moved, rtd_zero())) {
+        int moves = rtd_gt(own, rtd_zero());
+        for (int k = i + 1; k < n && !moves; k++) {
+            const rtd_link_t *B = &model->links[k];
+            const rtd_real_t body = prismatic ? B->mass
+                                              : rtd_add(B->mass, rtd_add(rtd_add(B->inertia.xx, B->inertia.yy), B->inertia.zz));
+            if (!rtd_gt(body, rtd_zero())) {
+                continue;
+            }
+            int a = B->parent;
+            while (a > i) {
+                a = model->links[a].parent;
+            }
+            moves = a == i;
+        }
+        if (!moves) {
             *bad = i;
             return RTD_E_MASSLESS;
         }
-        const int j = L->parent;
-        if (j >= 0) {
-            const rtd_real_t body = rtd_add(L->mass, rtd_add(rtd_add(L->inertia.xx, L->inertia.yy), L->inertia.zz));
-            sub_mass[j] = rtd_add(sub_mass[j], sub_mass[i]);
-            beyond[j] = rtd_add(beyond[j], rtd_add(body, beyond[i]));
+    }
+    return RTD_OK;
+}
+
+rtd_err_t rtd_model_next_warning(const rtd_model_t *model, int *link)
+{
+    if (model == NULL || model->links == NULL || link == NULL) {
+        return RTD_E_ARG;
+    }
+    for (int i = *link < -1 ? 0 : *link + 1; i < model->n; i++) {
+        /* Triangle inequality of the principal moments <=> the second moment of the mass
+         * distribution, tr(I)/2 E - I, is positive semi-definite: no eigen-decomposition needed. */
+        const rtd_sym3_t *I = &model->links[i].inertia;
+        const rtd_real_t half_tr = rtd_mul(RTD_K(0.5), rtd_add(rtd_add(I->xx, I->yy), I->zz));
+        if (!is_psd(rtd_sub(half_tr, I->xx), rtd_sub(half_tr, I->yy), rtd_sub(half_tr, I->zz), rtd_neg(I->xy),
+                    rtd_neg(I->xz), rtd_neg(I->yz))) {
+            *link = i;
+            return RTD_E_TRIANGLE;
         }
     }
+    *link = -1;
     return RTD_OK;
 }

@@ -1,0 +1,82 @@
+/*
+ * rtd/urdf.h - read a URDF file into a link table at run time (hosted C: stdio, malloc, expat).
+ *
+ * The one implementation of URDF semantics in the project: the generator (rtd-urdf2c, which
+ * prints the table as C for firmware) and the Linux programs (rtd-ctl, rtd-sim, rtd-sim-lcm,
+ * rtd-dyn --urdf) all load through it, and it ends with rtd_model_check(), the one model check.
+ *
+ * Conventions (rtd/model.h): links are the moving joints in the URDF's depth-first order
+ * (children in the order their joints appear in the file). The frame of link i is its joint
+ * frame turned so that z is the joint axis. Fixed and locked joints are merged into their parent
+ * body by Steiner's theorem; links fixed to the root form the fixed base. A fixed-joint chain out
+ * to the tip link becomes the tool frame. Gravity is (0, 0, -9.81). A `fixed` joint is fixed
+ * whatever else it carries (<mimic> included). A revolute or prismatic joint without usable
+ * limits (a missing <limit>, velocity or effort 0, lower = upper) is kept with those limits
+ * unknown (RTD_LINK_POS_UNKNOWN, qd_max or tau_max 0): dynamics need none.
+ *
+ * Memory: everything is allocated by rtd_urdf_load and released by rtd_urdf_free; nothing in
+ * between. Not for the real-time path: load once at start-up.
+ */
+#ifndef RTD_URDF_H
+#define RTD_URDF_H
+
+#include <stddef.h>
+
+#include "rtd/model.h"
+
+/* A joint given a value by name: a lock (rad or m) or an armature (kg m^2 or kg). */
+typedef struct {
+    const char *joint;
+    double value;
+} rtd_urdf_joint_value_t;
+
+/* rtd_urdf_opts_t.flags */
+#define RTD_URDF_STRICT 0x01u         /* warnings (inconsistent inertia, ...) are errors */
+#define RTD_URDF_ALLOW_MASSLESS 0x02u /* accept a moving link without mass when links further out have some */
+
+typedef struct {
+    const char *tip;                         /* the link that carries the tool frame; NULL: the last
+                                              * moving link in depth-first order */
+    const rtd_urdf_joint_value_t *locks;     /* joints treated as fixed at a value */
+    size_t n_locks;
+    const rtd_urdf_joint_value_t *armature;  /* rotor inertia reflected to joints (URDF has none) */
+    size_t n_armature;
+    double coulomb_v;                        /* smoothing velocity of Coulomb friction; 0: 0.01 */
+    unsigned flags;                          /* RTD_URDF_* */
+    int q_frac;                              /* > 0: also check what a Q(31-q_frac).q_frac build of
+                                              * the table loses (a fixed-point target); 0: no check */
+    /* Each warning, one line "FILE:LINE: ELEMENT: REASON" without newline. NULL: to stderr. */
+    void (*warn)(void *ctx, const char *msg);
+    void *warn_ctx;
+} rtd_urdf_opts_t;
+
+/* A loaded robot: owns its model, links and names. */
+typedef struct rtd_urdf rtd_urdf_t;
+
+/*
+ * Read, convert and check one URDF file. On success returns RTD_OK and *out. On a rejection
+ * returns an error (RTD_E_URDF for the file's content, RTD_E_ARG for bad options, or the model
+ * check's code) with *out NULL and err holding one line "FILE:LINE: ELEMENT: REASON" naming the
+ * problem and where it is.
+ */
+rtd_err_t rtd_urdf_load(const char *path, const rtd_urdf_opts_t *opts, rtd_urdf_t **out, char *err, size_t err_len);
+
+/* The model (valid until rtd_urdf_free). Link i's name is the URDF name of its joint. */
+const rtd_model_t *rtd_urdf_model(const rtd_urdf_t *u);
+
+/* The URDF name of the link that carries the tool frame, or NULL when the model has none. */
+const char *rtd_urdf_tip(const rtd_urdf_t *u);
+
+/* The index of the moving joint with this URDF name, or -1. */
+int rtd_urdf_joint_index(const rtd_urdf_t *u, const char *joint);
+
+void rtd_urdf_free(rtd_urdf_t *u);
+
+/*
+ * Parse a lock list "J[=V],J[=V],..." (a lock without a value fixes the joint at 0) into
+ * out[0..max). The names point into `buf`, a writable copy of the list the caller keeps.
+ * Returns the count, or -1 with err naming the bad entry.
+ */
+int rtd_urdf_parse_values(char *buf, rtd_urdf_joint_value_t *out, int max, int need_value, char *err, size_t err_len);
+
+#endif /* RTD_URDF_H */
