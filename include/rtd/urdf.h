@@ -10,9 +10,15 @@
  * frame turned so that z is the joint axis. Fixed and locked joints are merged into their parent
  * body by Steiner's theorem; links fixed to the root form the fixed base. A fixed-joint chain out
  * to the tip link becomes the tool frame. Gravity is (0, 0, -9.81). A `fixed` joint is fixed
- * whatever else it carries (<mimic> included). A revolute or prismatic joint without usable
- * limits (a missing <limit>, velocity or effort 0, lower = upper) is kept with those limits
- * unknown (RTD_LINK_POS_UNKNOWN, qd_max or tau_max 0): dynamics need none.
+ * whatever else it carries (<mimic> included); a locked fixed joint is simply fixed. A moving
+ * joint without usable limits (velocity or effort missing or 0, lower = upper, a continuous joint
+ * without <limit>) is kept with those limits unknown (RTD_LINK_POS_UNKNOWN, qd_max or tau_max 0),
+ * each with a warning: dynamics need none. A revolute or prismatic joint without any <limit> is
+ * refused, as by urdfdom (Pinocchio's reader). Principal moments of inertia that violate the
+ * triangle inequality are a warning (rtd_model_next_warning), an error with RTD_URDF_STRICT.
+ *
+ * Warnings (the callback, or stderr as "warning: MSG") and the error line name the file, line
+ * and element; a table-level finding names the joint ("joint 'j2'") at its line.
  *
  * Memory: everything is allocated by rtd_urdf_load and released by rtd_urdf_free; nothing in
  * between. Not for the real-time path: load once at start-up.
@@ -53,6 +59,14 @@ typedef struct {
 /* A loaded robot: owns its model, links and names. */
 typedef struct rtd_urdf rtd_urdf_t;
 
+/* Where link i of the model came from (for the generator's comments and messages). */
+typedef struct {
+    const char *urdf_type;     /* "revolute", "continuous" or "prismatic" */
+    const char *const *links;  /* the URDF links this body merges, its own first (depth-first) */
+    int n_links;
+    int line;                  /* the line of its <joint> */
+} rtd_urdf_link_info_t;
+
 /*
  * Read, convert and check one URDF file. On success returns RTD_OK and *out. On a rejection
  * returns an error (RTD_E_URDF for the file's content, RTD_E_ARG for bad options, or the model
@@ -67,6 +81,13 @@ const rtd_model_t *rtd_urdf_model(const rtd_urdf_t *u);
 /* The URDF name of the link that carries the tool frame, or NULL when the model has none. */
 const char *rtd_urdf_tip(const rtd_urdf_t *u);
 
+/* The robot's name ("" when the file gives none), and the URDF name of the root link. */
+const char *rtd_urdf_robot(const rtd_urdf_t *u);
+const char *rtd_urdf_base(const rtd_urdf_t *u);
+
+/* Link i's origin in the file, or NULL when i is not a link of the model. */
+const rtd_urdf_link_info_t *rtd_urdf_link_info(const rtd_urdf_t *u, int i);
+
 /* The index of the moving joint with this URDF name, or -1. */
 int rtd_urdf_joint_index(const rtd_urdf_t *u, const char *joint);
 
@@ -75,7 +96,9 @@ void rtd_urdf_free(rtd_urdf_t *u);
 /*
  * Parse a lock list "J[=V],J[=V],..." (a lock without a value fixes the joint at 0) into
  * out[0..max). The names point into `buf`, a writable copy of the list the caller keeps.
- * Returns the count, or -1 with err naming the bad entry.
+ * need_value (armature lists): every entry needs a value, and it must be >= 0. Empty entries are
+ * skipped; a joint named twice is an error. Returns the count, or -1 with err naming the bad
+ * entry (without the option's name: the caller prefixes it).
  */
 int rtd_urdf_parse_values(char *buf, rtd_urdf_joint_value_t *out, int max, int need_value, char *err, size_t err_len);
 

@@ -1,0 +1,500 @@
+/*
+ * rtd-urdf2c - turn a URDF file into a static rtdyn link table (C source and header).
+ *
+ * usage: rtd-urdf2c [options] FILE.urdf
+ *
+ *   -o, --source FILE.c    the C source to write (default: NAME.c in the current folder)
+ *   --header FILE.h        the header to write (default: the source with .h)
+ *   --name NAME            the model's name (default: the robot's name); the symbol is
+ *                          rtd_model_NAME, NAME made a C identifier
+ *   --tip LINK             the link that carries the tool frame (default: the last link in
+ *                          depth-first order that moves)
+ *   --lock J[=V],...       treat these joints as fixed at V (rad or m, default 0); a moving mimic
+ *                          joint must be locked. May be given more than once.
+ *   --armature J=V,...     rotor inertia reflected to these joints, kg m^2 (or kg); URDF has no tag
+ *                          for it, so it is 0 unless given here. May be given more than once.
+ *   --coulomb-v V          smoothing velocity of the Coulomb friction term (default 0.01)
+ *   --allow-massless       accept a moving link that carries no mass when links further out do
+ *   --strict               warnings (inconsistent inertia, unknown limits) are errors
+ *   --q-frac F             also check what the table loses in the fixed-point build with F
+ *                          fractional bits (14 to 24; 0, the default: no check). mk/urdf.mk
+ *                          passes it for SCALAR=q16 builds only.
+ *
+ * The URDF semantics are those of src/urdf/urdf.c (rtd/urdf.h), the one reader of the project; it
+ * ends with rtd_model_check(). This program runs on the host in double and prints every number
+ * with %.17g, so the f32 and q16 builds read the same text (rounding it their own way).
+ *
+ * Messages start with "rtd-urdf2c: "; warnings with "rtd-urdf2c: warning: ". Exit status 1 on a
+ * rejected file (nothing written), 2 on a command-line error.
+ */
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "rtd/urdf.h"
+
+#define PROG "rtd-urdf2c"
+#define MAX_VALUES 4096
+
+typedef struct {
+    const char *urdf, *source, *header, *name;
+    char *locks, *armature; /* comma-joined lists of every --lock and --armature */
+    rtd_urdf_opts_t opts;
+    rtd_urdf_joint_value_t lockv[MAX_VALUES], armv[MAX_VALUES];
+} args_t;
+
+static int usage(const char *why)
+{
+    fprintf(stderr, "%s: %s\nusage: %s [-o FILE.c] [--header FILE.h] [--name NAME] [--tip LINK] [--lock J[=V],...] "
+                    "[--armature J=V,...] [--coulomb-v V] [--allow-massless] [--strict] [--q-frac F] FILE.urdf\n",
+            PROG, why, PROG);
+    return 2;
+}
+
+static char *append_list(char *list, const char *item)
+{
+    const size_t a = list ? strlen(list) : 0, b = strlen(item);
+    char *const out = realloc(list, a + b + 2);
+    if (!out) {
+        fprintf(stderr, "%s: out of memory\n", PROG);
+        exit(2);
+    }
+    if (a) {
+        out[a] = ',';
+    }
+    memcpy(out + (a ? a + 1 : 0), item, b + 1);
+    return out;
+}
+
+static int parse_double(const char *s, double *v)
+{
+    char *end;
+    errno = 0;
+    *v = strtod(s, &end);
+    return end != s && *end == '\0' && errno == 0;
+}
+
+/* "--opt VALUE" or "--opt=VALUE": the value, or NULL when this argument is not the option. */
+static const char *opt_value(int argc, char **argv, int *a, const char *name, int *missing)
+{
+    const size_t n = strlen(name);
+    if (strncmp(argv[*a], name, n) != 0) {
+        return NULL;
+    }
+    if (argv[*a][n] == '=') {
+        return argv[*a] + n + 1;
+    }
+    if (argv[*a][n] != '\0') {
+        return NULL;
+    }
+    if (*a + 1 >= argc) {
+        *missing = 1;
+        return NULL;
+    }
+    return argv[++*a];
+}
+
+static int parse_args(int argc, char **argv, args_t *A)
+{
+    char why[300];
+    A->opts.coulomb_v = 0.01;
+    for (int a = 1; a < argc; a++) {
+        int missing = 0;
+        const char *v;
+        if ((v = opt_value(argc, argv, &a, "-o", &missing)) || (v = opt_value(argc, argv, &a, "--source", &missing))) {
+            A->source = v;
+        } else if ((v = opt_value(argc, argv, &a, "--header", &missing))) {
+            A->header = v;
+        } else if ((v = opt_value(argc, argv, &a, "--name", &missing))) {
+            if (!*v) {
+                return usage("--name is empty");
+            }
+            A->name = v;
+        } else if ((v = opt_value(argc, argv, &a, "--tip", &missing))) {
+            A->opts.tip = v;
+        } else if ((v = opt_value(argc, argv, &a, "--lock", &missing))) {
+            A->locks = append_list(A->locks, v);
+        } else if ((v = opt_value(argc, argv, &a, "--armature", &missing))) {
+            A->armature = append_list(A->armature, v);
+        } else if ((v = opt_value(argc, argv, &a, "--coulomb-v", &missing))) {
+            double cv;
+            if (strspn(v, "0123456789+-.eE") != strlen(v) || !parse_double(v, &cv) || !(cv > 0)) {
+                snprintf(why, sizeof why, "--coulomb-v '%.100s': need a number > 0", v);
+                return usage(why);
+            }
+            A->opts.coulomb_v = cv;
+        } else if ((v = opt_value(argc, argv, &a, "--q-frac", &missing))) {
+            char *end;
+            const long f = strtol(v, &end, 10);
+            if (end == v || *end || (f != 0 && (f < 14 || f > 24))) {
+                snprintf(why, sizeof why, "--q-frac %.100s: need 0 (no check) or 14 to 24 (rtd/q16.h)", v);
+                return usage(why);
+            }
+            A->opts.q_frac = (int)f;
+        } else if (strcmp(argv[a], "--allow-massless") == 0) {
+            A->opts.flags |= RTD_URDF_ALLOW_MASSLESS;
+        } else if (strcmp(argv[a], "--strict") == 0) {
+            A->opts.flags |= RTD_URDF_STRICT;
+        } else if (missing) {
+            snprintf(why, sizeof why, "%.100s needs a value", argv[a]);
+            return usage(why);
+        } else if (argv[a][0] == '-' && argv[a][1] != '\0') {
+            snprintf(why, sizeof why, "unrecognized arguments: %.100s", argv[a]);
+            return usage(why);
+        } else if (A->urdf) {
+            snprintf(why, sizeof why, "unrecognized arguments: %.100s (one URDF file only)", argv[a]);
+            return usage(why);
+        } else {
+            A->urdf = argv[a];
+        }
+    }
+    if (!A->urdf) {
+        return usage("the following arguments are required: urdf");
+    }
+    struct {
+        const char *option;
+        char *list;
+        rtd_urdf_joint_value_t *out;
+        int need_value;
+        const rtd_urdf_joint_value_t **dst;
+        size_t *n;
+    } lists[2] = { { "--lock", A->locks, A->lockv, 0, &A->opts.locks, &A->opts.n_locks },
+                   { "--armature", A->armature, A->armv, 1, &A->opts.armature, &A->opts.n_armature } };
+    for (int k = 0; k < 2; k++) {
+        if (!lists[k].list) {
+            continue;
+        }
+        char err[300];
+        const int n = rtd_urdf_parse_values(lists[k].list, lists[k].out, MAX_VALUES, lists[k].need_value, err, sizeof err);
+        if (n < 0) {
+            snprintf(why, sizeof why, "%s: %.250s", lists[k].option, err);
+            return usage(why);
+        }
+        *lists[k].dst = lists[k].out;
+        *lists[k].n = (size_t)n;
+    }
+    return 0;
+}
+
+static void on_warning(void *ctx, const char *msg)
+{
+    (void)ctx;
+    fprintf(stderr, "%s: warning: %s\n", PROG, msg);
+}
+
+/* ---------------------------------------------------------------- the C writer */
+typedef struct {
+    char *s;
+    size_t len, cap;
+} text_t;
+
+__attribute__((format(printf, 2, 3))) static void put(text_t *t, const char *fmt, ...)
+{
+    for (;;) {
+        va_list ap;
+        va_start(ap, fmt);
+        const int n = vsnprintf(t->s ? t->s + t->len : NULL, t->s ? t->cap - t->len : 0, fmt, ap);
+        va_end(ap);
+        if (n < 0) {
+            exit(2);
+        }
+        if (t->s && t->len + (size_t)n < t->cap) {
+            t->len += (size_t)n;
+            return;
+        }
+        t->cap = (t->cap + (size_t)n + 1) * 2;
+        t->s = realloc(t->s, t->cap);
+        if (!t->s) {
+            fprintf(stderr, "%s: out of memory\n", PROG);
+            exit(2);
+        }
+    }
+}
+
+/* %.17g, with "-0" written as "-0.0" so that it stays a double's negative zero in C. */
+static const char *g17(char buf[32], const double v)
+{
+    snprintf(buf, 32, "%.17g", v);
+    if (strcmp(buf, "-0") == 0) {
+        strcpy(buf, "-0.0");
+    }
+    return buf;
+}
+
+static void put_num(text_t *t, const double v)
+{
+    char b[32];
+    put(t, "%s", g17(b, v));
+}
+
+static void put_rc(text_t *t, const char *field, const rtd_real_t v)
+{
+    char b[32];
+    put(t, ".%s = RTD_C(%s)", field, g17(b, rtd_to_double(v)));
+}
+
+static void put_mat3(text_t *t, const rtd_mat3_t *R)
+{
+    put(t, "RTD_MAT3(");
+    for (int k = 0; k < 9; k++) {
+        put(t, k ? ", " : "");
+        put_num(t, rtd_to_double(R->m[k / 3][k % 3]));
+    }
+    put(t, ")");
+}
+
+static void put_vec3(text_t *t, const rtd_vec3_t v)
+{
+    put(t, "RTD_VEC3(");
+    put_num(t, rtd_to_double(v.x));
+    put(t, ", ");
+    put_num(t, rtd_to_double(v.y));
+    put(t, ", ");
+    put_num(t, rtd_to_double(v.z));
+    put(t, ")");
+}
+
+static void put_c_string(text_t *t, const char *s)
+{
+    put(t, "\"");
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        if (*p == '"' || *p == '\\') {
+            put(t, "\\%c", *p);
+        } else if (*p >= 32 && *p < 127) {
+            put(t, "%c", *p);
+        } else {
+            put(t, "\\%03o", *p);
+        }
+    }
+    put(t, "\"");
+}
+
+static char *c_identifier(const char *name)
+{
+    const size_t n = strlen(name);
+    char *const s = malloc(n + 2);
+    if (!s) {
+        exit(2);
+    }
+    char *d = s;
+    if (n == 0 || isdigit((unsigned char)name[0])) {
+        *d++ = '_';
+    }
+    for (size_t k = 0; k < n; k++) {
+        const unsigned char ch = (unsigned char)name[k];
+        *d++ = (char)((isalnum(ch) && ch < 128) || ch == '_' ? ch : '_');
+    }
+    *d = '\0';
+    return s;
+}
+
+static const char *base_name(const char *path)
+{
+    const char *const s = strrchr(path, '/');
+    return s ? s + 1 : path;
+}
+
+static const char *link_flags(const rtd_link_t *L)
+{
+    switch (L->flags & (RTD_LINK_CONTINUOUS | RTD_LINK_POS_UNKNOWN)) {
+    case RTD_LINK_CONTINUOUS: return "RTD_LINK_CONTINUOUS";
+    case RTD_LINK_POS_UNKNOWN: return "RTD_LINK_POS_UNKNOWN";
+    case RTD_LINK_CONTINUOUS | RTD_LINK_POS_UNKNOWN: return "RTD_LINK_CONTINUOUS | RTD_LINK_POS_UNKNOWN";
+    default: return "0";
+    }
+}
+
+static void emit_link(text_t *t, const rtd_urdf_t *u, const int i)
+{
+    const rtd_link_t *const L = &rtd_urdf_model(u)->links[i];
+    const rtd_urdf_link_info_t *const info = rtd_urdf_link_info(u, i);
+    put(t, "    /* %d: joint '%s' (%s), moves link%s ", i, L->name, info->urdf_type, info->n_links > 1 ? "s" : "");
+    for (int k = 0; k < info->n_links; k++) {
+        put(t, "%s%s", k ? ", " : "", info->links[k]);
+    }
+    put(t, " */\n    {\n        .name = ");
+    put_c_string(t, L->name);
+    put(t, ", .parent = %d, .type = %s, .flags = %s,\n", L->parent,
+        L->type == RTD_JOINT_PRISMATIC ? "RTD_JOINT_PRISMATIC" : "RTD_JOINT_REVOLUTE", link_flags(L));
+    put(t, "        .E = ");
+    put_mat3(t, &L->E);
+    put(t, ",\n        .p = ");
+    put_vec3(t, L->p);
+    put(t, ",\n        ");
+    put_rc(t, "mass", L->mass);
+    put(t, ", .com = ");
+    put_vec3(t, L->com);
+    put(t, ",\n        .inertia = RTD_SYM3(");
+    const rtd_real_t I[6] = { L->inertia.xx, L->inertia.yy, L->inertia.zz, L->inertia.xy, L->inertia.xz, L->inertia.yz };
+    for (int k = 0; k < 6; k++) {
+        put(t, k ? ", " : "");
+        put_num(t, rtd_to_double(I[k]));
+    }
+    put(t, "),\n        ");
+    put_rc(t, "armature", L->armature);
+    put(t, ", ");
+    put_rc(t, "damping", L->damping);
+    put(t, ", ");
+    put_rc(t, "coulomb", L->coulomb);
+    put(t, ",\n        ");
+    put_rc(t, "q_min", L->q_min);
+    put(t, ", ");
+    put_rc(t, "q_max", L->q_max);
+    put(t, ", ");
+    put_rc(t, "q_soft_min", L->q_soft_min);
+    put(t, ", ");
+    put_rc(t, "q_soft_max", L->q_soft_max);
+    put(t, ",\n        ");
+    put_rc(t, "qd_max", L->qd_max);
+    put(t, ", ");
+    put_rc(t, "tau_max", L->tau_max);
+    put(t, ",\n    },\n");
+}
+
+static void emit_source(text_t *t, const rtd_urdf_t *u, const args_t *A, const char *name, const char *sym, const char *header)
+{
+    const rtd_model_t *const m = rtd_urdf_model(u);
+    put(t, "/* Generated by tools/urdf2c/rtd-urdf2c from %s (robot '%s'): do not edit. */\n", base_name(A->urdf), rtd_urdf_robot(u));
+    put(t, "#include \"%s\"\n\nstatic const rtd_link_t links[%d] = {\n", base_name(header), m->n);
+    for (int i = 0; i < m->n; i++) {
+        emit_link(t, u, i);
+    }
+    put(t, "};\n\nconst rtd_model_t %s = {\n    .name = ", sym);
+    put_c_string(t, name);
+    put(t, ",\n    .n = %d,\n    .links = links,\n    .gravity = ", m->n);
+    put_vec3(t, m->gravity);
+    put(t, ",\n    ");
+    put_rc(t, "coulomb_v", m->coulomb_v);
+    put(t, ",\n    .tool_link = %d, /* link '%s' */\n    .tool_R = ", m->tool_link, rtd_urdf_tip(u));
+    put_mat3(t, &m->tool_R);
+    put(t, ",\n    .tool_p = ");
+    put_vec3(t, m->tool_p);
+    put(t, ",\n};\n");
+}
+
+static void emit_header(text_t *t, const rtd_urdf_t *u, const args_t *A, const char *ident, const char *sym)
+{
+    const rtd_model_t *const m = rtd_urdf_model(u);
+    char *const up = c_identifier(ident);
+    for (char *p = up; *p; p++) {
+        *p = (char)toupper((unsigned char)*p);
+    }
+    put(t, "/* Generated by tools/urdf2c/rtd-urdf2c from %s (robot '%s'): do not edit.\n *\n", base_name(A->urdf), rtd_urdf_robot(u));
+    put(t, " * %s: %d moving joints, in this order (q, qd, tau arrays):\n *   ", sym, m->n);
+    for (int i = 0; i < m->n; i++) {
+        const rtd_link_t *const L = &m->links[i];
+        const char *const type = L->type == RTD_JOINT_PRISMATIC ? "prismatic"
+                                 : (L->flags & RTD_LINK_CONTINUOUS) ? "continuous" : "revolute";
+        put(t, "%s%s (%s)", i ? ", " : "", L->name, type);
+    }
+    put(t, "\n * Locked joints: ");
+    for (size_t k = 0; k < A->opts.n_locks; k++) {
+        put(t, "%s%s = %g", k ? ", " : "", A->opts.locks[k].joint, A->opts.locks[k].value);
+    }
+    put(t, "%s. Tool frame: link '%s'. Base link: '%s'.\n", A->opts.n_locks ? "" : "none", rtd_urdf_tip(u), rtd_urdf_base(u));
+    put(t, " * Validate once with rtd_model_check() before use (rtd/model.h). */\n");
+    put(t, "#ifndef RTD_MODEL_%s_H\n#define RTD_MODEL_%s_H\n\n#include \"rtd/model.h\"\n\n", up, up);
+    put(t, "#define RTD_MODEL_%s_N %d\n#if RTD_MAX_LINKS < %d\n", up, m->n, m->n);
+    put(t, "#error \"model %s has %d links: build with -DRTD_MAX_LINKS=%d or more\"\n#endif\n\n", ident, m->n, m->n);
+    put(t, "extern const rtd_model_t %s;\n\n#endif /* RTD_MODEL_%s_H */\n", sym, up);
+    free(up);
+}
+
+/* ---------------------------------------------------------------- files */
+static int make_dirs(const char *path)
+{
+    char *const d = strdup(path);
+    if (!d) {
+        return -1;
+    }
+    for (char *p = d + 1; *p; p++) {
+        if (*p == '/') {
+            *p = '\0';
+            if (mkdir(d, 0777) != 0 && errno != EEXIST) {
+                free(d);
+                return -1;
+            }
+            *p = '/';
+        }
+    }
+    free(d);
+    return 0;
+}
+
+static int write_file(const char *path, const text_t *t)
+{
+    char tmp[4200];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    if (make_dirs(path) != 0) {
+        fprintf(stderr, "%s: %s: cannot create its folder: %s\n", PROG, path, strerror(errno));
+        return -1;
+    }
+    FILE *const f = fopen(tmp, "w");
+    if (!f) {
+        fprintf(stderr, "%s: %s: cannot write: %s\n", PROG, tmp, strerror(errno));
+        return -1;
+    }
+    const int ok = fwrite(t->s, 1, t->len, f) == t->len;
+    if (fclose(f) != 0 || !ok || rename(tmp, path) != 0) {
+        fprintf(stderr, "%s: %s: cannot write: %s\n", PROG, path, strerror(errno));
+        remove(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    static args_t A;
+    const int bad = parse_args(argc, argv, &A);
+    if (bad) {
+        return bad;
+    }
+    A.opts.warn = on_warning;
+    rtd_urdf_t *u;
+    char err[1200];
+    if (rtd_urdf_load(A.urdf, &A.opts, &u, err, sizeof err) != RTD_OK) {
+        fprintf(stderr, "%s: %s\n", PROG, err);
+        return 1;
+    }
+    const char *name = A.name ? A.name : rtd_urdf_robot(u);
+    if (!*name) {
+        fprintf(stderr, "%s: %s: <robot>: has no name: pass --name\n", PROG, A.urdf);
+        rtd_urdf_free(u);
+        return 1;
+    }
+    char *const ident = c_identifier(name);
+    const size_t n = strlen(ident) + 16;
+    char *const sym = malloc(n), *const src_default = malloc(n), *hdr = NULL;
+    snprintf(sym, n, "rtd_model_%s", ident);
+    snprintf(src_default, n, "%s.c", ident);
+    const char *const source = A.source ? A.source : src_default;
+    if (A.header) {
+        hdr = strdup(A.header);
+    } else {
+        hdr = malloc(strlen(source) + 3);
+        strcpy(hdr, source);
+        char *const dot = strrchr(hdr, '.');
+        const char *const slash = strrchr(hdr, '/');
+        if (dot && (!slash || dot > slash) && dot != base_name(hdr)) {
+            *dot = '\0';
+        }
+        strcat(hdr, ".h");
+    }
+    text_t src = { 0 }, h = { 0 };
+    emit_source(&src, u, &A, name, sym, hdr);
+    emit_header(&h, u, &A, ident, sym);
+    const int status = write_file(hdr, &h) == 0 && write_file(source, &src) == 0 ? 0 : 1;
+    if (status) {
+        remove(hdr);
+    }
+    free(src.s), free(h.s), free(hdr), free(sym), free(src_default), free(ident);
+    free(A.locks), free(A.armature);
+    rtd_urdf_free(u);
+    return status;
+}
