@@ -1,5 +1,12 @@
-# URDF models: the generator (tools/rtd-urdf2c), `make model`, one evaluator rtd-dyn per model,
-# and the reference tests against Pinocchio.
+# URDF models: the URDF reader (src/urdf/urdf.c, rtd/urdf.h, the one implementation of URDF
+# semantics), the generator build/f64/rtd-urdf2c (tools/urdf2c/rtd-urdf2c.c on that reader),
+# `make model`, rtd-dyn (a run-time loader: $(B)/rtd-dyn --urdf FILE; and one evaluator per
+# generated model), and the reference tests against Pinocchio.
+#
+# The reader is hosted C (stdio, malloc, expat): it goes into $(B)/librtd-urdf.a, which only
+# Linux programs link; the core library $(B)/librtd.a stays free of heap and OS. The generator
+# always runs on the host in double, whatever SCALAR is being built. In SCALAR=q16 builds each
+# model is also checked for what quantisation to Q(32-QFRAC).QFRAC loses (--q-frac $(QFRAC)).
 #
 #   make model URDF=path [NAME=name] [TIP=link] [LOCK=joint[=value],...] [URDF2C_FLAGS=...]
 #
@@ -17,7 +24,48 @@
 # rtd-dyn for example-robot-data's UR5 and double pendulum, and run tests/urdf/run_tests.py:
 # Pinocchio comparisons, the URDF corpus tests/urdf/*.urdf, rejections, rtd-dyn's input handling.
 
-URDF2C := tools/rtd-urdf2c
+URDF2C := build/f64/rtd-urdf2c
+URDF2C_SRC := tools/urdf2c/rtd-urdf2c.c src/urdf/urdf.c src/core/model.c
+URDF_HDRS := include/rtd/urdf.h include/rtd/model.h include/rtd/real.h include/rtd/q16.h include/rtd/vec.h include/rtd/err.h
+# The reader computes in double in a fixed order (the tables must not depend on the compiler).
+URDF_CFLAGS := -ffp-contract=off
+URDF_LIB := $(B)/librtd-urdf.a
+URDF_LDLIBS := -lexpat
+RTD_DYN := $(B)/rtd-dyn
+
+$(URDF2C): $(URDF2C_SRC) $(URDF_HDRS)
+	@tools/ensure-deps expat
+	@mkdir -p $(@D)
+	@echo '  LD      $@'
+	$(Q)$(CC) -std=gnu11 -O2 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude $(URDF_CFLAGS) \
+	  $(URDF2C_SRC) -o $@.tmp$$$$ $(URDF_LDLIBS) -lm && mv -f $@.tmp$$$$ $@
+
+$(B)/obj/src/urdf/urdf.o: src/urdf/urdf.c
+	@tools/ensure-deps expat
+	@mkdir -p $(dir $@)
+	@echo '  CC      $<'
+	$(Q)$(CC) $(APP_CFLAGS) $(URDF_CFLAGS) -MMD -MP -c $< -o $@
+-include $(B)/obj/src/urdf/urdf.d
+$(URDF_LIB): $(B)/obj/src/urdf/urdf.o
+	@rm -f $@
+	@echo '  AR      $@'
+	$(Q)ar rcs $@ $^
+$(RTD_DYN): src/app/rtd-dyn.c $(URDF_LIB) $(LIB)
+	@echo '  LD      $@'
+	$(Q)$(CC) $(APP_CFLAGS) -DRTD_DYN_URDF $< $(URDF_LIB) $(LIB) -o $@ $(URDF_LDLIBS) $(LDLIBS)
+ifneq ($(SCALAR),struct)
+ALL_TARGETS += $(URDF2C) $(URDF_LIB) $(RTD_DYN)
+endif
+# Under SAN=1 (f64) the generator is built once more with the sanitizers, for the mutation test.
+URDF2C_SAN := $(if $(and $(filter 1,$(SAN)),$(filter f64,$(SCALAR))),$(B)/rtd-urdf2c)
+ifneq ($(URDF2C_SAN),)
+$(URDF2C_SAN): $(URDF2C_SRC) $(URDF_HDRS)
+	@tools/ensure-deps expat
+	@mkdir -p $(@D)
+	@echo '  LD      $@'
+	$(Q)$(CC) -std=gnu11 -O1 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude $(URDF_CFLAGS) $(SAN_FLAGS) \
+	  $(URDF2C_SRC) -o $@ $(URDF_LDLIBS) -lm
+endif
 URDF_VENV := build/venv-pin
 URDF_VENV_OK := $(URDF_VENV)/.installed
 URDF_VENV_PY := $(URDF_VENV)/bin/python
@@ -26,9 +74,10 @@ URDF_PYVER := $(shell $(PYTHON) -c 'import sys; print("%d.%d" % sys.version_info
 ERD_ROBOTS := $(URDF_VENV)/lib/python$(URDF_PYVER)/site-packages/cmeel.prefix/share/example-robot-data/robots
 UR5_URDF := $(ERD_ROBOTS)/ur_description/urdf/ur5_robot.urdf
 DP_URDF := $(ERD_ROBOTS)/double_pendulum_description/urdf/double_pendulum.urdf
-# The tip of each: UR5's tool flange; the pendulum's exporter wrote 0 for every limit.
+# The tip of each: UR5's tool flange. The pendulum's exporter wrote 0 for every limit: they are
+# stored as unknown (with a warning each).
 UR5_OPTS := --tip tool0
-DP_OPTS := --tip link2 --fill-limits 10,10
+DP_OPTS := --tip link2
 
 $(URDF_VENV_OK):
 	@tools/ensure-deps venv
@@ -49,10 +98,17 @@ build/models/$(1)/options: urdf-force
 	@echo '$(2) $$($(3))' | cmp -s - $$@ || echo '$(2) $$($(3))' > $$@
 build/models/$(1)/rtd_model_$(1).c: $(2) $(URDF2C) build/models/$(1)/options
 	@echo '  URDF2C  $(2) -> $$@'
-	$(Q)$(PYTHON) $(URDF2C) $(2) --name $(1) -o $$@ $$($(3))
+	$(Q)$(URDF2C) $(2) --name $(1) -o $$@ $$($(3))
 build/models/$(1)/rtd_model_$(1).h: build/models/$(1)/rtd_model_$(1).c
 	@test -f $$@
-build/models/$(1)/$(VARIANT)/rtd_model_$(1).o: build/models/$(1)/rtd_model_$(1).c build/models/$(1)/rtd_model_$(1).h
+# q16: what quantisation loses (the table is the same; the check writes a copy it then ignores).
+build/models/$(1)/$(VARIANT)/quantcheck.ok: $(2) $(URDF2C) build/models/$(1)/options
+	@mkdir -p $$(@D)
+	@echo '  QCHECK  $(2) (--q-frac $(QFRAC))'
+	$(Q)$(URDF2C) $(2) --name $(1) -o $$(@D)/quantcheck/rtd_model_$(1).c $$($(3)) --q-frac $(QFRAC)
+	@touch $$@
+build/models/$(1)/$(VARIANT)/rtd_model_$(1).o: build/models/$(1)/rtd_model_$(1).c build/models/$(1)/rtd_model_$(1).h \
+  $(if $(filter q16,$(SCALAR)),build/models/$(1)/$(VARIANT)/quantcheck.ok)
 	@mkdir -p $$(@D)
 	@echo '  CC      $$<'
 	$(Q)$(CC) $(URDF_MODEL_CFLAGS) -c $$< -o $$@
@@ -100,9 +156,10 @@ $(eval $(call urdf_model_rules,double_pendulum,$(DP_URDF),DP_OPTS))
 endif
 
 TEST_STEPS += test-urdf
-test-urdf: $(URDF_VENV_OK) $(LIB) $(call urdf_dyn,ur5) $(call urdf_dyn,double_pendulum)
+test-urdf: $(URDF_VENV_OK) $(LIB) $(URDF2C) $(URDF2C_SAN) $(RTD_DYN) $(call urdf_dyn,ur5) $(call urdf_dyn,double_pendulum)
 	$(Q)$(URDF_VENV_PY) tests/urdf/run_tests.py --make '$(MAKE)' --robots $(ERD_ROBOTS) \
 	  --variant-suffix='$(patsubst $(SCALAR)%,%,$(VARIANT))' --cc '$(CC)' --cflags='$(SAN_FLAGS)' --lib $(LIB) \
+	  --urdf2c $(URDF2C) $(if $(URDF2C_SAN),--urdf2c-san $(URDF2C_SAN)) --dyn-urdf $(RTD_DYN) \
 	  --results build/test-results/urdf
 
 # make bench: the bench harness (mk/bench.mk, tools/bench/bench.c) runs on both reference robots.

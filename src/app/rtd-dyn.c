@@ -1,7 +1,8 @@
 /*
- * rtd-dyn - evaluate one linked-in model's dynamics, one state per input line.
+ * rtd-dyn - evaluate one model's dynamics, one state per input line.
  *
- *   rtd-dyn [--friction] MODE < states
+ *   rtd-dyn [--friction] MODE < states                     (a model linked in)
+ *   rtd-dyn --urdf FILE [--lock J[=V],...] [--tip LINK] [--strict] [--friction] MODE < states
  *
  *   mode     reads (n each)   writes
  *   rnea     q qd qdd         tau (n)
@@ -11,14 +12,20 @@
  *   fk       q                tool position x y z, then its rotation row by row (12)
  *   info     nothing          one line per moving joint: name type lower upper velocity effort
  *
+ * info: type is revolute, continuous or prismatic; a continuous joint's lower and upper are -inf
+ * and inf; a limit the model does not know (RTD_LINK_POS_UNKNOWN, qd_max or tau_max 0) is nan.
+ *
  * Numbers are whitespace-separated, results printed with %.17g. Friction (damping and smooth
  * Coulomb) enters rnea and aba only with --friction, so that by default the results compare
  * with Pinocchio's plain rnea and aba. A bad line (wrong count, not a number, NaN or infinite)
  * gets a message on stderr naming its line number and no output; the exit status is then 1 at
  * the end. A usage error exits 2, a model that fails rtd_model_check() exits 3.
  *
- * The model is linked in: the build defines RTD_MODEL_HEADER (a string, the generated header)
- * and RTD_MODEL_SYM (the rtd_model_t), so there is one rtd-dyn per model (mk/urdf.mk).
+ * The model is linked in, or read at start-up. Linked in: the build defines RTD_MODEL_HEADER (a
+ * string, the generated header) and RTD_MODEL_SYM (the rtd_model_t), one rtd-dyn per model
+ * (mk/urdf.mk). Read: the build defines RTD_DYN_URDF and links the URDF reader (rtd/urdf.h);
+ * --urdf names the file, --lock, --tip and --strict mean what they mean to rtd-urdf2c, warnings go
+ * to stderr and a rejected file exits 3. Buffers are sized from the model at start-up.
  */
 #include <errno.h>
 #include <math.h>
@@ -28,14 +35,17 @@
 
 #include "rtd/dynamics.h"
 
-#if !defined(RTD_MODEL_HEADER) || !defined(RTD_MODEL_SYM)
-#error "build with -DRTD_MODEL_HEADER='\"model.h\"' -DRTD_MODEL_SYM=rtd_model_NAME (see mk/urdf.mk)"
-#endif
+#if defined(RTD_DYN_URDF)
+#include "rtd/urdf.h"
+#elif !defined(RTD_MODEL_HEADER) || !defined(RTD_MODEL_SYM)
+#error "build with -DRTD_DYN_URDF, or -DRTD_MODEL_HEADER='\"model.h\"' -DRTD_MODEL_SYM=rtd_model_NAME (see mk/urdf.mk)"
+#else
 #include RTD_MODEL_HEADER
-
-#define MAX_IN (3 * RTD_MAX_LINKS)
+#endif
 
 typedef enum { MODE_RNEA, MODE_GRAVITY, MODE_CRBA, MODE_ABA, MODE_FK, MODE_INFO } mode_t_;
+
+static int run(const char *prog, const rtd_model_t *m, mode_t_ mode, int inputs, unsigned flags);
 
 static const struct {
     const char *name;
@@ -48,7 +58,12 @@ static const struct {
 
 static int usage(const char *prog, const char *why)
 {
+#if defined(RTD_DYN_URDF)
+    fprintf(stderr, "%s: %s\nusage: %s --urdf FILE [--lock J[=V],...] [--tip LINK] [--strict] [--friction] rnea|gravity|crba|aba|fk|info < states\n",
+            prog, why, prog);
+#else
     fprintf(stderr, "%s: %s\nusage: %s [--friction] rnea|gravity|crba|aba|fk|info < states\n", prog, why, prog);
+#endif
     return 2;
 }
 
@@ -60,14 +75,19 @@ static void print_row(const rtd_real_t *x, const int n)
     putchar('\n');
 }
 
+/* A limit, nan when the model does not know it. */
+static double known(const rtd_real_t v, const int is_known) { return is_known ? rtd_to_double(v) : NAN; }
+
 static void info(const rtd_model_t *m)
 {
     for (int i = 0; i < m->n; i++) {
         const rtd_link_t *L = &m->links[i];
         const int unlimited = (L->flags & RTD_LINK_CONTINUOUS) != 0;
+        const int pos = !(L->flags & RTD_LINK_POS_UNKNOWN);
         const char *type = L->type == RTD_JOINT_PRISMATIC ? "prismatic" : (unlimited ? "continuous" : "revolute");
-        printf("%s %s %.17g %.17g %.17g %.17g\n", L->name, type, unlimited ? -INFINITY : rtd_to_double(L->q_min),
-               unlimited ? INFINITY : rtd_to_double(L->q_max), rtd_to_double(L->qd_max), rtd_to_double(L->tau_max));
+        printf("%s %s %.17g %.17g %.17g %.17g\n", L->name, type, unlimited ? -INFINITY : known(L->q_min, pos),
+               unlimited ? INFINITY : known(L->q_max, pos), known(L->qd_max, rtd_gt(L->qd_max, rtd_zero())),
+               known(L->tau_max, rtd_gt(L->tau_max, rtd_zero())));
     }
 }
 
@@ -100,13 +120,116 @@ static const char *parse_line(char *line, const int want, double *x, char *why, 
     return NULL;
 }
 
+#if defined(RTD_DYN_URDF)
+typedef struct {
+    const char *urdf;
+    char *locks;
+    rtd_urdf_opts_t opts;
+} urdf_args_t;
+
+/* The value of option `name` at argv[*a] ("--name V" or "--name=V"), or NULL. */
+static const char *opt_value(const int argc, char **argv, int *a, const char *name)
+{
+    const size_t n = strlen(name);
+    if (strncmp(argv[*a], name, n) != 0) {
+        return NULL;
+    }
+    if (argv[*a][n] == '=') {
+        return argv[*a] + n + 1;
+    }
+    if (argv[*a][n] != '\0' || *a + 1 >= argc) {
+        return NULL;
+    }
+    return argv[++*a];
+}
+
+/* 1: argv[*a] was one of the URDF options, 0: it was not, -1: it was, but bad. */
+static int urdf_option(const int argc, char **argv, int *a, urdf_args_t *u)
+{
+    const char *v;
+    if ((v = opt_value(argc, argv, a, "--urdf"))) {
+        u->urdf = v;
+    } else if ((v = opt_value(argc, argv, a, "--lock"))) {
+        const size_t had = u->locks ? strlen(u->locks) : 0;
+        char *const l = realloc(u->locks, had + strlen(v) + 2);
+        if (!l) {
+            return -1;
+        }
+        snprintf(l + had, strlen(v) + 2, "%s%s", had ? "," : "", v);
+        u->locks = l;
+    } else if ((v = opt_value(argc, argv, a, "--tip"))) {
+        u->opts.tip = v;
+    } else if (strcmp(argv[*a], "--strict") == 0) {
+        u->opts.flags |= RTD_URDF_STRICT;
+    } else {
+        return 0;
+    }
+    return 1;
+}
+
+static void on_warning(void *ctx, const char *msg) { fprintf(stderr, "%s: warning: %s\n", (const char *)ctx, msg); }
+
+/* Load the model named by --urdf: NULL with a message on failure (*status: the exit status). */
+static rtd_urdf_t *load_urdf(const char *prog, urdf_args_t *u, int *status)
+{
+    if (!u->urdf) {
+        *status = usage(prog, "no --urdf FILE given");
+        return NULL;
+    }
+    size_t max = 1;
+    for (const char *p = u->locks; p && *p; p++) {
+        max += *p == ',';
+    }
+    rtd_urdf_joint_value_t *const locks = calloc(max, sizeof *locks);
+    char err[1200];
+    if (!locks) {
+        *status = 1;
+        return NULL;
+    }
+    if (u->locks) {
+        const int n = rtd_urdf_parse_values(u->locks, locks, (int)max, 0, err, sizeof err);
+        if (n < 0) {
+            char why[1300];
+            snprintf(why, sizeof why, "--lock: %s", err);
+            free(locks);
+            *status = usage(prog, why);
+            return NULL;
+        }
+        u->opts.locks = locks;
+        u->opts.n_locks = (size_t)n;
+    }
+    u->opts.warn = on_warning;
+    u->opts.warn_ctx = (void *)prog;
+    rtd_urdf_t *r;
+    const rtd_err_t e = rtd_urdf_load(u->urdf, &u->opts, &r, err, sizeof err);
+    free(locks);
+    if (e != RTD_OK) {
+        fprintf(stderr, "%s: %s\n", prog, err);
+        *status = 3;
+        return NULL;
+    }
+    return r;
+}
+#endif
+
 int main(int argc, char **argv)
 {
     const char *prog = argv[0];
-    const rtd_model_t *m = &RTD_MODEL_SYM;
     unsigned flags = 0;
     const char *mode_name = NULL;
+#if defined(RTD_DYN_URDF)
+    urdf_args_t ua = { 0 };
+#endif
     for (int a = 1; a < argc; a++) {
+#if defined(RTD_DYN_URDF)
+        const int u = urdf_option(argc, argv, &a, &ua);
+        if (u != 0) {
+            if (u < 0) {
+                return usage(prog, "out of memory");
+            }
+            continue;
+        }
+#endif
         if (strcmp(argv[a], "--friction") == 0) {
             flags |= RTD_DYN_FRICTION;
         } else if (argv[a][0] == '-') {
@@ -133,28 +256,58 @@ int main(int argc, char **argv)
         snprintf(why, sizeof why, "unknown mode '%.100s'", mode_name);
         return usage(prog, why);
     }
+#if defined(RTD_DYN_URDF)
+    int load_status = 0;
+    rtd_urdf_t *const urdf = load_urdf(prog, &ua, &load_status);
+    free(ua.locks);
+    if (!urdf) {
+        return load_status;
+    }
+    const rtd_model_t *m = rtd_urdf_model(urdf);
+#else
+    const rtd_model_t *m = &RTD_MODEL_SYM;
+#endif
+    const int status = run(prog, m, modes[which].mode, modes[which].inputs, flags);
+#if defined(RTD_DYN_URDF)
+    rtd_urdf_free(urdf);
+#endif
+    return status;
+}
+
+static int run(const char *prog, const rtd_model_t *m, const mode_t_ mode, const int inputs, const unsigned flags)
+{
     int bad_link;
     const rtd_err_t e = rtd_model_check(m, &bad_link);
     if (e != RTD_OK) {
         fprintf(stderr, "%s: model %s fails rtd_model_check (link %d): %s\n", prog, m->name, bad_link, rtd_err_str(e));
         return 3;
     }
-    const mode_t_ mode = modes[which].mode;
     if (mode == MODE_INFO) {
         info(m);
         return 0;
     }
-
     const int n = m->n;
-    const int want = modes[which].inputs * n;
+    if (n > RTD_MAX_LINKS) {
+        fprintf(stderr, "%s: model %s has %d moving joints; this build's workspace (rtd_ws_t) holds %d (RTD_MAX_LINKS): "
+                        "rebuild with -DRTD_MAX_LINKS=%d or more\n", prog, m->name, n, RTD_MAX_LINKS, n);
+        return 3;
+    }
+    const int want = inputs * n;
     static rtd_ws_t ws;
+    double *const x = malloc(sizeof(double) * (size_t)want + 1);
+    rtd_real_t *const in = malloc(sizeof(rtd_real_t) * (size_t)want + 1);
+    rtd_real_t *const out = malloc(sizeof(rtd_real_t) * (size_t)(n * n));
+    if (!x || !in || !out) {
+        fprintf(stderr, "%s: out of memory\n", prog);
+        free(x), free(in), free(out);
+        return 1;
+    }
     char *line = NULL;
     size_t cap = 0;
     long lineno = 0;
     int status = 0;
     while (getline(&line, &cap, stdin) >= 0) {
         lineno++;
-        double x[MAX_IN];
         char why[96];
         const char *bad = parse_line(line, want, x, why, sizeof why);
         if (bad) {
@@ -162,7 +315,6 @@ int main(int argc, char **argv)
             status = 1;
             continue;
         }
-        rtd_real_t in[MAX_IN], out[RTD_MAX_LINKS * RTD_MAX_LINKS];
         for (int k = 0; k < want; k++) {
             in[k] = rtd_from_double(x[k]);
         }
@@ -197,6 +349,7 @@ int main(int argc, char **argv)
         }
     }
     free(line);
+    free(x), free(in), free(out);
     if (ferror(stdin)) {
         fprintf(stderr, "%s: error reading stdin\n", prog);
         return 1;

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- continuous joints (Pinocchio's take cos, sin), one without a <limit> (option fill-limits supplies velocity and effort) -->
-<!-- rtd-test: tip=l3 joints=spin,arm,wheel types=continuous,revolute,continuous opts=fill-limits=5,20 -->
+<!-- continuous joints (Pinocchio's take cos, sin), one without a <limit> (velocity and effort unknown, with a warning) -->
+<!-- rtd-test: tip=l3 joints=spin,arm,wheel types=continuous,revolute,continuous warn="joint 'wheel': has no <limit>: velocity and effort limits stored as unknown" info-velocity=4,3,nan -->
 <robot name="wheels">
   <link name="base"/>
   <joint name="spin" type="continuous">

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- a mimic joint that is not locked -->
+<!-- a moving mimic joint that is not locked (a fixed one is just fixed: feature_fixed_mimic.urdf) -->
 <!-- rtd-test: line=26 element="joint 'j2'" reason="mimic joints are not supported" -->
 <robot name="bad">
   <link name="base"/>

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- a moving leaf with mass 0: even with allow-massless it is rejected, since nothing further out carries mass (the rtd_model_check of the table would fail) -->
-<!-- rtd-test: line=20 element="joint 'j2'" reason="would fail rtd_model_check" opts=allow-massless -->
+<!-- rtd-test: line=20 element="joint 'j2'" reason="fails rtd_model_check: a joint moves no mass, inertia or armature" opts=allow-massless -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

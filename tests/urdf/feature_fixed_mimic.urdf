@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- lower = upper = 0 (defaults) without the option fill-limits -->
-<!-- rtd-test: line=25 element="<limit> of joint 'j2'" reason="the joint cannot move" -->
+<!-- a fixed joint that carries <mimic> is simply fixed (Pinocchio reads it so too) -->
+<!-- rtd-test: tip=l2 joints=j1 warn="" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">
@@ -17,12 +17,13 @@
       <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
     </inertial>
   </link>
-  <joint name="j2" type="revolute">
+  <joint name="j2" type="fixed">
     <parent link="link1"/>
     <child link="l2"/>
-    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <origin xyz="0 0 0.2" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit effort="5" velocity="1"/>
+    <limit lower="-2.5" upper="2.5" effort="50" velocity="3"/>
+    <mimic joint="j1" multiplier="2"/>
   </joint>
   <link name="l2">
     <inertial>

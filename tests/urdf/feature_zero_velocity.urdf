@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- a velocity limit of 0 without the option fill-limits -->
-<!-- rtd-test: line=25 element="<limit> of joint 'j2'" reason="velocity limit is 0" -->
+<!-- a velocity limit of 0: stored as unknown (0), a warning that names it; info prints nan -->
+<!-- rtd-test: tip=l2 joints=j1,j2 warn="<limit> of joint 'j2': velocity limit is 0: stored as unknown (0); dynamics are unaffected" info-velocity=3,nan strict="velocity limit is 0" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- principal moments with Ixx + Iyy < Izz -->
-<!-- rtd-test: line=31 element="<inertia> of link 'l2'" reason="triangle inequality" -->
+<!-- lower = upper = 0 (the defaults): position limits unknown (RTD_LINK_POS_UNKNOWN), with a warning; info prints nan -->
+<!-- rtd-test: tip=l2 joints=j1,j2 types=revolute,revolute warn="<limit> of joint 'j2': lower = upper = 0: position limits stored as unknown" info-lower=-2.5,nan strict="lower = upper" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">
@@ -20,15 +20,15 @@
   <joint name="j2" type="revolute">
     <parent link="link1"/>
     <child link="l2"/>
-    <origin xyz="0 0 0.2" rpy="0 0 0"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.5" upper="2.5" effort="50" velocity="3"/>
+    <limit effort="5" velocity="1"/>
   </joint>
   <link name="l2">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="1.0"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.03"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
     </inertial>
   </link>
 </robot>
