@@ -6,18 +6,20 @@
    error at most 1e-9 in double), and info against the URDF.
 2. The corpus tests/urdf/feature_*.urdf: each is generated with `make model` (f64, f32, q16, struct),
    checked against its own expectations, and compared with Pinocchio like the robots.
-3. The rejections tests/urdf/reject_*.urdf and bad command lines of rtd-urdf2c: exit status 1
-   (2 for usage), a message naming the file, the element and the reason, nothing written.
-4. rtd-dyn's input handling: bad lines, usage errors.
+   A feature file may expect warnings (warn=TEXT: in the generator's stderr, "" for none) and a
+   refusal under --strict (strict=REASON).
+3. The rejections tests/urdf/reject_*.urdf and bad command lines of rtd-urdf2c (the C program
+   build/f64/rtd-urdf2c): exit status 1 (2 for usage), a message naming the file, the element and
+   the reason, nothing written.
+4. rtd-dyn's input handling: bad lines, usage errors; rtd-dyn --urdf FILE (the model read at run
+   time) prints byte for byte what the rtd-dyn built from the generated table prints.
+5. Mutated corpus files through the generator (and its sanitizer build under SAN=1): a message
+   or a table, never a crash.
 
 Each corpus file states what it expects in a comment: <!-- rtd-test: key=value ... -->.
 The seed is printed ("seed N"); RTD_SEED=N replays it. Counts go to --results as "PASSED FAILED".
 """
 import argparse
-import contextlib
-import importlib.machinery
-import importlib.util
-import io
 import math
 import os
 import random
@@ -32,7 +34,8 @@ import pinocchio as pin
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-URDF2C = os.path.join(ROOT, "tools", "rtd-urdf2c")
+URDF2C = os.path.join(ROOT, "build", "f64", "rtd-urdf2c")  # --urdf2c
+DYN_URDF = os.path.join(ROOT, "build", "f64", "rtd-dyn")  # --dyn-urdf: rtd-dyn --urdf FILE
 TOL = 1e-9
 TOL_F32 = 1e-4
 ALGOS = ("rnea", "gravity", "crba", "aba", "fk")
@@ -42,9 +45,9 @@ VARIANT_SUFFIX = ""  # "-clang", "-san": the build variant that make runs this s
 
 
 def dyn_path(name, scalar="f64"):
-    """build/models/NAME/[VARIANT/]rtd-dyn, as mk/urdf.mk lays it out."""
+    """[build/models/NAME/[VARIANT/]rtd-dyn], as mk/urdf.mk lays it out (a command: a list)."""
     variant = scalar + VARIANT_SUFFIX
-    return os.path.join(ROOT, "build", "models", name, *([] if variant == "f64" else [variant]), "rtd-dyn")
+    return [os.path.join(ROOT, "build", "models", name, *([] if variant == "f64" else [variant]), "rtd-dyn")]
 worst = {}  # (robot, algo) -> largest relative error
 
 
@@ -69,7 +72,7 @@ class Robot:
     def __init__(self, name, dyn, pin_model, tip):
         self.name, self.dyn, self.model, self.tip = name, dyn, pin_model, tip
         self.data = pin_model.createData()
-        out = run([dyn, "info"])
+        out = run([*dyn, "info"])
         if out.returncode != 0:
             raise RuntimeError(f"{dyn} info failed: {out.stderr}")
         self.joints = []
@@ -86,8 +89,9 @@ class Robot:
     def sample(self, rng, count):
         lo = np.array([j[2] if math.isfinite(j[2]) else -math.pi for j in self.joints])
         hi = np.array([j[3] if math.isfinite(j[3]) else math.pi for j in self.joints])
-        vel = np.array([j[4] for j in self.joints])
-        eff = np.array([j[5] for j in self.joints])
+        # an unknown limit (info: nan) samples within 1
+        vel = np.array([j[4] if math.isfinite(j[4]) else 1.0 for j in self.joints])
+        eff = np.array([j[5] if math.isfinite(j[5]) else 1.0 for j in self.joints])
         q = rng.uniform(lo, hi, (count, self.n))
         qd = rng.uniform(-vel, vel, (count, self.n))
         qdd = rng.uniform(-10.0, 10.0, (count, self.n))
@@ -140,7 +144,7 @@ class Robot:
         for k in range(len(q)):
             vals = np.concatenate(self.inputs(algo, q[k], qd[k], qdd[k], tau[k]))
             lines.append(" ".join(repr(float(v)) for v in vals))
-        out = run([self.dyn, *flags, algo], "\n".join(lines) + "\n")
+        out = run([*self.dyn, *flags, algo], "\n".join(lines) + "\n")
         if out.returncode != 0:
             return math.inf, f"rtd-dyn {algo} exit {out.returncode}: {out.stderr.strip()[:200]}"
         rows = out.stdout.splitlines()
@@ -240,8 +244,35 @@ def test_feature(make, path, rng, count):
     if out.returncode != 0:
         return
     dyn = dyn_path(name)
-    info = run([dyn, "info"])
+    info = run([*dyn, "info"])
     rows = [line.split() for line in info.stdout.splitlines()]
+    for key, col in (("info-lower", 2), ("info-upper", 3), ("info-velocity", 4), ("info-effort", 5)):
+        if key in d:
+            got = ",".join(f"{float(r[col]):g}" for r in rows)
+            report(got == d[key], f"{stem} info {key[5:]} (an unknown limit is nan)", f"got {got}, expected {d[key]}")
+    gen_args = [URDF2C, os.path.relpath(path, ROOT), *shlex.split(opts_of(d))]
+    if d.get("tip"):
+        gen_args += ["--tip", d["tip"]]
+    if d.get("lock"):
+        gen_args += ["--lock", d["lock"]]
+    with tempfile.TemporaryDirectory() as tmp:
+        g = run(gen_args + ["-o", os.path.join(tmp, "m.c")])
+    warns = [line for line in g.stderr.splitlines() if line.startswith("rtd-urdf2c: warning: ")]
+    if "warn" in d:
+        want = d["warn"]
+        ok = g.returncode == 0 and (any(want in w and os.path.relpath(path, ROOT) + ":" in w for w in warns) if want else not warns)
+        report(ok, f"{stem} warnings", f"expected {want!r}, got {warns}")
+    if "strict" in d:
+        with tempfile.TemporaryDirectory() as tmp:
+            g = run(gen_args + ["--strict", "-o", os.path.join(tmp, "m.c")])
+            wrote = os.listdir(tmp)
+        report(g.returncode == 1 and d["strict"] in g.stderr and not wrote and "warning" not in g.stderr,
+               f"{stem} refused with --strict", g.stderr.strip())
+        if os.path.exists(DYN_URDF):
+            o = run([DYN_URDF, "--urdf", path, "--strict", "info"])
+            report(o.returncode == 3 and d["strict"] in o.stderr and not o.stdout, f"{stem} refused by rtd-dyn --urdf --strict",
+                   o.stderr.strip())
+    test_dyn_urdf_same(stem, path, d, dyn)
     if "joints" in d:
         got = ",".join(r[0] for r in rows)
         report(got == d["joints"], f"{stem} joint order", f"got {got}, expected {d['joints']}")
@@ -260,7 +291,7 @@ def test_feature(make, path, rng, count):
         ok = o.returncode == 0
         detail = o.stderr.strip()[-300:]
         if ok and scalar != "struct":
-            info = run([dyn_path(name, scalar), "info"])
+            info = run([*dyn_path(name, scalar), "info"])
             ok, detail = info.returncode == 0, info.stderr.strip() or f"rtd_model_check passes in {scalar}"
         report(ok, f"{stem} builds with SCALAR={scalar}", detail)
     if d.get("pinocchio", "yes") == "no":
@@ -291,7 +322,7 @@ def test_rejection(path):
     with tempfile.TemporaryDirectory() as tmp:
         src = os.path.join(tmp, "out.c")
         rel = os.path.relpath(path, ROOT)
-        out = run([sys.executable, URDF2C, rel, "-o", src, *shlex.split(opts_of(d))])
+        out = run([URDF2C, rel, "-o", src, *shlex.split(opts_of(d))])
         msg = out.stderr.strip()
         wrote = os.listdir(tmp)
     want_rc = int(d.get("status", "1"))
@@ -313,13 +344,11 @@ def test_rejection(path):
     report(not problems, f"{stem} rejected", "; ".join(problems) + f" [{msg}]" if problems else msg)
 
 
-def test_mutations(seed, count):
+def test_mutations(seed, count, gen=None, label="rtd-urdf2c"):
     """Corpus files with attributes garbled or removed and lines dropped or repeated: the generator
-    must end with 0 or with a FILE:...: message and status 1, never with a Python exception."""
-    loader = importlib.machinery.SourceFileLoader("rtd_urdf2c", URDF2C)
-    spec = importlib.util.spec_from_loader("rtd_urdf2c", loader)
-    gen = importlib.util.module_from_spec(spec)
-    loader.exec_module(gen)
+    (the C program) must end with 0, or with status 1 and a last line "rtd-urdf2c: FILE...", never
+    with a signal or a sanitizer report."""
+    gen = gen or URDF2C
     rng = random.Random(seed)
     files = [os.path.join(HERE, f) for f in sorted(os.listdir(HERE)) if f.endswith(".urdf")]
     junk = ["", "x", "1e999", "-1", "0", "nan", " ", "1 2", "1 2 3 4", "<", "&amp;", "${a}", "1..2", "-0", "0x10"]
@@ -347,19 +376,42 @@ def test_mutations(seed, count):
                     text = "\n".join(lines)
             with open(path, "w") as f:
                 f.write(text)
-            err = io.StringIO()
-            try:
-                with contextlib.redirect_stderr(err):
-                    rc = gen.main([path, "-o", os.path.join(tmp, "o.c"), "--fill-limits", "1,1"])
-            except Exception as e:  # noqa: BLE001 - any exception is the failure looked for
-                problems.append(f"mutation {k}: {type(e).__name__}: {e}")
-                continue
-            if rc == 0:
+            out = subprocess.run([gen, path, "-o", os.path.join(tmp, "o.c")], capture_output=True, text=True)
+            err = out.stderr.strip().splitlines()
+            last = err[-1] if err else ""
+            bad_report = "Sanitizer" in out.stderr or "runtime error" in out.stderr
+            if out.returncode == 0 and not bad_report:
                 accepted += 1
-            elif rc != 1 or not err.getvalue().startswith(f"rtd-urdf2c: {path}"):
-                problems.append(f"mutation {k}: exit {rc}: {err.getvalue().strip()[:200]}")
-    report(not problems, f"rtd-urdf2c on {count} mutated corpus files: a message or a table, never a crash",
+            elif out.returncode != 1 or not last.startswith(f"rtd-urdf2c: {path}") or bad_report:
+                problems.append(f"mutation {k}: exit {out.returncode}: {out.stderr.strip()[-300:]}")
+    report(not problems, f"{label} on {count} mutated corpus files: a message or a table, never a crash",
            "; ".join(problems[:3]) or f"{accepted} accepted, {count - accepted} rejected with a message")
+
+
+def test_dyn_urdf_same(label, path, d, compiled):
+    """rtd-dyn --urdf FILE and the rtd-dyn compiled from the generated table: the same bytes."""
+    if not os.path.exists(DYN_URDF):
+        report(False, f"{label}: rtd-dyn --urdf", f"{DYN_URDF} is missing")
+        return
+    if any(not o.startswith(("tip=", "lock=")) for o in d.get("opts", "").split()):
+        return  # armature and the like: options of the generator only
+    cmd = [DYN_URDF, "--urdf", path]
+    if d.get("tip"):
+        cmd += ["--tip", d["tip"]]
+    if d.get("lock"):
+        cmd += ["--lock", d["lock"]]
+    info = run([*compiled, "info"])
+    n = len(info.stdout.splitlines())
+    rng = random.Random(n)
+    problems = []
+    for mode, k in (("info", 0), ("rnea", 3), ("gravity", 1), ("crba", 1), ("aba", 3), ("fk", 1)):
+        lines = "\n".join(" ".join(repr(rng.uniform(-1.5, 1.5)) for _ in range(k * n)) for _ in range(20)) + "\n"
+        for flags in ([], ["--friction"]) if mode in ("rnea", "aba") else ([],):
+            a, b = run([*cmd, *flags, mode], lines), run([*compiled, *flags, mode], lines)
+            if a.returncode != 0 or a.stdout != b.stdout or b.returncode != 0 or not a.stdout:
+                problems.append(f"{mode} {' '.join(flags)}: exit {a.returncode}/{b.returncode} {a.stderr.strip()[:200]}")
+    report(not problems, f"{label}: rtd-dyn --urdf prints byte for byte what the generated table's rtd-dyn prints",
+           "; ".join(problems[:3]))
 
 
 # ---------------------------------------------------------------- rtd-dyn's own input handling
@@ -368,7 +420,7 @@ def test_dyn_cli(dyn):
     good = " ".join(["0.1"] * n)
     five = " ".join(["0.1"] * (n - 1))
     lines = [good, five, five + " x", five + " nan", five + " 1e999", "", good, good + " 0.1"]
-    out = run([dyn, "gravity"], "\n".join(lines) + "\n")
+    out = run([*dyn, "gravity"], "\n".join(lines) + "\n")
     rows = out.stdout.splitlines()
     errs = out.stderr.splitlines()
     ok = (out.returncode == 1 and len(rows) == 2 and rows[0] == rows[1] and len(rows[0].split()) == n and
@@ -380,16 +432,16 @@ def test_dyn_cli(dyn):
            "rtd-dyn bad lines: each message says what is wrong", out.stderr.replace("\n", " | "))
     for args, what in (([], "no mode"), (["bogus"], "unknown mode"), (["--fast", "rnea"], "unknown option"),
                        (["rnea", "crba"], "more than one mode")):
-        o = run([dyn, *args], "")
+        o = run([*dyn, *args], "")
         report(o.returncode == 2 and "usage:" in o.stderr and what in o.stderr and not o.stdout,
                f"rtd-dyn usage error: {what}", f"exit {o.returncode}, stderr {o.stderr.strip()!r}")
-    o = run([dyn, "info"], "garbage\n")
+    o = run([*dyn, "info"], "garbage\n")
     report(o.returncode == 0 and len(o.stdout.splitlines()) == n, "rtd-dyn info reads no input",
            f"exit {o.returncode}")
-    o = run([dyn, "crba"], good + "\n")
+    o = run([*dyn, "crba"], good + "\n")
     report(o.returncode == 0 and len(o.stdout.split()) == n * n, "rtd-dyn crba writes n*n numbers",
            f"{len(o.stdout.split())} numbers")
-    o = run([dyn, "fk"], good + "\n")
+    o = run([*dyn, "fk"], good + "\n")
     report(o.returncode == 0 and len(o.stdout.split()) == 12, "rtd-dyn fk writes 12 numbers",
            f"{len(o.stdout.split())} numbers")
 
@@ -400,7 +452,7 @@ def test_generated_files(ur5, cc, cflags, lib):
         texts = []
         for k in range(2):
             src = os.path.join(tmp, f"run{k}", "m.c")
-            out = run([sys.executable, URDF2C, ur5, "--tip", "tool0", "--name", "ur5", "-o", src])
+            out = run([URDF2C, ur5, "--tip", "tool0", "--name", "ur5", "-o", src])
             texts.append(open(src).read() + open(src[:-2] + ".h").read() if out.returncode == 0 else out.stderr)
         report(texts[0] == texts[1], "rtd-urdf2c writes the same files for the same input")
         prog = os.path.join(tmp, "two.c")
@@ -427,23 +479,69 @@ def test_urdf2c_cli(ur5):
     cases = [
         (["--lock", "no_such_joint"], 1, "--lock no_such_joint", "no joint of this name"),
         (["--lock", "elbow_joint=abc"], 2, "--lock", "not a number"),
-        (["--lock", "ee_fixed_joint"], 1, "joint 'ee_fixed_joint'", "fixed joint"),
         (["--lock", "elbow_joint=4"], 1, "joint 'elbow_joint'", "outside the limits"),
         (["--tip", "no_such_link"], 1, "--tip no_such_link", "no link of this name"),
         (["--tip", "base"], 1, "link 'base'", "fixed to the base"),
-        (["--fill-limits", "1"], 2, "--fill-limits", "VELOCITY,EFFORT"),
-        (["--max-links", "4"], 1, "robot 'ur5'", "more than RTD_MAX_LINKS"),
+        (["--fill-limits", "1,1"], 2, "--fill-limits", "unrecognized arguments"),
+        (["--max-links", "4"], 2, "--max-links", "unrecognized arguments"),
         (["--bogus"], 2, "", "unrecognized arguments"),
+        (["--q-frac", "40"], 2, "--q-frac 40", "14 to 24"),
+        (["--coulomb-v", "0"], 2, "--coulomb-v", "need a number > 0"),
+        (["--lock", "=1"], 2, "--lock", "names no joint"),
+        (["--lock", "elbow_joint,elbow_joint=1"], 2, "--lock", "given twice"),
         (["--armature", "elbow_joint=-1"], 2, "--armature", "negative"),
         (["--armature", "no_such_joint=1"], 1, "--armature no_such_joint", "no joint of this name"),
         (["--armature", "wrist_1_joint=0.1", "--lock", "wrist_1_joint"], 1, "joint 'wrist_1_joint'", "does not move"),
     ]
     for args, rc, element, reason in cases:
         with tempfile.TemporaryDirectory() as tmp:
-            out = run([sys.executable, URDF2C, ur5, "-o", os.path.join(tmp, "x.c"), *args])
+            out = run([URDF2C, ur5, "-o", os.path.join(tmp, "x.c"), *args])
             wrote = os.listdir(tmp)
-        ok = out.returncode == rc and element in out.stderr and reason in out.stderr and not wrote
+        ok = (out.returncode == rc and element in out.stderr and reason in out.stderr and not wrote
+              and out.stderr.startswith("rtd-urdf2c: "))
         report(ok, f"rtd-urdf2c {' '.join(args)} rejected", out.stderr.strip().replace("\n", " | ")[:300])
+    for args, what in ((["--lock", "ee_fixed_joint"], "a lock of a fixed joint is accepted silently"),
+                       (["--strict"], "--strict accepts a file without warnings"),
+                       (["--q-frac", "16"], "--q-frac 16 passes ur5 quietly")):
+        with tempfile.TemporaryDirectory() as tmp:
+            src = os.path.join(tmp, "rtd_model_ur5.c")
+            out = run([URDF2C, ur5, "--tip", "tool0", "--name", "ur5", "-o", src, *args])
+            same = out.returncode == 0 and open(src).read() == open(os.path.join(ROOT, "build/models/ur5/rtd_model_ur5.c")).read()
+        report(same and not out.stderr, f"rtd-urdf2c {' '.join(args)}: {what} (the same table)", out.stderr.strip()[:300])
+
+
+def test_dyn_urdf_cli(ur5):
+    """rtd-dyn --urdf's own errors, and a model larger than the workspace."""
+    for args, rc, what in (([], 2, "no --urdf FILE given"), (["--urdf", "/nonexistent.urdf"], 3, "cannot read"),
+                           (["--urdf", ur5, "--lock", "=2"], 2, "names no joint"),
+                           (["--urdf", ur5, "--tip", "nowhere"], 3, "--tip nowhere: no link of this name"),
+                           (["--urdf", os.path.join(HERE, "reject_mimic.urdf")], 3, "mimic joints are not supported")):
+        o = run([DYN_URDF, *args, "info"])
+        report(o.returncode == rc and what in o.stderr and not o.stdout, f"rtd-dyn --urdf error: {what}",
+               f"exit {o.returncode}: {o.stderr.strip()[:300]}")
+    o = run([DYN_URDF, "--urdf", ur5, "--lock", "elbow_joint=0.5,wrist_3_joint", "info"])
+    report(o.returncode == 0 and [r.split()[0] for r in o.stdout.splitlines()] ==
+           ["shoulder_pan_joint", "shoulder_lift_joint", "wrist_1_joint", "wrist_2_joint"],
+           "rtd-dyn --urdf --lock: the locked joints are gone", o.stdout + o.stderr)
+    n = 24  # above today's RTD_MAX_LINKS (16): info works, the algorithms refuse with a clear message
+    links = ['<link name="l0"/>']
+    joints = []
+    for k in range(1, n + 1):
+        links.append(f'<link name="l{k}"><inertial><origin xyz="0.1 0 0"/><mass value="1"/>'
+                     f'<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>')
+        joints.append(f'<joint name="j{k}" type="revolute"><parent link="l{k - 1}"/><child link="l{k}"/>'
+                      f'<origin xyz="0.2 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="2"/></joint>')
+    with tempfile.TemporaryDirectory() as tmp:
+        p = os.path.join(tmp, "chain.urdf")
+        with open(p, "w") as f:
+            f.write('<robot name="chain">' + "".join(links + joints) + "</robot>\n")
+        o = run([DYN_URDF, "--urdf", p, "info"])
+        report(o.returncode == 0 and len(o.stdout.splitlines()) == n, f"rtd-dyn --urdf info on a {n}-joint chain", o.stderr.strip())
+        o = run([DYN_URDF, "--urdf", p, "gravity"], " ".join(["0"] * n) + "\n")
+        report(o.returncode == 3 and "RTD_MAX_LINKS" in o.stderr and not o.stdout,
+               f"rtd-dyn --urdf gravity on a {n}-joint chain: a clear error (the workspace holds RTD_MAX_LINKS)", o.stderr.strip())
+        g = run([URDF2C, p, "-o", os.path.join(tmp, "chain.c")])
+        report(g.returncode == 0, f"rtd-urdf2c accepts a {n}-joint chain (no --max-links)", g.stderr.strip())
 
 
 def main():
@@ -457,9 +555,14 @@ def main():
     ap.add_argument("--cc", default="gcc")
     ap.add_argument("--cflags", default="")
     ap.add_argument("--lib", default="build/f64/librtd.a")
+    ap.add_argument("--urdf2c", default=os.path.join(ROOT, "build", "f64", "rtd-urdf2c"))
+    ap.add_argument("--urdf2c-san", default="")
+    ap.add_argument("--dyn-urdf", default=os.path.join(ROOT, "build", "f64", "rtd-dyn"))
     args = ap.parse_args()
-    global VARIANT_SUFFIX
+    global VARIANT_SUFFIX, URDF2C, DYN_URDF
     VARIANT_SUFFIX = args.variant_suffix
+    URDF2C = os.path.abspath(args.urdf2c)
+    DYN_URDF = os.path.abspath(args.dyn_urdf)
     seed = int(os.environ.get("RTD_SEED") or np.random.SeedSequence().entropy % 2**32)
     print(f"urdf: seed {seed}")
     rng = np.random.default_rng(seed)
@@ -476,10 +579,11 @@ def main():
         report(names == [j[0] for j in robot.joints] and robot.n == model.nv,
                f"{name} info: the same moving joints as Pinocchio", f"{[j[0] for j in robot.joints]}")
         compare_all(robot, rng, args.states, name)
+        test_dyn_urdf_same(name, path, {"tip": tip}, dyn)
 
     # The float build against the same reference: a report of its accuracy, with a loose bound.
     f32_dyn = dyn_path("ur5", "f32")
-    out = run(shlex.split(args.make) + ["--no-print-directory", "-s", "SCALAR=f32", os.path.relpath(f32_dyn, ROOT)])
+    out = run(shlex.split(args.make) + ["--no-print-directory", "-s", "SCALAR=f32", os.path.relpath(f32_dyn[0], ROOT)])
     if out.returncode != 0:
         report(False, "ur5 builds with SCALAR=f32", out.stderr.strip()[-300:])
     else:
@@ -497,6 +601,7 @@ def main():
     test_dyn_cli(dyn_path("ur5"))
     test_generated_files(ur5, args.cc, args.cflags, args.lib)
     test_urdf2c_cli(ur5)
+    test_dyn_urdf_cli(ur5)
     for f in sorted(os.listdir(HERE)):
         if f.startswith("feature_") and f.endswith(".urdf"):
             test_feature(args.make, os.path.join(HERE, f), rng, args.corpus_states)
@@ -505,6 +610,8 @@ def main():
             test_rejection(os.path.join(HERE, f))
 
     test_mutations(seed, 500)
+    if args.urdf2c_san:
+        test_mutations(seed + 1, 300, os.path.abspath(args.urdf2c_san), "rtd-urdf2c (sanitizers)")
 
     print("urdf: largest relative errors against Pinocchio:")
     for (label, algo), err in worst.items():
