@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Tests of the quantisation check: tools/rtd-quantcheck on C tables, and the same check inside
-tools/rtd-urdf2c (warning naming the worst parameter, refusal past the second bound, --q-frac).
+"""Tests of the quantisation check: tools/rtd-quantcheck on C tables, and the same rule inside the
+URDF reader, run by build/f64/rtd-urdf2c --q-frac F (warning naming the worst parameter and what
+to change, refusal past the second bound; no check without --q-frac).
 
 usage: run_tests.py RESULTS_FILE   (writes "PASSED FAILED"; exit 1 on any failure)
 """
@@ -13,7 +14,7 @@ import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 QC = os.path.join(ROOT, "tools", "rtd-quantcheck")
-URDF2C = os.path.join(ROOT, "tools", "rtd-urdf2c")
+URDF2C = os.path.join(ROOT, "build", "f64", "rtd-urdf2c")  # the C generator (make builds it)
 passed = failed = 0
 
 
@@ -138,16 +139,19 @@ def main():
             src = os.path.join(d, "out", "tiny.c")
             if os.path.exists(src):
                 os.remove(src)
-            o = run([URDF2C, p, "-o", src] + list(extra))
+            o = subprocess.run([URDF2C, p, "-o", src] + list(extra), capture_output=True, text=True)
             return o, os.path.exists(src)
-        o, wrote = urdf("1e-2")
-        report(o.returncode == 0 and wrote and "warning" not in o.stderr, "rtd-urdf2c: a plain arm passes quietly", o.stderr)
-        o, wrote = urdf("3e-4")
+        o, wrote = urdf("1e-2", "--q-frac", "16")
+        report(o.returncode == 0 and wrote and "warning" not in o.stderr, "rtd-urdf2c --q-frac 16: a plain arm passes quietly", o.stderr)
+        o, wrote = urdf("3e-4", "--q-frac", "16")
         report(o.returncode == 0 and wrote and "warning" in o.stderr and "tiny.urdf:" in o.stderr
-               and "joint 'wrist' inertia" in o.stderr, "rtd-urdf2c warns, naming file, line, joint and parameter", o.stderr)
+               and "joint 'wrist' inertia" in o.stderr and "QFRAC above 16" in o.stderr,
+               "rtd-urdf2c warns, naming file, line, joint, parameter and what to change", o.stderr)
+        o, wrote = urdf("1e-5", "--q-frac", "16")
+        report(o.returncode == 1 and not wrote and "joint 'wrist'" in o.stderr and "refusal bound" in o.stderr
+               and "QFRAC above 16" in o.stderr, "rtd-urdf2c refuses past the second bound and writes nothing", o.stderr)
         o, wrote = urdf("1e-5")
-        report(o.returncode == 1 and not wrote and "joint 'wrist'" in o.stderr and "refusal bound" in o.stderr,
-               "rtd-urdf2c refuses past the second bound and writes nothing", o.stderr)
+        report(o.returncode == 0 and wrote and not o.stderr, "rtd-urdf2c without --q-frac does not check", o.stderr)
         o, wrote = urdf("1e-5", "--q-frac", "0")
         report(o.returncode == 0 and wrote, "rtd-urdf2c --q-frac 0 skips the check", o.stderr)
         o, wrote = urdf("1e-5", "--q-frac", "20")
