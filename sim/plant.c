@@ -21,8 +21,8 @@ void rtd_sim_plant_init(rtd_sim_plant_t *p, const rtd_model_t *model, const doub
 static double stop_torque(const rtd_sim_plant_t *p, int i, double q, double qd)
 {
     const rtd_link_t *L = &p->model->links[i];
-    if (L->flags & RTD_LINK_CONTINUOUS) {
-        return 0;
+    if (L->flags & (RTD_LINK_CONTINUOUS | RTD_LINK_POS_UNKNOWN)) {
+        return 0; /* no end stops: none, or none known (rtd/model.h) */
     }
     const double lo = rtd_to_double(L->q_min), hi = rtd_to_double(L->q_max);
     if (q > hi) {

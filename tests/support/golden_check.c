@@ -19,6 +19,18 @@ static void compare(rtd_golden_result_t *r, const double got, const double want,
     }
 }
 
+/* The torque range assumed where the model does not know tau_max (0, rtd/model.h): what a drive's
+ * configuration would give. 10 N m is what the double pendulum's table carried while the generator
+ * filled its exporter's zeros (--fill-limits 10,10), so its golden test keeps the same strength. */
+#define TAU_RANGE_UNKNOWN 10.0
+
+/* One LSB of the MIT 12-bit torque field of joint i, over +-tau_max. */
+static double tau_lsb(const rtd_golden_t *gd, const int i)
+{
+    const double tau_max = rtd_to_double(gd->model->links[i].tau_max);
+    return 2.0 * (tau_max > 0 ? tau_max : TAU_RANGE_UNKNOWN) / 4095.0;
+}
+
 void rtd_golden_check(const rtd_golden_t *gd, rtd_ws_t *ws, rtd_golden_result_t *r)
 {
     const rtd_model_t *m = gd->model;
@@ -33,7 +45,7 @@ void rtd_golden_check(const rtd_golden_t *gd, rtd_ws_t *ws, rtd_golden_result_t 
         }
         rtd_rnea(m, ws, q, qd, qdd, 0, RTD_DYN_FRICTION, out);
         for (int i = 0; i < n; i++) {
-            const double lsb = 2.0 * rtd_to_double(m->links[i].tau_max) / 4095.0;
+            const double lsb = tau_lsb(gd, i);
             const double e = absd(rtd_to_double(out[i]) - gd->tau[n * k + i]) / lsb;
             if (e > r->worst_lsb) {
                 r->worst_lsb = e;
@@ -42,7 +54,7 @@ void rtd_golden_check(const rtd_golden_t *gd, rtd_ws_t *ws, rtd_golden_result_t 
         }
         rtd_gravity(m, ws, q, out);
         for (int i = 0; i < n; i++) {
-            const double lsb = 2.0 * rtd_to_double(m->links[i].tau_max) / 4095.0;
+            const double lsb = tau_lsb(gd, i);
             compare(r, rtd_to_double(out[i]), gd->g[n * k + i], RTD_GOLDEN_TAU_LSB * lsb, k, 'g');
         }
         rtd_crba(m, ws, q, out);

@@ -5,7 +5,8 @@
  * Built once per model and scalar: -DEVAL_MODEL=<symbol> -DEVAL_HEADER=<header>.
  *   eval states N SEED   print N random states within the joint limits, one per line:
  *                        q[n] qd[n] qdd[n] (%.17g). q uniform in [q_min, q_max] ([-pi, pi] for a
- *                        continuous joint), qd in +-qd_max, qdd in +-QDD_MAX (10 rad/s^2 or m/s^2).
+ *                        continuous joint or unknown limits), qd in +-qd_max (+-QD_UNKNOWN where it is
+ *                        unknown), qdd in +-QDD_MAX (10 rad/s^2 or m/s^2).
  *   eval run             read such lines from stdin; for each print, %.17g, in this order:
  *                        tau[n]   rtd_rnea(q, qd, qdd) with friction
  *                        g[n]     rtd_gravity(q)
@@ -26,6 +27,9 @@
 #include EVAL_HEADER
 
 #define QDD_MAX 10.0
+/* The velocity range sampled where the model does not know qd_max (rtd/model.h: 0): what the
+ * double pendulum's table carried while the generator filled its exporter's zeros (10 rad/s). */
+#define QD_UNKNOWN 10.0
 
 static uint64_t rng;
 static double uniform(const double lo, const double hi) /* splitmix64 */
@@ -67,12 +71,14 @@ int main(int argc, char **argv)
         for (long k = 0; k < count; k++) {
             for (int i = 0; i < n; i++) {
                 const rtd_link_t *L = &m->links[i];
-                const int cont = (L->flags & RTD_LINK_CONTINUOUS) != 0;
+                /* no position limits (continuous) or unknown ones (RTD_LINK_POS_UNKNOWN): one turn */
+                const int cont = (L->flags & (RTD_LINK_CONTINUOUS | RTD_LINK_POS_UNKNOWN)) != 0;
                 printf("%s%.17g", i ? " " : "",
                        cont ? uniform(-M_PI, M_PI) : uniform(rtd_to_double(L->q_min), rtd_to_double(L->q_max)));
             }
             for (int i = 0; i < n; i++) {
-                const double v = rtd_to_double(m->links[i].qd_max);
+                const double lim = rtd_to_double(m->links[i].qd_max);
+                const double v = lim > 0 ? lim : QD_UNKNOWN; /* 0: unknown (rtd/model.h) */
                 printf(" %.17g", uniform(-v, v));
             }
             for (int i = 0; i < n; i++) {
