@@ -56,6 +56,9 @@ $(RTD_DYN): src/app/rtd-dyn.c $(URDF_LIB) $(LIB)
 ifneq ($(SCALAR),struct)
 ALL_TARGETS += $(URDF2C) $(URDF_LIB) $(RTD_DYN)
 endif
+# The reader's unit test (tests/test_urdf.c, part of test-unit) links it.
+$(B)/tests/test_urdf: $(URDF_LIB)
+$(B)/tests/test_urdf: LDLIBS += $(URDF_LDLIBS)
 # Under SAN=1 (f64) the generator is built once more with the sanitizers, for the mutation test.
 URDF2C_SAN := $(if $(and $(filter 1,$(SAN)),$(filter f64,$(SCALAR))),$(B)/rtd-urdf2c)
 ifneq ($(URDF2C_SAN),)

@@ -5,7 +5,7 @@
  * fixed transform, inertia; plus the drive-side parameters Pinocchio also keeps in its Model).
  * Links are numbered 0..n-1; link i is moved by joint i; parent[i] < i, -1 for the base. Every
  * link has exactly one moving joint: fixed joints are merged into their parent body by the
- * generator (tools/rtd-urdf2c), so n is the number of degrees of freedom.
+ * URDF reader (src/urdf/urdf.c: rtd-urdf2c, rtd-dyn --urdf), so n is the number of degrees of freedom.
  *
  * Frames. The frame of link i is its joint frame after the joint has moved: its origin on the
  * joint axis, its z axis the axis. The fixed part of the joint, from the parent link's frame to

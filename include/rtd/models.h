@@ -1,7 +1,7 @@
 /*
  * rtd/models.h - the hand-written link tables that ship with the core.
  *
- * Models generated from URDF (tools/rtd-urdf2c) get a header of their own.
+ * Models generated from URDF (build/f64/rtd-urdf2c, tools/urdf2c/rtd-urdf2c.c) get a header of their own.
  */
 #ifndef RTD_MODELS_H
 #define RTD_MODELS_H
