@@ -25,7 +25,9 @@
  * string, the generated header) and RTD_MODEL_SYM (the rtd_model_t), one rtd-dyn per model
  * (mk/urdf.mk). Read: the build defines RTD_DYN_URDF and links the URDF reader (rtd/urdf.h);
  * --urdf names the file, --lock, --tip and --strict mean what they mean to rtd-urdf2c, warnings go
- * to stderr and a rejected file exits 3. Buffers are sized from the model at start-up.
+ * to stderr and a rejected file exits 3. Buffers are sized from the model at start-up; the
+ * workspace (rtd_ws_t) is still sized by RTD_MAX_LINKS, so a model with more joints gets `info`
+ * and, for the other modes, a message naming the limit and exit 3 (until rtd_ws_t is per model).
  */
 #include <errno.h>
 #include <math.h>
