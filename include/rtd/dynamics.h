@@ -11,7 +11,7 @@
  * run their own kinematics). Arrays are indexed by link (= joint) and have model->n entries;
  * matrices are row-major with n columns.
  *
- * Memory: none beyond the workspace; no recursion; stack use is reported by `make stack`.
+ * Memory: none beyond the workspace (sized per model, below); no recursion; stack use is reported by `make stack`.
  * Complexity: O(n) for rnea, gravity, bias, fk, energies; O(n d) for crba and the jacobian and
  * O(n d^2) for fd, d the depth of the tree.
  * Thread safety: reentrant; one workspace per concurrent caller.
@@ -20,6 +20,8 @@
  */
 #ifndef RTD_DYNAMICS_H
 #define RTD_DYNAMICS_H
+
+#include <stddef.h>
 
 #include "rtd/model.h"
 
@@ -36,22 +38,93 @@ typedef struct {
     rtd_vec3_t p; /* origin in base coordinates, m */
 } rtd_pose_t;
 
-/* Scratch of every algorithm; size fixed by RTD_MAX_LINKS. Contents undefined between calls. */
+/*
+ * The workspace: scratch of every algorithm, sized for a model (CMSIS-DSP style: a small
+ * instance struct pointing into caller-owned storage). Contents undefined between calls.
+ * Every algorithm assumes ws->cap >= model->n and does not check it (a per-call check in a
+ * 1 kHz loop buys nothing): check once at start-up with rtd_ws_fits.
+ *
+ * Storage, three ways (each pays for n links: a 6-joint firmware pays for 6):
+ *   RTD_WS_DEFINE(ws, 6);          a static workspace for 6 links, file or function scope:
+ *                                  declares `static rtd_ws_t ws` bound to static storage
+ *   RTD_WS_STORAGE(6) mem;         the storage as a struct type (a member of a larger state,
+ *   RTD_WS_BIND(&ws, &mem, 6)      an object of its own); sizeof mem == rtd_ws_bytes(6)
+ *   rtd_ws_init(&ws, p, bytes, n)  memory the caller got elsewhere (a Linux program mallocs
+ *                                  rtd_ws_bytes(n) once at start-up for a model loaded at run
+ *                                  time); p is aligned up to RTD_WS_ALIGN if it is not already
+ * Bytes: n (51 + n) reals (f64: 6 links 2.7 KB, 29 links 18.6 KB; 8 n^2 of it is the matrix).
+ * The struct itself holds pointers only, so copying an rtd_ws_t shares the storage.
+ */
+/* Per-link scratch, one struct per link: the passes touch several of these per link, so one
+ * base pointer reaches them all (as the fixed-size arrays did: separate arrays cost 2 % more
+ * instructions in the RNEA). */
 typedef struct {
-    rtd_mat3_t R[RTD_MAX_LINKS];         /* parentRlink */
-    rtd_vec3_t p[RTD_MAX_LINKS];         /* link origin in parent coordinates */
-    rtd_vec3_t omega[RTD_MAX_LINKS];     /* angular velocity, link coordinates */
-    rtd_vec3_t omega_dot[RTD_MAX_LINKS]; /* angular acceleration */
-    rtd_vec3_t v_dot[RTD_MAX_LINKS];     /* linear acceleration of the link origin, gravity included */
-    rtd_vec3_t f[RTD_MAX_LINKS];         /* force on link i from its parent, link coordinates */
-    rtd_vec3_t n[RTD_MAX_LINKS];         /* moment on link i from its parent, about its origin */
-    rtd_real_t mc[RTD_MAX_LINKS];        /* composite mass */
-    rtd_vec3_t hc[RTD_MAX_LINKS];        /* composite first moment of mass, about the link origin */
-    rtd_sym3_t Ic[RTD_MAX_LINKS];        /* composite rotational inertia about the link origin */
-    rtd_pose_t X0[RTD_MAX_LINKS];        /* link frames in the base frame (rtd_fk) */
-    rtd_real_t M[RTD_MAX_LINKS * RTD_MAX_LINKS]; /* mass matrix and its factor (rtd_fd) */
-    rtd_real_t tmp[RTD_MAX_LINKS];
+    rtd_mat3_t R;               /* parentRlink */
+    rtd_vec3_t p;               /* link origin in parent coordinates */
+    rtd_vec3_t omega;           /* angular velocity, link coordinates (rtd_kinetic_energy: the
+                                 * same) */
+    rtd_vec3_t omega_dot;       /* angular acceleration */
+    rtd_vec3_t v_dot;           /* linear acceleration of the link origin, gravity included
+                                 * (rtd_kinetic_energy: the origin's velocity) */
+    rtd_vec3_t f;               /* force on link i from its parent, link coordinates */
+    rtd_vec3_t n;               /* moment on link i from its parent, about its origin */
+    rtd_real_t mc;              /* composite mass */
+    rtd_vec3_t hc;              /* composite first moment of mass, about the link origin */
+    rtd_sym3_t Ic;              /* composite rotational inertia about the link origin */
+} rtd_ws_link_t;
+
+typedef struct {
+    int cap;                    /* links the storage holds (>= model->n of every call) */
+    rtd_ws_link_t *lk;          /* cap: per-link scratch */
+    rtd_pose_t *X0;             /* cap: link frames in the base frame (rtd_fk) */
+    rtd_real_t *M;              /* cap x cap: mass matrix and its factor (rtd_fd) */
+    rtd_real_t *tmp;            /* cap */
+    rtd_real_t *aux;            /* cap reals no algorithm here touches: the caller's (the CT
+                                 * law's reference acceleration, rtd/ctl.h) */
 } rtd_ws_t;
+
+/* The storage for N links (N a constant expression >= 1) as a struct type. Every member is an
+ * array of reals, so there is no padding: sizeof == rtd_ws_bytes(N). rtd_ws_init carves a
+ * block in this layout. */
+#define RTD_WS_STORAGE(N)                                                                          \
+    struct {                                                                                       \
+        rtd_ws_link_t lk[N];                                                                       \
+        rtd_pose_t X0[N];                                                                          \
+        rtd_real_t M[(N) * (N)];                                                                   \
+        rtd_real_t tmp[N], aux[N];                                                                 \
+    }
+
+/* An initialiser of an rtd_ws_t bound to storage object `mem` (an RTD_WS_STORAGE(N)); a
+ * constant expression when mem is static. */
+#define RTD_WS_BIND_INIT(mem, N) { (N), (mem).lk, (mem).X0, (mem).M, (mem).tmp, (mem).aux }
+
+/* `static rtd_ws_t name`, bound to static storage for N links (name##_storage). */
+#define RTD_WS_DEFINE(name, N)                                                                     \
+    static RTD_WS_STORAGE(N) name##_storage;                                                       \
+    static rtd_ws_t name = RTD_WS_BIND_INIT(name##_storage, N)
+
+/* Bind ws to an RTD_WS_STORAGE(n) object (or any storage of that layout): ws = {N, mem->lk, ...}. */
+#define RTD_WS_BIND(ws, mem, N) ((void)(*(ws) = (rtd_ws_t)RTD_WS_BIND_INIT(*(mem), N)))
+
+/* The alignment rtd_ws_init needs (that of a real; malloc's memory has it). */
+#define RTD_WS_ALIGN _Alignof(rtd_real_t)
+
+/* Bytes of storage for n links (== sizeof(RTD_WS_STORAGE(n))); 0 for n outside
+ * 1..RTD_MODEL_MAX_N. */
+size_t rtd_ws_bytes(int n);
+
+/* Bind ws to bytes of memory at mem for n links. mem is aligned up to RTD_WS_ALIGN first (pass
+ * RTD_WS_ALIGN - 1 spare bytes for memory of unknown alignment). Returns RTD_OK, or
+ * RTD_E_ARG (ws or mem NULL, or n outside 1..RTD_MODEL_MAX_N) or RTD_E_TOO_MANY_LINKS (fewer
+ * bytes than rtd_ws_bytes(n) after alignment: more links than the memory holds); ws is
+ * untouched on error. */
+RTD_MUST_USE rtd_err_t rtd_ws_init(rtd_ws_t *ws, void *mem, size_t bytes, int n);
+
+/* 1 when ws holds model's links (ws->cap >= model->n), else 0: the start-up check. */
+static inline int rtd_ws_fits(const rtd_ws_t *ws, const rtd_model_t *model)
+{
+    return ws && model && ws->lk && ws->cap >= (int)model->n;
+}
 
 /* rtd_rnea / rtd_bias / rtd_fd flags */
 #define RTD_DYN_FRICTION 0x01u /* include damping and Coulomb friction */

@@ -20,10 +20,11 @@
 
 #define N_STATES 1024
 #define REPEATS 15
+#define MAX_N 64 /* the largest model this bench holds states for */
 
-static double q[N_STATES][RTD_MAX_LINKS], qd[N_STATES][RTD_MAX_LINKS], qdd[N_STATES][RTD_MAX_LINKS];
-static rtd_real_t rq[N_STATES][RTD_MAX_LINKS], rqd[N_STATES][RTD_MAX_LINKS], rqdd[N_STATES][RTD_MAX_LINKS];
-static rtd_real_t out[RTD_MAX_LINKS * RTD_MAX_LINKS];
+static double q[N_STATES][MAX_N], qd[N_STATES][MAX_N], qdd[N_STATES][MAX_N];
+static rtd_real_t rq[N_STATES][MAX_N], rqd[N_STATES][MAX_N], rqdd[N_STATES][MAX_N];
+static rtd_real_t out[MAX_N * MAX_N];
 static volatile double sink;
 
 static uint64_t rng = 0x243F6A8885A308D3ull;
@@ -80,6 +81,10 @@ int main(int argc, char **argv)
         return 1;
     }
     const int n = m->n;
+    if (n > MAX_N) {
+        fprintf(stderr, "bench: model %s has %d links, this bench holds %d\n", m->name, n, MAX_N);
+        return 1;
+    }
     for (int k = 0; k < N_STATES; k++) {
         for (int i = 0; i < n; i++) {
             const rtd_link_t *L = &m->links[i];
@@ -93,8 +98,14 @@ int main(int argc, char **argv)
             rqdd[k][i] = rtd_from_double(qdd[k][i]);
         }
     }
-    static rtd_ws_t ws;
-    memset(&ws, 0, sizeof ws);
+    /* A workspace of exactly n links, as a program that loads its model at run time has it. */
+    rtd_ws_t ws;
+    const size_t ws_bytes = rtd_ws_bytes(n);
+    void *ws_mem = calloc(1, ws_bytes);
+    if (!ws_mem || rtd_ws_init(&ws, ws_mem, ws_bytes, n) != RTD_OK) {
+        fprintf(stderr, "bench: no workspace for %d links\n", n);
+        return 1;
+    }
     printf("bench: model %s (%d dof), scalar %s, %d states x %d rounds, median of %d, ns per call\n", m->name, n,
            RTD_SCALAR_NAME, N_STATES, batch, REPEATS);
     for (int a = 0; a < N_ALGOS; a++) {
@@ -111,5 +122,6 @@ int main(int argc, char **argv)
         qsort(t, REPEATS, sizeof t[0], cmp);
         printf("  %-10s %8.1f ns   (min %.1f, max %.1f)\n", names[a], t[REPEATS / 2], t[0], t[REPEATS - 1]);
     }
+    free(ws_mem);
     return 0;
 }
