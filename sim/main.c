@@ -338,7 +338,7 @@ int main(int argc, char **argv)
         return 2;
     }
     const int n = cfg.model->n;
-    double q0[RTD_MAX_LINKS];
+    double q0[RTD_MAX_JOINTS];
     memcpy(q0, cfg.q0, sizeof q0);
     if (q0_text && parse_list(q0_text, n, q0)) return 2;
 

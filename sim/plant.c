@@ -4,10 +4,18 @@
 #include <math.h>
 #include <string.h>
 
+/* The workspace in the plant's own storage (RTD_MAX_JOINTS links, rtd/joints.h). */
+static rtd_ws_t *plant_ws(rtd_sim_plant_t *p)
+{
+    RTD_WS_BIND(&p->ws, &p->ws_mem, RTD_MAX_JOINTS);
+    return &p->ws;
+}
+
 void rtd_sim_plant_init(rtd_sim_plant_t *p, const rtd_model_t *model, const double *q0)
 {
     memset(p, 0, sizeof *p);
     p->model = model;
+    (void)plant_ws(p);
     p->integrator = RTD_SIM_EULER;
     p->substep = 1e-4;
     p->friction = 1;
@@ -38,13 +46,13 @@ static double stop_torque(const rtd_sim_plant_t *p, int i, double q, double qd)
 static void accel(rtd_sim_plant_t *p, const double *q, const double *qd, const double *tau, double *qdd)
 {
     const int n = p->model->n;
-    rtd_real_t rq[RTD_MAX_LINKS] = { 0 }, rqd[RTD_MAX_LINKS] = { 0 }, rtau[RTD_MAX_LINKS] = { 0 }, rqdd[RTD_MAX_LINKS];
+    rtd_real_t rq[RTD_MAX_JOINTS] = { 0 }, rqd[RTD_MAX_JOINTS] = { 0 }, rtau[RTD_MAX_JOINTS] = { 0 }, rqdd[RTD_MAX_JOINTS];
     for (int i = 0; i < n; i++) {
         rq[i] = rtd_from_double(q[i]);
         rqd[i] = rtd_from_double(qd[i]);
         rtau[i] = rtd_from_double(tau[i] + p->tau_ext[i] + stop_torque(p, i, q[i], qd[i]));
     }
-    rtd_fd(p->model, &p->ws, rq, rqd, rtau, NULL, p->friction ? RTD_DYN_FRICTION : 0u, rqdd);
+    rtd_fd(p->model, plant_ws(p), rq, rqd, rtau, NULL, p->friction ? RTD_DYN_FRICTION : 0u, rqdd);
     for (int i = 0; i < n; i++) {
         qdd[i] = rtd_to_double(rqdd[i]);
     }
@@ -73,8 +81,8 @@ static void stage(rtd_sim_plant_t *p, double h, const double *kq, const double *
 static void substep_rk4(rtd_sim_plant_t *p, double h, const double *tau)
 {
     const int n = p->model->n;
-    double a1[RTD_MAX_LINKS], a2[RTD_MAX_LINKS], a3[RTD_MAX_LINKS], a4[RTD_MAX_LINKS];
-    double v2[RTD_MAX_LINKS], v3[RTD_MAX_LINKS], v4[RTD_MAX_LINKS], q_tmp[RTD_MAX_LINKS];
+    double a1[RTD_MAX_JOINTS], a2[RTD_MAX_JOINTS], a3[RTD_MAX_JOINTS], a4[RTD_MAX_JOINTS];
+    double v2[RTD_MAX_JOINTS], v3[RTD_MAX_JOINTS], v4[RTD_MAX_JOINTS], q_tmp[RTD_MAX_JOINTS];
     accel(p, p->q, p->qd, tau, a1);
     stage(p, 0.5 * h, p->qd, a1, tau, q_tmp, v2, a2);
     stage(p, 0.5 * h, v2, a2, tau, q_tmp, v3, a3);
@@ -106,11 +114,11 @@ void rtd_sim_plant_step(rtd_sim_plant_t *p, double dt, const double *tau)
 double rtd_sim_plant_energy(rtd_sim_plant_t *p)
 {
     const int n = p->model->n;
-    rtd_real_t rq[RTD_MAX_LINKS], rqd[RTD_MAX_LINKS];
+    rtd_real_t rq[RTD_MAX_JOINTS], rqd[RTD_MAX_JOINTS];
     for (int i = 0; i < n; i++) {
         rq[i] = rtd_from_double(p->q[i]);
         rqd[i] = rtd_from_double(p->qd[i]);
     }
-    return rtd_to_double(rtd_kinetic_energy(p->model, &p->ws, rq, rqd)) +
-           rtd_to_double(rtd_potential_energy(p->model, &p->ws, rq));
+    return rtd_to_double(rtd_kinetic_energy(p->model, plant_ws(p), rq, rqd)) +
+           rtd_to_double(rtd_potential_energy(p->model, plant_ws(p), rq));
 }

@@ -15,6 +15,7 @@
 #define RTD_SIM_PLANT_H
 
 #include "rtd/dynamics.h"
+#include "rtd/joints.h"
 
 typedef enum { RTD_SIM_EULER = 0, RTD_SIM_RK4 = 1 } rtd_sim_integrator_t;
 
@@ -25,9 +26,10 @@ typedef struct {
     int friction;            /* nonzero: damping and Coulomb friction of the model act */
     double stop_k, stop_b;   /* end-stop stiffness (N m/rad) and damping (N m s/rad) */
     double t;                /* simulated time, s */
-    double q[RTD_MAX_LINKS], qd[RTD_MAX_LINKS], qdd[RTD_MAX_LINKS];
-    double tau_ext[RTD_MAX_LINKS]; /* extra joint torques (disturbances), added to the motors' */
-    rtd_ws_t ws;
+    double q[RTD_MAX_JOINTS], qd[RTD_MAX_JOINTS], qdd[RTD_MAX_JOINTS];
+    double tau_ext[RTD_MAX_JOINTS]; /* extra joint torques (disturbances), added to the motors' */
+    rtd_ws_t ws;             /* bound to ws_mem by init and before each use (a copy stays valid) */
+    RTD_WS_STORAGE(RTD_MAX_JOINTS) ws_mem;
 } rtd_sim_plant_t;
 
 /* At rest at q0 (NULL: zero), 10 kHz semi-implicit Euler, friction on, stops 2e4 N m/rad,

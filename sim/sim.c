@@ -345,7 +345,7 @@ void rtd_sim_advance(rtd_sim_t *s, double t)
     const int steps = (int)ceil(dt / s->plant.substep - 1e-9);
     const double h = dt / steps;
     for (int k = 0; k < steps; k++) {
-        double tau[RTD_MAX_LINKS];
+        double tau[RTD_MAX_JOINTS];
         for (int j = 0; j < s->n; j++) {
             tau[j] = rtd_sim_drive_update(&s->drive[j], s->plant.t, h, s->plant.q[j], s->plant.qd[j]);
         }

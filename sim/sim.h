@@ -69,24 +69,24 @@ typedef struct {
 typedef struct {
     const rtd_model_t *model;
     int n;
-    rtd_mit_joint_t joints[RTD_MAX_LINKS];
+    rtd_mit_joint_t joints[RTD_MAX_JOINTS];
     rtd_mit_diag_t diag;           /* what the drives' side rejected */
     rtd_sim_plant_t plant;
-    rtd_sim_drive_t drive[RTD_MAX_LINKS];
+    rtd_sim_drive_t drive[RTD_MAX_JOINTS];
     int lockstep;
     int clocked;                   /* lockstep on the clock channel (rtd/lockstep.h): a round ends
                                       at rtd_sim_end_round(), not when every joint was commanded */
     int brakes;                    /* joints out of motor mode are held by a brake (arms that
                                       would fall while unpowered have one) */
-    int braked[RTD_MAX_LINKS];
-    double brake_q[RTD_MAX_LINKS];
+    int braked[RTD_MAX_JOINTS];
+    double brake_q[RTD_MAX_JOINTS];
     double period;                 /* lockstep step, s */
     uint32_t round_mask;           /* joints commanded in the current round */
     double noise_q, noise_qd;      /* sensor noise, standard deviation, rad and rad/s */
     rtd_sim_fault_t faults[RTD_SIM_MAX_FAULTS];
     int n_faults;
-    rtd_can_frame_t last_reply[RTD_MAX_LINKS];
-    int has_last_reply[RTD_MAX_LINKS];
+    rtd_can_frame_t last_reply[RTD_MAX_JOINTS];
+    int has_last_reply[RTD_MAX_JOINTS];
     rtd_sim_out_t out[RTD_SIM_OUT_QUEUE];
     int n_out;
     uint64_t rng;

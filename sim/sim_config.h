@@ -13,10 +13,10 @@
 
 typedef struct {
     const rtd_model_t *model;
-    rtd_mit_joint_t joints[RTD_MAX_LINKS];
+    rtd_mit_joint_t joints[RTD_MAX_JOINTS];
     int n_bus;
     char ifname[RTD_CAN_MAX_BUSES][RTD_CAN_IFNAME_MAX];
-    double q0[RTD_MAX_LINKS];
+    double q0[RTD_MAX_JOINTS];
     double period; /* s */
 } rtd_sim_config_t;
 

@@ -104,7 +104,7 @@ typedef struct {
     rtd_real_t pos_margin;    /* beyond q_max / q_min by more: stop (0.05 rad) */
     rtd_real_t vel_stop_ratio;/* |qd| > ratio qd_max: stop (1.25) */
     rtd_sup_params_t sup;
-    rtd_ctl_joint_t joint[RTD_MAX_LINKS];
+    rtd_ctl_joint_t joint[RTD_MAX_JOINTS];
 } rtd_ctl_params_t;
 
 /* Runtime fault counters (only ever incremented; rtd_ctl_init zeroes them). */
@@ -112,13 +112,13 @@ typedef struct {
     uint64_t periods;
     uint32_t miss_periods;    /* periods with at least one joint missing */
     uint32_t hold_periods;    /* RUN periods that repeated the previous command */
-    uint32_t missing[RTD_MAX_LINKS];  /* per joint: no new reply */
-    uint32_t stale[RTD_MAX_LINKS];    /* per joint: a reply older than the previous send */
-    uint32_t repeated[RTD_MAX_LINKS]; /* per joint: a frozen repeat */
-    uint32_t jump[RTD_MAX_LINKS];     /* per joint: an implausible position jump */
-    uint32_t range[RTD_MAX_LINKS];    /* per joint: non-finite or out-of-range values */
-    uint32_t drive_err[RTD_MAX_LINKS];/* per joint: replies with an error code */
-    uint32_t over_temp[RTD_MAX_LINKS];
+    uint32_t missing[RTD_MAX_JOINTS];  /* per joint: no new reply */
+    uint32_t stale[RTD_MAX_JOINTS];    /* per joint: a reply older than the previous send */
+    uint32_t repeated[RTD_MAX_JOINTS]; /* per joint: a frozen repeat */
+    uint32_t jump[RTD_MAX_JOINTS];     /* per joint: an implausible position jump */
+    uint32_t range[RTD_MAX_JOINTS];    /* per joint: non-finite or out-of-range values */
+    uint32_t drive_err[RTD_MAX_JOINTS];/* per joint: replies with an error code */
+    uint32_t over_temp[RTD_MAX_JOINTS];
     uint32_t derated;         /* joint-periods with a derated torque limit */
     uint32_t clamped;         /* joint-periods whose torque hit the torque limit (row 12) */
     uint32_t rate_limited;    /* joint-periods changed by the rate limiter (row 13) */
@@ -154,22 +154,25 @@ typedef struct {
     const rtd_model_t *model;
     rtd_ctl_params_t p;
     rtd_sup_t sup;
-    rtd_ws_t ws;
+    rtd_ws_t ws;                          /* bound to ws_mem by init and by every step */
+    RTD_WS_STORAGE(RTD_MAX_JOINTS) ws_mem;
     rtd_traj_t traj[2];
     uint8_t cur;                          /* the running trajectory: traj[cur] */
     rtd_traj_limits_t tlim;
     /* the last accepted state of every joint */
-    rtd_real_t q[RTD_MAX_LINKS], qd[RTD_MAX_LINKS], tau_meas[RTD_MAX_LINKS], temp_c[RTD_MAX_LINKS];
-    uint8_t has_temp[RTD_MAX_LINKS];
-    uint8_t have_ref[RTD_MAX_LINKS];      /* q above is a reference for the jump check */
-    uint8_t jump_run[RTD_MAX_LINKS];      /* jump rejections in a row */
-    rtd_real_t since[RTD_MAX_LINKS];      /* s since the last accepted reply */
-    uint32_t seq[RTD_MAX_LINKS];          /* seq of the last reply looked at */
-    uint8_t fresh[RTD_MAX_LINKS];         /* this period's judgement */
-    rtd_ctl_cmd_t prev[RTD_MAX_LINKS];    /* the previous period's commands */
+    rtd_real_t q[RTD_MAX_JOINTS], qd[RTD_MAX_JOINTS], tau_meas[RTD_MAX_JOINTS], temp_c[RTD_MAX_JOINTS];
+    uint8_t has_temp[RTD_MAX_JOINTS];
+    uint8_t have_ref[RTD_MAX_JOINTS];      /* q above is a reference for the jump check */
+    uint8_t jump_run[RTD_MAX_JOINTS];      /* jump rejections in a row */
+    rtd_real_t since[RTD_MAX_JOINTS];      /* s since the last accepted reply */
+    uint32_t seq[RTD_MAX_JOINTS];          /* seq of the last reply looked at */
+    uint8_t fresh[RTD_MAX_JOINTS];         /* this period's judgement */
+    rtd_ctl_cmd_t prev[RTD_MAX_JOINTS];    /* the previous period's commands */
     /* this period's desired state and controller torque (for reports and tests) */
-    rtd_real_t q_d[RTD_MAX_LINKS], qd_d[RTD_MAX_LINKS], qdd_d[RTD_MAX_LINKS];
-    rtd_real_t g[RTD_MAX_LINKS], tau_c[RTD_MAX_LINKS];
+    rtd_real_t q_d[RTD_MAX_JOINTS], qd_d[RTD_MAX_JOINTS], qdd_d[RTD_MAX_JOINTS];
+    rtd_real_t g[RTD_MAX_JOINTS], tau_c[RTD_MAX_JOINTS];
+    /* the step's scratch (per joint, so no stack grows with the joint count) */
+    rtd_real_t s_kp[RTD_MAX_JOINTS], s_kd[RTD_MAX_JOINTS], s_bias[RTD_MAX_JOINTS], s_t[RTD_MAX_JOINTS];
     uint8_t win[RTD_CTL_WINDOW];
     uint16_t win_pos;
     rtd_ctl_diag_t diag;
@@ -194,7 +197,8 @@ void rtd_ctl_step(rtd_ctl_t *c, const rtd_ctl_in_t *in, rtd_ctl_cmd_t *cmd);
 
 static inline rtd_sup_state_t rtd_ctl_state(const rtd_ctl_t *c) { return c->sup.state; }
 
-/* The laws alone, for the step and for tests against the dynamics (no bus). Arrays of n. */
+/* The laws alone, for the step and for tests against the dynamics (no bus). Arrays of n; ws
+ * holds n links (rtd_ws_fits). rtd_ctl_law_ct keeps its reference acceleration in ws->aux. */
 void rtd_ctl_law_gravity(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
                          const rtd_real_t *kd, rtd_real_t *tau);
 void rtd_ctl_law_pd(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,

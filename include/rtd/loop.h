@@ -83,8 +83,8 @@ typedef struct {
     rtd_loop_hook_t hook;
     void *hook_ctx;
     /* working state */
-    rtd_ctl_fb_t fb[RTD_MAX_LINKS];
-    rtd_ctl_cmd_t cmd[RTD_MAX_LINKS];
+    rtd_ctl_fb_t fb[RTD_MAX_JOINTS];
+    rtd_ctl_cmd_t cmd[RTD_MAX_JOINTS];
     rtd_ctl_in_t in;
     rtd_loop_stats_t st;
     int64_t release_ns, prev_wake_ns, t0_ns;

@@ -48,6 +48,7 @@
 
 #include "rtd/can_frame.h"
 #include "rtd/err.h"
+#include "rtd/joints.h"
 #include "rtd/real.h"
 
 /* Field layouts. X(field, dbc_name, msb_offset, bits): msb_offset counts bits from the most

@@ -21,6 +21,7 @@
 #define RTD_MIT_TRANSPORT_H
 
 #include "rtd/can.h"
+#include "rtd/joints.h"
 #include "rtd/mit.h"
 #include "rtd/transport.h"
 
@@ -28,7 +29,7 @@
 
 typedef struct {
     /* configuration, set before open */
-    rtd_mit_joint_t joints[RTD_MAX_LINKS];
+    rtd_mit_joint_t joints[RTD_MAX_JOINTS];
     int n;
     const char *ifnames[RTD_CAN_MAX_BUSES];
     int n_bus;
@@ -41,11 +42,11 @@ typedef struct {
     /* state */
     rtd_can_t can;
     rtd_mit_diag_t diag;
-    rtd_mit_unwrap_t unwrap[RTD_MAX_LINKS];
-    rtd_real_t carry[RTD_MAX_LINKS];  /* each joint's torque-field error, drive side */
+    rtd_mit_unwrap_t unwrap[RTD_MAX_JOINTS];
+    rtd_real_t carry[RTD_MAX_JOINTS];  /* each joint's torque-field error, drive side */
     rtd_can_frame_t rx[RTD_MIT_RX_BATCH];
-    rtd_can_frame_t tx[RTD_MAX_LINKS];
-    rtd_err_t tx_status[RTD_MAX_LINKS];
+    rtd_can_frame_t tx[RTD_MAX_JOINTS];
+    rtd_err_t tx_status[RTD_MAX_JOINTS];
     uint32_t rx_budget_hit;      /* periods that ended with frames still waiting */
 } rtd_mit_transport_t;
 

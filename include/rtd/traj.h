@@ -34,6 +34,7 @@
 #include <stdint.h>
 
 #include "rtd/err.h"
+#include "rtd/joints.h"
 #include "rtd/model.h"
 
 #define RTD_TRAJ_MAX_WP 16   /* waypoints (= segments) per trajectory */
@@ -41,7 +42,7 @@
 
 typedef struct {
     rtd_real_t h;                    /* duration, s (> 0) */
-    rtd_real_t c[RTD_MAX_LINKS][6];  /* per joint, coefficients in rad (m) and s */
+    rtd_real_t c[RTD_MAX_JOINTS][6];  /* per joint, coefficients in rad (m) and s */
 } rtd_traj_seg_t;
 
 typedef struct {
@@ -49,15 +50,17 @@ typedef struct {
     uint16_t n_seg;                  /* 0: hold q_hold */
     rtd_real_t t;                    /* time since the start, s (advanced by rtd_traj_advance) */
     rtd_real_t duration;             /* sum of the segment durations, s */
-    rtd_real_t q_hold[RTD_MAX_LINKS];/* the end position (held after the end) */
+    rtd_real_t q_hold[RTD_MAX_JOINTS];/* the end position (held after the end) */
     rtd_traj_seg_t seg[RTD_TRAJ_MAX_WP];
+    /* the start state rtd_traj_replan samples into (per joint, so no stack grows with it) */
+    rtd_real_t q0[RTD_MAX_JOINTS], qd0[RTD_MAX_JOINTS], qdd0[RTD_MAX_JOINTS];
 } rtd_traj_t;
 
 /* Per-joint limits of a plan. */
 typedef struct {
-    rtd_real_t q_min[RTD_MAX_LINKS], q_max[RTD_MAX_LINKS]; /* waypoints and path, rad (m) */
-    rtd_real_t qd_max[RTD_MAX_LINKS];                        /* > 0 */
-    rtd_real_t qdd_max[RTD_MAX_LINKS];                       /* > 0 */
+    rtd_real_t q_min[RTD_MAX_JOINTS], q_max[RTD_MAX_JOINTS]; /* waypoints and path, rad (m) */
+    rtd_real_t qd_max[RTD_MAX_JOINTS];                        /* > 0 */
+    rtd_real_t qdd_max[RTD_MAX_JOINTS];                       /* > 0 */
 } rtd_traj_limits_t;
 
 /* A trajectory that stays at q (n joints), t = 0. */

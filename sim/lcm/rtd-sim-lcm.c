@@ -124,7 +124,7 @@ static int parse_double(const char *opt, const char *s, double *out)
 int main(int argc, char **argv)
 {
     const rtd_model_t *model = &rtd_model_arm5;
-    double q0[RTD_MAX_LINKS] = { 0 };
+    double q0[RTD_MAX_JOINTS] = { 0 };
     int have_q0 = 0;
     double period_ms = 1.0, duration = 0, idle_exit = 10, silent_from = 0, silent_to = 0;
     const char *url = NULL, *log_path = NULL, *q0_text = NULL;

@@ -49,7 +49,7 @@ int rtd_sim_lcm_step(rtd_sim_lcm_t *s, const double dt)
 {
     const double t = s->plant.t;
     const int silent = silent_now(s);
-    double tau[RTD_MAX_LINKS] = { 0 };
+    double tau[RTD_MAX_JOINTS] = { 0 };
     for (int j = 0; j < s->n; j++)
         tau[j] = rtd_sim_drive_update(&s->drive[j], t, dt, s->plant.q[j], s->plant.qd[j]);
     rtd_sim_plant_step(&s->plant, dt, tau);

@@ -29,7 +29,7 @@ typedef struct {
     int n;
     double period;                     /* lockstep step, s */
     rtd_sim_plant_t plant;
-    rtd_sim_drive_t drive[RTD_MAX_LINKS];
+    rtd_sim_drive_t drive[RTD_MAX_JOINTS];
     double silent_from, silent_to;     /* no replies in [from, to), s; from >= to: none */
     uint64_t commands, replies, silenced; /* replies: periods answered; silenced: not (--silent) */
     FILE *log;                         /* one line per command received, or NULL */

@@ -104,7 +104,7 @@ typedef struct {
     size_t errlen;
     entry_t *e;
     int n;
-    int joint_line[RTD_MAX_LINKS]; /* the line of each joint's section header, 0 if none */
+    int joint_line[RTD_MAX_JOINTS]; /* the line of each joint's section header, 0 if none */
 } parse_t;
 
 static int fail(parse_t *P, const int line, const char *key, const char *fmt, ...)

@@ -42,10 +42,10 @@ typedef struct {
     uint32_t bitrate;          /* bit/s of every bus, for the load report */
     int load_warn_pct, load_max_pct; /* worst-case bus load: warn, refuse */
     int debias;                /* undo the wire format's truncation bias (rtd_mit_transport_t) */
-    rtd_mit_joint_t joints[RTD_MAX_LINKS];
+    rtd_mit_joint_t joints[RTD_MAX_JOINTS];
     char bus[RTD_CAN_MAX_BUSES][RTD_CAN_IFNAME_MAX];
     int n_bus;
-    rtd_real_t wp[RTD_TRAJ_MAX_WP * RTD_MAX_LINKS];
+    rtd_real_t wp[RTD_TRAJ_MAX_WP * RTD_MAX_JOINTS];
     int n_wp;
 } rtd_ctl_config_t;
 

@@ -20,7 +20,7 @@ void rtd_ctl_params_default(rtd_ctl_params_t *p, const rtd_model_t *model)
     p->pos_margin = RTD_K(0.05);
     p->vel_stop_ratio = RTD_K(1.25);
     p->sup = rtd_sup_params_default();
-    for (int j = 0; j < RTD_MAX_LINKS; j++) {
+    for (int j = 0; j < RTD_MAX_JOINTS; j++) {
         rtd_ctl_joint_t *J = &p->joint[j];
         const rtd_link_t *L = j < model->n ? &model->links[j] : NULL;
         J->kp = RTD_K(100.0);
@@ -66,7 +66,7 @@ static int nonneg(const rtd_real_t x) { return rtd_isfinite(x) && rtd_ge(x, rtd_
 
 rtd_err_t rtd_ctl_params_check(const rtd_ctl_params_t *p, const rtd_model_t *model, const char **what, int *joint)
 {
-    CHECK(p && model && model->n >= 1 && model->n <= RTD_MAX_LINKS, "model", -1);
+    CHECK(p && model && model->n >= 1 && model->n <= RTD_MAX_JOINTS, "model", -1);
     CHECK(p->law == RTD_LAW_GRAVITY || p->law == RTD_LAW_PD || p->law == RTD_LAW_CT || p->law == RTD_LAW_MIT, "law", -1);
     CHECK(pos(p->period), "period", -1);
     CHECK(rtd_isfinite(p->overrun_ratio) && rtd_gt(p->overrun_ratio, rtd_one()), "overrun_ratio", -1);
@@ -125,10 +125,11 @@ rtd_err_t rtd_ctl_init(rtd_ctl_t *c, const rtd_model_t *model, const rtd_ctl_par
         b[k] = 0;
     }
     c->model = model;
+    RTD_WS_BIND(&c->ws, &c->ws_mem, RTD_MAX_JOINTS);
     c->p = *p;
     rtd_sup_init(&c->sup);
     c->cur = 0;
-    for (int j = 0; j < RTD_MAX_LINKS; j++) {
+    for (int j = 0; j < RTD_MAX_JOINTS; j++) {
         const rtd_ctl_joint_t *J = &p->joint[j];
         c->tlim.q_min[j] = J->q_soft_min;
         c->tlim.q_max[j] = J->q_soft_max;
@@ -176,7 +177,7 @@ void rtd_ctl_law_ct(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, con
                     const rtd_real_t *q_d, const rtd_real_t *qd_d, const rtd_real_t *qdd_d, const rtd_real_t *kp,
                     const rtd_real_t *kd, const unsigned dyn_flags, rtd_real_t *tau)
 {
-    rtd_real_t qdd_ref[RTD_MAX_LINKS];
+    rtd_real_t *const qdd_ref = ws->aux; /* no algorithm touches it (rtd/dynamics.h) */
     for (int j = 0; j < m->n; j++) {
         qdd_ref[j] = rtd_madd(kp[j], rtd_sub(q_d[j], q[j]), rtd_madd(kd[j], rtd_sub(qd_d[j], qd[j]), qdd_d[j]));
     }
@@ -302,7 +303,7 @@ static int run(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
     const rtd_model_t *m = c->model;
     const int n = m->n;
     const rtd_ctl_params_t *p = &c->p;
-    rtd_real_t kp[RTD_MAX_LINKS], kd[RTD_MAX_LINKS], bias[RTD_MAX_LINKS], t[RTD_MAX_LINKS];
+    rtd_real_t *const kp = c->s_kp, *const kd = c->s_kd, *const bias = c->s_bias, *const t = c->s_t;
     for (int j = 0; j < n; j++) {
         kp[j] = p->joint[j].kp;
         kd[j] = p->joint[j].kd;
@@ -380,6 +381,7 @@ static void trajectory(rtd_ctl_t *c, const rtd_ctl_in_t *in)
 
 void rtd_ctl_step(rtd_ctl_t *c, const rtd_ctl_in_t *in, rtd_ctl_cmd_t *cmd)
 {
+    RTD_WS_BIND(&c->ws, &c->ws_mem, RTD_MAX_JOINTS); /* the context may have been copied */
     const rtd_model_t *m = c->model;
     const int n = m->n;
     const rtd_ctl_params_t *p = &c->p;

@@ -209,7 +209,7 @@ static rtd_real_t min_duration(const rtd_real_t D, const rtd_real_t vmax, const 
 rtd_err_t rtd_traj_plan(rtd_traj_t *tr, const int n, const rtd_real_t *q0, const rtd_real_t *qd0,
                         const rtd_real_t *qdd0, const rtd_real_t *wp, const int m, const rtd_traj_limits_t *lim)
 {
-    if (n < 1 || n > RTD_MAX_LINKS || m < 1 || m > RTD_TRAJ_MAX_WP) {
+    if (n < 1 || n > RTD_MAX_JOINTS || m < 1 || m > RTD_TRAJ_MAX_WP) {
         return RTD_E_ARG;
     }
     for (int j = 0; j < n; j++) {
@@ -338,9 +338,9 @@ int rtd_traj_done(const rtd_traj_t *tr) { return tr->n_seg == 0 || rtd_ge(tr->t,
 rtd_err_t rtd_traj_replan(rtd_traj_t *next, const rtd_traj_t *cur, const rtd_real_t *wp, const int m,
                           const rtd_traj_limits_t *lim)
 {
-    rtd_real_t q[RTD_MAX_LINKS], qd[RTD_MAX_LINKS], qdd[RTD_MAX_LINKS];
-    rtd_traj_sample(cur, cur->t, q, qd, qdd);
-    return rtd_traj_plan(next, cur->n, q, qd, qdd, wp, m, lim);
+    /* rtd_traj_plan reads its start state from next's q0.. and never writes them */
+    rtd_traj_sample(cur, cur->t, next->q0, next->qd0, next->qdd0);
+    return rtd_traj_plan(next, cur->n, next->q0, next->qd0, next->qdd0, wp, m, lim);
 }
 
 void rtd_traj_peaks(const rtd_traj_t *tr, const int j, rtd_real_t *v_peak, rtd_real_t *a_peak, rtd_real_t *q_lo,

@@ -49,14 +49,14 @@ static void bench(const rtd_model_t *m, rtd_law_t law, long periods)
         printf("  %s: parameters rejected\n", m->name);
         return;
     }
-    rtd_ctl_fb_t fb[RTD_MAX_LINKS];
-    rtd_ctl_cmd_t cmd[RTD_MAX_LINKS];
+    rtd_ctl_fb_t fb[RTD_MAX_JOINTS];
+    rtd_ctl_cmd_t cmd[RTD_MAX_JOINTS];
     memset(fb, 0, sizeof fb);
     rtd_ctl_in_t in;
     memset(&in, 0, sizeof in);
     in.fb = fb;
     in.dt = p.period;
-    rtd_real_t wp[RTD_MAX_LINKS];
+    rtd_real_t wp[RTD_MAX_JOINTS];
     rtd_tstats_reset(&S_STEP);
     rtd_tstats_reset(&S_PLAN);
     int64_t tx = 1000;
@@ -161,7 +161,7 @@ static int loop_bench(const rtd_model_t *m, double seconds, int rate)
     p.period = rtd_from_double(1.0 / rate);
     p.sup.ramp_s = rtd_from_double(0.1);
     if (rtd_ctl_init(&C, m, &p) != RTD_OK) return 1;
-    static rtd_real_t wp[2 * RTD_MAX_LINKS];
+    static rtd_real_t wp[2 * RTD_MAX_JOINTS];
     for (int j = 0; j < m->n; j++) {
         const double lo = rtd_to_double(p.joint[j].q_soft_min), hi = rtd_to_double(p.joint[j].q_soft_max);
         wp[j] = rtd_from_double(lo + 0.4 * (hi - lo));
