@@ -232,7 +232,8 @@ typedef struct {
 } rtd_lcm_cmdin_t;
 
 /* Open the socket (RTD_E_LCM_INIT); RTD_E_ARG for limits that are not ordered or finite, or a
- * channel name that is empty or longer than 63 characters. */
+ * channel name that is empty or longer than 63 characters; RTD_E_LCM_SIZE (and a line on stderr
+ * naming both numbers) for more than RTD_LCM_MAX_JOINTS joints. */
 RTD_MUST_USE rtd_err_t rtd_lcm_cmdin_open(rtd_lcm_cmdin_t *c, const rtd_lcm_cmdin_cfg_t *cfg);
 /* Start the receiver thread (RTD_E_LCM_THREAD; its scheduling: see Threads above). */
 RTD_MUST_USE rtd_err_t rtd_lcm_cmdin_start(rtd_lcm_cmdin_t *c);
@@ -337,7 +338,8 @@ typedef struct rtd_lcm_joint {
  * Open a joint transport of n joints on a udpm URL (rtd/lcm_udpm.h: a receive and a send
  * socket; RTD_E_LCM_INIT). The controller's side receives joint_state_t on
  * RTD_LCM_CH_JOINT_STATE and sends joint_command_t on RTD_LCM_CH_JOINT_COMMAND; the
- * simulator's side the other way round.
+ * simulator's side the other way round. RTD_E_LCM_SIZE (and a line on stderr naming both
+ * numbers) for more than RTD_LCM_MAX_JOINTS joints: the message types hold no more.
  */
 RTD_MUST_USE rtd_err_t rtd_lcm_joint_open(rtd_lcm_joint_t *t, const char *url, int n, int sim_side);
 /*

@@ -293,7 +293,7 @@ static struct {
 } g_fi[FI_MAX];
 static int g_n_fi;
 static rtd_model_t g_fi_model;
-static rtd_link_t g_fi_links[RTD_MAX_LINKS];
+static rtd_link_t g_fi_links[RTD_MAX_JOINTS];
 
 static int fi_parse(const char *s)
 {
@@ -340,7 +340,7 @@ static void fi_apply(const uint64_t now, const rtd_loop_t *L)
 /* --record: the last rec_cap periods (state, accepted q, q_des, commanded torque), kept in a
  * buffer allocated and touched before the first period and written out after the last. */
 typedef struct {
-    float q[RTD_MAX_LINKS], q_d[RTD_MAX_LINKS], tau[RTD_MAX_LINKS];
+    float q[RTD_MAX_JOINTS], q_d[RTD_MAX_JOINTS], tau[RTD_MAX_JOINTS];
     uint64_t period;
     uint8_t state;
 } rec_row_t;
@@ -877,7 +877,7 @@ int main(int argc, char **argv)
         const rtd_lcm_mon_cfg_t mc = { .url = lcm_url, .decim = (uint32_t)lcm_decim, .priority = aux_priority };
         rtd_lcm_cmdin_cfg_t cc = { .url = lcm_url, .priority = aux_priority };
         cc.lim.n = g_cfg.model->n;
-        for (int j = 0; j < g_cfg.model->n; j++) {
+        for (int j = 0; j < g_cfg.model->n && j < RTD_LCM_MAX_JOINTS; j++) { /* more: cmdin_open refuses */
             cc.lim.q_min[j] = rtd_to_double(g_cfg.params.joint[j].q_soft_min);
             cc.lim.q_max[j] = rtd_to_double(g_cfg.params.joint[j].q_soft_max);
         }

@@ -10,7 +10,17 @@
 #include <string.h>
 #include <time.h>
 
-_Static_assert(RTD_MAX_LINKS <= RTD_LCM_MAX_JOINTS, "the .lcm types hold 16 joints");
+/* The controller's and simulator's per-joint state (RTD_MAX_JOINTS) may hold more joints than
+ * the .lcm types (RTD_LCM_MAX_JOINTS): every entry point that takes a joint count refuses a
+ * larger one, saying so, and never truncates. */
+static int too_many_joints(const int n, const char *what)
+{
+    if (n <= RTD_LCM_MAX_JOINTS)
+        return 0;
+    fprintf(stderr, "%s: the model has %d joints, the LCM message types hold %d (RTD_LCM_MAX_JOINTS): no LCM for it\n",
+            what, n, RTD_LCM_MAX_JOINTS);
+    return 1;
+}
 _Static_assert(RTD_TRAJ_MAX_WP == RTD_LCM_MAX_WP, "trajectory_t holds the planner's waypoints");
 _Static_assert(RTD_CMD_NONE == RTD_JOINT_COMMAND_T_KIND_NONE && RTD_CMD_EXIT == RTD_JOINT_COMMAND_T_KIND_EXIT &&
                    RTD_CMD_ENTER == RTD_JOINT_COMMAND_T_KIND_ENTER && RTD_CMD_SET == RTD_JOINT_COMMAND_T_KIND_SET,
@@ -217,7 +227,9 @@ void rtd_lcm_mon_close(rtd_lcm_mon_t *m)
 void rtd_lcm_status_from_ctl(rtd_controller_status_t *s, const rtd_ctl_t *c, const int64_t period,
                              const int64_t utime)
 {
-    const int n = c->model->n;
+    /* a program refuses LCM for a model the message does not hold (rtd_lcm_cmdin_open); never
+     * write past the message's arrays should one call this anyway */
+    const int n = c->model->n < RTD_LCM_MAX_JOINTS ? c->model->n : RTD_LCM_MAX_JOINTS;
     s->utime = utime;
     s->period = period;
     s->state = (int8_t)c->sup.state;
@@ -437,6 +449,8 @@ static int on_cmd_dgram(rtd_lcm_cmdin_t *c, const uint8_t *d, const size_t len, 
 
 rtd_err_t rtd_lcm_cmdin_open(rtd_lcm_cmdin_t *c, const rtd_lcm_cmdin_cfg_t *cfg)
 {
+    if (c && cfg && too_many_joints(cfg->lim.n, "LCM commands"))
+        return RTD_E_LCM_SIZE;
     if (!c || !cfg || cfg->lim.n < 1 || cfg->lim.n > RTD_LCM_MAX_JOINTS)
         return RTD_E_ARG;
     for (int j = 0; j < cfg->lim.n; j++)
@@ -675,6 +689,8 @@ static void on_joint_dgram(rtd_lcm_joint_t *t, const int k)
 
 rtd_err_t rtd_lcm_joint_open(rtd_lcm_joint_t *t, const char *url, const int n, const int sim_side)
 {
+    if (t && too_many_joints(n, "LCM joint transport"))
+        return RTD_E_LCM_SIZE;
     if (!t || n < 1 || n > RTD_LCM_MAX_JOINTS)
         return RTD_E_ARG;
     memset(t, 0, sizeof *t);
