@@ -35,10 +35,6 @@
  * sized by it; workspaces are sized for each model (rtd/dynamics.h, RTD_WS_DEFINE). */
 #define RTD_MODEL_MAX_N 1024
 
-#ifndef RTD_MAX_LINKS
-#define RTD_MAX_LINKS 16 /* transitional: the fixed arrays that are still sized by it */
-#endif
-
 typedef enum {
     RTD_JOINT_REVOLUTE = 0,
     RTD_JOINT_PRISMATIC = 1

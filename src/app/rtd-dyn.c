@@ -27,13 +27,14 @@
 #include <string.h>
 
 #include "rtd/dynamics.h"
+#include "rtd/joints.h"
 
 #if !defined(RTD_MODEL_HEADER) || !defined(RTD_MODEL_SYM)
 #error "build with -DRTD_MODEL_HEADER='\"model.h\"' -DRTD_MODEL_SYM=rtd_model_NAME (see mk/urdf.mk)"
 #endif
 #include RTD_MODEL_HEADER
 
-#define MAX_IN (3 * RTD_MAX_LINKS)
+#define MAX_IN (3 * RTD_MAX_JOINTS)
 
 typedef enum { MODE_RNEA, MODE_GRAVITY, MODE_CRBA, MODE_ABA, MODE_FK, MODE_INFO } mode_t_;
 
@@ -147,7 +148,11 @@ int main(int argc, char **argv)
 
     const int n = m->n;
     const int want = modes[which].inputs * n;
-    static rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, RTD_MAX_JOINTS);
+    if (n > RTD_MAX_JOINTS) {
+        fprintf(stderr, "%s: model %s has %d links, this build holds %d (RTD_MAX_JOINTS)\n", prog, m->name, n, RTD_MAX_JOINTS);
+        return 3;
+    }
     char *line = NULL;
     size_t cap = 0;
     long lineno = 0;
@@ -162,7 +167,7 @@ int main(int argc, char **argv)
             status = 1;
             continue;
         }
-        rtd_real_t in[MAX_IN], out[RTD_MAX_LINKS * RTD_MAX_LINKS];
+        rtd_real_t in[MAX_IN], out[RTD_MAX_JOINTS * RTD_MAX_JOINTS];
         for (int k = 0; k < want; k++) {
             in[k] = rtd_from_double(x[k]);
         }

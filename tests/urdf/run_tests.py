@@ -432,7 +432,7 @@ def test_urdf2c_cli(ur5):
         (["--tip", "no_such_link"], 1, "--tip no_such_link", "no link of this name"),
         (["--tip", "base"], 1, "link 'base'", "fixed to the base"),
         (["--fill-limits", "1"], 2, "--fill-limits", "VELOCITY,EFFORT"),
-        (["--max-links", "4"], 1, "robot 'ur5'", "more than RTD_MAX_LINKS"),
+        (["--max-links", "4"], 1, "robot 'ur5'", "more than --max-links"),
         (["--bogus"], 2, "", "unrecognized arguments"),
         (["--armature", "elbow_joint=-1"], 2, "--armature", "negative"),
         (["--armature", "no_such_joint=1"], 1, "--armature no_such_joint", "no joint of this name"),

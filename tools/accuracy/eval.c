@@ -26,6 +26,7 @@
 #include EVAL_HEADER
 
 #define QDD_MAX 10.0
+#define MAX_N 64 /* the largest model eval holds */
 
 static uint64_t rng;
 static double uniform(const double lo, const double hi) /* splitmix64 */
@@ -91,12 +92,16 @@ int main(int argc, char **argv)
         printf(" %.17g", rtd_to_double(m->links[i].tau_max));
     }
     printf("\n");
-    static rtd_ws_t ws;
+    if (n > MAX_N) {
+        fprintf(stderr, "eval: model %s has %d links, eval holds %d\n", m->name, n, MAX_N);
+        return 1;
+    }
+    RTD_WS_DEFINE(ws, MAX_N);
     char line[8192];
     long lineno = 0;
     while (fgets(line, sizeof line, stdin)) {
         lineno++;
-        double x[4 * RTD_MAX_LINKS];
+        double x[4 * MAX_N];
         int got = 0;
         char *p = line, *end;
         while (got < 4 * n) {
@@ -111,8 +116,8 @@ int main(int argc, char **argv)
             fprintf(stderr, "eval: stdin line %ld: %d numbers, need %d or %d\n", lineno, got, 3 * n, 4 * n);
             return 1;
         }
-        rtd_real_t q[RTD_MAX_LINKS], qd[RTD_MAX_LINKS], qdd[RTD_MAX_LINKS], tau[RTD_MAX_LINKS],
-            tau_ref[RTD_MAX_LINKS], g[RTD_MAX_LINKS], M[RTD_MAX_LINKS * RTD_MAX_LINKS], a[RTD_MAX_LINKS];
+        rtd_real_t q[MAX_N], qd[MAX_N], qdd[MAX_N], tau[MAX_N],
+            tau_ref[MAX_N], g[MAX_N], M[MAX_N * MAX_N], a[MAX_N];
 #if defined(RTD_SCALAR_Q16)
         rtd_q16_diag_reset();
 #endif
