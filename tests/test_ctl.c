@@ -23,17 +23,17 @@ typedef struct {
     law_t law;
     const rtd_traj_t *tr;  /* desired trajectory, sampled at the integrator's time */
     const rtd_model_t *m;
-    double kp[RTD_MAX_LINKS], kd[RTD_MAX_LINKS];
+    double kp[RTD_MAX_JOINTS], kd[RTD_MAX_JOINTS];
 } sim_t;
 
-static rtd_ws_t WS;
+RTD_WS_DEFINE(WS, RTD_MAX_JOINTS);
 
 /* x = (q, qd): the closed loop evaluated continuously (the law inside the integrator). */
 static void deriv(const sim_t *s, double t, const double *x, double *dx)
 {
     const int n = s->m->n;
-    rtd_real_t q[RTD_MAX_LINKS], qd[RTD_MAX_LINKS], qdd[RTD_MAX_LINKS], tau[RTD_MAX_LINKS];
-    rtd_real_t q_d[RTD_MAX_LINKS], qd_d[RTD_MAX_LINKS], qdd_d[RTD_MAX_LINKS], kp[RTD_MAX_LINKS], kd[RTD_MAX_LINKS];
+    rtd_real_t q[RTD_MAX_JOINTS], qd[RTD_MAX_JOINTS], qdd[RTD_MAX_JOINTS], tau[RTD_MAX_JOINTS];
+    rtd_real_t q_d[RTD_MAX_JOINTS], qd_d[RTD_MAX_JOINTS], qdd_d[RTD_MAX_JOINTS], kp[RTD_MAX_JOINTS], kd[RTD_MAX_JOINTS];
     to_real(q, x, n);
     to_real(qd, x + n, n);
     to_real(kp, s->kp, n);
@@ -61,7 +61,7 @@ static void deriv(const sim_t *s, double t, const double *x, double *dx)
 static void rk4(const sim_t *s, double t, double *x, double h)
 {
     const int N2 = 2 * s->m->n;
-    double k1[2 * RTD_MAX_LINKS], k2[2 * RTD_MAX_LINKS], k3[2 * RTD_MAX_LINKS], k4[2 * RTD_MAX_LINKS], y[2 * RTD_MAX_LINKS] = { 0 };
+    double k1[2 * RTD_MAX_JOINTS], k2[2 * RTD_MAX_JOINTS], k3[2 * RTD_MAX_JOINTS], k4[2 * RTD_MAX_JOINTS], y[2 * RTD_MAX_JOINTS] = { 0 };
     deriv(s, t, x, k1);
     for (int i = 0; i < N2; i++) y[i] = x[i] + h / 2 * k1[i];
     deriv(s, t + h / 2, y, k2);
@@ -249,11 +249,11 @@ static void test_ctl_gravity_damping_dissipates_energy(void **state)
 typedef struct {
     rtd_ctl_t c;
     rtd_ctl_params_t p;
-    rtd_ctl_fb_t fb[RTD_MAX_LINKS];
-    rtd_ctl_cmd_t cmd[RTD_MAX_LINKS];
+    rtd_ctl_fb_t fb[RTD_MAX_JOINTS];
+    rtd_ctl_cmd_t cmd[RTD_MAX_JOINTS];
     rtd_ctl_in_t in;
     int64_t now, tx;
-    double q[RTD_MAX_LINKS], qd[RTD_MAX_LINKS];
+    double q[RTD_MAX_JOINTS], qd[RTD_MAX_JOINTS];
     unsigned drop;   /* joints whose reply is missing this period (bit mask) */
     double dt;       /* true dt of the next period */
 } rig_t;

@@ -56,7 +56,7 @@ typedef struct {
     int had_set[5];
 } fake_t;
 
-static rtd_ws_t WS;
+RTD_WS_DEFINE(WS, RTD_MAX_JOINTS);
 
 static void plant_deriv(const fake_t *f, const double *x, double *dx)
 {

@@ -15,7 +15,7 @@
 #include "rtd/dynamics.h"
 #include "rtd/models.h"
 
-#define NMAX RTD_MAX_LINKS
+#define NMAX 16 /* the largest model these tests build (larger ones: test_ws_sizes.c) */
 #define DT 1e-4        /* s */
 #define DURATION 0.5   /* s */
 #define N_STARTS 4
@@ -81,7 +81,7 @@ static run_t simulate(const rtd_model_t *m, unsigned flags, const double *q0, co
 {
     orc_model_t o;
     orc_load(&o, m);
-    rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, NMAX);
     const sys_t s = { m, &o, &ws, flags };
     const int n = m->n;
     double x[2 * NMAX + 1];
@@ -175,7 +175,7 @@ static void test_energy_rate_equals_friction_power(void **state)
         const int n = m->n;
         orc_model_t o;
         orc_load(&o, m);
-        rtd_ws_t ws;
+        RTD_WS_DEFINE(ws, NMAX);
         for (int k = 0; k < 500; k++) {
             double q[NMAX], qd[NMAX], qdd[NMAX], tf[NMAX];
             dyn_random_state(m, 0, q, qd, NULL);
@@ -216,7 +216,7 @@ static void test_energy_kinetic_is_half_qd_M_qd(void **state)
     for (int mi = 0; mi < DYN_N_MODELS; mi++) {
         const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
-        rtd_ws_t ws;
+        RTD_WS_DEFINE(ws, NMAX);
         for (int k = 0; k < 2000; k++) {
             double q[NMAX], qd[NMAX], M[NMAX * NMAX];
             dyn_random_state(m, 0, q, qd, NULL);

@@ -22,7 +22,7 @@
 #include "rtd/models.h"
 
 #define N_STATES 2000
-#define NMAX RTD_MAX_LINKS
+#define NMAX 16 /* the largest model these tests build (larger ones: test_ws_sizes.c) */
 
 
 typedef struct {
@@ -78,7 +78,7 @@ static void test_identities_rnea_is_mass_matrix_plus_bias(void **state)
     for (int mi = 0; mi < DYN_N_MODELS; mi++) {
         const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
-        rtd_ws_t ws;
+        RTD_WS_DEFINE(ws, NMAX);
         for (int k = 0; k < N_STATES; k++) {
             state_t s;
             random_state(m, &s);
@@ -114,7 +114,7 @@ static void test_identities_forward_dynamics_inverts_rnea(void **state)
     for (int mi = 0; mi < DYN_N_MODELS; mi++) {
         const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
-        rtd_ws_t ws;
+        RTD_WS_DEFINE(ws, NMAX);
         for (int k = 0; k < N_STATES; k++) {
             state_t s;
             random_state(m, &s);
@@ -140,7 +140,7 @@ static void test_identities_forward_dynamics_null_arguments(void **state)
     dyn_err_t e = { "FD(q,NULL,tau) vs FD(q,0,tau); RNEA NULLs vs zeros", TOL(1e-14, 1e-6), 0 };
     const rtd_model_t *m = &rtd_model_arm5;
     const int n = m->n;
-    rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, NMAX);
     for (int k = 0; k < 200; k++) {
         state_t s;
         random_state(m, &s);
@@ -166,7 +166,7 @@ static void test_identities_mass_matrix_symmetric_positive_definite(void **state
     for (int mi = 0; mi < DYN_N_MODELS; mi++) {
         const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
-        rtd_ws_t ws;
+        RTD_WS_DEFINE(ws, NMAX);
         double min_pivot = INFINITY, worst_asym = 0;
         for (int k = 0; k < N_STATES; k++) {
             state_t s;
@@ -220,7 +220,7 @@ static void test_identities_mdot_minus_2c_is_skew(void **state)
     for (int mi = 0; mi < DYN_N_MODELS; mi++) {
         const rtd_model_t *m = dyn_models[mi];
         const int n = m->n;
-        rtd_ws_t ws;
+        RTD_WS_DEFINE(ws, NMAX);
         for (int k = 0; k < 300; k++) {
             state_t s;
             random_state(m, &s);
@@ -292,7 +292,7 @@ static void test_identities_gravity_bias_friction_are_special_cases(void **state
         const int n = m->n;
         orc_model_t o;
         orc_load(&o, m);
-        rtd_ws_t ws;
+        RTD_WS_DEFINE(ws, NMAX);
         for (int k = 0; k < N_STATES; k++) {
             state_t s;
             random_state(m, &s);

@@ -13,7 +13,7 @@
 #include "rtd/dynamics.h"
 #include "rtd/models.h"
 
-#define NMAX RTD_MAX_LINKS
+#define NMAX 16 /* the largest model these tests build (larger ones: test_ws_sizes.c) */
 #define N_STATES 1000
 
 
@@ -26,7 +26,7 @@ static void test_kinematics_fk_matches_homogeneous_transforms(void **state)
         const int n = m->n;
         orc_model_t o;
         orc_load(&o, m);
-        rtd_ws_t ws;
+        RTD_WS_DEFINE(ws, NMAX);
         for (int k = 0; k < N_STATES; k++) {
             double q[NMAX];
             rtd_real_t rq[NMAX];
@@ -56,7 +56,7 @@ static void test_kinematics_no_tool_is_last_link(void **state)
     (void)state;
     rtd_model_t m = rtd_model_arm5;
     m.tool_link = -1;
-    rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, NMAX);
     double q[NMAX];
     rtd_real_t rq[NMAX];
     dyn_random_state(&m, 0, q, NULL, NULL);
@@ -127,7 +127,7 @@ static void test_kinematics_jacobian_matches_fk_differences(void **state)
         const int n = m->n;
         orc_model_t o;
         orc_load(&o, m);
-        rtd_ws_t ws;
+        RTD_WS_DEFINE(ws, NMAX);
         const double tool_p[3] = { rtd_to_double(m->tool_p.x), rtd_to_double(m->tool_p.y),
                                    rtd_to_double(m->tool_p.z) };
         for (int k = 0; k < 300; k++) {
@@ -156,7 +156,7 @@ static void test_kinematics_jacobian_point_any_link(void **state)
     const double h = TOL(1e-3, 2e-2);
     const rtd_model_t *m = &rtd_model_arm5;
     const int n = m->n;
-    rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, NMAX);
     for (int k = 0; k < 300; k++) {
         const int link = k % n;
         double q[NMAX], J[6 * NMAX], J_fd[6 * NMAX];

@@ -79,7 +79,8 @@ static void test_lagrange_rnea_matches_lagrangian(void **state)
 static void velocity_terms_case(const rtd_model_t *m, const orc_model_t *o, rtd_ws_t *ws, void *e)
 {
     const int n = m->n;
-    double q[ORC_MAX], qd[ORC_MAX], h[ORC_MAX], g[ORC_MAX], dM[ORC_MAX * ORC_MAX * ORC_MAX], C[ORC_MAX * ORC_MAX];
+    static double dM[ORC_MAX * ORC_MAX * ORC_MAX]; /* 2 MB: not on the stack */
+    double q[ORC_MAX], qd[ORC_MAX], h[ORC_MAX], g[ORC_MAX], C[ORC_MAX * ORC_MAX];
     rtd_real_t rq[ORC_MAX], rqd[ORC_MAX], rh[ORC_MAX], rg[ORC_MAX];
     dyn_random_both(m, 0, q, qd, NULL, rq, rqd, NULL);
     rtd_bias(m, ws, rq, rqd, 0, rh);

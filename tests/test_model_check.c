@@ -12,9 +12,11 @@
 #include "oracle.h"
 #include "rtd_test.h"
 
+#define OLD_MAX 16 /* the fixed link count before workspaces were sized per model */
+
 typedef struct {
     rtd_model_t m;
-    rtd_link_t links[RTD_MAX_LINKS + 1];
+    rtd_link_t links[OLD_MAX + 1];
 } table_t;
 
 static void copy_model(table_t *t, const rtd_model_t *src)
@@ -75,13 +77,13 @@ static void test_model_check_link_count(void **state)
     t.m.n = 0;
     assert_check(t, RTD_E_TOO_MANY_LINKS, -1);
     /* Tables past the old fixed size are accepted; RTD_MODEL_MAX_N + 1 is not. */
-    for (int i = t.m.n = 5; i < RTD_MAX_LINKS + 1; i++) {
+    for (int i = t.m.n = 5; i < OLD_MAX + 1; i++) {
         t.links[i] = rtd_model_arm5.links[4];
         t.links[i].parent = (int16_t)(i - 1);
     }
-    t.m.n = RTD_MAX_LINKS;
+    t.m.n = OLD_MAX;
     assert_check(t, RTD_OK, -1);
-    t.m.n = RTD_MAX_LINKS + 1;
+    t.m.n = OLD_MAX + 1;
     assert_check(t, RTD_OK, -1);
     t.m.n = RTD_MODEL_MAX_N + 1; /* refused before a link is read */
     assert_check(t, RTD_E_TOO_MANY_LINKS, -1);
@@ -432,11 +434,11 @@ static void test_model_check_massless_subtree(void **state)
  * random configurations (the smallest seen). */
 static double relative_min_pivot(const rtd_model_t *m)
 {
-    rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, 16);
     double worst = INFINITY;
     for (int k = 0; k < 20; k++) {
-        rtd_real_t q[RTD_MAX_LINKS], M[RTD_MAX_LINKS * RTD_MAX_LINKS];
-        double Md[RTD_MAX_LINKS * RTD_MAX_LINKS], dmax = 0;
+        rtd_real_t q[OLD_MAX], M[OLD_MAX * OLD_MAX];
+        double Md[OLD_MAX * OLD_MAX], dmax = 0;
         for (int i = 0; i < m->n; i++) q[i] = rtd_from_double(rtd_test_uniform(-1, 1) * (i == 2 ? 0.1 : 2));
         rtd_crba(m, &ws, q, M);
         for (int e = 0; e < m->n * m->n; e++) Md[e] = rtd_to_double(M[e]);

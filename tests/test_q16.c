@@ -276,7 +276,7 @@ static void test_q16_models_check_and_range(void **state)
     assert_int_equal(rtd_model_check(&m, &bad), RTD_E_NOT_FINITE);
     assert_int_equal(bad, 1);
     /* A model with nothing saturating leaves the counters at zero through the algorithms. */
-    rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, 16);
     const rtd_real_t q[5] = { RTD_C(0.3), RTD_C(-0.7), RTD_C(0.05), RTD_C(1.1), RTD_C(-0.4) };
     const rtd_real_t qd[5] = { RTD_C(1), RTD_C(-2), RTD_C(0.3), RTD_C(3), RTD_C(-1) };
     rtd_real_t tau[5], M[25], qdd[5];

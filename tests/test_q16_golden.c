@@ -15,7 +15,7 @@
 static void test_q16_golden_all_models_within_tolerance(void **state)
 {
     (void)state;
-    static rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, RTD_GOLDEN_MAX_N);
     assert_true(rtd_golden_count >= 2);
     for (int k = 0; k < rtd_golden_count; k++) {
         const rtd_golden_t *gd = &rtd_golden[k];
@@ -36,7 +36,7 @@ static void test_q16_golden_all_models_within_tolerance(void **state)
 static void test_q16_golden_check_catches_a_wrong_value(void **state)
 {
     (void)state;
-    static rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, RTD_GOLDEN_MAX_N);
     const rtd_golden_t *gd = &rtd_golden[0];
     const int n = gd->model->n;
     double *tau = malloc(sizeof(double) * (size_t)(n * gd->count));

@@ -81,7 +81,7 @@ static int collect(double t, rtd_mit_reply_t *by_joint, int *got, int *rejected)
  * replies; returns replies seen. */
 static int gravity_round(double t, rtd_mit_reply_t *r, int *got, int *rejected)
 {
-    rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, 16);
     rtd_real_t q[2] = { r[0].q, r[1].q }, g[2];
     rtd_gravity(model, &ws, q, g);
     send_torque(0, rtd_to_double(g[0]) - 5.0 * rtd_to_double(r[0].qd), t);

@@ -21,8 +21,8 @@ static rtd_sim_t SIM;
 static rtd_mit_transport_t MT;
 static rtd_ctl_t C;
 static rtd_ctl_params_t P;
-static rtd_ctl_fb_t FB[RTD_MAX_LINKS];
-static rtd_ctl_cmd_t CMD[RTD_MAX_LINKS];
+static rtd_ctl_fb_t FB[RTD_MAX_JOINTS];
+static rtd_ctl_cmd_t CMD[RTD_MAX_JOINTS];
 static long K;          /* period index */
 static int64_t TX_NS;   /* when the previous commands went out */
 static double MAX_STEP; /* largest change of a drive's t_ff between two periods, N m */

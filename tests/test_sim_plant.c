@@ -13,7 +13,7 @@ static rtd_sim_plant_t plant;
 
 static void gravity_torque(rtd_sim_plant_t *p, double *g)
 {
-    rtd_real_t rq[RTD_MAX_LINKS], rg[RTD_MAX_LINKS];
+    rtd_real_t rq[RTD_MAX_JOINTS], rg[RTD_MAX_JOINTS];
     to_real(rq, p->q, p->model->n);
     rtd_gravity(p->model, &p->ws, rq, rg);
     to_double(g, rg, p->model->n);
@@ -25,7 +25,7 @@ static void test_sim_plant_holds_under_gravity_compensation(void **state)
     const double q0[5] = { 0.3, -0.5, 0.05, 1.0, 0.4 };
     rtd_sim_plant_init(&plant, &rtd_model_arm5, q0);
     for (int k = 0; k < 1000; k++) { /* 1 s at 1 kHz, torque recomputed each period */
-        double g[RTD_MAX_LINKS];
+        double g[RTD_MAX_JOINTS];
         gravity_torque(&plant, g);
         rtd_sim_plant_step(&plant, 1e-3, g);
     }
@@ -80,7 +80,7 @@ static void test_sim_plant_friction_dissipates(void **state)
     rtd_sim_plant_init(&plant, &rtd_model_arm5, NULL);
     plant.model = &rtd_model_arm5;
     plant.qd[0] = 2.0;
-    double g[RTD_MAX_LINKS], E_prev;
+    double g[RTD_MAX_JOINTS], E_prev;
     gravity_torque(&plant, g);
     E_prev = rtd_sim_plant_energy(&plant);
     for (int k = 0; k < 100; k++) {

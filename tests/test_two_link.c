@@ -51,7 +51,7 @@ static void test_two_link_rnea_crba_match_closed_form(void **state)
     (void)state;
     const arm_t a = arm_from_table();
     const rtd_model_t *m = &rtd_model_lecture_2link;
-    rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, 16);
     double worst_tau = 0, worst_M = 0;
     for (int k = 0; k < N_STATES; k++) {
         double q[2], qd[2], qdd[2], tau_ref[2], M_ref[4], tau[2], M[4];
@@ -85,7 +85,7 @@ static void test_two_link_gravity_and_fk(void **state)
     (void)state;
     const arm_t a = arm_from_table();
     const rtd_model_t *m = &rtd_model_lecture_2link;
-    rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, 16);
     for (int k = 0; k < N_STATES; k++) {
         double q[2], zero[2] = { 0, 0 }, g_ref[2], M_ref[4], g[2];
         rtd_test_fill(q, 2, -M_PI, M_PI);

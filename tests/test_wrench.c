@@ -14,7 +14,7 @@
 #include "rtd/dynamics.h"
 #include "rtd/models.h"
 
-#define NMAX RTD_MAX_LINKS
+#define NMAX 16 /* the largest model these tests build (larger ones: test_ws_sizes.c) */
 #define N_STATES 2000
 
 
@@ -68,7 +68,7 @@ static void test_wrench_at_tool_adds_JtF(void **state)
         const int n = m->n;
         orc_model_t o;
         orc_load(&o, m);
-        rtd_ws_t ws;
+        RTD_WS_DEFINE(ws, NMAX);
         for (int k = 0; k < N_STATES; k++) {
             double q[NMAX], qd[NMAX], qdd[NMAX], F[6], J[6 * NMAX];
             dyn_random_state(m, 10, q, qd, qdd);
@@ -99,7 +99,7 @@ static void test_wrench_on_any_link_adds_JtF(void **state)
     const int n = m->n;
     orc_model_t o;
     orc_load(&o, m);
-    rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, NMAX);
     for (int k = 0; k < N_STATES; k++) {
         double q[NMAX], qd[NMAX], qdd[NMAX], Fs[NMAX][6], Jsum[6 * NMAX];
         dyn_random_state(m, 10, q, qd, qdd);
@@ -164,7 +164,7 @@ static void test_wrench_payload_weight_equals_added_mass(void **state)
     links[k].com = rtd_v3(rtd_from_double(c[0]), rtd_from_double(c[1]), rtd_from_double(c[2]));
     rtd_model_t heavy = *m;
     heavy.links = links; /* inertia left as it is: gravity does not see it */
-    rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, NMAX);
     for (int s = 0; s < 500; s++) {
         double q[NMAX];
         dyn_random_state(m, 0, q, NULL, NULL);

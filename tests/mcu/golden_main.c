@@ -13,7 +13,7 @@
 
 int main(void)
 {
-    static rtd_ws_t ws;
+    RTD_WS_DEFINE(ws, RTD_GOLDEN_MAX_N); /* 6 links: the image pays for its largest model */
     int failed = 0;
     rtd_mcu_puts("mcu golden: " RTD_MCU_TARGET " " RTD_SCALAR_NAME "\n");
     for (int k = 0; k < rtd_golden_count; k++) {

@@ -44,7 +44,7 @@ static inline void dyn_each_state(const int n_states, dyn_state_fn one_state, vo
     for (int mi = 0; mi < DYN_N_MODELS; mi++) {
         orc_model_t o;
         orc_load(&o, dyn_models[mi]);
-        rtd_ws_t ws;
+        RTD_WS_DEFINE(ws, 16);
         for (int s = 0; s < n_states; s++) one_state(dyn_models[mi], &o, &ws, ctx);
     }
 }

@@ -20,6 +20,10 @@ typedef struct {
     const double *tool; /* count x 3: tool position from rtd_fk(q) */
 } rtd_golden_t;
 
+/* The largest golden model (ur5): the Cortex-M images declare their workspace and arrays for
+ * it (RTD_WS_DEFINE), so they pay for 6 links; the generated golden.c asserts every model fits. */
+#define RTD_GOLDEN_MAX_N 6
+
 extern const rtd_golden_t rtd_golden[];
 extern const int rtd_golden_count;
 
@@ -56,7 +60,8 @@ typedef struct {
 } rtd_golden_result_t;
 
 /* Recompute every state of one model in the build's scalar and compare. The workspace is the
- * caller's. Adds to *r (zero it first). */
+ * caller's (it must fit the model: rtd_ws_fits); the state arrays are static, for models of up
+ * to RTD_GOLDEN_MAX_N links (not reentrant). Adds to *r (zero it first). */
 void rtd_golden_check(const rtd_golden_t *gd, rtd_ws_t *ws, rtd_golden_result_t *r);
 
 #endif

@@ -19,13 +19,19 @@ static void compare(rtd_golden_result_t *r, const double got, const double want,
     }
 }
 
+/* static, not on the stack: a Cortex-M image's stack is small */
+static rtd_real_t q[RTD_GOLDEN_MAX_N], qd[RTD_GOLDEN_MAX_N], qdd[RTD_GOLDEN_MAX_N], out[RTD_GOLDEN_MAX_N * RTD_GOLDEN_MAX_N];
+
 void rtd_golden_check(const rtd_golden_t *gd, rtd_ws_t *ws, rtd_golden_result_t *r)
 {
     const rtd_model_t *m = gd->model;
     const int n = m->n;
+    if (n > RTD_GOLDEN_MAX_N || !rtd_ws_fits(ws, m)) {
+        r->failed++;
+        return;
+    }
     for (int k = 0; k < gd->count; k++) {
         const double *in = gd->in + 3 * n * k;
-        rtd_real_t q[RTD_MAX_LINKS], qd[RTD_MAX_LINKS], qdd[RTD_MAX_LINKS], out[RTD_MAX_LINKS * RTD_MAX_LINKS];
         for (int i = 0; i < n; i++) {
             q[i] = rtd_from_double(in[i]);
             qd[i] = rtd_from_double(in[n + i]);

@@ -250,7 +250,8 @@ void orc_inverse_dynamics(const orc_model_t *o, const double *q, const double *q
                           double *tau)
 {
     const int n = o->n;
-    double M[ORC_MAX * ORC_MAX], dM[ORC_MAX * ORC_MAX * ORC_MAX], C[ORC_MAX * ORC_MAX], g[ORC_MAX];
+    static double dM[ORC_MAX * ORC_MAX * ORC_MAX]; /* 2 MB: not on the stack (single-threaded tests) */
+    double M[ORC_MAX * ORC_MAX], C[ORC_MAX * ORC_MAX], g[ORC_MAX];
     orc_mass_matrix(o, q, M);
     orc_mass_matrix_derivative(o, q, h, dM);
     orc_coriolis_matrix(n, dM, qd, C);

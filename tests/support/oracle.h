@@ -16,7 +16,7 @@
 
 #include "rtd/model.h"
 
-#define ORC_MAX 16
+#define ORC_MAX 64 /* the 64-link tree of tests/test_ws_sizes.c */
 
 typedef double orc_tf_t[4][4]; /* homogeneous transform, aTb: x_a = R x_b + p */
 

@@ -15,8 +15,9 @@
 __attribute__((noinline)) void rtd_mcu_mark(void);
 __attribute__((noinline)) void rtd_mcu_mark(void) { __asm__ volatile("" ::: "memory"); }
 
-static rtd_ws_t ws;
-static rtd_real_t q[RTD_MAX_LINKS], qd[RTD_MAX_LINKS], qdd[RTD_MAX_LINKS], out[RTD_MAX_LINKS * RTD_MAX_LINKS];
+/* Sized for the largest golden model (RTD_GOLDEN_MAX_N = 6): the image pays for 6 links. */
+RTD_WS_DEFINE(ws, RTD_GOLDEN_MAX_N);
+static rtd_real_t q[RTD_GOLDEN_MAX_N], qd[RTD_GOLDEN_MAX_N], qdd[RTD_GOLDEN_MAX_N], out[RTD_GOLDEN_MAX_N * RTD_GOLDEN_MAX_N];
 
 /* NONE first: the harness overhead (a call of call() that does nothing), subtracted by the report. */
 enum { NONE, RNEA, GRAVITY, CRBA, FD, FK, N_ALGOS };
@@ -60,6 +61,10 @@ int main(void)
         const int n = gd->model->n;
         if (rtd_model_check(gd->model, 0) != RTD_OK) {
             rtd_mcu_puts("mcu measure: model check failed\n");
+            return 1;
+        }
+        if (!rtd_ws_fits(&ws, gd->model)) {
+            rtd_mcu_puts("mcu measure: model larger than the workspace (RTD_GOLDEN_MAX_N)\n");
             return 1;
         }
         for (int i = 0; i < n; i++) {
