@@ -6,7 +6,7 @@
 #   make CC=clang         the same with clang
 #   make test SAN=1       the tests under AddressSanitizer and UndefinedBehaviorSanitizer
 #   make bench            ns per call of each algorithm (a report, no thresholds)
-#   make stack            worst stack bytes per core function (from -fstack-usage)
+#   make stack            worst stack bytes per core function (from -fstack-usage), workspace bytes
 #   make V=1 ...          show every command
 #   make SCALAR=q16       fixed point Q16.16; QFRAC=20 for Q12.20 (into build/q16-f20/)
 #   make accuracy         f32 and fixed-point torque errors against f64 (a report)
@@ -102,8 +102,15 @@ check-heap: $(LIB)
 check-recursion: $(LIB)
 	@$(PYTHON) tools/check-callgraph --no-recursion $(CORE_OBJ:.o=.ci)
 
-stack: $(LIB)
+# ... and the workspace bytes for models of n = 6, 7, 29 (and 64) links (tools/ws-bytes).
+stack: $(LIB) $(B)/tools/ws-bytes
 	@$(PYTHON) tools/check-callgraph --stack $(CORE_OBJ:.o=.ci)
+	@$(B)/tools/ws-bytes
+
+$(B)/tools/ws-bytes: tools/ws-bytes/ws-bytes.c $(LIB)
+	@mkdir -p $(dir $@)
+	@echo '  CC      $<'
+	$(Q)$(CC) $(APP_CFLAGS) $< $(LIB) -o $@ $(LDLIBS)
 
 deps:
 	@tools/ensure-deps cmocka

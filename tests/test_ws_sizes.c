@@ -5,6 +5,7 @@
  * exactly n links (memory of rtd_ws_bytes(n) bytes from malloc, so the sanitizer build
  * catches any access past n; and RTD_WS_DEFINE(ws, 29)). rtd_ws_init refuses memory that is
  * too small, and a workspace declared with RTD_WS_DEFINE(ws, 6) holds 6 links.
+ * rtd-test: q16 (the workspace tests only: Q16.16 is not meant for 29-link chains)
  */
 #include <math.h>
 #include <stdint.h>
@@ -22,6 +23,7 @@
 #define N_CHAIN 29
 #define N_STATES 3
 
+#if !defined(RTD_SCALAR_Q16)
 static rtd_link_t links_big[N_BIG], links_chain[N_CHAIN];
 
 /* rnea = M qdd + C qd + g of the oracle's Lagrangian, crba = the oracle's M, fd(rnea) = qdd
@@ -114,6 +116,8 @@ static void test_ws_29_joint_chain(void **state)
     free(mem);
 }
 
+#endif /* !RTD_SCALAR_Q16 */
+
 static void test_ws_init_refuses(void **state)
 {
     (void)state;
@@ -202,8 +206,10 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ws_init_refuses),
         cmocka_unit_test(test_ws_define_capacity),
+#if !defined(RTD_SCALAR_Q16)
         cmocka_unit_test(test_ws_29_joint_chain),
         cmocka_unit_test(test_ws_64_link_tree),
+#endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
