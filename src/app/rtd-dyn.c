@@ -25,9 +25,8 @@
  * string, the generated header) and RTD_MODEL_SYM (the rtd_model_t), one rtd-dyn per model
  * (mk/urdf.mk). Read: the build defines RTD_DYN_URDF and links the URDF reader (rtd/urdf.h);
  * --urdf names the file, --lock, --tip and --strict mean what they mean to rtd-urdf2c, warnings go
- * to stderr and a rejected file exits 3. Buffers are sized from the model at start-up; the
- * workspace (rtd_ws_t) is still sized by RTD_MAX_LINKS, so a model with more joints gets `info`
- * and, for the other modes, a message naming the limit and exit 3 (until rtd_ws_t is per model).
+ * to stderr and a rejected file exits 3. The workspace and the buffers are sized from the model
+ * at start-up (rtd_ws_init), so any model rtd_model_check accepts runs.
  */
 #include <errno.h>
 #include <math.h>
@@ -36,6 +35,7 @@
 #include <string.h>
 
 #include "rtd/dynamics.h"
+#include "rtd/joints.h"
 
 #if defined(RTD_DYN_URDF)
 #include "rtd/urdf.h"
@@ -289,19 +289,16 @@ static int run(const char *prog, const rtd_model_t *m, const mode_t_ mode, const
         return 0;
     }
     const int n = m->n;
-    if (n > RTD_MAX_LINKS) {
-        fprintf(stderr, "%s: model %s has %d moving joints; this build's workspace (rtd_ws_t) holds %d (RTD_MAX_LINKS): "
-                        "rebuild with -DRTD_MAX_LINKS=%d or more\n", prog, m->name, n, RTD_MAX_LINKS, n);
-        return 3;
-    }
     const int want = inputs * n;
-    static rtd_ws_t ws;
+    rtd_ws_t ws;
+    const size_t ws_bytes = rtd_ws_bytes(n);
+    void *const ws_mem = malloc(ws_bytes);
     double *const x = malloc(sizeof(double) * (size_t)want + 1);
     rtd_real_t *const in = malloc(sizeof(rtd_real_t) * (size_t)want + 1);
     rtd_real_t *const out = malloc(sizeof(rtd_real_t) * (size_t)(n * n));
-    if (!x || !in || !out) {
+    if (!ws_mem || !x || !in || !out || rtd_ws_init(&ws, ws_mem, ws_bytes, n) != RTD_OK) {
         fprintf(stderr, "%s: out of memory\n", prog);
-        free(x), free(in), free(out);
+        free(ws_mem), free(x), free(in), free(out);
         return 1;
     }
     char *line = NULL;
@@ -351,7 +348,7 @@ static int run(const char *prog, const rtd_model_t *m, const mode_t_ mode, const
         }
     }
     free(line);
-    free(x), free(in), free(out);
+    free(ws_mem), free(x), free(in), free(out);
     if (ferror(stdin)) {
         fprintf(stderr, "%s: error reading stdin\n", prog);
         return 1;

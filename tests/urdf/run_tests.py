@@ -523,23 +523,29 @@ def test_dyn_urdf_cli(ur5):
     report(o.returncode == 0 and [r.split()[0] for r in o.stdout.splitlines()] ==
            ["shoulder_pan_joint", "shoulder_lift_joint", "wrist_1_joint", "wrist_2_joint"],
            "rtd-dyn --urdf --lock: the locked joints are gone", o.stdout + o.stderr)
-    n = 24  # above today's RTD_MAX_LINKS (16): info works, the algorithms refuse with a clear message
+    n = 64  # no fixed size: the workspace is sized for the model
     links = ['<link name="l0"/>']
     joints = []
     for k in range(1, n + 1):
         links.append(f'<link name="l{k}"><inertial><origin xyz="0.1 0 0"/><mass value="1"/>'
                      f'<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>')
         joints.append(f'<joint name="j{k}" type="revolute"><parent link="l{k - 1}"/><child link="l{k}"/>'
-                      f'<origin xyz="0.2 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="2"/></joint>')
+                      f'<origin xyz="0.2 0 0"/><axis xyz="{("0 1 0", "0 0 1", "1 0 0")[k % 3]}"/>'
+                      '<limit lower="-1" upper="1" effort="10" velocity="2"/></joint>')
     with tempfile.TemporaryDirectory() as tmp:
         p = os.path.join(tmp, "chain.urdf")
         with open(p, "w") as f:
             f.write('<robot name="chain">' + "".join(links + joints) + "</robot>\n")
         o = run([DYN_URDF, "--urdf", p, "info"])
         report(o.returncode == 0 and len(o.stdout.splitlines()) == n, f"rtd-dyn --urdf info on a {n}-joint chain", o.stderr.strip())
-        o = run([DYN_URDF, "--urdf", p, "gravity"], " ".join(["0"] * n) + "\n")
-        report(o.returncode == 3 and "RTD_MAX_LINKS" in o.stderr and not o.stdout,
-               f"rtd-dyn --urdf gravity on a {n}-joint chain: a clear error (the workspace holds RTD_MAX_LINKS)", o.stderr.strip())
+        rng = np.random.default_rng(64)
+        q = rng.uniform(-1, 1, n)
+        o = run([DYN_URDF, "--urdf", p, "gravity"], " ".join(repr(float(v)) for v in q) + "\n")
+        pm = pin.buildModelFromUrdf(p)
+        want = pin.computeGeneralizedGravity(pm, pm.createData(), q)
+        got = np.array([float(x) for x in o.stdout.split()]) if o.returncode == 0 else np.zeros(0)
+        err = np.max(np.abs(got - want)) / np.max(np.abs(want)) if got.shape == want.shape else math.inf
+        report(err < 1e-12, f"rtd-dyn --urdf gravity on a {n}-joint chain matches Pinocchio", f"max rel err {err:.3g} {o.stderr.strip()}")
         g = run([URDF2C, p, "-o", os.path.join(tmp, "chain.c")])
         report(g.returncode == 0, f"rtd-urdf2c accepts a {n}-joint chain (no --max-links)", g.stderr.strip())
 

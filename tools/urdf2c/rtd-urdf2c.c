@@ -399,8 +399,7 @@ static void emit_header(text_t *t, const rtd_urdf_t *u, const args_t *A, const c
     put(t, "%s. Tool frame: link '%s'. Base link: '%s'.\n", A->opts.n_locks ? "" : "none", rtd_urdf_tip(u), rtd_urdf_base(u));
     put(t, " * Validate once with rtd_model_check() before use (rtd/model.h). */\n");
     put(t, "#ifndef RTD_MODEL_%s_H\n#define RTD_MODEL_%s_H\n\n#include \"rtd/model.h\"\n\n", up, up);
-    put(t, "#define RTD_MODEL_%s_N %d\n#if RTD_MAX_LINKS < %d\n", up, m->n, m->n);
-    put(t, "#error \"model %s has %d links: build with -DRTD_MAX_LINKS=%d or more\"\n#endif\n\n", ident, m->n, m->n);
+    put(t, "#define RTD_MODEL_%s_N %d /* links: size its workspace with RTD_WS_DEFINE(ws, RTD_MODEL_%s_N) */\n\n", up, m->n, up);
     put(t, "extern const rtd_model_t %s;\n\n#endif /* RTD_MODEL_%s_H */\n", sym, up);
     free(up);
 }
