@@ -11,6 +11,7 @@
  *   aba      q qd tau         qdd (n)
  *   fk       q                tool position x y z, then its rotation row by row (12)
  *   info     nothing          one line per moving joint: name type lower upper velocity effort
+ *   tip      nothing          (--urdf only) the URDF name of the link fk reports, "-" for none
  *
  * info: type is revolute, continuous or prismatic; a continuous joint's lower and upper are -inf
  * and inf; a limit the model does not know (RTD_LINK_POS_UNKNOWN, qd_max or tau_max 0) is nan.
@@ -45,7 +46,7 @@
 #include RTD_MODEL_HEADER
 #endif
 
-typedef enum { MODE_RNEA, MODE_GRAVITY, MODE_CRBA, MODE_ABA, MODE_FK, MODE_INFO } mode_t_;
+typedef enum { MODE_RNEA, MODE_GRAVITY, MODE_CRBA, MODE_ABA, MODE_FK, MODE_INFO, MODE_TIP } mode_t_;
 
 static int run(const char *prog, const rtd_model_t *m, mode_t_ mode, int inputs, unsigned flags);
 
@@ -56,12 +57,13 @@ static const struct {
 } modes[] = {
     { "rnea", MODE_RNEA, 3 }, { "gravity", MODE_GRAVITY, 1 }, { "crba", MODE_CRBA, 1 },
     { "aba", MODE_ABA, 3 },   { "fk", MODE_FK, 1 },           { "info", MODE_INFO, 0 },
+    { "tip", MODE_TIP, 0 },
 };
 
 static int usage(const char *prog, const char *why)
 {
 #if defined(RTD_DYN_URDF)
-    fprintf(stderr, "%s: %s\nusage: %s --urdf FILE [--lock J[=V],...] [--tip LINK] [--strict] [--friction] rnea|gravity|crba|aba|fk|info < states\n",
+    fprintf(stderr, "%s: %s\nusage: %s --urdf FILE [--lock J[=V],...] [--tip LINK] [--strict] [--friction] rnea|gravity|crba|aba|fk|info|tip < states\n",
             prog, why, prog);
 #else
     fprintf(stderr, "%s: %s\nusage: %s [--friction] rnea|gravity|crba|aba|fk|info < states\n", prog, why, prog);
@@ -266,7 +268,16 @@ int main(int argc, char **argv)
         return load_status;
     }
     const rtd_model_t *m = rtd_urdf_model(urdf);
+    if (modes[which].mode == MODE_TIP) {
+        const char *const tip = rtd_urdf_tip(urdf);
+        printf("%s\n", tip ? tip : "-");
+        rtd_urdf_free(urdf);
+        return 0;
+    }
 #else
+    if (modes[which].mode == MODE_TIP) {
+        return usage(prog, "mode tip needs --urdf (a linked-in table keeps no link names)");
+    }
     const rtd_model_t *m = &RTD_MODEL_SYM;
 #endif
     const int status = run(prog, m, modes[which].mode, modes[which].inputs, flags);
@@ -344,6 +355,7 @@ static int run(const char *prog, const rtd_model_t *m, const mode_t_ mode, const
             break;
         }
         case MODE_INFO:
+        case MODE_TIP:
             break;
         }
     }

@@ -728,7 +728,10 @@ static void connect_joint(ctx_t *c, robot_t *r, const int ji)
     const xnode_t *const mimic = find(j->node, "mimic");
     const int fixed = strcmp(jt, "fixed") == 0;
     if (mimic && !fixed && !is_locked(c, j->name)) {
-        fail(c, mimic, el, "mimic joints are not supported: lock it (--lock %.200s[=value]) or remove the <mimic>", j->name);
+        /* Pinocchio's default (buildModelFromUrdf, mimic=False) does the same. */
+        warn(c, RTD_E_URDF, mimic->line, el,
+             "its <mimic> is ignored: the joint moves on its own, as in Pinocchio's default model "
+             "(--lock %.200s[=value] holds it instead)", j->name);
     }
     if (named(c->opts->armature, c->opts->n_armature, j->name) && (fixed || is_locked(c, j->name))) {
         fail(c, j->node, el, "--armature names a joint that does not move (fixed or locked)");

@@ -515,7 +515,7 @@ def test_dyn_urdf_cli(ur5):
     for args, rc, what in (([], 2, "no --urdf FILE given"), (["--urdf", "/nonexistent.urdf"], 3, "cannot read"),
                            (["--urdf", ur5, "--lock", "=2"], 2, "names no joint"),
                            (["--urdf", ur5, "--tip", "nowhere"], 3, "--tip nowhere: no link of this name"),
-                           (["--urdf", os.path.join(HERE, "reject_mimic.urdf")], 3, "mimic joints are not supported")):
+                           (["--urdf", os.path.join(HERE, "reject_floating.urdf")], 3, "floating joints are not supported")):
         o = run([DYN_URDF, *args, "info"])
         report(o.returncode == rc and what in o.stderr and not o.stdout, f"rtd-dyn --urdf error: {what}",
                f"exit {o.returncode}: {o.stderr.strip()[:300]}")

@@ -1,6 +1,7 @@
 <?xml version="1.0"?>
-<!-- a moving mimic joint that is not locked (a fixed one is just fixed: feature_fixed_mimic.urdf) -->
-<!-- rtd-test: line=26 element="joint 'j2'" reason="mimic joints are not supported" -->
+<!-- a moving mimic joint that is not locked: it moves on its own, as in Pinocchio's default model, with a
+     warning (a fixed one is just fixed: feature_fixed_mimic.urdf; a locked one is held) -->
+<!-- rtd-test: tip=l2 joints=j1,j2 warn="joint 'j2': its <mimic> is ignored: the joint moves on its own" strict="its <mimic> is ignored" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">
