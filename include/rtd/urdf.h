@@ -11,6 +11,7 @@
  * body by Steiner's theorem; links fixed to the root form the fixed base. A fixed-joint chain out
  * to the tip link becomes the tool frame. Gravity is (0, 0, -9.81). A `fixed` joint is fixed
  * whatever else it carries (<mimic> included); a locked fixed joint is simply fixed. A moving
+ * joint with <mimic> moves on its own (a warning; Pinocchio's default model does the same). A moving
  * joint without usable limits (velocity or effort missing or 0, lower = upper, a continuous joint
  * without <limit>) is kept with those limits unknown (RTD_LINK_POS_UNKNOWN, qd_max or tau_max 0),
  * each with a warning: dynamics need none. A revolute or prismatic joint without any <limit> is
