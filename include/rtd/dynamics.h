@@ -27,7 +27,14 @@
 
 /* A wrench that link i exerts on its environment (the lecture's f_N, n_N: a payload's weight, a
  * contact), in link i's coordinates, moment about link i's origin. The joint torques needed to
- * hold it are J^T (f, n) added to the free-space torques. */
+ * hold it are J^T (f, n) added to the free-space torques.
+ * Against Pinocchio: its rnea(model, data, q, v, a, fext) takes fext[j], the force the
+ * environment exerts ON body j, in joint j's local frame. So the sign is the opposite, rtd's
+ * (f, n) = -fext, and the frame differs by a constant rotation: rtd's link frame is Pinocchio's
+ * joint frame turned so that z is the joint axis (rtd/model.h, "Frames"; the same frame where
+ * the URDF axis is already z). Both take the moment about the joint origin. rtdyn keeps the
+ * lecture's convention (f_N, n_N: what the end effector applies to its environment, e.g. the
+ * push of a tool against a workpiece). */
 typedef struct {
     rtd_vec3_t f; /* N */
     rtd_vec3_t n; /* N m */
