@@ -10,11 +10,18 @@
 #
 # The host part (configuration, loop, MIT transport) is a library that the unit tests
 # tests/test_ctl_config.c and tests/test_ctl_loop.c link as well.
+#
+# A user's robot needs no make variable: `urdf = FILE` in the configuration is read at start-up by
+# the URDF loader (rtd/urdf.h, its library from mk/urdf.mk), which every program reading the
+# configuration links (CTL_URDF_LIB, CTL_URDF_LDLIBS). The compiled-in tables (BENCH_MODELS)
+# stay for `model = NAME`.
 
 CTL_HOST_SRC := src/app/ctl_config.c src/linux/loop.c src/linux/mit_transport.c src/linux/lockstep.c
 CTL_HOST_OBJ := $(CTL_HOST_SRC:%.c=$(B)/obj/%.o)
 CTL_HOST_LIB := $(B)/librtd-ctl.a
 CTL_BIN := $(B)/rtd-ctl
+CTL_URDF_LIB = $(URDF_LIB)
+CTL_URDF_LDLIBS = -lexpat
 
 $(CTL_HOST_OBJ): $(B)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
@@ -54,11 +61,14 @@ $(B)/ctl/models.o: $(B)/ctl/models.c $$(foreach m,$$(BENCH_MODELS),$$(call ctl_m
 # rtd-ctl-fi: the same program with --inject (faults that no input can cause, rows 11 and 21),
 # for the closed-loop tests only; it is built, never installed or used by make demo.
 CTL_FI_BIN := $(B)/rtd-ctl-fi
+# Built by every plain `make`, with the simulators: they link one table of models (models.o),
+# so no earlier build leaves them disagreeing.
+ALL_TARGETS += $(CTL_BIN) $(CTL_FI_BIN)
 # rtd-ctl also speaks LCM (mk/lcm.mk: monitor, commands, the LCM joint transport).
-$(CTL_BIN) $(CTL_FI_BIN): src/app/rtd-ctl.c $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(B)/librtd-lcm.a $(CAN_LIB) $(LIB)
+$(CTL_BIN) $(CTL_FI_BIN): src/app/rtd-ctl.c $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $$(CTL_URDF_LIB) $(B)/librtd-lcm.a $(CAN_LIB) $(LIB)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(APP_CFLAGS) $(if $(filter $(CTL_FI_BIN),$@),-DRTD_CTL_FAULT_INJECTION) -Isrc/app -Ibuild/lcm/c $< $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) \
-	    $(B)/librtd-lcm.a $(CAN_LIB) $(LIB) -o $@ -llcm -pthread $(LDLIBS)
+	    $(CTL_URDF_LIB) $(B)/librtd-lcm.a $(CAN_LIB) $(LIB) -o $@ -llcm -pthread $(CTL_URDF_LDLIBS) $(LDLIBS)
 
 .PHONY: rtd-ctl
 rtd-ctl: $(CTL_BIN)
@@ -67,7 +77,16 @@ rtd-ctl: $(CTL_BIN)
 # tests/test_sim_ctl.c: the step in closed loop with the simulator (sim/, linked by mk/sim.mk)
 # through the MIT codec on both sides.
 $(B)/tests/test_ctl_config $(B)/tests/test_ctl_loop $(B)/tests/test_sim_ctl $(B)/tests/test_lockstep: $(CTL_HOST_LIB) $(CAN_LIB)
+$(B)/tests/test_ctl_config: $(CTL_HOST_LIB) $$(CTL_URDF_LIB)
+$(B)/tests/test_ctl_config: LDLIBS += $(CTL_URDF_LDLIBS)
 $(B)/obj/tests/test_ctl_config.o $(B)/obj/tests/test_ctl_loop.o: TEST_CFLAGS += -Isrc/app
+
+# build/robots: example-robot-data's robots folder (the venv of mk/urdf.mk), so that a
+# configuration names a URDF of it by a path that needs no Python version (configs/panda-*.conf).
+ALL_TARGETS += build/robots
+build/robots: | $$(URDF_VENV_OK)
+	@echo '  LN      $@ -> $(ERD_ROBOTS)'
+	$(Q)ln -sfn $(patsubst build/%,%,$(ERD_ROBOTS)) $@
 
 # ---------------------------------------------------------------- coverage
 COV_DIR := build/coverage

@@ -67,11 +67,11 @@ $(B)/obj/sim/lcm/%.o: sim/lcm/%.c $(LCM_GEN)/c/.ok
 	@echo '  CC      $<'
 	$(Q)$(CC) $(LCM_CFLAGS) -MMD -MP -c $< -o $@
 
-# (--config reads the controller's file with rtd-sim's reader: every model rtd-ctl links.)
+# (--config reads the controller's file with rtd-sim's reader: every model rtd-ctl links, or a URDF.)
 $(SIM_LCM): $(B)/obj/sim/lcm/rtd-sim-lcm.o $(SIM_LCM_OBJ) $(B)/obj/sim/sim_config.o $(LCM_LIB) $(B)/libsim.a \
-            $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $$(CTL_HOST_LIB) $$(CAN_LIB) $(LIB)
+            $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $$(CTL_HOST_LIB) $$(CTL_URDF_LIB) $$(CAN_LIB) $(LIB)
 	@echo '  LD      $@'
-	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ $(LCM_LDLIBS) $(LDLIBS)
+	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ $(LCM_LDLIBS) $(CTL_URDF_LDLIBS) $(LDLIBS)
 
 -include $(B)/obj/sim/lcm/rtd-sim-lcm.d $(SIM_LCM_OBJ:.o=.d)
 

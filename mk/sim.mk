@@ -25,9 +25,9 @@ SIM_BIN := $(B)/rtd-sim
 ALL_TARGETS += $(SIM_BIN)
 $(B)/obj/sim/main.o $(B)/obj/sim/sim_config.o: APP_CFLAGS += -Isrc/app
 .SECONDEXPANSION:
-$(SIM_BIN): $(B)/obj/sim/main.o $(B)/obj/sim/sim_config.o $(SIM_LIB) $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $$(CTL_HOST_LIB) $$(CAN_LIB) $(LIB)
+$(SIM_BIN): $(B)/obj/sim/main.o $(B)/obj/sim/sim_config.o $(SIM_LIB) $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $$(CTL_HOST_LIB) $$(CTL_URDF_LIB) $$(CAN_LIB) $(LIB)
 	@echo '  LD      $@'
-	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ $(LDLIBS)
+	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ $(CTL_URDF_LDLIBS) $(LDLIBS)
 
 .PHONY: rtd-sim
 rtd-sim: $(SIM_BIN)

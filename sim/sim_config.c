@@ -1,7 +1,9 @@
 /* rtd-sim reads the controller's configuration through the controller's own parser: one file,
- * one meaning, on both ends of the bus. */
+ * one meaning, on both ends of the bus. The model (a URDF's too) lives in `ctl` until exit. */
+#define _GNU_SOURCE /* program_invocation_short_name */
 #include "sim_config.h"
 
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -22,5 +24,12 @@ int rtd_sim_config_load(const char *path, rtd_sim_config_t *cfg, char *err, size
         snprintf(cfg->ifname[b], sizeof cfg->ifname[b], "%s", ctl.bus[b]);
     }
     cfg->period = 1.0 / ctl.rate_hz;
+    for (int j = 0; j < ctl.model->n; j++) cfg->q0[j] = ctl.home[j];
+    for (int k = 0; k < ctl.n_warning && k < RTD_CTL_MAX_WARN; k++) {
+        fprintf(stderr, "%s: warning: %s\n", program_invocation_short_name, ctl.warning[k]);
+    }
+    if (ctl.n_warning > RTD_CTL_MAX_WARN) {
+        fprintf(stderr, "%s: warning: and %d more\n", program_invocation_short_name, ctl.n_warning - RTD_CTL_MAX_WARN);
+    }
     return 0;
 }

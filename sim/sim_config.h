@@ -16,11 +16,12 @@ typedef struct {
     rtd_mit_joint_t joints[RTD_MAX_LINKS];
     int n_bus;
     char ifname[RTD_CAN_MAX_BUSES][RTD_CAN_IFNAME_MAX];
-    double q0[RTD_MAX_LINKS];
+    double q0[RTD_MAX_LINKS];  /* the configuration's home pose (each joint's home key) */
     double period; /* s */
 } rtd_sim_config_t;
 
-/* Read the configuration; 0, or -1 with a message naming file, line and key in err. */
+/* Read the configuration; 0, or -1 with a message naming file, line and key in err. Its
+ * warnings (a URDF's) go to stderr. */
 int rtd_sim_config_load(const char *path, rtd_sim_config_t *cfg, char *err, size_t errlen);
 
 #endif

@@ -5,12 +5,18 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "ctl_config.h"
 #include "rtd/models.h"
 #include "rtd_test.h"
 
-static const rtd_ctl_model_entry_t MODELS[] = { { "arm5", &rtd_model_arm5 }, { "lecture_2link", &rtd_model_lecture_2link } };
+/* arm5 with the shoulder's limits unknown (a source that gave none), as a compiled-in table */
+static rtd_link_t UNK_LINKS[5];
+static rtd_model_t UNK_MODEL;
+static const rtd_ctl_model_entry_t MODELS[] = { { "arm5", &rtd_model_arm5 }, { "lecture_2link", &rtd_model_lecture_2link },
+                                                { "arm5_unknown", &UNK_MODEL } };
+#define N_MODELS 3
 static rtd_ctl_config_t CFG;
 static char ERR[600];
 
@@ -67,9 +73,12 @@ static const char *variant(int line, const char *repl, const char *extra)
     return TEXT;
 }
 
+/* PATH: where the text claims to come from (a URDF is found relative to its folder). */
+static const char *PATH = "t.conf";
 static int parse(const char *text)
 {
-    return rtd_ctl_config_parse("t.conf", text, MODELS, 2, &CFG, ERR, sizeof ERR);
+    rtd_ctl_config_free(&CFG);
+    return rtd_ctl_config_parse(PATH, text, MODELS, N_MODELS, &CFG, ERR, sizeof ERR);
 }
 
 /* The parse fails and the message starts with `prefix` and contains `part`. */
@@ -235,21 +244,192 @@ static void test_ctl_config_bus_load_and_files(void **state)
     for (char *p = strstr(text, "vcan1"); p; p = strstr(p, "vcan1")) p[4] = '0';
     expect(text, "t.conf: key 'bus': bus vcan0 would carry", "bus_load_max 90 %");
     /* files */
-    assert_int_equal(rtd_ctl_config_load("/nonexistent/x.conf", MODELS, 2, &CFG, ERR, sizeof ERR), -1);
+    assert_int_equal(rtd_ctl_config_load("/nonexistent/x.conf", MODELS, N_MODELS, &CFG, ERR, sizeof ERR), -1);
     assert_true(strstr(ERR, "/nonexistent/x.conf: cannot open") == ERR);
     const char *path = "build/test-ctl-config.conf";
     FILE *f = fopen(path, "w");
     assert_non_null(f);
     fputs(variant(0, NULL, NULL), f);
     fclose(f);
-    if (rtd_ctl_config_load(path, MODELS, 2, &CFG, ERR, sizeof ERR) != 0) fail_msg("%s", ERR);
+    if (rtd_ctl_config_load(path, MODELS, N_MODELS, &CFG, ERR, sizeof ERR) != 0) fail_msg("%s", ERR);
     f = fopen(path, "w");
     fputs("model = arm5\n", f);
     fputc(0, f);
     fclose(f);
-    assert_int_equal(rtd_ctl_config_load(path, MODELS, 2, &CFG, ERR, sizeof ERR), -1);
+    assert_int_equal(rtd_ctl_config_load(path, MODELS, N_MODELS, &CFG, ERR, sizeof ERR), -1);
     assert_non_null(strstr(ERR, "NUL byte"));
     remove(path);
+}
+
+/* ---------------------------------------------------------------- the robot from a URDF */
+
+/* tests/data/ctl_arm3.urdf: j1, j2, j3 and a finger to lock; line numbers matter below. */
+static const char *const ARM3[] = {
+    "urdf = ctl_arm3.urdf",          /* 1: relative to tests/data/, the file's folder */
+    "lock = finger",                 /* 2 */
+    "tip = tool",                    /* 3 */
+    "rate_hz = 500",                 /* 4 */
+    "[joint j1]",                    /* 5 */
+    "bus = vcan0",                   /* 6 */
+    "can_id = 1",                    /* 7 */
+    "drive = AK10_9",                /* 8 */
+    "[joint j2]",                    /* 9 */
+    "bus = vcan0",                   /* 10 */
+    "can_id = 2",                    /* 11 */
+    "drive = AK10_9",                /* 12 */
+    "home = 0.5",                    /* 13 */
+    "[joint j3]",                    /* 14 */
+    "bus = vcan1",                   /* 15 */
+    "can_id = 3",                    /* 16 */
+    "home = -1",                     /* 17 */
+    NULL,
+};
+
+static const char *arm3(int line, const char *repl, const char *extra)
+{
+    TEXT[0] = 0;
+    for (int k = 0; ARM3[k]; k++) {
+        const char *l = k + 1 == line ? (repl ? repl : "") : ARM3[k];
+        strcat(TEXT, l);
+        strcat(TEXT, "\n");
+    }
+    if (extra) strcat(TEXT, extra);
+    return TEXT;
+}
+
+static void test_ctl_config_urdf_is_loaded_with_lock_tip_and_home(void **state)
+{
+    (void)state;
+    PATH = "tests/data/t.conf";
+    if (parse(arm3(0, NULL, NULL)) != 0) fail_msg("%s", ERR);
+    assert_non_null(CFG.urdf);
+    assert_ptr_equal(CFG.model, rtd_urdf_model(CFG.urdf));
+    assert_string_equal(CFG.urdf_path, "tests/data/ctl_arm3.urdf");
+    assert_int_equal(CFG.model->n, 3); /* the finger is locked */
+    assert_string_equal(CFG.model->links[0].name, "j1");
+    assert_string_equal(CFG.model->links[2].name, "j3");
+    assert_string_equal(rtd_urdf_tip(CFG.urdf), "tool");
+    assert_true(CFG.model->tool_link == 2);
+    assert_near(CFG.home[0], 0, 0);
+    assert_near(CFG.home[1], 0.5, 1e-12);
+    assert_near(CFG.home[2], -1, 1e-12);
+    /* the limits are the URDF's */
+    assert_near(rtd_to_double(CFG.params.joint[2].lim.q_min), -2.5, 1e-6);
+    assert_near(rtd_to_double(CFG.params.joint[2].lim.qd_max), 4, 1e-6);
+    assert_near(rtd_to_double(CFG.params.joint[1].lim.tau_max), 30, 1e-4);
+    assert_int_equal(CFG.joints[2].bus, 1);
+    /* an absolute path is taken as it is */
+    char cwd[800], line[900];
+    assert_non_null(getcwd(cwd, sizeof cwd));
+    snprintf(line, sizeof line, "urdf = %s/tests/data/ctl_arm3.urdf", cwd);
+    PATH = "/elsewhere/t.conf";
+    if (parse(arm3(1, line, NULL)) != 0) fail_msg("%s", ERR);
+    assert_string_equal(CFG.urdf_path, line + 7);
+    rtd_ctl_config_free(&CFG);
+    assert_null(CFG.urdf);
+    PATH = "t.conf";
+}
+
+static void test_ctl_config_urdf_errors_name_the_key(void **state)
+{
+    (void)state;
+    PATH = "tests/data/t.conf";
+    /* exactly one of model and urdf */
+    expect(arm3(4, "model = arm5", NULL), "tests/data/t.conf:4: key 'model': the robot is named twice", "give one of them");
+    expect(arm3(1, "", NULL), "tests/data/t.conf: key 'model': missing", "'urdf = FILE' or 'model = NAME'");
+    expect(variant(2, "lock = base_yaw", NULL), "tests/data/t.conf:2: key 'lock': applies to 'urdf = FILE' only", NULL);
+    expect(variant(2, "tip = tool", NULL), "tests/data/t.conf:2: key 'tip': applies to 'urdf = FILE' only", NULL);
+    expect(arm3(1, "urdf =", NULL), "tests/data/t.conf:1: key 'urdf': no value", NULL);
+    /* the loader's error after the key that asked for it */
+    expect(arm3(1, "urdf = nosuch.urdf", NULL), "tests/data/t.conf:1: key 'urdf': ", "tests/data/nosuch.urdf");
+    expect(arm3(2, "lock = nosuch", NULL), "tests/data/t.conf:2: key 'lock': ", "nosuch");
+    expect(arm3(2, "lock = finger=x", NULL), "tests/data/t.conf:2: key 'lock': ", NULL);
+    expect(arm3(3, "tip = nolink", NULL), "tests/data/t.conf:3: key 'tip': ", "nolink");
+    /* joints by their URDF names */
+    expect(arm3(9, "[joint elbow]", NULL), "tests/data/t.conf:9: section [joint elbow]: URDF tests/data/ctl_arm3.urdf has no "
+           "joint 'elbow'", "(its joints: j1, j2, j3)");
+    expect(arm3(0, NULL, "[joint finger]\nbus = vcan1\ncan_id = 4\n"), "tests/data/t.conf:18: section [joint finger]: the "
+           "joint is locked", NULL);
+    expect(arm3(2, "", NULL), "tests/data/t.conf: no section [joint finger]", NULL); /* not locked: it moves */
+    /* home inside the position limits */
+    expect(arm3(17, "", NULL), "tests/data/t.conf:14: key 'home': the default home pose 0 is outside the position limits "
+           "[-2.5, -0.5] of joint j3", "add 'home = V' to [joint j3]");
+    expect(arm3(13, "home = 1.6", NULL), "tests/data/t.conf:13: key 'home': 1.6 is outside the position limits [-1.5, 1.5]", NULL);
+    expect(arm3(13, "home = x", NULL), "tests/data/t.conf:13: key 'home': not a finite number", NULL);
+    /* the configuration's own limits bound home too */
+    expect(arm3(13, "home = 1.2\nq_max = 1", NULL), "tests/data/t.conf:13: key 'home': 1.2 is outside the position limits "
+           "[-1.5, 1]", NULL);
+    PATH = "t.conf";
+}
+
+/* The lines of `base` with line l1 replaced by r1 and line l2 by r2 (0: none). */
+static const char *edit2(const char *const *base, int l1, const char *r1, int l2, const char *r2)
+{
+    TEXT[0] = 0;
+    for (int k = 0; base[k]; k++) {
+        strcat(TEXT, k + 1 == l1 ? r1 : k + 1 == l2 ? r2 : base[k]);
+        strcat(TEXT, "\n");
+    }
+    return TEXT;
+}
+
+/* A model without a limit (velocity, effort, position): refused until the file gives it. */
+static void test_ctl_config_unknown_limits_are_refused_until_given(void **state)
+{
+    (void)state;
+    PATH = "t.conf";
+    UNK_MODEL = rtd_model_arm5;
+    UNK_MODEL.name = "arm5_unknown";
+    memcpy(UNK_LINKS, rtd_model_arm5.links, sizeof UNK_LINKS);
+    UNK_MODEL.links = UNK_LINKS;
+    UNK_LINKS[1].flags |= RTD_LINK_POS_UNKNOWN;
+    UNK_LINKS[1].q_min = UNK_LINKS[1].q_max = UNK_LINKS[1].q_soft_min = UNK_LINKS[1].q_soft_max = rtd_from_double(0);
+    UNK_LINKS[1].qd_max = rtd_from_double(0);
+    UNK_LINKS[1].tau_max = rtd_from_double(0);
+    assert_int_equal(rtd_model_check(&UNK_MODEL, NULL), RTD_OK);
+    /* line 13 is the shoulder's section, line 17 its last key */
+    static const char *const M = "model = arm5_unknown";
+    expect(edit2(GOOD, 1, M, 0, NULL), "t.conf:13: key 'q_min': model 'arm5_unknown' gives joint shoulder no position "
+           "limits", "add q_min and q_max (rad or m) to [joint shoulder]");
+    expect(edit2(GOOD, 1, M, 17, "sign = -1\nq_min = -1"), "t.conf:13: key 'q_max': model 'arm5_unknown'", NULL);
+    expect(edit2(GOOD, 1, M, 17, "sign = -1\nq_min = -1\nq_max = 1.2"), "t.conf:13: key 'qd_max': model 'arm5_unknown' "
+           "gives joint shoulder no velocity limit", "add qd_max (rad/s or m/s) to [joint shoulder]");
+    expect(edit2(GOOD, 1, M, 17, "sign = -1\nq_min = -1\nq_max = 1.2\nqd_max = 3"), "t.conf:13: key 'tau_max': model "
+           "'arm5_unknown' gives joint shoulder no effort limit", "add tau_max (N m or N, at most the drive's t_max 144)");
+    if (parse(edit2(GOOD, 1, M, 17, "sign = -1\nq_min = -1\nq_max = 1.2\nqd_max = 3\ntau_max = 100")) != 0) fail_msg("%s", ERR);
+    const rtd_ctl_joint_t *J = &CFG.params.joint[1];
+    assert_near(rtd_to_double(J->lim.q_min), -1, 1e-6);
+    assert_near(rtd_to_double(J->lim.q_max), 1.2, 1e-6);
+    assert_near(rtd_to_double(J->q_soft_min), -1, 1e-6);
+    assert_near(rtd_to_double(J->q_soft_max), 1.2, 1e-6);
+    assert_near(rtd_to_double(J->lim.qd_max), 3, 1e-6);
+    assert_near(rtd_to_double(J->traj_qd_max), 1.5, 1e-6); /* qd_max/2 of the limit in force */
+    assert_near(rtd_to_double(J->lim.tau_max), 100, 1e-4);
+    assert_true(rtd_to_double(J->plaus_q_max) > 1.2);
+    rtd_ctl_t *c = (rtd_ctl_t *)calloc(1, sizeof *c);
+    assert_int_equal(rtd_ctl_init(c, CFG.model, &CFG.params), RTD_OK);
+    free(c);
+}
+
+/* The same from a URDF whose joint j2 has no <limit>: the loader keeps it, its limits unknown. */
+static void test_ctl_config_urdf_without_limits_needs_them_in_the_file(void **state)
+{
+    (void)state;
+    PATH = "tests/data/t.conf";
+    static const char *const U = "urdf = ctl_arm3_nolimit.urdf";
+    expect(edit2(ARM3, 1, U, 0, NULL), "tests/data/t.conf:9: key 'q_min': URDF tests/data/ctl_arm3_nolimit.urdf gives "
+           "joint j2 no position limits", "add q_min and q_max");
+    expect(edit2(ARM3, 1, U, 13, "home = 0.5\nq_min = -1\nq_max = 1"), "tests/data/t.conf:9: key 'qd_max':", "add qd_max");
+    expect(edit2(ARM3, 1, U, 13, "home = 0.5\nq_min = -1\nq_max = 1\nqd_max = 2"), "tests/data/t.conf:9: key 'tau_max':",
+           "add tau_max");
+    if (parse(edit2(ARM3, 1, U, 13, "home = 0.5\nq_min = -1\nq_max = 1\nqd_max = 2\ntau_max = 25")) != 0) fail_msg("%s", ERR);
+    assert_true(CFG.model->links[1].flags & RTD_LINK_POS_UNKNOWN);
+    assert_near(rtd_to_double(CFG.params.joint[1].lim.q_max), 1, 1e-6);
+    assert_near(rtd_to_double(CFG.params.joint[1].lim.qd_max), 2, 1e-6);
+    assert_near(rtd_to_double(CFG.params.joint[1].lim.tau_max), 25, 1e-4);
+    assert_near(CFG.home[1], 0.5, 1e-12);
+    rtd_ctl_config_free(&CFG);
+    PATH = "t.conf";
 }
 
 int main(void)
@@ -262,6 +442,10 @@ int main(void)
         cmocka_unit_test(test_ctl_config_model_and_joints),
         cmocka_unit_test(test_ctl_config_waypoints),
         cmocka_unit_test(test_ctl_config_bus_load_and_files),
+        cmocka_unit_test(test_ctl_config_urdf_is_loaded_with_lock_tip_and_home),
+        cmocka_unit_test(test_ctl_config_urdf_errors_name_the_key),
+        cmocka_unit_test(test_ctl_config_unknown_limits_are_refused_until_given),
+        cmocka_unit_test(test_ctl_config_urdf_without_limits_needs_them_in_the_file),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

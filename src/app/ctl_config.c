@@ -18,7 +18,10 @@ typedef struct {
 
 /* Every key: the single description of the format, printed by --help-config. */
 static const keydef_t KEYS[] = {
-    { S_TOP, "model", "", "(required)", "the robot: one of the models linked into rtd-ctl (see --help)" },
+    { S_TOP, "model", "", "(model or urdf)", "the robot: one of the tables compiled into the program (rtd-ctl --help lists them)" },
+    { S_TOP, "urdf", "", "(model or urdf)", "the robot: a URDF file read at start-up, relative to this file's folder unless absolute; [joint NAME] sections name its joints" },
+    { S_TOP, "lock", "", "none", "urdf: joints held fixed, J[=V],... (V rad or m, default 0), e.g. a gripper's fingers" },
+    { S_TOP, "tip", "", "last link", "urdf: the link that carries the tool frame" },
     { S_TOP, "rate_hz", "Hz", "1000", "control rate; the period is 1/rate" },
     { S_TOP, "controller", "", "computed_torque", "gravity (g - kd qd) | pd (g + kp e + kd de) | computed_torque | mit (kp, kd on the drive, t_ff = ID of the desired state)" },
     { S_TOP, "friction", "", "no", "yes: include the model's friction in computed_torque and mit" },
@@ -66,6 +69,7 @@ static const keydef_t KEYS[] = {
     { S_JOINT, "derate_min", "", "0.3", "fraction of tau_max left at temp_max" },
     { S_JOINT, "traj_vel", "rad/s (m/s)", "qd_max/2", "trajectory speed limit" },
     { S_JOINT, "traj_acc", "rad/s^2", "2 qd_max", "trajectory acceleration limit" },
+    { S_JOINT, "home", "rad (m)", "0", "home pose: rtd-sim and rtd-sim-lcm start the arm there (--q0 overrides); inside q_min..q_max" },
     { S_TRAJ, "waypoint", "rad (m)", "", "one waypoint, a value per joint in the model's order; repeat for more (up to 16)" },
 };
 #define N_KEYS ((int)(sizeof KEYS / sizeof KEYS[0]))
@@ -105,6 +109,11 @@ typedef struct {
     entry_t *e;
     int n;
     int joint_line[RTD_MAX_LINKS]; /* the line of each joint's section header, 0 if none */
+    rtd_ctl_config_t *cfg;
+    int urdf_line;                /* the line of `urdf = `, 0 for a compiled-in model */
+    char lock_buf[MAX_VAL];       /* `lock = `'s value, which locks[].joint point into */
+    rtd_urdf_joint_value_t locks[RTD_CTL_MAX_LOCKS];
+    int n_locks;
 } parse_t;
 
 static int fail(parse_t *P, const int line, const char *key, const char *fmt, ...)
@@ -173,47 +182,134 @@ static long next_line(const char **s, char *buf, const size_t cap)
     return (long)len;
 }
 
-/* Find `model = NAME` first (joint sections need the model to name their joints). */
-static int find_model(parse_t *P, const char *text, const rtd_ctl_model_entry_t *models, const int n_models,
-                      const rtd_model_t **out)
+/* The value of top-level `key` (the first one: a repeat is an error of read_lines) into val;
+ * its line, or 0. */
+static int scan_top(const char *text, const char *key, char *val, const size_t cap)
 {
-    int line = 0, in_top = 1, found_line = 0;
-    char name[128] = "";
+    const size_t kl = strlen(key);
+    int line = 0;
     const char *s = text;
     while (*s) {
         line++;
         char buf[MAX_VAL + 128];
-        if (next_line(&s, buf, sizeof buf) >= 0) {
-            char *hash = strchr(buf, '#');
-            if (hash) *hash = 0;
-            char *t = trim(buf);
-            if (*t == '[') {
-                in_top = 0;
-            } else if (in_top && strncmp(t, "model", 5) == 0) {
-                char *eq = strchr(t, '=');
-                if (eq && trim(t + 0)[5] != 0 && (isspace((unsigned char)t[5]) || t[5] == '=')) {
-                    snprintf(name, sizeof name, "%s", trim(eq + 1));
-                    found_line = line;
-                }
-            }
+        if (next_line(&s, buf, sizeof buf) < 0) continue;
+        char *hash = strchr(buf, '#');
+        if (hash) *hash = 0;
+        char *t = trim(buf);
+        if (*t == '[') return 0;
+        char *eq = strchr(t, '=');
+        if (eq && strncmp(t, key, kl) == 0 && (isspace((unsigned char)t[kl]) || t[kl] == '=')) {
+            snprintf(val, cap, "%s", trim(eq + 1));
+            return line;
         }
     }
-    if (!found_line) {
-        return fail(P, 0, "model", "missing: name the robot at the top of the file, e.g. 'model = %s'",
-                    n_models ? models[0].name : "arm5");
+    return 0;
+}
+
+static void on_urdf_warning(void *ctx, const char *msg)
+{
+    parse_t *P = ctx;
+    rtd_ctl_config_t *c = P->cfg;
+    if (c->n_warning < RTD_CTL_MAX_WARN) {
+        snprintf(c->warning[c->n_warning], sizeof c->warning[0], "%s:%d: key 'urdf': %s", P->path, P->urdf_line, msg);
     }
-    for (int k = 0; k < n_models; k++) {
-        if (strcmp(models[k].name, name) == 0) {
-            *out = models[k].model;
-            return 0;
+    c->n_warning++;
+}
+
+/* `urdf = FILE` (with `lock`, `tip`): load and check it. */
+static int load_urdf(parse_t *P, const char *file, const int lock_line, const int tip_line, const char *tip)
+{
+    rtd_ctl_config_t *c = P->cfg;
+    const char *slash = strrchr(P->path, '/');
+    const int dir_len = file[0] == '/' || !slash ? 0 : (int)(slash - P->path) + 1;
+    if (snprintf(c->urdf_path, sizeof c->urdf_path, "%.*s%s", dir_len, P->path, file) >= (int)sizeof c->urdf_path) {
+        return fail(P, P->urdf_line, "urdf", "path longer than %zu characters", sizeof c->urdf_path - 1);
+    }
+    if (lock_line) {
+        char lerr[300];
+        P->n_locks = rtd_urdf_parse_values(P->lock_buf, P->locks, RTD_CTL_MAX_LOCKS, 0, lerr, sizeof lerr);
+        if (P->n_locks < 0) {
+            P->n_locks = 0;
+            return fail(P, lock_line, "lock", "%s (the form is J[=V],...)", lerr);
         }
     }
+    const rtd_urdf_opts_t o = { .tip = tip_line ? tip : NULL, .locks = P->locks, .n_locks = (size_t)P->n_locks,
+                                .warn = on_urdf_warning, .warn_ctx = P };
+    char uerr[400] = "";
+    const rtd_err_t e = rtd_urdf_load(c->urdf_path, &o, &c->urdf, uerr, sizeof uerr);
+    if (e != RTD_OK) {
+        c->urdf = NULL;
+        /* the loader names what is wrong and where in the URDF; this names the key that asked */
+        int line = P->urdf_line;
+        const char *key = "urdf";
+        if (tip_line && strstr(uerr, tip)) line = tip_line, key = "tip";
+        for (int k = 0; k < P->n_locks && line == P->urdf_line; k++) {
+            if (strstr(uerr, P->locks[k].joint)) line = lock_line, key = "lock";
+        }
+        return fail(P, line, key, "%s (%s)", uerr[0] ? uerr : c->urdf_path, rtd_err_str(e));
+    }
+    c->model = rtd_urdf_model(c->urdf);
+    return 0;
+}
+
+/* The robot first (joint sections need it to name their joints): `model = NAME`, a compiled-in
+ * table, or `urdf = FILE`, loaded now. */
+static int find_robot(parse_t *P, const char *text, const rtd_ctl_model_entry_t *models, const int n_models)
+{
+    rtd_ctl_config_t *c = P->cfg;
+    char name[MAX_VAL], file[MAX_VAL], tip[MAX_VAL];
+    char *const lock = P->lock_buf;
+    const int model_line = scan_top(text, "model", name, sizeof name);
+    const int urdf_line = scan_top(text, "urdf", file, sizeof file);
+    const int lock_line = scan_top(text, "lock", lock, sizeof P->lock_buf);
+    const int tip_line = scan_top(text, "tip", tip, sizeof tip);
     char list[512] = "";
     for (int k = 0; k < n_models; k++) {
         const size_t used = strlen(list);
         snprintf(list + used, sizeof list - used, "%s%s", k ? ", " : "", models[k].name);
     }
-    return fail(P, found_line, "model", "unknown model '%s' (linked into this program: %s)", name, list);
+    if (model_line && urdf_line) {
+        return fail(P, model_line > urdf_line ? model_line : urdf_line, model_line > urdf_line ? "model" : "urdf",
+                    "the robot is named twice, 'model = %s' (line %d) and 'urdf = %s' (line %d): give one of them", name,
+                    model_line, file, urdf_line);
+    }
+    if (!model_line && !urdf_line) {
+        return fail(P, 0, "model", "missing: name the robot at the top of the file, 'urdf = FILE' or 'model = NAME' (a "
+                    "compiled-in table; linked into this program: %s)", list[0] ? list : "none");
+    }
+    static const char *const what[] = { "model", "urdf", "lock", "tip" };
+    const int lines[] = { model_line, urdf_line, lock_line, tip_line };
+    const char *const vals[] = { name, file, lock, tip };
+    for (int k = 0; k < 4; k++) {
+        if (lines[k] && !vals[k][0]) return fail(P, lines[k], what[k], "no value");
+    }
+    if (model_line && (lock_line || tip_line)) {
+        return fail(P, lock_line ? lock_line : tip_line, lock_line ? "lock" : "tip",
+                    "applies to 'urdf = FILE' only: model '%s' is a compiled-in table", name);
+    }
+    if (urdf_line) {
+        P->urdf_line = urdf_line;
+        if (load_urdf(P, file, lock_line, tip_line, tip)) return -1;
+    } else {
+        for (int k = 0; k < n_models && !c->model; k++) {
+            if (strcmp(models[k].name, name) == 0) c->model = models[k].model;
+        }
+        if (!c->model) return fail(P, model_line, "model", "unknown model '%s' (linked into this program: %s)", name, list);
+    }
+    const int cap = (int)(sizeof c->joints / sizeof c->joints[0]);
+    if (c->model->n > cap) {
+        return fail(P, urdf_line ? urdf_line : model_line, urdf_line ? "urdf" : "model",
+                    "%d moving joints: this build drives at most %d (lock the others)", c->model->n, cap);
+    }
+    return 0;
+}
+
+static const char *robot_name(const parse_t *P)
+{
+    static char buf[1100];
+    if (P->cfg->urdf) snprintf(buf, sizeof buf, "URDF %s", P->cfg->urdf_path);
+    else snprintf(buf, sizeof buf, "model '%s'", P->cfg->model->name);
+    return buf;
 }
 
 static int read_lines(parse_t *P, const char *text, const rtd_model_t *m)
@@ -256,8 +352,14 @@ static int read_lines(parse_t *P, const char *text, const rtd_model_t *m)
                 if (joint < 0) {
                     char list[512];
                     joint_list(m, list, sizeof list);
-                    return fail(P, line, NULL, "section [joint %s]: model '%s' has no joint '%s' (its joints: %s)", jn,
-                                m->name, jn, list);
+                    for (int k = 0; k < P->n_locks; k++) {
+                        if (strcmp(P->locks[k].joint, jn) == 0) {
+                            return fail(P, line, NULL, "section [joint %s]: the joint is locked (key 'lock'): only moving "
+                                        "joints have a section (%s)", jn, list);
+                        }
+                    }
+                    return fail(P, line, NULL, "section [joint %s]: %s has no joint '%s' (its joints: %s)", jn,
+                                robot_name(P), jn, list);
                 }
                 if (P->joint_line[joint]) {
                     return fail(P, line, NULL, "section [joint %s] repeated (first on line %d)", jn, P->joint_line[joint]);
@@ -363,7 +465,7 @@ static int apply_top(parse_t *P, const entry_t *e, rtd_ctl_config_t *c)
     double d;
     long v;
     int b = 0;
-    if (IS(e, "model")) return 0; /* found in the first pass */
+    if (IS(e, "model") || IS(e, "urdf") || IS(e, "lock") || IS(e, "tip")) return 0; /* the first pass's */
     if (IS(e, "rate_hz")) {
         if (integer(P, e, 1, 100000, &v)) return -1;
         c->rate_hz = (int)v;
@@ -465,7 +567,7 @@ static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
     double d;
     long v;
     if (!P->joint_line[j]) {
-        return fail(P, 0, NULL, "no section [joint %s]: every joint of model '%s' needs its bus and CAN id", jn, c->model->name);
+        return fail(P, 0, NULL, "no section [joint %s]: every joint of %s needs its bus and CAN id", jn, robot_name(P));
     }
     const entry_t *e;
     static const char *const req[] = { "bus", "can_id" };
@@ -555,7 +657,35 @@ static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
             if (num(P, e, &d)) return -1;
             if (!(d >= 0 && d <= 1)) return fail(P, e->line, KEY(e), "%s must be in 0..1", e->val);
             J->lim.derate_min = R(d);
+        } else if (IS(e, "home")) {
+            if (num(P, e, &d)) return -1;
+            c->home[j] = d;
         }
+    }
+    /* a limit the model does not know (a URDF without it): the configuration must give it */
+    const rtd_link_t *L = &c->model->links[j];
+    if ((L->flags & RTD_LINK_POS_UNKNOWN) && !(L->flags & RTD_LINK_CONTINUOUS)) {
+        static const char *const qk[] = { "q_min", "q_max" };
+        for (int k = 0; k < 2; k++) {
+            if (!find(P, S_JOINT, j, qk[k])) {
+                return fail(P, P->joint_line[j], qk[k], "%s gives joint %s no position limits, and rtd-ctl drives no joint "
+                            "with an unknown limit: add q_min and q_max (rad or m) to [joint %s]", robot_name(P), jn, jn);
+            }
+        }
+    }
+    if (!(rtd_to_double(L->qd_max) > 0) && !find(P, S_JOINT, j, "qd_max")) {
+        return fail(P, P->joint_line[j], "qd_max", "%s gives joint %s no velocity limit, and rtd-ctl drives no joint with "
+                    "an unknown limit: add qd_max (rad/s or m/s) to [joint %s]", robot_name(P), jn, jn);
+    }
+    if (!(rtd_to_double(L->tau_max) > 0) && !find(P, S_JOINT, j, "tau_max")) {
+        return fail(P, P->joint_line[j], "tau_max", "%s gives joint %s no effort limit, and rtd-ctl drives no joint with "
+                    "an unknown limit: add tau_max (N m or N, at most the drive's t_max %g) to [joint %s]", robot_name(P), jn,
+                    tm, jn);
+    }
+    /* the trajectory's defaults follow the velocity limit in force */
+    if (find(P, S_JOINT, j, "qd_max")) {
+        if (!find(P, S_JOINT, j, "traj_vel")) J->traj_qd_max = rtd_mul(R(0.5), J->lim.qd_max);
+        if (!find(P, S_JOINT, j, "traj_acc")) J->traj_qdd_max = rtd_mul(R(2.0), J->lim.qd_max);
     }
     /* limits that depend on each other, named by the key that breaks them */
     const entry_t *et;
@@ -578,6 +708,15 @@ static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
         return fail(P, et ? et->line : P->joint_line[j], "q_max", "q_min %g is not below q_max %g", rtd_to_double(J->lim.q_min),
                     rtd_to_double(J->lim.q_max));
     }
+    if (J->lim.has_q_limits && !(c->home[j] >= rtd_to_double(J->lim.q_min) && c->home[j] <= rtd_to_double(J->lim.q_max))) {
+        et = find(P, S_JOINT, j, "home");
+        if (et) {
+            return fail(P, et->line, "home", "%g is outside the position limits [%g, %g] of joint %s", c->home[j],
+                        rtd_to_double(J->lim.q_min), rtd_to_double(J->lim.q_max), jn);
+        }
+        return fail(P, P->joint_line[j], "home", "the default home pose 0 is outside the position limits [%g, %g] of joint "
+                    "%s: add 'home = V' to [joint %s]", rtd_to_double(J->lim.q_min), rtd_to_double(J->lim.q_max), jn, jn);
+    }
     if (!(rtd_to_double(J->lim.temp_warn_c) < rtd_to_double(J->lim.temp_max_c))) {
         et = find(P, S_JOINT, j, "temp_max");
         return fail(P, et ? et->line : P->joint_line[j], "temp_max", "temp_warn %g is not below temp_max %g",
@@ -594,6 +733,10 @@ static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
     if (!(rtd_to_double(J->q_soft_min) < rtd_to_double(J->q_soft_max))) {
         J->q_soft_min = J->lim.q_min;
         J->q_soft_max = J->lim.q_max;
+    }
+    if (J->lim.has_q_limits) { /* as rtd_ctl_params_default, around the limits in force */
+        J->plaus_q_min = rtd_sub(J->lim.q_min, R(0.5));
+        J->plaus_q_max = rtd_add(J->lim.q_max, R(0.5));
     }
     /* plausible feedback: the drive's ranges */
     J->plaus_qd_max = R(vm * 1.001);
@@ -632,15 +775,21 @@ static int apply_traj(parse_t *P, rtd_ctl_config_t *c)
     return 0;
 }
 
-int rtd_ctl_config_parse(const char *path, const char *text, const rtd_ctl_model_entry_t *models, const int n_models,
-                         rtd_ctl_config_t *cfg, char *err, const size_t errlen)
+void rtd_ctl_config_free(rtd_ctl_config_t *cfg)
+{
+    rtd_urdf_free(cfg->urdf);
+    memset(cfg, 0, sizeof *cfg);
+}
+
+static int parse(const char *path, const char *text, const rtd_ctl_model_entry_t *models, const int n_models,
+                 rtd_ctl_config_t *cfg, char *err, const size_t errlen)
 {
     static entry_t entries[MAX_ENTRIES];
-    parse_t P = { .path = path, .err = err, .errlen = errlen, .e = entries, .n = 0 };
+    parse_t P = { .path = path, .err = err, .errlen = errlen, .e = entries, .n = 0, .cfg = cfg };
     memset(cfg, 0, sizeof *cfg);
-    if (find_model(&P, text, models, n_models, &cfg->model)) return -1;
+    if (find_robot(&P, text, models, n_models)) return -1;
     int bad;
-    if (rtd_model_check(cfg->model, &bad) != RTD_OK) {
+    if (!cfg->urdf && rtd_model_check(cfg->model, &bad) != RTD_OK) { /* a URDF's load ends with the check */
         return fail(&P, 0, "model", "model '%s' fails its check at link %d", cfg->model->name, bad);
     }
     rtd_ctl_params_default(&cfg->params, cfg->model);
@@ -695,6 +844,14 @@ int rtd_ctl_config_parse(const char *path, const char *text, const rtd_ctl_model
         }
     }
     return 0;
+}
+
+int rtd_ctl_config_parse(const char *path, const char *text, const rtd_ctl_model_entry_t *models, const int n_models,
+                         rtd_ctl_config_t *cfg, char *err, const size_t errlen)
+{
+    const int r = parse(path, text, models, n_models, cfg, err, errlen);
+    if (r) rtd_ctl_config_free(cfg); /* nothing kept from a refused file */
+    return r;
 }
 
 int rtd_ctl_config_load(const char *path, const rtd_ctl_model_entry_t *models, const int n_models, rtd_ctl_config_t *cfg,

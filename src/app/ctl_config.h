@@ -3,17 +3,28 @@
  *
  * Format: lines of `key = value`, `# comments` (whole lines or after a value), blank lines, and
  * section headers:
- *   (top)                  the loop: model, rate, controller, scheduling, transport
+ *   (top)                  the robot, the loop: rate, controller, scheduling, transport
  *   [supervisor]           the fault table's numbers
- *   [joint NAME]           one per joint of the model (NAME as in the model table): its bus and
- *                          CAN ids, drive ranges, gains, limits (defaults: the model's table)
+ *   [joint NAME]           one per moving joint of the model (NAME as in the model table, for a
+ *                          URDF the joint's URDF name): its bus and CAN ids, drive ranges, gains,
+ *                          limits (defaults: the model's), home pose
  *   [trajectory]           `waypoint = q1 q2 ... qn` lines, run in order once the arm is up
  * Every key, its meaning, unit and default: rtd-ctl --help-config (the table in ctl_config.c).
  * Errors name the file, the line and the key ("arm.conf:12: key 'kp': not a number: '1O'");
  * unknown sections and keys, repeated keys, bad values, joints the model does not have and
  * joints without a section are all rejected.
  *
- * Memory: rtd_ctl_config_t holds everything (no heap). Not thread-safe (start-up only).
+ * The robot: exactly one of `model = NAME` (a table compiled into the program, one of `models`)
+ * and `urdf = FILE` (read at start-up by rtd/urdf.h; FILE is relative to the configuration's
+ * folder unless absolute; `lock = J[=V],...` fixes joints, `tip = LINK` names the tool frame's
+ * link). The loader's error or warnings carry the URDF's FILE:LINE after the configuration's
+ * FILE:LINE:key. A limit the model does not know (RTD_LINK_POS_UNKNOWN, qd_max or tau_max 0) must
+ * be given in the joint's section, else the file is refused naming the section and the key.
+ * Each joint's `home` (default 0) must lie inside its position limits.
+ *
+ * Memory: rtd_ctl_config_t holds everything but a URDF model, which the load allocates once
+ * (rtd_urdf_load) and rtd_ctl_config_free releases; nothing after start-up. Not thread-safe
+ * (start-up only).
  */
 #ifndef RTD_CTL_CONFIG_H
 #define RTD_CTL_CONFIG_H
@@ -24,12 +35,16 @@
 #include "rtd/can.h"
 #include "rtd/ctl.h"
 #include "rtd/mit.h"
+#include "rtd/urdf.h"
 
 /* The models linked into the program, chosen by name. */
 typedef struct {
     const char *name;
     const rtd_model_t *model;
 } rtd_ctl_model_entry_t;
+
+#define RTD_CTL_MAX_WARN 8
+#define RTD_CTL_MAX_LOCKS 64 /* lock = entries */
 
 typedef struct {
     const rtd_model_t *model;
@@ -47,12 +62,23 @@ typedef struct {
     int n_bus;
     rtd_real_t wp[RTD_TRAJ_MAX_WP * RTD_MAX_LINKS];
     int n_wp;
+    /* the robot's source: a compiled-in table (urdf NULL) or a URDF loaded at start-up */
+    rtd_urdf_t *urdf;          /* owned: rtd_ctl_config_free */
+    char urdf_path[1024];      /* the file as opened (resolved against the configuration's folder) */
+    double home[RTD_MAX_LINKS]; /* rad (m): each joint's home key; the simulators start there */
+    /* what the configuration is accepted with but should be looked at ("FILE:LINE: key 'K': ...") */
+    char warning[RTD_CTL_MAX_WARN][400];
+    int n_warning;             /* may exceed RTD_CTL_MAX_WARN: the rest are counted, not kept */
 } rtd_ctl_config_t;
 
-/* Parse text (the contents of the file called `path`, for messages). Returns 0, or -1 with a
- * message of the form "PATH:LINE: key 'KEY': what is wrong" in err. */
+/* Parse text (the contents of the file called `path`, for messages and for resolving `urdf`).
+ * Returns 0, or -1 with a message of the form "PATH:LINE: key 'KEY': what is wrong" in err (and
+ * nothing kept). cfg is overwritten: free an earlier parse into it first. */
 int rtd_ctl_config_parse(const char *path, const char *text, const rtd_ctl_model_entry_t *models, int n_models,
                          rtd_ctl_config_t *cfg, char *err, size_t errlen);
+
+/* Release what a parse kept (the URDF model); cfg is then empty. Safe on a zeroed or freed cfg. */
+void rtd_ctl_config_free(rtd_ctl_config_t *cfg);
 
 /* Read and parse the file. */
 int rtd_ctl_config_load(const char *path, const rtd_ctl_model_entry_t *models, int n_models, rtd_ctl_config_t *cfg,
