@@ -37,9 +37,10 @@ static const char USAGE[] =
     "on SocketCAN, once per period, released by clock_nanosleep(TIMER_ABSTIME) on CLOCK_MONOTONIC.\n"
     "\n"
     "options:\n"
-    "  --config FILE   the configuration (required): model, joint-to-bus map, CAN ids, drive ranges,\n"
-    "                  gains, limits, rate, fault-table numbers, waypoints. Read once; any error names\n"
-    "                  the file, line and key, and rtd-ctl exits with status 2.\n"
+    "  --config FILE   the configuration (required): the robot (urdf = FILE, read at start-up, or\n"
+    "                  model = NAME, a compiled-in table), joint-to-bus map, CAN ids, drive ranges,\n"
+    "                  gains, limits, home pose, rate, fault-table numbers, waypoints. Read once; any\n"
+    "                  error names the file, line and key, and rtd-ctl exits with status 2.\n"
     "  --check         check the configuration, print the plan (joints, buses, bus load, limits)\n"
     "                  and exit without opening any bus.\n"
     "  --duration S    run S seconds, then stop (overrides duration_s; 0 = until a signal).\n"
@@ -504,6 +505,8 @@ static void print_plan(const rtd_ctl_config_t *c, const char *path)
     printf("rtd-ctl: %s: model %s (%d joints), %d Hz, controller %s%s, debias %s\n", path, c->model->name,
            c->model->n, c->rate_hz, laws[c->params.law], c->params.dyn_flags ? " with friction" : "",
            c->debias ? "on" : "off");
+    if (c->urdf) printf("  from URDF %s%s%s\n", c->urdf_path, rtd_urdf_tip(c->urdf) ? ", tool frame on " : "",
+                        rtd_urdf_tip(c->urdf) ? rtd_urdf_tip(c->urdf) : "");
     for (int j = 0; j < c->model->n; j++) {
         const rtd_mit_joint_t *m = &c->joints[j];
         const rtd_ctl_joint_t *J = &c->params.joint[j];
@@ -520,7 +523,14 @@ static void print_plan(const rtd_ctl_config_t *c, const char *path)
         printf("  bus %-6s %u joints, worst case %u bit/period, %.1f %% of %u bit/s%s\n", c->bus[b], load[b].joints,
                load[b].bits_per_period, load[b].load_ppm / 1e4, c->bitrate, load[b].warn ? "  (warning: above bus_load_warn)" : "");
     }
-    if (c->n_wp) printf("  trajectory: %d waypoints after the ramp-in\n", c->n_wp);
+    printf("  home:");
+    for (int j = 0; j < c->model->n; j++) printf(" %.6g", c->home[j]);
+    printf("\n");
+    if (c->n_wp) {
+        printf("  trajectory: %d waypoints after the ramp-in, the last:", c->n_wp);
+        for (int j = 0; j < c->model->n; j++) printf(" %.6g", rtd_to_double(c->wp[(c->n_wp - 1) * c->model->n + j]));
+        printf("\n");
+    }
 }
 
 static void print_latches(const hook_t *h)
@@ -652,7 +662,7 @@ int main(int argc, char **argv)
             fputs(USAGE, stdout);
             printf("\nmodels linked into this program:");
             for (int k = 0; k < rtd_ctl_n_models; k++) printf(" %s", rtd_ctl_models[k].name);
-            printf("\n");
+            printf(" (model = NAME)\nany other robot: urdf = FILE, read at start-up (with lock = J[=V],... and tip = LINK)\n");
             return 0;
         } else if (!strcmp(a, "--help-config")) {
             printf("rtd-ctl configuration: 'key = value' lines, '# comments', sections [supervisor], [joint NAME],\n"
@@ -753,6 +763,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "rtd-ctl: %s\n", err);
         return 2;
     }
+    for (int k = 0; k < g_cfg.n_warning && k < RTD_CTL_MAX_WARN; k++) fprintf(stderr, "rtd-ctl: warning: %s\n", g_cfg.warning[k]);
+    if (g_cfg.n_warning > RTD_CTL_MAX_WARN) fprintf(stderr, "rtd-ctl: warning: and %d more\n", g_cfg.n_warning - RTD_CTL_MAX_WARN);
     if (rate) {
         g_cfg.rate_hz = (int)rate;
         g_cfg.params.period = rtd_from_double(1.0 / (double)rate);

@@ -1,7 +1,8 @@
 #!/bin/sh
 # The demo's run, inside the network namespace or the VM that tools/vcan-run made, with vcan0 and
-# vcan1 up: candump records both buses, rtd-sim plays the UR5 and its drives, rtd-ctl drives them.
-# usage: inside.sh CONFIG OUTDIR RATE_HZ DURATION_S Q0 realtime|lockstep
+# vcan1 up: candump records both buses, rtd-sim plays the configuration's arm and its drives from
+# its home pose (or Q0, rad, comma-separated; '-': the home pose), rtd-ctl drives them.
+# usage: inside.sh CONFIG OUTDIR RATE_HZ DURATION_S Q0|- realtime|lockstep
 #
 # lockstep: both programs keep one virtual clock over a local clock channel (rtd/lockstep.h): a
 # period ends when the simulator has applied the controller's frames and the controller has the
@@ -36,7 +37,10 @@ for i in $(seq 1 300); do
     grep -q ' vcan0 7FF#' "$tmp/candump.log" && grep -q ' vcan1 7FF#' "$tmp/candump.log" && break
     sleep 0.1
 done
-build/f64/rtd-sim --config "$conf" $sim_clock --priority 70 --brakes --q0 "$q0" --log "$tmp/frames.log" \
+q0_opt=
+[ "$q0" = - ] || q0_opt="--q0 $q0"
+# shellcheck disable=SC2086 # the options are words
+build/f64/rtd-sim --config "$conf" $sim_clock --priority 70 --brakes $q0_opt --log "$tmp/frames.log" \
     --trace "$tmp/trace.txt" >"$tmp/sim.txt" 2>&1 &
 sim=$!
 [ "$clock" = lockstep ] || sleep 0.3 # real time: its sockets are open before the first frame
