@@ -7,6 +7,9 @@
  * and no wall-clock delay decides anything, so every verdict is the same on an idle and on a
  * loaded machine (test_hil_runs_are_the_same_under_load proves it).
  *
+ * One scenario runs configs/panda-two-buses.conf as shipped: a 7-joint Panda read from its URDF
+ * at start-up by both programs, started at the configuration's home pose.
+ *
  * Run by tools/vcan-run (a network namespace where the kernel has vcan, else a QEMU guest).
  */
 #include <math.h>
@@ -1053,6 +1056,91 @@ static void test_hil_runs_are_the_same_under_load(void **state)
     hil_free(&b);
 }
 
+/* ---------------------------------------------------------------- a robot from its URDF */
+
+#define PANDA_N 7
+/* configs/panda-two-buses.conf as shipped (a Panda read from example-robot-data's URDF at
+ * start-up, no rebuild): the run's copy lives elsewhere, so its urdf path is made absolute. */
+static const char *panda_config(void)
+{
+    static char text[16384];
+    char file[12288], cwd[512];
+    FILE *f = fopen("configs/panda-two-buses.conf", "r");
+    if (!f || !getcwd(cwd, sizeof cwd)) fail_msg("configs/panda-two-buses.conf: cannot read");
+    const size_t len = fread(file, 1, sizeof file - 1, f);
+    fclose(f);
+    file[len] = '\0';
+    char *u = strstr(file, "\nurdf = ");
+    if (!u) fail_msg("configs/panda-two-buses.conf: no 'urdf = ' line");
+    u += 8;
+    *(u - 1) = '\0';
+    snprintf(text, sizeof text, "%s %s/configs/%s", file, cwd, u);
+    return text;
+}
+
+static void test_hil_panda_from_its_urdf_starts_home_tracks_and_stops(void **state)
+{
+    (void)state;
+    static const double HOME[PANDA_N] = { 0, -0.785, 0, -2.356, 0, 1.571, 0.785 }; /* the file's home keys */
+    static const char *const args[] = { "--brakes", NULL };                     /* no --q0: the home pose */
+    hil_spec_t s = { .name = "panda", .config = panda_config(), .sim_args = args, .duration_s = 8 };
+    hil_run_t r;
+    if (hil_run(&s, PANDA_N, &r)) fail_msg("scenario %s did not run", s.name);
+    printf("%s: %d frames logged, %d trace lines, %d recorded periods, rtd-ctl exit %d, rtd-sim exit %d\n", s.name,
+           r.n_frames, r.n_states, r.n_rec, r.ctl_status, r.sim_status);
+    assert_int_equal(r.sim_status, 0);
+    assert_int_equal(r.ctl_status, 0); /* no fault latched but the shutdown's own requests */
+    assert_non_null(strstr(r.ctl_text, "from URDF "));
+    assert_non_null(strstr(r.ctl_text, "clock: LOCKSTEP"));
+    assert_null(strstr(r.ctl_text, "LOCKSTEP ENDED EARLY"));
+    assert_non_null(strstr(r.ctl_text, "trajectories accepted 1, rejected 0"));
+    /* the plant started at the home pose, inside joint 4's range (q = 0 is not) */
+    assert_true(r.n_states > 0);
+    for (int j = 0; j < PANDA_N; j++) assert_near(r.states[0].q[j], HOME[j], 1e-9);
+    /* every joint powered and running */
+    int all_on = 0;
+    for (int k = 0; k < r.n_states && !all_on; k++) all_on = r.states[k].motor_on == (1u << PANDA_N) - 1u;
+    assert_true(all_on);
+    /* RUN, and the trajectory tracked from its start to its end (the last waypoint, home) */
+    int k_run = -1, moving = 0, count = 0;
+    double sum = 0, worst = 0, travel = 0;
+    for (int k = 0; k < r.n_rec; k++) {
+        const hil_rec_t *p = &r.rec[k];
+        if (p->state != 1) continue;
+        if (k_run < 0) k_run = k;
+        for (int j = 0; j < PANDA_N && !moving; j++) moving = fabs(p->q_des[j] - r.rec[k_run].q_des[j]) > 1e-9;
+        if (!moving) continue;
+        for (int j = 0; j < PANDA_N; j++) {
+            const double e = p->q[j] - p->q_des[j];
+            sum += e * e;
+            worst = fmax(worst, fabs(e));
+            travel = fmax(travel, fabs(p->q_des[j] - HOME[j]));
+        }
+        count += PANDA_N;
+    }
+    assert_true(k_run >= 0 && count > 0);
+    const double rms = sqrt(sum / count);
+    int last_run = -1;
+    for (int k = 0; k < r.n_rec; k++) last_run = r.rec[k].state == 1 ? k : last_run;
+    double end_err = 0;
+    for (int j = 0; j < PANDA_N; j++) end_err = fmax(end_err, fabs(r.rec[last_run].q_des[j] - HOME[j]));
+    printf("panda: travel %.3f rad, RMS error %.3f mrad, largest %.3f mrad; q_des at the end of RUN %.2g rad from home\n",
+           travel, 1e3 * rms, 1e3 * worst, end_err);
+    assert_true(travel > 0.3);
+    assert_true(end_err < 1e-4);
+    assert_true(rms < 2e-3);
+    assert_true(worst < 1e-2);
+    /* a clean stop: the controlled stop, then every drive out of motor mode (the file's can_id of
+     * joint j is j + 1) */
+    int exited = 0;
+    for (int k = 0; k < r.n_frames; k++) {
+        const int id = r.frames[k].id;
+        if (r.frames[k].kind == 'x' && id >= 1 && id <= PANDA_N) exited |= 1 << (id - 1);
+    }
+    assert_int_equal(exited, (1 << PANDA_N) - 1);
+    hil_free(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1082,6 +1170,7 @@ int main(void)
         cmocka_unit_test(test_hil_row25_no_torque_until_every_joint_is_fresh),
         cmocka_unit_test(test_hil_row24_drive_watchdog_takes_over_when_the_controller_dies),
         cmocka_unit_test(test_hil_runs_are_the_same_under_load),
+        cmocka_unit_test(test_hil_panda_from_its_urdf_starts_home_tracks_and_stops),
     };
     const char *filter = getenv("RTD_TEST_FILTER"); /* e.g. "*row2*" */
     if (filter && *filter) cmocka_set_test_filter(filter);
