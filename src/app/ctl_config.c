@@ -240,13 +240,16 @@ static int load_urdf(parse_t *P, const char *file, const int lock_line, const in
     if (e != RTD_OK) {
         c->urdf = NULL;
         /* the loader names what is wrong and where in the URDF; this names the key that asked */
+        const size_t pl = strlen(c->urdf_path);
+        const char *what = strncmp(uerr, c->urdf_path, pl) == 0 ? uerr + pl : uerr; /* past the file's name */
         int line = P->urdf_line;
         const char *key = "urdf";
-        if (tip_line && strstr(uerr, tip)) line = tip_line, key = "tip";
+        if (tip_line && strstr(what, tip)) line = tip_line, key = "tip";
         for (int k = 0; k < P->n_locks && line == P->urdf_line; k++) {
-            if (strstr(uerr, P->locks[k].joint)) line = lock_line, key = "lock";
+            if (strstr(what, P->locks[k].joint)) line = lock_line, key = "lock";
         }
-        return fail(P, line, key, "%s (%s)", uerr[0] ? uerr : c->urdf_path, rtd_err_str(e));
+        return fail(P, line, key, "%s%s%s (%s)", what == uerr ? c->urdf_path : "", what == uerr && uerr[0] ? ": " : "", uerr,
+                    rtd_err_str(e));
     }
     c->model = rtd_urdf_model(c->urdf);
     return 0;
