@@ -13,7 +13,7 @@
 #
 # A user's robot needs no make variable: `urdf = FILE` in the configuration is read at start-up by
 # the URDF loader (rtd/urdf.h, its library from mk/urdf.mk), which every program reading the
-# configuration links (CTL_URDF_LIB, CTL_URDF_LDLIBS). The compiled-in tables (BENCH_MODELS)
+# configuration links (CTL_URDF_LIB, CTL_URDF_LDLIBS: URDF_LIB, URDF_LDLIBS). The compiled-in tables (BENCH_MODELS)
 # stay for `model = NAME`.
 
 CTL_HOST_SRC := src/app/ctl_config.c src/linux/loop.c src/linux/mit_transport.c src/linux/lockstep.c
@@ -21,7 +21,7 @@ CTL_HOST_OBJ := $(CTL_HOST_SRC:%.c=$(B)/obj/%.o)
 CTL_HOST_LIB := $(B)/librtd-ctl.a
 CTL_BIN := $(B)/rtd-ctl
 CTL_URDF_LIB = $(URDF_LIB)
-CTL_URDF_LDLIBS = -lexpat
+CTL_URDF_LDLIBS = $(URDF_LDLIBS)
 
 $(CTL_HOST_OBJ): $(B)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
