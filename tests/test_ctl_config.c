@@ -411,13 +411,13 @@ static void test_ctl_config_unknown_limits_are_refused_until_given(void **state)
     free(c);
 }
 
-/* The same from a URDF whose joint j2 has no <limit>: the loader keeps it, its limits unknown. */
+/* The same from a URDF whose joint j2 has 0 for every limit: the loader keeps them unknown. */
 static void test_ctl_config_urdf_without_limits_needs_them_in_the_file(void **state)
 {
     (void)state;
     PATH = "tests/data/t.conf";
-    static const char *const U = "urdf = ctl_arm3_nolimit.urdf";
-    expect(edit2(ARM3, 1, U, 0, NULL), "tests/data/t.conf:9: key 'q_min': URDF tests/data/ctl_arm3_nolimit.urdf gives "
+    static const char *const U = "urdf = ctl_arm3_zero_limits.urdf";
+    expect(edit2(ARM3, 1, U, 0, NULL), "tests/data/t.conf:9: key 'q_min': URDF tests/data/ctl_arm3_zero_limits.urdf gives "
            "joint j2 no position limits", "add q_min and q_max");
     expect(edit2(ARM3, 1, U, 13, "home = 0.5\nq_min = -1\nq_max = 1"), "tests/data/t.conf:9: key 'qd_max':", "add qd_max");
     expect(edit2(ARM3, 1, U, 13, "home = 0.5\nq_min = -1\nq_max = 1\nqd_max = 2"), "tests/data/t.conf:9: key 'tau_max':",

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- tests/test_ctl_config.c: ctl_arm3.urdf with j2 limits unknown: no <limit> (velocity, effort, range).
-     The loader keeps it with its limits unknown; rtd-ctl must be given them. -->
+<!-- tests/test_ctl_config.c: ctl_arm3.urdf with j2's limits unknown: 0 for velocity, effort and
+     range, as exporters write them. The loader keeps them unknown; rtd-ctl must be given them. -->
 <robot name="arm3">
   <link name="base">
     <inertial><mass value="3"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
@@ -16,6 +16,7 @@
   <joint name="j2" type="revolute">
     <parent link="l1"/><child link="l2"/>
     <origin xyz="0 0 0.2" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="0" upper="0" velocity="0" effort="0"/>
   </joint>
   <link name="l2">
     <inertial><origin xyz="0 0 0.15"/><mass value="1.5"/><inertia ixx="0.015" iyy="0.015" izz="0.005" ixy="0" ixz="0" iyz="0"/></inertial>
