@@ -428,6 +428,10 @@ static void test_ctl_config_urdf_without_limits_needs_them_in_the_file(void **st
     assert_near(rtd_to_double(CFG.params.joint[1].lim.qd_max), 2, 1e-6);
     assert_near(rtd_to_double(CFG.params.joint[1].lim.tau_max), 25, 1e-4);
     assert_near(CFG.home[1], 0.5, 1e-12);
+    /* the loader's warnings (the zeros stored as unknown), after the key that asked for the file */
+    assert_true(CFG.n_warning >= 1);
+    static const char W[] = "tests/data/t.conf:1: key 'urdf': tests/data/ctl_arm3_zero_limits.urdf:";
+    if (strncmp(CFG.warning[0], W, strlen(W)) != 0) fail_msg("warning '%s', expected it to start '%s'", CFG.warning[0], W);
     rtd_ctl_config_free(&CFG);
     PATH = "t.conf";
 }

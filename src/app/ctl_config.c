@@ -561,6 +561,52 @@ static int bus_index(rtd_ctl_config_t *c, const char *name)
     return c->n_bus++;
 }
 
+/* A limit the model does not know (a URDF that gave none): the configuration must give it. Then
+ * the trajectory's defaults follow the velocity limit in force. tm: the drive's torque range. */
+static int given_unknown_limits(parse_t *P, const int j, rtd_ctl_config_t *c, const double tm)
+{
+    const char *jn = c->model->links[j].name;
+    const rtd_link_t *L = &c->model->links[j];
+    rtd_ctl_joint_t *J = &c->params.joint[j];
+    if ((L->flags & RTD_LINK_POS_UNKNOWN) && !(L->flags & RTD_LINK_CONTINUOUS)) {
+        static const char *const qk[] = { "q_min", "q_max" };
+        for (int k = 0; k < 2; k++) {
+            if (!find(P, S_JOINT, j, qk[k])) {
+                return fail(P, P->joint_line[j], qk[k], "%s gives joint %s no position limits, and rtd-ctl drives no joint "
+                            "with an unknown limit: add q_min and q_max (rad or m) to [joint %s]", robot_name(P), jn, jn);
+            }
+        }
+    }
+    if (!(rtd_to_double(L->qd_max) > 0) && !find(P, S_JOINT, j, "qd_max")) {
+        return fail(P, P->joint_line[j], "qd_max", "%s gives joint %s no velocity limit, and rtd-ctl drives no joint with "
+                    "an unknown limit: add qd_max (rad/s or m/s) to [joint %s]", robot_name(P), jn, jn);
+    }
+    if (!(rtd_to_double(L->tau_max) > 0) && !find(P, S_JOINT, j, "tau_max")) {
+        return fail(P, P->joint_line[j], "tau_max", "%s gives joint %s no effort limit, and rtd-ctl drives no joint with "
+                    "an unknown limit: add tau_max (N m or N, at most the drive's t_max %g) to [joint %s]", robot_name(P), jn,
+                    tm, jn);
+    }
+    if (find(P, S_JOINT, j, "qd_max")) {
+        if (!find(P, S_JOINT, j, "traj_vel")) J->traj_qd_max = rtd_mul(R(0.5), J->lim.qd_max);
+        if (!find(P, S_JOINT, j, "traj_acc")) J->traj_qdd_max = rtd_mul(R(2.0), J->lim.qd_max);
+    }
+    return 0;
+}
+
+/* The home pose inside the position limits in force (the default 0 too: a Panda's joint 4 has
+ * -3.07 .. -0.07, and a simulator started at 0 would stop the arm at once). */
+static int home_inside(parse_t *P, const int j, const rtd_ctl_config_t *c)
+{
+    const char *jn = c->model->links[j].name;
+    const rtd_ctl_joint_t *J = &c->params.joint[j];
+    const double lo = rtd_to_double(J->lim.q_min), hi = rtd_to_double(J->lim.q_max), h = c->home[j];
+    if (!J->lim.has_q_limits || (h >= lo && h <= hi)) return 0;
+    const entry_t *e = find(P, S_JOINT, j, "home");
+    if (e) return fail(P, e->line, "home", "%g is outside the position limits [%g, %g] of joint %s", h, lo, hi, jn);
+    return fail(P, P->joint_line[j], "home", "the default home pose 0 is outside the position limits [%g, %g] of joint %s: "
+                "add 'home = V' to [joint %s]", lo, hi, jn, jn);
+}
+
 /* One joint: drive first (the ranges bound other keys), then the rest. */
 static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
 {
@@ -665,31 +711,7 @@ static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
             c->home[j] = d;
         }
     }
-    /* a limit the model does not know (a URDF without it): the configuration must give it */
-    const rtd_link_t *L = &c->model->links[j];
-    if ((L->flags & RTD_LINK_POS_UNKNOWN) && !(L->flags & RTD_LINK_CONTINUOUS)) {
-        static const char *const qk[] = { "q_min", "q_max" };
-        for (int k = 0; k < 2; k++) {
-            if (!find(P, S_JOINT, j, qk[k])) {
-                return fail(P, P->joint_line[j], qk[k], "%s gives joint %s no position limits, and rtd-ctl drives no joint "
-                            "with an unknown limit: add q_min and q_max (rad or m) to [joint %s]", robot_name(P), jn, jn);
-            }
-        }
-    }
-    if (!(rtd_to_double(L->qd_max) > 0) && !find(P, S_JOINT, j, "qd_max")) {
-        return fail(P, P->joint_line[j], "qd_max", "%s gives joint %s no velocity limit, and rtd-ctl drives no joint with "
-                    "an unknown limit: add qd_max (rad/s or m/s) to [joint %s]", robot_name(P), jn, jn);
-    }
-    if (!(rtd_to_double(L->tau_max) > 0) && !find(P, S_JOINT, j, "tau_max")) {
-        return fail(P, P->joint_line[j], "tau_max", "%s gives joint %s no effort limit, and rtd-ctl drives no joint with "
-                    "an unknown limit: add tau_max (N m or N, at most the drive's t_max %g) to [joint %s]", robot_name(P), jn,
-                    tm, jn);
-    }
-    /* the trajectory's defaults follow the velocity limit in force */
-    if (find(P, S_JOINT, j, "qd_max")) {
-        if (!find(P, S_JOINT, j, "traj_vel")) J->traj_qd_max = rtd_mul(R(0.5), J->lim.qd_max);
-        if (!find(P, S_JOINT, j, "traj_acc")) J->traj_qdd_max = rtd_mul(R(2.0), J->lim.qd_max);
-    }
+    if (given_unknown_limits(P, j, c, tm)) return -1;
     /* limits that depend on each other, named by the key that breaks them */
     const entry_t *et;
     if (rtd_to_double(J->lim.tau_max) > tm + 1e-9) {
@@ -711,15 +733,7 @@ static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
         return fail(P, et ? et->line : P->joint_line[j], "q_max", "q_min %g is not below q_max %g", rtd_to_double(J->lim.q_min),
                     rtd_to_double(J->lim.q_max));
     }
-    if (J->lim.has_q_limits && !(c->home[j] >= rtd_to_double(J->lim.q_min) && c->home[j] <= rtd_to_double(J->lim.q_max))) {
-        et = find(P, S_JOINT, j, "home");
-        if (et) {
-            return fail(P, et->line, "home", "%g is outside the position limits [%g, %g] of joint %s", c->home[j],
-                        rtd_to_double(J->lim.q_min), rtd_to_double(J->lim.q_max), jn);
-        }
-        return fail(P, P->joint_line[j], "home", "the default home pose 0 is outside the position limits [%g, %g] of joint "
-                    "%s: add 'home = V' to [joint %s]", rtd_to_double(J->lim.q_min), rtd_to_double(J->lim.q_max), jn, jn);
-    }
+    if (home_inside(P, j, c)) return -1;
     if (!(rtd_to_double(J->lim.temp_warn_c) < rtd_to_double(J->lim.temp_max_c))) {
         et = find(P, S_JOINT, j, "temp_max");
         return fail(P, et ? et->line : P->joint_line[j], "temp_max", "temp_warn %g is not below temp_max %g",
