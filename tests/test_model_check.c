@@ -32,6 +32,17 @@ static void copy_model(table_t *t, const rtd_model_t *src)
 
 static rtd_real_t R(double x) { return rtd_from_double(x); }
 
+/* The first warning of a table that passes the check (rtd_model_next_warning from the start). */
+#define assert_warning(t, code, link)                                                               \
+    do {                                                                                            \
+        assert_check(t, RTD_OK, -1);                                                                \
+        int at_ = -1;                                                                               \
+        const rtd_err_t w_ = rtd_model_next_warning(&(t).m, &at_);                                  \
+        if (w_ != (code) || at_ != (link))                                                          \
+            fail_msg("%s:%d: warning %d (%s) at link %d, expected %d (%s) at link %d", __FILE__,     \
+                     __LINE__, w_, rtd_err_str(w_), at_, (code), rtd_err_str(code), (link));        \
+    } while (0)
+
 #define assert_check(t, code, link)                                                                 \
     do {                                                                                            \
         int bad_ = 1234;                                                                            \
@@ -204,20 +215,20 @@ static void test_model_check_inertia_not_psd(void **state)
     table_t t;
     ARM5(t);
     set_inertia(&t, 3, -0.01, 0.01, 0.01, 0, 0, 0); /* a negative diagonal */
-    assert_check(t, RTD_E_INERTIA, 3);
+    assert_warning(t, RTD_E_INERTIA, 3);
     /* Diagonal, leading minors (0, 0, 0) and determinant all >= 0, yet not PSD: the (y, z)
      * principal minor is 0.01^2 - 0.015^2 < 0. A leading-minors test would pass it. */
     ARM5(t);
     set_inertia(&t, 1, 0, 0.01, 0.01, 0, 0, 0.015);
-    assert_check(t, RTD_E_INERTIA, 1);
+    assert_warning(t, RTD_E_INERTIA, 1);
     /* All 2x2 minors positive, determinant negative: eigenvalues 1 + 2a < 0 with a = -0.6. */
     ARM5(t);
     set_inertia(&t, 2, 0.01, 0.01, 0.01, -0.006, -0.006, -0.006);
-    assert_check(t, RTD_E_INERTIA, 2);
+    assert_warning(t, RTD_E_INERTIA, 2);
     /* One 2x2 minor negative with positive diagonal. */
     ARM5(t);
     set_inertia(&t, 0, 0.01, 0.02, 0.025, 0.015, 0, 0);
-    assert_check(t, RTD_E_INERTIA, 0);
+    assert_warning(t, RTD_E_INERTIA, 0);
     /* Semi-definite but singular is allowed: a thin rod along z (no inertia about its axis). */
     ARM5(t);
     set_inertia(&t, 4, 0.01, 0.01, 0, 0, 0, 0);

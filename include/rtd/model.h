@@ -80,7 +80,7 @@ typedef struct {
  * *bad_link (if not NULL) receives the index of the offending link, or -1 when the error is not a
  * link's. Checks: 1 <= n <= RTD_MODEL_MAX_N; parent ordering; joint type; every number finite;
  * fixed rotations orthonormal with determinant +1 (tolerance scaled to the scalar); mass >= 0;
- * inertia positive semi-definite; armature, damping, Coulomb >= 0; q_min <= q_soft_min <=
+ * armature, damping, Coulomb >= 0; q_min <= q_soft_min <=
  * q_soft_max <= q_max unless continuous or unknown; qd_max >= 0 and tau_max >= 0 (0: unknown);
  * coulomb_v > 0; every joint moves something (RTD_E_MASSLESS): its armature, or for a prismatic
  * joint mass in its subtree, for a revolute joint its own link's inertia about the axis (I_zz +
@@ -90,10 +90,13 @@ typedef struct {
 RTD_MUST_USE rtd_err_t rtd_model_check(const rtd_model_t *model, int *bad_link);
 
 /*
- * What a physical body cannot have but no algorithm minds: principal moments of inertia that
- * violate the triangle inequality (RTD_E_TRIANGLE; real files have them, on camera and finger
- * links). Pinocchio accepts such tables, and so does rtd_model_check; a loader reports them as
- * warnings and refuses them only when asked to be strict. Call on a model that passed
+ * What a physical body cannot have but no algorithm minds: an inertia tensor that is not
+ * positive semi-definite (RTD_E_INERTIA), or whose principal moments violate the triangle
+ * inequality (RTD_E_TRIANGLE). Real files have them (an antenna, a camera, a finger link).
+ * Pinocchio accepts such tables, and so does rtd_model_check: the algorithms compute with the
+ * numbers as given (on a moving link the mass matrix may then not be positive definite, and
+ * rtd_fd's result is as unphysical as the table). A loader reports them as warnings and
+ * refuses them only when asked to be strict. At most one finding per link. Call on a model that passed
  * rtd_model_check, with *link = -1 first: returns the next finding after link *link and sets
  * *link to its link, or RTD_OK (and *link = -1) when there is none further.
  *   for (int i = -1; (e = rtd_model_next_warning(m, &i)) != RTD_OK;) report(i, e);

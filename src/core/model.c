@@ -140,9 +140,6 @@ static rtd_err_t check_link(const rtd_model_t *model, const int i)
     if (rtd_lt(L->mass, rtd_zero())) {
         return RTD_E_MASS;
     }
-    if (!is_psd(I->xx, I->yy, I->zz, I->xy, I->xz, I->yz)) {
-        return RTD_E_INERTIA;
-    }
     if (rtd_lt(L->armature, rtd_zero()) || rtd_lt(L->damping, rtd_zero()) || rtd_lt(L->coulomb, rtd_zero())) {
         return RTD_E_FRICTION;
     }
@@ -230,6 +227,10 @@ rtd_err_t rtd_model_next_warning(const rtd_model_t *model, int *link)
         /* Triangle inequality of the principal moments <=> the second moment of the mass
          * distribution, tr(I)/2 E - I, is positive semi-definite: no eigen-decomposition needed. */
         const rtd_sym3_t *I = &model->links[i].inertia;
+        if (!is_psd(I->xx, I->yy, I->zz, I->xy, I->xz, I->yz)) {
+            *link = i;
+            return RTD_E_INERTIA;
+        }
         const rtd_real_t half_tr = rtd_mul(RTD_K(0.5), rtd_add(rtd_add(I->xx, I->yy), I->zz));
         if (!is_psd(rtd_sub(half_tr, I->xx), rtd_sub(half_tr, I->yy), rtd_sub(half_tr, I->zz), rtd_neg(I->xy),
                     rtd_neg(I->xz), rtd_neg(I->yz))) {

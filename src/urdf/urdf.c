@@ -972,10 +972,11 @@ static void check_inertia(ctx_t *c, const xnode_t *it, const char *iel, const dm
     L.inertia = (rtd_sym3_t){ rtd_from_double(I->m[0][0]), rtd_from_double(I->m[1][1]), rtd_from_double(I->m[2][2]),
                               rtd_from_double(I->m[0][1]), rtd_from_double(I->m[0][2]), rtd_from_double(I->m[1][2]) };
     const rtd_model_t m = { .name = "", .n = 1, .links = &L, .coulomb_v = rtd_one(), .tool_link = -1 };
-    int bad;
-    const rtd_err_t e = rtd_model_check(&m, &bad);
-    if (e == RTD_E_INERTIA) {
-        fail_code(c, e, it->line, iel, "inertia is not positive semi-definite");
+    int bad = -1;
+    if (rtd_model_next_warning(&m, &bad) == RTD_E_INERTIA) {
+        warn(c, RTD_E_INERTIA, it->line, iel,
+             "inertia is not positive semi-definite; Pinocchio accepts it and the dynamics use it as given; "
+             "strict loading (--strict) refuses it");
     }
 }
 
@@ -1072,13 +1073,15 @@ static void merge_bodies(ctx_t *c, robot_t *r)
             }
         }
         if (!(m > 0) && !(c->opts->flags & RTD_URDF_ALLOW_MASSLESS)) {
+            /* Pinocchio accepts it; the one model check refuses it where nothing further out
+             * carries mass (a singular mass matrix). */
             const ulink_t *const L = &r->links[own];
             const xnode_t *const inl = find(L->node, "inertial");
             char el[300];
             snprintf(el, sizeof el, "link '%.200s'", L->name);
-            fail(c, inl ? inl : L->node, el,
-                 "moves (joint '%.200s') but has no mass, nor has any link fixed to it (an <inertial> with <mass value> > 0 is "
-                 "needed; --allow-massless accepts it when links further out carry mass)",
+            warn(c, RTD_E_MASSLESS, inl ? inl->line : L->node->line, el,
+                 "moves (joint '%.200s') but has no mass, nor has any link fixed to it (Pinocchio accepts it; the table is "
+                 "valid where links further out carry mass; --allow-massless silences this, --strict refuses it)",
                  r->joints[B->joint].name);
         }
         B->mass = m;
@@ -1195,6 +1198,9 @@ static void check_model(ctx_t *c, rtd_urdf_t *u)
     }
     rtd_err_t w;
     for (int i = -1; (w = rtd_model_next_warning(&u->model, &i)) != RTD_OK;) {
+        if (w == RTD_E_INERTIA && u->info[i].n_links == 1) {
+            continue; /* named already, at its <inertia> (check_inertia) */
+        }
         char el[300];
         snprintf(el, sizeof el, "joint '%.200s'", u->links[i].name);
         warn(c, w, u->info[i].line, el,

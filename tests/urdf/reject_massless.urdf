@@ -1,6 +1,7 @@
 <?xml version="1.0"?>
-<!-- a moving link with no inertial, nor any fixed to it -->
-<!-- rtd-test: line=27 element="link 'l2'" reason="has no mass" -->
+<!-- a moving leaf with no inertial, nor any fixed to it: the warning for a link without mass, then the model
+     check's refusal, since nothing further out carries mass -->
+<!-- rtd-test: line=21 element="joint 'j2'" reason="fails rtd_model_check: a joint moves no mass" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- an inertia tensor with a negative eigenvalue -->
-<!-- rtd-test: line=31 element="<inertia> of link 'l2'" reason="not positive semi-definite" -->
+<!-- an inertia tensor with a negative eigenvalue: accepted as Pinocchio accepts it, with a warning naming the link -->
+<!-- rtd-test: tip=l2 joints=j1,j2 warn="tests/urdf/feature_inertia_not_psd.urdf:31: <inertia> of link 'l2': inertia is not positive semi-definite" strict="inertia is not positive semi-definite" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">
