@@ -89,6 +89,8 @@ rtd_err_t rtd_ctl_params_check(const rtd_ctl_params_t *p, const rtd_model_t *mod
         CHECK(pos(J->lim.step_max), "tau_step_max", j);
         CHECK(pos(J->lim.qd_max), "qd_max", j);
         CHECK(rtd_isfinite(J->lim.q_min) && rtd_isfinite(J->lim.q_max) && rtd_le(J->lim.q_min, J->lim.q_max), "q_min/q_max", j);
+        /* a joint whose model does not know its range (RTD_LINK_POS_UNKNOWN: 0 .. 0) needs one */
+        CHECK(!J->lim.has_q_limits || rtd_lt(J->lim.q_min, J->lim.q_max), "q_min/q_max (an empty range: unknown in the model?)", j);
         CHECK(rtd_isfinite(J->q_soft_min) && rtd_isfinite(J->q_soft_max) && rtd_le(J->q_soft_min, J->q_soft_max) &&
                   (!J->lim.has_q_limits || (rtd_ge(J->q_soft_min, J->lim.q_min) && rtd_le(J->q_soft_max, J->lim.q_max))),
               "q_soft_min/q_soft_max", j);

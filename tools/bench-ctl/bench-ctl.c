@@ -38,13 +38,39 @@ static double uniform(double lo, double hi)
 static rtd_ctl_t C;
 static rtd_tstats_t S_STEP, S_PLAN;
 
+/* Limits the model does not know (rtd/model.h: RTD_LINK_POS_UNKNOWN, qd_max or tau_max 0): what a
+ * configuration would give; a benchmark has none, so one turn, 10 rad/s and 10 N m. */
+static void fill_unknown_limits(rtd_ctl_params_t *p, const rtd_model_t *m)
+{
+    for (int j = 0; j < m->n; j++) {
+        rtd_ctl_joint_t *J = &p->joint[j];
+        const rtd_link_t *L = &m->links[j];
+        if (L->flags & RTD_LINK_POS_UNKNOWN) {
+            J->lim.q_min = J->q_soft_min = RTD_K(-3.14);
+            J->lim.q_max = J->q_soft_max = RTD_K(3.14);
+            J->plaus_q_min = RTD_K(-3.64);
+            J->plaus_q_max = RTD_K(3.64);
+        }
+        if (!rtd_gt(L->qd_max, rtd_zero())) {
+            J->lim.qd_max = RTD_K(10.0);
+            J->traj_qd_max = RTD_K(5.0);
+            J->traj_qdd_max = RTD_K(20.0);
+        }
+        if (!rtd_gt(L->tau_max, rtd_zero())) {
+            J->lim.tau_max = RTD_K(10.0);
+            J->plaus_tau_max = RTD_K(40.0);
+        }
+    }
+}
+
 static void bench(const rtd_model_t *m, rtd_law_t law, long periods)
 {
     rtd_ctl_params_t p;
     rtd_ctl_params_default(&p, m);
+    fill_unknown_limits(&p, m);
     p.law = law;
     p.sup.ramp_s = rtd_from_double(0.01);
-    for (int j = 0; j < m->n; j++) p.joint[j].lim.tau_max = rtd_mul(RTD_K(10.0), m->links[j].tau_max);
+    for (int j = 0; j < m->n; j++) p.joint[j].lim.tau_max = rtd_mul(RTD_K(10.0), p.joint[j].lim.tau_max);
     if (rtd_ctl_init(&C, m, &p) != RTD_OK) {
         printf("  %s: parameters rejected\n", m->name);
         return;
@@ -157,6 +183,7 @@ static int loop_bench(const rtd_model_t *m, double seconds, int rate)
 {
     rtd_ctl_params_t p;
     rtd_ctl_params_default(&p, m);
+    fill_unknown_limits(&p, m);
     p.law = RTD_LAW_CT;
     p.period = rtd_from_double(1.0 / rate);
     p.sup.ramp_s = rtd_from_double(0.1);
