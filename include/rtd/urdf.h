@@ -6,7 +6,11 @@
  * rtd-dyn --urdf) all load through it, and it ends with rtd_model_check(), the one model check.
  *
  * Conventions (rtd/model.h): links are the moving joints in the URDF's depth-first order
- * (children in the order their joints appear in the file). The frame of link i is its joint
+ * (children in the order their joints appear in the file). Joint order against Pinocchio: its
+ * reader (urdfdom) keeps a link's child joints sorted by name, so where a link has several
+ * moving children the orders can differ (baxter: rtdyn has head_pan, right_s0.., left_s0..;
+ * Pinocchio head_pan, left_s0.., right_s0..). On a chain they are the same. Match joints by
+ * name (rtd_urdf_joint_index, model->links[i].name); `make compare URDF=FILE` prints the mapping. The frame of link i is its joint
  * frame turned so that z is the joint axis. Fixed and locked joints are merged into their parent
  * body by Steiner's theorem; links fixed to the root form the fixed base. A fixed-joint chain out
  * to the tip link becomes the tool frame. Gravity is (0, 0, -9.81). A `fixed` joint is fixed
