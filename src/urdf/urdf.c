@@ -1191,6 +1191,11 @@ static void check_model(ctx_t *c, rtd_urdf_t *u)
         char el[300];
         if (bad >= 0) {
             snprintf(el, sizeof el, "joint '%.200s'", u->links[bad].name);
+            if (e == RTD_E_MASSLESS) {
+                fail_code(c, e, u->info[bad].line, el,
+                          "fails rtd_model_check: %s: lock it (--lock %.200s, or `lock =` in a configuration) or give its "
+                          "link an <inertial>", rtd_err_str(e), u->links[bad].name);
+            }
             fail_code(c, e, u->info[bad].line, el, "fails rtd_model_check: %s", rtd_err_str(e));
         }
         snprintf(el, sizeof el, "robot '%.200s'", u->robot);

@@ -550,6 +550,33 @@ def test_dyn_urdf_cli(ur5):
         report(g.returncode == 0, f"rtd-urdf2c accepts a {n}-joint chain (no --max-links)", g.stderr.strip())
 
 
+def test_compare_tool(ur5):
+    """make compare's tool: the mapping, a figure per algorithm, its exit statuses."""
+    tool = os.path.join(ROOT, "tools", "rtd-compare")
+    o = run([sys.executable, tool, "--dyn", DYN_URDF, "--states", "20", "--tip", "tool0", ur5])
+    lines = o.stdout.splitlines()
+    algos = {l.split()[0]: float(l.split()[1]) for l in lines if l.split() and l.split()[0] in ALGOS}
+    report(o.returncode == 0 and set(algos) == set(ALGOS) and all(v < 1e-13 for v in algos.values()),
+           "rtd-compare on the UR5: a figure per algorithm, all below 1e-13, exit 0", o.stdout[-400:] + o.stderr[-200:])
+    report(sum(bool(re.match(r"\s+\d+ \S+\s+->", l)) for l in lines) == 6 and "shoulder_pan_joint" in o.stdout,
+           "rtd-compare prints the joint mapping", o.stdout[:300])
+    o = run([sys.executable, tool, "--dyn", DYN_URDF, os.path.join(HERE, "reject_floating.urdf")])
+    report(o.returncode == 3 and "floating joints are not supported" in o.stdout,
+           "rtd-compare on a refused file: the reason, exit 3", o.stdout + o.stderr)
+    # a model that differs from Pinocchio's is caught: the UR5's table as built, against a file
+    # whose forearm is 10 % heavier
+    with tempfile.TemporaryDirectory() as tmp:
+        with open(ur5) as f:
+            text = f.read()
+        heavier = re.sub(r'(<link name="forearm_link">.*?<mass value=")([0-9.]+)"',
+                         lambda m: f'{m.group(1)}{float(m.group(2)) * 1.1!r}"', text, count=1, flags=re.S)
+        p = os.path.join(tmp, "ur5_heavier.urdf")
+        with open(p, "w") as f:
+            f.write(heavier)
+        o = run([sys.executable, tool, "--linked", "--dyn", dyn_path("ur5")[-1], "--states", "5", "--tip", "tool0", p])
+        report(heavier != text and o.returncode == 1, "rtd-compare: a model that differs from Pinocchio's exits 1",
+               o.stdout[-300:] + o.stderr[-300:])
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--make", default="make")
@@ -608,6 +635,7 @@ def main():
     test_generated_files(ur5, args.cc, args.cflags, args.lib)
     test_urdf2c_cli(ur5)
     test_dyn_urdf_cli(ur5)
+    test_compare_tool(ur5)
     for f in sorted(os.listdir(HERE)):
         if f.startswith("feature_") and f.endswith(".urdf"):
             test_feature(args.make, os.path.join(HERE, f), rng, args.corpus_states)
