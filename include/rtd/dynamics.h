@@ -53,32 +53,29 @@ typedef struct {
  *                                  rtd_ws_bytes(n) once at start-up for a model loaded at run
  *                                  time); p is aligned up to RTD_WS_ALIGN if it is not already
  * Bytes: n (51 + n) reals (f64: 6 links 2.7 KB, 29 links 18.6 KB; 8 n^2 of it is the matrix).
- * The struct itself holds pointers only, so copying an rtd_ws_t shares the storage.
+ * The struct itself holds pointers only, so copying an rtd_ws_t shares the storage. Every
+ * array has cap entries (M cap x cap).
+ * Layout: one array per quantity, as the fixed-size struct had. Measured alternatives: one
+ * struct per link (one base pointer) saves 2 % instructions in rtd_rnea but made rtd_crba
+ * 10-20 % slower in time (it walks R and p up the ancestors); restrict-qualified locals
+ * changed nothing (gcc already keeps the pointers in registers).
  */
-/* Per-link scratch, one struct per link: the passes touch several of these per link, so one
- * base pointer reaches them all (as the fixed-size arrays did: separate arrays cost 2 % more
- * instructions in the RNEA). */
-typedef struct {
-    rtd_mat3_t R;               /* parentRlink */
-    rtd_vec3_t p;               /* link origin in parent coordinates */
-    rtd_vec3_t omega;           /* angular velocity, link coordinates (rtd_kinetic_energy: the
-                                 * same) */
-    rtd_vec3_t omega_dot;       /* angular acceleration */
-    rtd_vec3_t v_dot;           /* linear acceleration of the link origin, gravity included
-                                 * (rtd_kinetic_energy: the origin's velocity) */
-    rtd_vec3_t f;               /* force on link i from its parent, link coordinates */
-    rtd_vec3_t n;               /* moment on link i from its parent, about its origin */
-    rtd_real_t mc;              /* composite mass */
-    rtd_vec3_t hc;              /* composite first moment of mass, about the link origin */
-    rtd_sym3_t Ic;              /* composite rotational inertia about the link origin */
-} rtd_ws_link_t;
-
 typedef struct {
     int cap;                    /* links the storage holds (>= model->n of every call) */
-    rtd_ws_link_t *lk;          /* cap: per-link scratch */
-    rtd_pose_t *X0;             /* cap: link frames in the base frame (rtd_fk) */
+    rtd_mat3_t *R;              /* parentRlink */
+    rtd_vec3_t *p;              /* link origin in parent coordinates */
+    rtd_vec3_t *omega;          /* angular velocity, link coordinates */
+    rtd_vec3_t *omega_dot;      /* angular acceleration */
+    rtd_vec3_t *v_dot;          /* linear acceleration of the link origin, gravity included
+                                 * (rtd_kinetic_energy: the origin's velocity) */
+    rtd_vec3_t *f;              /* force on link i from its parent, link coordinates */
+    rtd_vec3_t *n;              /* moment on link i from its parent, about its origin */
+    rtd_real_t *mc;             /* composite mass */
+    rtd_vec3_t *hc;             /* composite first moment of mass, about the link origin */
+    rtd_sym3_t *Ic;             /* composite rotational inertia about the link origin */
+    rtd_pose_t *X0;             /* link frames in the base frame (rtd_fk) */
     rtd_real_t *M;              /* cap x cap: mass matrix and its factor (rtd_fd) */
-    rtd_real_t *tmp;            /* cap */
+    rtd_real_t *tmp;
     rtd_real_t *aux;            /* cap reals no algorithm here touches: the caller's (the CT
                                  * law's reference acceleration, rtd/ctl.h) */
 } rtd_ws_t;
@@ -88,7 +85,11 @@ typedef struct {
  * block in this layout. */
 #define RTD_WS_STORAGE(N)                                                                          \
     struct {                                                                                       \
-        rtd_ws_link_t lk[N];                                                                       \
+        rtd_mat3_t R[N];                                                                           \
+        rtd_vec3_t p[N], omega[N], omega_dot[N], v_dot[N], f[N], n[N];                             \
+        rtd_real_t mc[N];                                                                          \
+        rtd_vec3_t hc[N];                                                                          \
+        rtd_sym3_t Ic[N];                                                                          \
         rtd_pose_t X0[N];                                                                          \
         rtd_real_t M[(N) * (N)];                                                                   \
         rtd_real_t tmp[N], aux[N];                                                                 \
@@ -96,14 +97,16 @@ typedef struct {
 
 /* An initialiser of an rtd_ws_t bound to storage object `mem` (an RTD_WS_STORAGE(N)); a
  * constant expression when mem is static. */
-#define RTD_WS_BIND_INIT(mem, N) { (N), (mem).lk, (mem).X0, (mem).M, (mem).tmp, (mem).aux }
+#define RTD_WS_BIND_INIT(mem, N)                                                                   \
+    { (N), (mem).R, (mem).p, (mem).omega, (mem).omega_dot, (mem).v_dot, (mem).f, (mem).n,          \
+      (mem).mc, (mem).hc, (mem).Ic, (mem).X0, (mem).M, (mem).tmp, (mem).aux }
 
 /* `static rtd_ws_t name`, bound to static storage for N links (name##_storage). */
 #define RTD_WS_DEFINE(name, N)                                                                     \
     static RTD_WS_STORAGE(N) name##_storage;                                                       \
     static rtd_ws_t name = RTD_WS_BIND_INIT(name##_storage, N)
 
-/* Bind ws to an RTD_WS_STORAGE(n) object (or any storage of that layout): ws = {N, mem->lk, ...}. */
+/* Bind ws to an RTD_WS_STORAGE(n) object (or any storage of that layout): ws = {N, mem->R, ...}. */
 #define RTD_WS_BIND(ws, mem, N) ((void)(*(ws) = (rtd_ws_t)RTD_WS_BIND_INIT(*(mem), N)))
 
 /* The alignment rtd_ws_init needs (that of a real; malloc's memory has it). */
@@ -123,7 +126,7 @@ RTD_MUST_USE rtd_err_t rtd_ws_init(rtd_ws_t *ws, void *mem, size_t bytes, int n)
 /* 1 when ws holds model's links (ws->cap >= model->n), else 0: the start-up check. */
 static inline int rtd_ws_fits(const rtd_ws_t *ws, const rtd_model_t *model)
 {
-    return ws && model && ws->lk && ws->cap >= (int)model->n;
+    return ws && model && ws->R && ws->cap >= (int)model->n;
 }
 
 /* rtd_rnea / rtd_bias / rtd_fd flags */

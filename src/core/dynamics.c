@@ -19,7 +19,9 @@
 /* ------------------------------------------------------------------ the workspace */
 
 /* Bytes per link of the per-link arrays of RTD_WS_STORAGE. */
-#define WS_PER_LINK (sizeof(rtd_ws_link_t) + sizeof(rtd_pose_t) + 2 * sizeof(rtd_real_t))
+#define WS_PER_LINK                                                                                \
+    (sizeof(rtd_mat3_t) + 7 * sizeof(rtd_vec3_t) + sizeof(rtd_real_t) + sizeof(rtd_sym3_t) +       \
+     sizeof(rtd_pose_t) + 2 * sizeof(rtd_real_t))
 #define WS_BYTES(n) ((size_t)(n) * WS_PER_LINK + (size_t)(n) * (size_t)(n) * sizeof(rtd_real_t))
 
 _Static_assert(sizeof(RTD_WS_STORAGE(1)) == WS_BYTES(1), "RTD_WS_STORAGE has padding");
@@ -53,7 +55,16 @@ rtd_err_t rtd_ws_init(rtd_ws_t *ws, void *mem, const size_t bytes, const int n)
     const size_t N = (size_t)n;
     rtd_ws_t w;
     w.cap = n;
-    w.lk = take(&at, N, sizeof *w.lk);
+    w.R = take(&at, N, sizeof *w.R);
+    w.p = take(&at, N, sizeof *w.p);
+    w.omega = take(&at, N, sizeof *w.omega);
+    w.omega_dot = take(&at, N, sizeof *w.omega_dot);
+    w.v_dot = take(&at, N, sizeof *w.v_dot);
+    w.f = take(&at, N, sizeof *w.f);
+    w.n = take(&at, N, sizeof *w.n);
+    w.mc = take(&at, N, sizeof *w.mc);
+    w.hc = take(&at, N, sizeof *w.hc);
+    w.Ic = take(&at, N, sizeof *w.Ic);
     w.X0 = take(&at, N, sizeof *w.X0);
     w.M = take(&at, N * N, sizeof *w.M);
     w.tmp = take(&at, N, sizeof *w.tmp);
@@ -81,7 +92,7 @@ static ALWAYS_INLINE void joint_placement(const rtd_link_t *L, const rtd_real_t 
 static void placements(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q)
 {
     for (int i = 0; i < model->n; i++) {
-        joint_placement(&model->links[i], q[i], &ws->lk[i].R, &ws->lk[i].p);
+        joint_placement(&model->links[i], q[i], &ws->R[i], &ws->p[i]);
     }
 }
 
@@ -117,25 +128,27 @@ static ALWAYS_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, cons
                                     const int has_qd, const int has_qdd, rtd_real_t *tau)
 {
     const int n = model->n;
-    rtd_ws_link_t *const lk = ws->lk;
     /* Gravity enters once, as an upward acceleration of the base (lecture: 0 v_dot_0 = g'). */
     const rtd_vec3_t v_dot_base = rtd_v3_neg(model->gravity);
 
     /* Forward iteration: velocities and accelerations from the base outward. */
     for (int i = 0; i < n; i++) {
         const rtd_link_t *L = &model->links[i];
-        rtd_mat3_t *const R = &lk[i].R;
-        joint_placement(L, q[i], R, &lk[i].p);
-        const rtd_vec3_t u = lk[i].p; /* lecture's i-1 u_i: parent origin to this origin */
+        rtd_mat3_t R_i;
+        rtd_vec3_t u; /* lecture's i-1 u_i: parent origin to this origin */
+        joint_placement(L, q[i], &R_i, &u);
+        ws->R[i] = R_i;
+        ws->p[i] = u;
+        const rtd_mat3_t *const R = &R_i; /* the local copy: no reload after the stores below */
         const int j = L->parent;
 
-        rtd_vec3_t a_p = j < 0 ? v_dot_base : lk[j].v_dot;
+        rtd_vec3_t a_p = j < 0 ? v_dot_base : ws->v_dot[j];
         rtd_vec3_t omega_p = rtd_v3_zero(), omega_dot_p = rtd_v3_zero();
         if (j >= 0 && (has_qd || has_qdd)) {
-            omega_p = rtd_m3_tmul_v(R, lk[j].omega); /* parent's omega in this link's coordinates */
-            omega_dot_p = lk[j].omega_dot;
+            omega_p = rtd_m3_tmul_v(R, ws->omega[j]); /* parent's omega in this link's coordinates */
+            omega_dot_p = ws->omega_dot[j];
             /* acceleration of this origin as a point of the parent body */
-            a_p = rtd_v3_add(a_p, rtd_v3_add(rtd_v3_cross(omega_dot_p, u), rtd_v3_cross2(lk[j].omega, u)));
+            a_p = rtd_v3_add(a_p, rtd_v3_add(rtd_v3_cross(omega_dot_p, u), rtd_v3_cross2(ws->omega[j], u)));
             omega_dot_p = rtd_m3_tmul_v(R, omega_dot_p);
         }
         rtd_vec3_t v_dot = rtd_m3_tmul_v(R, a_p);
@@ -156,9 +169,9 @@ static ALWAYS_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, cons
                 v_dot.z = rtd_add(v_dot.z, qdd[i]);
             }
         }
-        lk[i].omega = omega;
-        lk[i].omega_dot = omega_dot;
-        lk[i].v_dot = v_dot;
+        ws->omega[i] = omega;
+        ws->omega_dot[i] = omega_dot;
+        ws->v_dot[i] = v_dot;
 
         /* Newton and Euler equations at the centre of mass. */
         const rtd_vec3_t u_c = L->com;
@@ -168,26 +181,29 @@ static ALWAYS_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, cons
             n_c = rtd_v3_add(rtd_s3_mul_v(&L->inertia, omega_dot), rtd_v3_cross(omega, rtd_s3_mul_v(&L->inertia, omega)));
         }
         const rtd_vec3_t f_c = rtd_v3_scale(v_dot_c, L->mass);
-        lk[i].f = f_c;
-        lk[i].n = rtd_v3_add(n_c, rtd_v3_cross(u_c, f_c));
+        rtd_vec3_t f_i = f_c, n_i = rtd_v3_add(n_c, rtd_v3_cross(u_c, f_c));
         if (f_ext) {
-            lk[i].f = rtd_v3_add(lk[i].f, f_ext[i].f);
-            lk[i].n = rtd_v3_add(lk[i].n, f_ext[i].n);
+            f_i = rtd_v3_add(f_i, f_ext[i].f);
+            n_i = rtd_v3_add(n_i, f_ext[i].n);
         }
+        ws->f[i] = f_i;
+        ws->n[i] = n_i;
     }
 
     /* Backward iteration: forces from the outermost links to the base. */
     for (int i = n - 1; i >= 0; i--) {
         const rtd_link_t *L = &model->links[i];
-        tau[i] = L->type == RTD_JOINT_REVOLUTE ? lk[i].n.z : lk[i].f.z;
+        const rtd_vec3_t f_i = ws->f[i], n_i = ws->n[i]; /* read before tau[i] is stored */
+        rtd_real_t tau_i = L->type == RTD_JOINT_REVOLUTE ? n_i.z : f_i.z;
         if (has_qdd) {
-            tau[i] = rtd_madd(L->armature, qdd[i], tau[i]);
+            tau_i = rtd_madd(L->armature, qdd[i], tau_i);
         }
+        tau[i] = tau_i;
         const int j = L->parent;
         if (j >= 0) {
-            const rtd_vec3_t Rf = rtd_m3_mul_v(&lk[i].R, lk[i].f);
-            lk[j].f = rtd_v3_add(lk[j].f, Rf);
-            lk[j].n = rtd_v3_add(lk[j].n, rtd_v3_add(rtd_m3_mul_v(&lk[i].R, lk[i].n), rtd_v3_cross(lk[i].p, Rf)));
+            const rtd_vec3_t Rf = rtd_m3_mul_v(&ws->R[i], f_i);
+            ws->f[j] = rtd_v3_add(ws->f[j], Rf);
+            ws->n[j] = rtd_v3_add(ws->n[j], rtd_v3_add(rtd_m3_mul_v(&ws->R[i], n_i), rtd_v3_cross(ws->p[i], Rf)));
         }
     }
 }
@@ -247,44 +263,43 @@ static rtd_sym3_t sym_cross(const rtd_vec3_t a, const rtd_vec3_t b)
 static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *M)
 {
     const int n = model->n;
-    rtd_ws_link_t *const lk = ws->lk;
     placements(model, ws, q);
     for (int i = 0; i < n; i++) {
         const rtd_link_t *L = &model->links[i];
-        lk[i].mc = L->mass;
-        lk[i].hc = rtd_v3_scale(L->com, L->mass);
+        ws->mc[i] = L->mass;
+        ws->hc[i] = rtd_v3_scale(L->com, L->mass);
         const rtd_sym3_t S = rtd_s3_steiner(L->mass, L->com);
-        lk[i].Ic = rtd_s3_add(&L->inertia, &S);
+        ws->Ic[i] = rtd_s3_add(&L->inertia, &S);
     }
     for (int i = n - 1; i >= 0; i--) {
         const rtd_link_t *L = &model->links[i];
         const int revolute = L->type == RTD_JOINT_REVOLUTE;
         const int j0 = L->parent;
         if (j0 >= 0) { /* fold the composite body i into its parent */
-            const rtd_mat3_t *R = &lk[i].R;
-            const rtd_vec3_t p = lk[i].p;
-            const rtd_vec3_t Rh = rtd_m3_mul_v(R, lk[i].hc);
-            const rtd_sym3_t I_rot = rtd_s3_rotate(R, &lk[i].Ic);
-            const rtd_sym3_t I_shift = sym_cross(p, rtd_v3_axpy(Rh, rtd_mul(RTD_K(0.5), lk[i].mc), p));
+            const rtd_mat3_t *R = &ws->R[i];
+            const rtd_vec3_t p = ws->p[i];
+            const rtd_vec3_t Rh = rtd_m3_mul_v(R, ws->hc[i]);
+            const rtd_sym3_t I_rot = rtd_s3_rotate(R, &ws->Ic[i]);
+            const rtd_sym3_t I_shift = sym_cross(p, rtd_v3_axpy(Rh, rtd_mul(RTD_K(0.5), ws->mc[i]), p));
             const rtd_sym3_t I_i = rtd_s3_add(&I_rot, &I_shift);
-            lk[j0].Ic = rtd_s3_add(&lk[j0].Ic, &I_i);
-            lk[j0].hc = rtd_v3_add(lk[j0].hc, rtd_v3_axpy(Rh, lk[i].mc, p));
-            lk[j0].mc = rtd_add(lk[j0].mc, lk[i].mc);
+            ws->Ic[j0] = rtd_s3_add(&ws->Ic[j0], &I_i);
+            ws->hc[j0] = rtd_v3_add(ws->hc[j0], rtd_v3_axpy(Rh, ws->mc[i], p));
+            ws->mc[j0] = rtd_add(ws->mc[j0], ws->mc[i]);
         }
         /* Momentum of the composite body i for a unit rate of joint i: (linear F_f, angular F_n). */
-        const rtd_vec3_t h = lk[i].hc;
+        const rtd_vec3_t h = ws->hc[i];
         rtd_vec3_t F_f, F_n;
         if (revolute) {
             F_f = rtd_v3(rtd_neg(h.y), h.x, rtd_zero()); /* e_z x h */
-            F_n = rtd_v3(lk[i].Ic.xz, lk[i].Ic.yz, lk[i].Ic.zz);
+            F_n = rtd_v3(ws->Ic[i].xz, ws->Ic[i].yz, ws->Ic[i].zz);
         } else {
-            F_f = rtd_v3(rtd_zero(), rtd_zero(), lk[i].mc);
+            F_f = rtd_v3(rtd_zero(), rtd_zero(), ws->mc[i]);
             F_n = rtd_v3(h.y, rtd_neg(h.x), rtd_zero()); /* h x e_z */
         }
         M[i * n + i] = rtd_add(revolute ? F_n.z : F_f.z, L->armature);
         for (int j = i; model->links[j].parent >= 0; j = model->links[j].parent) {
-            F_f = rtd_m3_mul_v(&lk[j].R, F_f);
-            F_n = rtd_v3_add(rtd_m3_mul_v(&lk[j].R, F_n), rtd_v3_cross(lk[j].p, F_f));
+            F_f = rtd_m3_mul_v(&ws->R[j], F_f);
+            F_n = rtd_v3_add(rtd_m3_mul_v(&ws->R[j], F_n), rtd_v3_cross(ws->p[j], F_f));
             const int k = model->links[j].parent;
             M[i * n + k] = model->links[k].type == RTD_JOINT_REVOLUTE ? F_n.z : F_f.z;
         }
@@ -418,16 +433,16 @@ rtd_real_t rtd_kinetic_energy(const rtd_model_t *model, rtd_ws_t *ws, const rtd_
         const int j = L->parent;
         rtd_vec3_t omega = rtd_v3_zero(), v = rtd_v3_zero();
         if (j >= 0) {
-            omega = rtd_m3_tmul_v(&R, ws->lk[j].omega);
-            v = rtd_m3_tmul_v(&R, rtd_v3_add(ws->lk[j].v_dot, rtd_v3_cross(ws->lk[j].omega, p)));
+            omega = rtd_m3_tmul_v(&R, ws->omega[j]);
+            v = rtd_m3_tmul_v(&R, rtd_v3_add(ws->v_dot[j], rtd_v3_cross(ws->omega[j], p)));
         }
         if (L->type == RTD_JOINT_REVOLUTE) {
             omega.z = rtd_add(omega.z, qd[i]);
         } else {
             v.z = rtd_add(v.z, qd[i]);
         }
-        ws->lk[i].omega = omega;
-        ws->lk[i].v_dot = v;
+        ws->omega[i] = omega;
+        ws->v_dot[i] = v;
         const rtd_vec3_t v_c = rtd_v3_add(v, rtd_v3_cross(omega, L->com));
         twice_T = rtd_add(twice_T, rtd_mul(L->mass, rtd_v3_dot(v_c, v_c)));
         twice_T = rtd_add(twice_T, rtd_v3_dot(omega, rtd_s3_mul_v(&L->inertia, omega)));
