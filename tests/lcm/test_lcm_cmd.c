@@ -300,6 +300,14 @@ static void test_cmdin_open_rejects_bad_limits(void **state)
     assert_int_equal(rtd_lcm_cmdin_open(&cmdin, &cfg), RTD_E_ARG);
     cfg.lim.n = 0;
     assert_int_equal(rtd_lcm_cmdin_open(&cmdin, &cfg), RTD_E_ARG);
+    /* a model with more joints than the messages hold (a 29-joint humanoid): refused, with a
+     * line on stderr naming 29 and 16, never truncated */
+    cfg.lim = lim3();
+    cfg.lim.n = 29;
+    assert_int_equal(rtd_lcm_cmdin_open(&cmdin, &cfg), RTD_E_LCM_SIZE);
+    rtd_lcm_joint_t big;
+    assert_int_equal(rtd_lcm_joint_open(&big, NULL, 29, 0), RTD_E_LCM_SIZE);
+    assert_int_equal(rtd_lcm_joint_open(&big, NULL, RTD_LCM_MAX_JOINTS + 1, 1), RTD_E_LCM_SIZE);
 }
 
 /* The joint transport: bad states (and commands, on the simulator's side) are counted and
