@@ -134,12 +134,9 @@ static ALWAYS_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, cons
     /* Forward iteration: velocities and accelerations from the base outward. */
     for (int i = 0; i < n; i++) {
         const rtd_link_t *L = &model->links[i];
-        rtd_mat3_t R_i;
-        rtd_vec3_t u; /* lecture's i-1 u_i: parent origin to this origin */
-        joint_placement(L, q[i], &R_i, &u);
-        ws->R[i] = R_i;
-        ws->p[i] = u;
-        const rtd_mat3_t *const R = &R_i; /* the local copy: no reload after the stores below */
+        rtd_mat3_t *const R = &ws->R[i];
+        joint_placement(L, q[i], R, &ws->p[i]);
+        const rtd_vec3_t u = ws->p[i]; /* lecture's i-1 u_i: parent origin to this origin */
         const int j = L->parent;
 
         rtd_vec3_t a_p = j < 0 ? v_dot_base : ws->v_dot[j];
