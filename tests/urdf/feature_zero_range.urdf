@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- a velocity limit of 0 without the option fill-limits -->
-<!-- rtd-test: line=25 element="<limit> of joint 'j2'" reason="velocity limit is 0" -->
+<!-- lower = upper = 0 (the defaults): position limits unknown (RTD_LINK_POS_UNKNOWN), with a warning; info prints nan -->
+<!-- rtd-test: tip=l2 joints=j1,j2 types=revolute,revolute warn="<limit> of joint 'j2': lower = upper = 0: position limits stored as unknown" info-lower=-2.5,nan strict="lower = upper" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">
@@ -22,7 +22,7 @@
     <child link="l2"/>
     <origin xyz="0 0 0.1" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1" upper="1" effort="5" velocity="0"/>
+    <limit effort="5" velocity="1"/>
   </joint>
   <link name="l2">
     <inertial>

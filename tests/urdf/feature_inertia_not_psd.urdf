@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- a mimic joint that is not locked -->
-<!-- rtd-test: line=26 element="joint 'j2'" reason="mimic joints are not supported" -->
+<!-- an inertia tensor with a negative eigenvalue: accepted as Pinocchio accepts it, with a warning naming the link -->
+<!-- rtd-test: tip=l2 joints=j1,j2 warn="tests/urdf/feature_inertia_not_psd.urdf:31: <inertia> of link 'l2': inertia is not positive semi-definite" strict="inertia is not positive semi-definite" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">
@@ -23,13 +23,12 @@
     <origin xyz="0 0 0.2" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-2.5" upper="2.5" effort="50" velocity="3"/>
-    <mimic joint="j1" multiplier="2"/>
   </joint>
   <link name="l2">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="1.0"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
+      <inertia ixx="0.01" ixy="0.02" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
     </inertial>
   </link>
 </robot>
