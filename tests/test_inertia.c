@@ -8,6 +8,7 @@
 #include <stdio.h>
 
 #include "dyn_test.h"
+#include "random_model.h"
 #include "rtd/inertia.h"
 
 #define N_CASES 2000
@@ -118,23 +119,6 @@ static void test_inertia_steiner_both_ways(void **state)
     dyn_report(&ec);
 }
 
-/* A random rotation from a random unit quaternion. */
-static void random_rotation(double Rm[3][3])
-{
-    double q[4], n = 0;
-    for (int i = 0; i < 4; i++) {
-        q[i] = rtd_test_uniform(-1, 1);
-        n += q[i] * q[i];
-    }
-    n = sqrt(n);
-    const double w = q[0] / n, x = q[1] / n, y = q[2] / n, z = q[3] / n;
-    const double M[3][3] = { { 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y) },
-                             { 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x) },
-                             { 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y) } };
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) Rm[r][c] = M[r][c];
-}
-
 static void test_inertia_rotate(void **state)
 {
     (void)state;
@@ -142,7 +126,7 @@ static void test_inertia_rotate(void **state)
     dyn_err_t et = { "trace and the product of inertia invariants kept", TOL(1e-14, 1e-6), 0 };
     for (int k = 0; k < N_CASES; k++) {
         double Rd[3][3];
-        random_rotation(Rd);
+        rtd_test_random_rotation(Rd);
         rtd_mat3_t Rr;
         for (int r = 0; r < 3; r++)
             for (int c = 0; c < 3; c++) Rr.m[r][c] = R(Rd[r][c]), Rd[r][c] = D(Rr.m[r][c]);

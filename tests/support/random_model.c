@@ -8,7 +8,7 @@
 
 static rtd_real_t R(double x) { return rtd_from_double(x); }
 
-static rtd_mat3_t random_rotation(void)
+void rtd_test_random_rotation(double Rm[3][3])
 {
     double q[4], n = 0;
     for (int i = 0; i < 4; i++) {
@@ -20,6 +20,14 @@ static rtd_mat3_t random_rotation(void)
     const double M[3][3] = { { 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y) },
                              { 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x) },
                              { 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y) } };
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) Rm[r][c] = M[r][c];
+}
+
+static rtd_mat3_t random_rotation(void)
+{
+    double M[3][3];
+    rtd_test_random_rotation(M);
     rtd_mat3_t Rm;
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++) Rm.m[r][c] = R(M[r][c]);

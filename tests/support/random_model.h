@@ -11,6 +11,9 @@
 
 /* n links into links[0..n-1] and the model *m pointing at them. shape: 0 random tree, 1 chain,
  * 2 star on link 0, 3 several roots. */
+/* A rotation from a random unit quaternion (uniform over rotations). */
+void rtd_test_random_rotation(double Rm[3][3]);
+
 void rtd_test_random_model(rtd_model_t *m, rtd_link_t *links, int n, int shape);
 
 #endif
