@@ -58,7 +58,7 @@ static void test_urdf_warns_and_strict_refuses(void **state)
     char err[512];
     assert_int_equal(rtd_urdf_load(CORPUS "feature_inertia_triangle.urdf", &o, &u, err, sizeof err), RTD_OK);
     assert_int_equal(w.count, 1);
-    assert_non_null(strstr(w.last, "feature_inertia_triangle.urdf:20: joint 'j2': principal moments of inertia violate"));
+    assert_non_null(strstr(w.last, "feature_inertia_triangle.urdf:31: <inertia> of link 'l2': principal moments of inertia violate"));
     rtd_urdf_free(u);
     o.flags = RTD_URDF_STRICT;
     assert_int_equal(rtd_urdf_load(CORPUS "feature_inertia_triangle.urdf", &o, &u, err, sizeof err), RTD_E_TRIANGLE);

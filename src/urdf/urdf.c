@@ -963,7 +963,9 @@ static void place_links(ctx_t *c, robot_t *r)
     }
 }
 
-/* The one model check on a one-link table holding this tensor: is it physical? */
+/* Is this URDF link's tensor physical? The model's own finding (rtd_model_next_warning) on a
+ * one-link table holding it: every link is named, also those merged into the fixed base or into
+ * a body that is consistent as a whole. */
 static void check_inertia(ctx_t *c, const xnode_t *it, const char *iel, const dm3_t *I)
 {
     rtd_link_t L = { .name = "", .parent = -1, .type = RTD_JOINT_REVOLUTE, .flags = RTD_LINK_CONTINUOUS };
@@ -973,10 +975,11 @@ static void check_inertia(ctx_t *c, const xnode_t *it, const char *iel, const dm
                               rtd_from_double(I->m[0][1]), rtd_from_double(I->m[0][2]), rtd_from_double(I->m[1][2]) };
     const rtd_model_t m = { .name = "", .n = 1, .links = &L, .coulomb_v = rtd_one(), .tool_link = -1 };
     int bad = -1;
-    if (rtd_model_next_warning(&m, &bad) == RTD_E_INERTIA) {
-        warn(c, RTD_E_INERTIA, it->line, iel,
-             "inertia is not positive semi-definite; Pinocchio accepts it and the dynamics use it as given; "
-             "strict loading (--strict) refuses it");
+    const rtd_err_t w = rtd_model_next_warning(&m, &bad);
+    if (w != RTD_OK) {
+        warn(c, w, it->line, iel, "%s; Pinocchio accepts it and the dynamics use it as given; strict loading (--strict) refuses it",
+             w == RTD_E_INERTIA ? "inertia is not positive semi-definite"
+                                : "principal moments of inertia violate the triangle inequality (Ixx + Iyy >= Izz and so on)");
     }
 }
 
@@ -1203,8 +1206,8 @@ static void check_model(ctx_t *c, rtd_urdf_t *u)
     }
     rtd_err_t w;
     for (int i = -1; (w = rtd_model_next_warning(&u->model, &i)) != RTD_OK;) {
-        if (w == RTD_E_INERTIA && u->info[i].n_links == 1) {
-            continue; /* named already, at its <inertia> (check_inertia) */
+        if (u->info[i].n_links == 1) {
+            continue; /* a body of one URDF link: named already, at its <inertia> (check_inertia) */
         }
         char el[300];
         snprintf(el, sizeof el, "joint '%.200s'", u->links[i].name);

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
-<!-- principal moments with Ixx + Iyy < Izz: Pinocchio accepts it, so do we, with a warning naming the joint; strict refuses -->
-<!-- rtd-test: tip=l2 joints=j1,j2 warn="joint 'j2': principal moments of inertia violate the triangle inequality" strict="triangle inequality" -->
+<!-- principal moments with Ixx + Iyy < Izz: Pinocchio accepts it, so do we, with a warning naming the link; strict refuses -->
+<!-- rtd-test: tip=l2 joints=j1,j2 warn="<inertia> of link 'l2': principal moments of inertia violate the triangle inequality" strict="triangle inequality" -->
 <robot name="bad">
   <link name="base"/>
   <joint name="j1" type="revolute">
