@@ -6,6 +6,7 @@
  *
  * rtd-test: q16 (also built for the fixed-point scalar; its rounding is stated where it differs)
  */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stddef.h>
@@ -319,9 +320,14 @@ static void test_mit_carry_makes_the_mean_torque_exact(void **state)
             const double cy = rtd_to_double(carry);
             assert_true(cy >= -TOLQ(1e-9, 1e-4, 1e-3) && cy <= lsb * (1 + TOLQ(1e-9, 1e-4, 1e-2)));
         }
-        /* f32, q16: each frame's compensation and carry are rounded (to 24 bits, to 2^-16) */
+        /* f32, q16: each frame's compensation and carry are rounded (to 24 bits, to 2^-16). In f32
+         * that rounding scales with the terms the compensation is computed from (kp q, kd qd and
+         * tau: up to several hundred N m), and it is the same in every frame of a case, so it adds
+         * up over the K frames instead of averaging out. */
+        const double terms = kp * fabs(q) + kd * fabs(qd) + fabs(tau);
+        (void)terms; /* f32 only */
         const double worst = fabs(sum_carry) / lsb;
-        assert_true(worst <= 1.0 + TOLQ(1e-6, K * 4e-5 / lsb, K * 4e-4 / lsb));
+        assert_true(worst <= 1.0 + TOLQ(1e-6, K * (4e-5 + FLT_EPSILON * terms) / lsb, K * 4e-4 / lsb));
         carry_worst = fmax(carry_worst, worst);
         plain_err += fabs(sum_plain) / (K * lsb);
         cases++;
