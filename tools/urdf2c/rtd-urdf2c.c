@@ -335,25 +335,21 @@ static void emit_link(text_t *t, const rtd_urdf_t *u, const int i)
         put(t, k ? ", " : "");
         put_num(t, rtd_to_double(I[k]));
     }
-    put(t, "),\n        ");
-    put_rc(t, "armature", L->armature);
-    put(t, ", ");
-    put_rc(t, "damping", L->damping);
-    put(t, ", ");
-    put_rc(t, "coulomb", L->coulomb);
-    put(t, ",\n        ");
-    put_rc(t, "q_min", L->q_min);
-    put(t, ", ");
-    put_rc(t, "q_max", L->q_max);
-    put(t, ", ");
-    put_rc(t, "q_soft_min", L->q_soft_min);
-    put(t, ", ");
-    put_rc(t, "q_soft_max", L->q_soft_max);
-    put(t, ",\n        ");
-    put_rc(t, "qd_max", L->qd_max);
-    put(t, ", ");
-    put_rc(t, "tau_max", L->tau_max);
-    put(t, ",\n    },\n");
+    put(t, "),");
+    /* the scalars, three lines of them (a line break before each group) */
+    const struct {
+        const char *field;
+        rtd_real_t v;
+        int new_line;
+    } sc[] = { { "armature", L->armature, 1 }, { "damping", L->damping, 0 },       { "coulomb", L->coulomb, 0 },
+               { "q_min", L->q_min, 1 },       { "q_max", L->q_max, 0 },           { "q_soft_min", L->q_soft_min, 0 },
+               { "q_soft_max", L->q_soft_max, 0 }, { "qd_max", L->qd_max, 1 },     { "tau_max", L->tau_max, 0 } };
+    for (size_t k = 0; k < sizeof sc / sizeof sc[0]; k++) {
+        put(t, sc[k].new_line ? "\n        " : " ");
+        put_rc(t, sc[k].field, sc[k].v);
+        put(t, ",");
+    }
+    put(t, "\n    },\n");
 }
 
 static void emit_source(text_t *t, const rtd_urdf_t *u, const args_t *A, const char *name, const char *sym, const char *header)
