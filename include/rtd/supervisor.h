@@ -83,7 +83,8 @@ typedef struct {
 typedef struct {
     rtd_sup_state_t state;
     uint32_t faults;        /* latched RTD_FAULT_* bits since the last reset */
-    uint32_t first_fault;   /* the bit that left RUN (or INIT), 0 if none */
+    uint32_t first_fault;   /* the bits raised in the period that left RUN (or INIT), 0 if none:
+                             * several when one period raised several (position and velocity) */
     uint16_t consec_miss;   /* periods in a row with a joint missing */
     uint16_t consec_tx;     /* periods in a row with a refused transmit */
     uint16_t consec_overrun;

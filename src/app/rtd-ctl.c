@@ -594,8 +594,16 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
     printf("  loop thread: involuntary context switches %ld, voluntary %ld, major page faults %ld\n",
            g_ru_run[1].ru_nivcsw - g_ru_run[0].ru_nivcsw, g_ru_run[1].ru_nvcsw - g_ru_run[0].ru_nvcsw,
            g_ru_run[1].ru_majflt - g_ru_run[0].ru_majflt);
+    /* first_fault holds every bit raised in the period that left RUN (or INIT): name each */
+    char first[160] = "none";
+    size_t used = 0;
+    for (uint32_t b = 1; b && L->ctl->sup.first_fault; b <<= 1) {
+        if ((L->ctl->sup.first_fault & b) && used < sizeof first) {
+            used += (size_t)snprintf(first + used, sizeof first - used, "%s%s", used ? "+" : "", rtd_sup_fault_name(b));
+        }
+    }
     printf("\nsupervisor: %s, faults latched 0x%04x (first: %s)\n", rtd_sup_state_name(L->ctl->sup.state),
-           L->ctl->sup.faults, rtd_sup_fault_name(L->ctl->sup.first_fault));
+           L->ctl->sup.faults, first);
     print_latches(h);
     printf("  periods with a joint missing %u, held %u; good in the last %u periods: %u\n", d->miss_periods,
            d->hold_periods, d->window, d->good_last100);
