@@ -1,7 +1,8 @@
 # URDF models: the URDF reader (src/urdf/urdf.c, rtd/urdf.h, the one implementation of URDF
-# semantics), the generator build/f64/rtd-urdf2c (tools/urdf2c/rtd-urdf2c.c on that reader),
-# `make model`, rtd-dyn (a run-time loader: $(B)/rtd-dyn --urdf FILE; and one evaluator per
-# generated model), and the reference tests against Pinocchio.
+# semantics; src/urdf/quant.c, rtd/quant.h, the quantisation rule it applies when asked), the
+# generator build/f64/rtd-urdf2c (tools/urdf2c/rtd-urdf2c.c on that reader), `make model`, rtd-dyn
+# (a run-time loader: $(B)/rtd-dyn --urdf FILE; and one evaluator per generated model), and the
+# reference tests against Pinocchio.
 #
 # The reader is hosted C (stdio, malloc, expat): it goes into $(B)/librtd-urdf.a, which only
 # Linux programs link; the core library $(B)/librtd.a stays free of heap and OS. The generator
@@ -25,8 +26,9 @@
 # Pinocchio comparisons, the URDF corpus tests/urdf/*.urdf, rejections, rtd-dyn's input handling.
 
 URDF2C := build/f64/rtd-urdf2c
-URDF2C_SRC := tools/urdf2c/rtd-urdf2c.c src/urdf/urdf.c src/core/model.c
-URDF_HDRS := include/rtd/urdf.h include/rtd/model.h include/rtd/real.h include/rtd/q16.h include/rtd/vec.h include/rtd/err.h
+URDF_SRC := src/urdf/urdf.c src/urdf/quant.c
+URDF2C_SRC := tools/urdf2c/rtd-urdf2c.c $(URDF_SRC) src/core/model.c
+URDF_HDRS := include/rtd/urdf.h include/rtd/quant.h include/rtd/model.h include/rtd/real.h include/rtd/q16.h include/rtd/vec.h include/rtd/err.h
 # The reader computes in double in a fixed order (the tables must not depend on the compiler).
 URDF_CFLAGS := -ffp-contract=off
 URDF_LIB := $(B)/librtd-urdf.a
@@ -40,13 +42,14 @@ $(URDF2C): $(URDF2C_SRC) $(URDF_HDRS)
 	$(Q)$(CC) -std=gnu11 -O2 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude $(URDF_CFLAGS) \
 	  $(URDF2C_SRC) -o $@.tmp$$$$ $(URDF_LDLIBS) -lm && mv -f $@.tmp$$$$ $@
 
-$(B)/obj/src/urdf/urdf.o: src/urdf/urdf.c
+URDF_OBJ := $(URDF_SRC:%.c=$(B)/obj/%.o)
+$(URDF_OBJ): $(B)/obj/%.o: %.c
 	@tools/ensure-deps expat
 	@mkdir -p $(dir $@)
 	@echo '  CC      $<'
 	$(Q)$(CC) $(APP_CFLAGS) $(URDF_CFLAGS) -MMD -MP -c $< -o $@
--include $(B)/obj/src/urdf/urdf.d
-$(URDF_LIB): $(B)/obj/src/urdf/urdf.o
+-include $(URDF_OBJ:.o=.d)
+$(URDF_LIB): $(URDF_OBJ)
 	@rm -f $@
 	@echo '  AR      $@'
 	$(Q)ar rcs $@ $^

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rtd/quant.h"
 #include "rtd/urdf.h"
 
 /* ---------------------------------------------------------------- arena */
@@ -1217,151 +1218,27 @@ static void check_model(ctx_t *c, rtd_urdf_t *u)
 }
 
 /* ---------------------------------------------------------------- quantisation */
-#define Q_WARN 0.01
-#define Q_REFUSE 0.25
-
-typedef struct {
-    double loss;
-    int link; /* -1: the model's own fields */
-    char field[64];
-    double v, q;
-} qworst_t;
-
-/* RTD_C(x) of rtd/q16.h as a real number: nearest (ties away from zero), saturating. */
-static double quantise(const double x, const int frac, int *sat)
-{
-    const double scale = (double)(1L << frac);
-    const double v = x * scale, rail = 2147483647.0;
-    *sat = 0;
-    if (v >= rail - 0.5) {
-        *sat = 1;
-        return rail / scale;
-    }
-    if (v <= -(rail - 0.5)) {
-        *sat = 1;
-        return -rail / scale;
-    }
-    return copysign(floor(fabs(v) + 0.5), v) / scale;
-}
-
-/* kind: 's' scalar (scale: itself), 'v' vector (its length), 't' tensor (largest moment), 'r' rotation (1). */
-static void qparam(qworst_t *w, const int frac, const int link, const char *name, const double *vals, const int n, const char kind)
-{
-    static const char *const vec[3] = { ".x", ".y", ".z" };
-    static const char *const ten[6] = { ".xx", ".yy", ".zz", ".xy", ".xz", ".yz" };
-    double s = 1.0;
-    if (kind == 'v') {
-        s = sqrt(vals[0] * vals[0] + vals[1] * vals[1] + vals[2] * vals[2]);
-    } else if (kind == 't') {
-        s = fmax(fabs(vals[0]), fmax(fabs(vals[1]), fabs(vals[2])));
-    }
-    for (int k = 0; k < n; k++) {
-        int sat;
-        const double q = quantise(vals[k], frac, &sat);
-        const double scale = kind == 's' ? fabs(vals[k]) : s;
-        double loss;
-        if (sat) {
-            loss = INFINITY;
-        } else if (vals[k] != 0 && scale > 0) {
-            loss = fabs(q - vals[k]) / scale;
-        } else {
-            continue;
-        }
-        if (loss > w->loss) {
-            w->loss = loss, w->link = link, w->v = vals[k], w->q = q;
-            if (kind == 'v') {
-                snprintf(w->field, sizeof w->field, "%s%s", name, vec[k]);
-            } else if (kind == 't') {
-                snprintf(w->field, sizeof w->field, "%s%s", name, ten[k]);
-            } else if (kind == 'r') {
-                snprintf(w->field, sizeof w->field, "%s[%d][%d]", name, k / 3, k % 3);
-            } else {
-                snprintf(w->field, sizeof w->field, "%s", name);
-            }
-        }
-    }
-}
-
-static void qmat(qworst_t *w, const int frac, const int link, const char *name, const rtd_mat3_t *R)
-{
-    double v[9];
-    for (int k = 0; k < 9; k++) {
-        v[k] = rtd_to_double(R->m[k / 3][k % 3]);
-    }
-    qparam(w, frac, link, name, v, 9, 'r');
-}
-
-static void qvec(qworst_t *w, const int frac, const int link, const char *name, const rtd_vec3_t p)
-{
-    const double v[3] = { rtd_to_double(p.x), rtd_to_double(p.y), rtd_to_double(p.z) };
-    qparam(w, frac, link, name, v, 3, 'v');
-}
-
-static void qlink(qworst_t *w, const int frac, const int i, const rtd_link_t *L)
-{
-    const double mass = rtd_to_double(L->mass);
-    qparam(w, frac, i, "mass", &mass, 1, 's');
-    qvec(w, frac, i, "com", L->com);
-    const rtd_sym3_t *const I = &L->inertia;
-    const double t[6] = { rtd_to_double(I->xx), rtd_to_double(I->yy), rtd_to_double(I->zz),
-                          rtd_to_double(I->xy), rtd_to_double(I->xz), rtd_to_double(I->yz) };
-    qparam(w, frac, i, "inertia", t, 6, 't');
-    qmat(w, frac, i, "E", &L->E);
-    qvec(w, frac, i, "p", L->p);
-    const struct {
-        const char *name;
-        rtd_real_t v;
-    } s[] = { { "armature", L->armature }, { "damping", L->damping }, { "coulomb", L->coulomb },
-              { "q_min", L->q_min },       { "q_max", L->q_max },     { "q_soft_min", L->q_soft_min },
-              { "q_soft_max", L->q_soft_max }, { "qd_max", L->qd_max }, { "tau_max", L->tau_max } };
-    for (unsigned k = 0; k < sizeof s / sizeof s[0]; k++) {
-        const double v = rtd_to_double(s[k].v);
-        qparam(w, frac, i, s[k].name, &v, 1, 's');
-    }
-}
-
-/* What a Q(31-F).F build of the table loses (tools/rtd-quantcheck's rule): a warning past 1 %
- * of a parameter's scale, an error past 25 % or on saturation. */
+/* What a Q(32-F).F build of the table loses (rtd/quant.h, the one rule): a warning past 1 % of a
+ * parameter's scale, an error past 25 % or on saturation, at the joint's line. */
 static void check_quantisation(ctx_t *c, const rtd_urdf_t *u, const int frac)
 {
-    qworst_t w = { .loss = -1.0, .link = -1 };
-    const rtd_model_t *const m = &u->model;
-    for (int i = 0; i < m->n; i++) {
-        qlink(&w, frac, i, &m->links[i]);
-    }
-    qvec(&w, frac, -1, "gravity", m->gravity);
-    const double cv = rtd_to_double(m->coulomb_v);
-    qparam(&w, frac, -1, "coulomb_v", &cv, 1, 's');
-    qmat(&w, frac, -1, "tool_R", &m->tool_R);
-    qvec(&w, frac, -1, "tool_p", m->tool_p);
-    if (!(w.loss > Q_WARN)) {
+    rtd_quant_t q;
+    const rtd_quant_verdict_t v = rtd_quant_check(&u->model, frac, &q);
+    if (v == RTD_QUANT_OK) {
         return;
     }
-    char el[300], msg[600], what[64];
+    char el[300];
     int line = 0;
-    if (w.link >= 0) {
-        snprintf(el, sizeof el, "joint '%.200s'", m->links[w.link].name);
-        line = u->info[w.link].line;
+    if (q.link >= 0) {
+        snprintf(el, sizeof el, "joint '%.200s'", u->links[q.link].name);
+        line = u->info[q.link].line;
     } else {
         snprintf(el, sizeof el, "robot '%.200s'", u->robot);
     }
-    const int sat = isinf(w.loss);
-    if (sat) {
-        snprintf(what, sizeof what, "saturates (outside the format's range)");
-    } else {
-        snprintf(what, sizeof what, "loses %.2f %%", 100 * w.loss);
+    if (v == RTD_QUANT_REFUSED) {
+        fail_code(c, RTD_E_URDF, line, el, "%s", q.message);
     }
-    snprintf(msg, sizeof msg, "quantised to Q%d.%d, the worst parameter is %s%s%s = %.6g -> %.6g: %s", 31 - frac + 1, frac,
-             w.link >= 0 ? el : "", w.link >= 0 ? " " : "", w.field, w.v, w.q, what);
-    const char *const fix = sat ? "fewer fractional bits (QFRAC below %d: a wider range), other units, or SCALAR=f32"
-                                : "more fractional bits (QFRAC above %d), other units, or SCALAR=f32";
-    char hint[160];
-    snprintf(hint, sizeof hint, fix, frac);
-    if (sat || w.loss > Q_REFUSE) {
-        fail_code(c, RTD_E_URDF, line, el, "%s (more than the %.0f %% refusal bound): the fixed-point build needs %s", msg,
-                  100 * Q_REFUSE, hint);
-    }
-    warn(c, RTD_E_URDF, line, el, "%s (more than the %.0f %% warning bound): to keep it, build with %s", msg, 100 * Q_WARN, hint);
+    warn(c, RTD_E_URDF, line, el, "%s", q.message);
 }
 
 /* ---------------------------------------------------------------- the calls */
