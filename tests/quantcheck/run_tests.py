@@ -1,20 +1,20 @@
 #!/usr/bin/env python3
-"""Tests of the quantisation check: tools/rtd-quantcheck on C tables, and the same rule inside the
-URDF reader, run by build/f64/rtd-urdf2c --q-frac F (warning naming the worst parameter and what
-to change, refusal past the second bound; no check without --q-frac).
+"""Tests of the quantisation check, one rule in C (rtd/quant.h, src/urdf/quant.c), run two ways:
+build/f64/rtd-quantcheck on URDF files (--urdf) and on the compiled-in tables (--model), and the
+URDF reader inside build/f64/rtd-urdf2c --q-frac F (warning naming the worst parameter and what
+to change, refusal past the second bound; no check without --q-frac). Both print the same message.
 
 usage: run_tests.py RESULTS_FILE   (writes "PASSED FAILED"; exit 1 on any failure)
 """
-import importlib.machinery
-import importlib.util
 import os
+import re
 import subprocess
 import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-QC = os.path.join(ROOT, "tools", "rtd-quantcheck")
-URDF2C = os.path.join(ROOT, "build", "f64", "rtd-urdf2c")  # the C generator (make builds it)
+QC = os.path.join(ROOT, "build", "f64", "rtd-quantcheck")  # make builds both
+URDF2C = os.path.join(ROOT, "build", "f64", "rtd-urdf2c")
 passed = failed = 0
 
 
@@ -29,37 +29,35 @@ def report(ok, what, detail=""):
 
 
 def run(args):
-    return subprocess.run([sys.executable] + args, capture_output=True, text=True)
+    return subprocess.run(args, capture_output=True, text=True)
 
 
-def load_qc():
-    loader = importlib.machinery.SourceFileLoader("rtd_quantcheck", QC)
-    spec = importlib.util.spec_from_loader("rtd_quantcheck", loader)
-    mod = importlib.util.module_from_spec(spec)
-    loader.exec_module(mod)
-    return mod
-
-
-TABLE = """#include "rtd/models.h"
-#define M1 2.0
-static const rtd_link_t links[2] = {
-    {
-        .name = "joint1", .parent = -1, .type = RTD_JOINT_REVOLUTE,
-        .E = RTD_MAT3_IDENTITY, .p = RTD_VEC3(0, 0, 0),
-        .mass = RTD_C(M1), .com = RTD_VEC3(0.6 / 2, 0, 0), .inertia = RTD_SYM3(0.02, 0.03, 0.04, 0, 0, 0),
-        .qd_max = RTD_C(10), .tau_max = RTD_C(50),
-    },
-    {
-        .name = "joint2", .parent = 0, .type = RTD_JOINT_REVOLUTE,
-        .E = RTD_MAT3_IDENTITY, .p = RTD_VEC3(0.6, 0, 0),
-        .mass = RTD_C(1.5), .com = RTD_VEC3(0.2, 0, 0), .inertia = RTD_SYM3(@IXX@, @IXX@, @IXX@, 1e-9, 0, 0),
-        .qd_max = RTD_C(10), .tau_max = RTD_C(@TAU@),
-    },
-};
-const rtd_model_t rtd_model_t2 = {
-    .name = "t2", .n = 2, .links = links, .gravity = RTD_VEC3(0, -9.81, 0), .coulomb_v = RTD_C(0.01),
-    .tool_link = 1, .tool_R = RTD_MAT3_IDENTITY, .tool_p = RTD_VEC3(0.4, 0, 0),
-};
+# Two links, in the place of the C table the Python tool read: joint2's moments @IXX@ next to a
+# product of inertia of 1e-9, its effort limit @TAU@; joint1's mass @MASS@, its frame turned by
+# @RPY@ about z (rotation entries of @RPY@ itself) and offset by 1e-6 m next to 0.1 m (vector
+# components).
+TWO = """<?xml version="1.0"?>
+<robot name="t2">
+  <link name="base"/>
+  <joint name="joint1" type="revolute">
+    <parent link="base"/><child link="l1"/>
+    <origin xyz="1e-6 0 0.1" rpy="0 0 @RPY@"/><axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="50" velocity="10"/>
+  </joint>
+  <link name="l1">
+    <inertial><origin xyz="0.3 0 0"/><mass value="@MASS@"/>
+      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.04"/></inertial>
+  </link>
+  <joint name="joint2" type="revolute">
+    <parent link="l1"/><child link="l2"/>
+    <origin xyz="0.6 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="@TAU@" velocity="10"/>
+  </joint>
+  <link name="l2">
+    <inertial><origin xyz="0.2 0 0"/><mass value="1.5"/>
+      <inertia ixx="@IXX@" ixy="1e-9" ixz="0" iyy="@IXX@" iyz="0" izz="@IXX@"/></inertial>
+  </link>
+</robot>
 """
 
 URDF = """<?xml version="1.0"?>
@@ -89,48 +87,94 @@ URDF = """<?xml version="1.0"?>
 
 def main():
     results = sys.argv[1]
-    qc = load_qc()
-    # The rounding is RTD_C's (tests/test_q16.c pins the C side to the same values).
-    lsb = 2.0 ** -16
-    cases = [(1.5 * lsb, 2 * lsb), (-1.5 * lsb, -2 * lsb), (0.49 * lsb, 0.0), (-0.51 * lsb, -lsb), (1.0, 1.0)]
-    report(all(qc.quantise(x, 16) == (q, False) for x, q in cases), "quantise rounds like RTD_C (nearest, ties away)",
-           str([qc.quantise(x, 16) for x, _ in cases]))
-    report(qc.quantise(1e6, 16)[1] and qc.quantise(-40000.0, 16)[1] and not qc.quantise(2000.0, 20)[1]
-           and qc.quantise(3000.0, 20)[1], "quantise saturates at the format's range (Q16.16 32768, Q12.20 2048)")
-
-    out = run([QC, os.path.join(ROOT, "src/models/arm5.c"), os.path.join(ROOT, "src/models/lecture_2link.c")])
+    out = run([QC, "--model", "arm5", "--model", "lecture_2link"])
     report(out.returncode == 0 and out.stdout.count(": ok:") == 2 and "joint 'wrist' inertia.zz" in out.stdout,
            "shipped tables pass, the worst parameter named", out.stdout + out.stderr)
+    out = run([QC, "--model", "ur5"])
+    report(out.returncode == 0 and "model ur5: ok: quantised to Q16.16" in out.stdout, "the generated ur5 table passes",
+           out.stdout + out.stderr)
+    out = run([QC, "--model", "double_pendulum"])
+    report(out.returncode == 0 and "model double_pendulum: warning:" in out.stderr and "joint 'joint1' inertia" in out.stderr
+           and "QFRAC above 16" in out.stderr, "the double pendulum (moments of 4e-4 kg m^2) warns", out.stdout + out.stderr)
+    out = run([QC, "--frac", "20", "--model", "double_pendulum"])
+    report(out.returncode == 0 and ": ok:" in out.stdout and "Q12.20" in out.stdout, "... and is fine in Q12.20",
+           out.stdout + out.stderr)
+    out = run([QC, "--model", "no_such_model"])
+    report(out.returncode == 2 and "no_such_model" in out.stderr and "arm5" in out.stderr and "double_pendulum" in out.stderr,
+           "an unknown model is an error listing the compiled-in ones", out.stderr)
+    for args, what in (([], "give --urdf"), (["--frac", "40", "--model", "arm5"], "14 to 24"),
+                       (["--frac"], "needs a value"), (["--bogus"], "unrecognized"), (["arm5.c"], "unrecognized"),
+                       (["--model", "arm5", "--tip", "x"], "--urdf only")):
+        out = run([QC, *args])
+        report(out.returncode == 2 and what in out.stderr and "usage:" in out.stderr,
+               f"rtd-quantcheck {' '.join(args)}: a usage error", out.stderr)
 
     with tempfile.TemporaryDirectory() as d:
-        def table(ixx, tau="30"):
-            p = os.path.join(d, "t.c")
+        def two(ixx, tau="30", rpy="0", mass="2.0"):
+            p = os.path.join(d, "t2.urdf")
             with open(p, "w") as f:
-                f.write(TABLE.replace("@IXX@", ixx).replace("@TAU@", tau))
+                f.write(TWO.replace("@IXX@", ixx).replace("@TAU@", tau).replace("@RPY@", rpy).replace("@MASS@", mass))
             return p
-        out = run([QC, table("0.01")])
-        report(out.returncode == 0 and ": ok:" in out.stdout, "a table with moments of 1e-2 is fine", out.stdout + out.stderr)
-        # 5e-4 kg m^2 = 32.8 LSB: rounding loses 0.2 / 32.8 = 0.6 %; 3e-4 = 19.66 LSB loses 1.7 %.
-        out = run([QC, table("0.0003")])
-        report(out.returncode == 0 and "warning" in out.stderr and "joint 'joint2' inertia.xx" in out.stderr
-               and "1 % warning bound" in out.stderr, "a moment of 3e-4 kg m^2 warns, naming joint and field",
+        out = run([QC, "--urdf", two("0.01")])
+        report(out.returncode == 0 and ": ok:" in out.stdout and "inertia.xy" not in out.stdout,
+               "moments of 1e-2 are fine, a product of 1e-9 beside them loses nothing that matters", out.stdout + out.stderr)
+        # rpy 1e-5: E holds sin(1e-5) = 0.66 LSB, which would lose half of itself, but a rotation's
+        # entries are measured against 1; the same for p.x = 1e-6 against |p| = 0.1.
+        out = run([QC, "--urdf", two("0.01", rpy="1e-5")])
+        report(out.returncode == 0 and ": ok:" in out.stdout and " E[" not in out.stdout and " p.x" not in out.stdout,
+               "a rotation's entries and a vector's components are measured against its scale", out.stdout + out.stderr)
+        # 5e-4 kg m^2 = 32.77 LSB: rounding loses 0.23 / 32.77 = 0.71 %; 3e-4 = 19.66 LSB loses 1.7 %.
+        out = run([QC, "--urdf", two("0.0005")])
+        report(out.returncode == 0 and ": ok:" in out.stdout and "loses 0.71 %" in out.stdout, "a moment of 5e-4 kg m^2 is fine",
                out.stdout + out.stderr)
-        out = run([QC, "--frac", "20", table("0.0003")])
-        report(out.returncode == 0 and ": ok:" in out.stdout, "the same table is fine in Q12.20", out.stdout + out.stderr)
-        out = run([QC, table("1e-5")])
-        report(out.returncode == 1 and "refused" in out.stderr and "joint 'joint2' inertia" in out.stderr
+        out = run([QC, "--urdf", two("0.0003")])
+        report(out.returncode == 0 and ": warning:" in out.stderr and "joint 'joint2' inertia.xx" in out.stderr
+               and "1 % warning bound" in out.stderr and "QFRAC above 16" in out.stderr and "t2.urdf:13:" in out.stderr,
+               "a moment of 3e-4 kg m^2 warns, naming file, line, joint, field and what to change", out.stdout + out.stderr)
+        out = run([QC, "--frac", "20", "--urdf", two("0.0003")])
+        report(out.returncode == 0 and ": ok:" in out.stdout and "Q12.20" in out.stdout, "the same table is fine in Q12.20",
+               out.stdout + out.stderr)
+        out = run([QC, "--urdf", two("1e-5")])
+        report(out.returncode == 1 and ": refused:" in out.stderr and "joint 'joint2' inertia" in out.stderr
                and "25 % refusal bound" in out.stderr, "a moment of 1e-5 kg m^2 (0.66 LSB) is refused", out.stdout + out.stderr)
-        out = run([QC, table("0.01", tau="50000")])
-        report(out.returncode == 1 and "joint 'joint2' tau_max" in out.stderr and "saturates" in out.stderr,
-               "a limit beyond the range is refused as saturating", out.stdout + out.stderr)
-        bad = os.path.join(d, "bad.c")
+        out = run([QC, "--urdf", two("1e-5"), "--lock", "joint2"])
+        report(out.returncode == 0 and ": ok:" in out.stdout and "joint2" not in out.stdout,
+               "--lock joint2 merges its link into joint1's (nothing small is left)", out.stdout + out.stderr)
+        out = run([QC, "--urdf", two("1e-5"), "--tip", "nowhere"])
+        report(out.returncode == 2 and "--tip nowhere" in out.stderr, "--tip goes to the reader (an unknown link: exit 2)",
+               out.stderr)
+        out = run([QC, "--urdf", two("0.01", tau="50000")])
+        report(out.returncode == 1 and "joint 'joint2' tau_max" in out.stderr and "saturates" in out.stderr
+               and "QFRAC below 16" in out.stderr, "a limit beyond Q16.16's range (32768) is refused as saturating",
+               out.stdout + out.stderr)
+        out = run([QC, "--frac", "20", "--urdf", two("0.01", tau="3000")])
+        report(out.returncode == 1 and "tau_max" in out.stderr and "saturates" in out.stderr and "2048" in out.stderr,
+               "Q12.20's range is 2048: 3000 saturates", out.stdout + out.stderr)
+        out = run([QC, "--frac", "20", "--urdf", two("0.01", tau="2000")])
+        report(out.returncode == 0 and "saturates" not in out.stdout + out.stderr, "... and 2000 does not",
+               out.stdout + out.stderr)
+        # The rounding is RTD_C's (nearest, ties away from zero; tests/test_quant.c pins it value by
+        # value): a mass of 2.5 LSB becomes 3 LSB (not 2, as ties to even would) and loses 20 %.
+        lsb = 2.0 ** -16
+        out = run([QC, "--urdf", two("0.01", mass=repr(2.5 * lsb))])
+        m = re.search(r"joint 'joint1' mass = \S+ -> (\S+): loses 20.00 %", out.stderr)
+        report(out.returncode == 0 and m is not None and abs(float(m.group(1)) / (3 * lsb) - 1) < 1e-5,
+               "rounding is RTD_C's: 2.5 LSB becomes 3 LSB (a warning)", out.stderr)
+        # One implementation: rtd-urdf2c --q-frac says what rtd-quantcheck says, word for word.
+        same = True
+        for ixx in ("0.0003", "1e-5"):
+            q = run([QC, "--urdf", two(ixx)]).stderr
+            g = run([URDF2C, two(ixx), "-o", os.path.join(d, "g", "t2.c"), "--q-frac", "16"]).stderr
+            msg = q[q.index("quantised to"):].strip() if "quantised to" in q else None
+            same = same and msg is not None and msg in g
+        report(same, "rtd-urdf2c --q-frac 16 gives rtd-quantcheck's message", f"{q} | {g}")
+        bad = os.path.join(d, "bad.urdf")
         with open(bad, "w") as f:
-            f.write('static const rtd_link_t l[1] = {{ .name = "j",\n .mass = RTD_C(foo(2)), }};\n')
-        out = run([QC, bad])
-        report(out.returncode == 2 and f"{bad}:2" in out.stderr and "foo(2)" in out.stderr,
-               "an unreadable value is an error naming file and line", out.stderr)
-        out = run([QC, os.path.join(d, "missing.c")])
-        report(out.returncode == 2 and "missing.c" in out.stderr, "a missing file is an error", out.stderr)
+            f.write('<?xml version="1.0"?>\n<robot name="b">\n  <link name="a">\n</robot>\n')
+        out = run([QC, "--urdf", bad])
+        report(out.returncode == 2 and f"{bad}:" in out.stderr, "an unreadable file is an error naming file and line", out.stderr)
+        out = run([QC, "--urdf", os.path.join(d, "missing.urdf")])
+        report(out.returncode == 2 and "missing.urdf" in out.stderr, "a missing file is an error", out.stderr)
 
         def urdf(moment, *extra):
             p = os.path.join(d, "tiny.urdf")

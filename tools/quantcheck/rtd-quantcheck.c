@@ -1,0 +1,217 @@
+/*
+ * rtd-quantcheck - what a link table loses when it is quantised to the fixed-point scalar.
+ *
+ * usage: rtd-quantcheck [--frac F] --urdf FILE [--lock J[=V],...] [--tip LINK]
+ *        rtd-quantcheck [--frac F] --model NAME [--model NAME ...]
+ *
+ *   --frac F        fractional bits of the fixed-point build (14 to 24; default 16, Q16.16)
+ *   --urdf FILE     a URDF file, read by the project's reader (rtd/urdf.h) as the f64 build sees it
+ *   --lock, --tip   as rtd-urdf2c's (joints treated as fixed, the link of the tool frame)
+ *   --model NAME    a compiled-in table: the ones rtd-ctl links (mk/ctl.mk's table of BENCH_MODELS)
+ *
+ * The rule is rtd/quant.h's (src/urdf/quant.c), the one the URDF reader applies for
+ * rtd-urdf2c --q-frac F: every parameter rounded as RTD_C does, its loss measured against the
+ * scale the dynamics see it at; the worst one is named. Each input prints one line
+ * "rtd-quantcheck: INPUT: ok|warning|refused: MESSAGE" (ok on stdout, the others on stderr).
+ *
+ * Exit status: 0 every input ok or only warned (above 1 %), 1 one refused (above 25 %, or a value
+ * outside the format's range), 2 an unreadable input or a command-line error.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ctl_models.h"
+#include "rtd/quant.h"
+#include "rtd/urdf.h"
+
+#define PROG "rtd-quantcheck"
+#define MAX_INPUTS 64
+#define MAX_LOCKS 1024
+
+typedef struct {
+    int frac;
+    const char *urdf[MAX_INPUTS], *model[MAX_INPUTS];
+    int n_urdf, n_model;
+    char *locks;
+    rtd_urdf_opts_t opts;
+    rtd_urdf_joint_value_t lockv[MAX_LOCKS];
+} args_t;
+
+static int usage(const char *why)
+{
+    fprintf(stderr,
+            "%s: %s\nusage: %s [--frac F] --urdf FILE [--lock J[=V],...] [--tip LINK]\n"
+            "       %s [--frac F] --model NAME [--model NAME ...]\n",
+            PROG, why, PROG, PROG);
+    return 2;
+}
+
+static void list_models(void)
+{
+    fprintf(stderr, "%s: compiled-in models:", PROG);
+    for (int i = 0; i < rtd_ctl_n_models; i++) {
+        fprintf(stderr, " %s", rtd_ctl_models[i].name);
+    }
+    fprintf(stderr, "\n");
+}
+
+static int add_input(const char **list, int *n, const char *v)
+{
+    if (*n >= MAX_INPUTS) {
+        return usage("too many inputs");
+    }
+    list[(*n)++] = v;
+    return 0;
+}
+
+static int parse_frac(const char *v, int *frac)
+{
+    char *end;
+    const long f = strtol(v, &end, 10);
+    if (end == v || *end || f < RTD_QUANT_FRAC_MIN || f > RTD_QUANT_FRAC_MAX) {
+        char why[200];
+        snprintf(why, sizeof why, "--frac %.100s: need %d to %d (rtd/q16.h)", v, RTD_QUANT_FRAC_MIN, RTD_QUANT_FRAC_MAX);
+        return usage(why);
+    }
+    *frac = (int)f;
+    return 0;
+}
+
+static int parse_locks(args_t *A)
+{
+    if (!A->locks) {
+        return 0;
+    }
+    char err[300], why[400];
+    const int n = rtd_urdf_parse_values(A->locks, A->lockv, MAX_LOCKS, 0, err, sizeof err);
+    if (n < 0) {
+        snprintf(why, sizeof why, "--lock: %.300s", err);
+        return usage(why);
+    }
+    A->opts.locks = A->lockv;
+    A->opts.n_locks = (size_t)n;
+    return 0;
+}
+
+static int parse_args(int argc, char **argv, args_t *A)
+{
+    A->frac = 16;
+    for (int a = 1; a < argc; a++) {
+        const char *const o = argv[a], *const v = a + 1 < argc ? argv[a + 1] : NULL;
+        const int takes = !strcmp(o, "--frac") || !strcmp(o, "--urdf") || !strcmp(o, "--model") || !strcmp(o, "--lock") ||
+                          !strcmp(o, "--tip");
+        char why[200];
+        if (!takes) {
+            snprintf(why, sizeof why, "unrecognized argument: %.100s", o);
+            return usage(why);
+        }
+        if (!v) {
+            snprintf(why, sizeof why, "%.100s needs a value", o);
+            return usage(why);
+        }
+        a++;
+        int r = 0;
+        if (!strcmp(o, "--frac")) {
+            r = parse_frac(v, &A->frac);
+        } else if (!strcmp(o, "--urdf")) {
+            r = add_input(A->urdf, &A->n_urdf, v);
+        } else if (!strcmp(o, "--model")) {
+            r = add_input(A->model, &A->n_model, v);
+        } else if (!strcmp(o, "--tip")) {
+            A->opts.tip = v;
+        } else {
+            const size_t n = A->locks ? strlen(A->locks) : 0;
+            A->locks = realloc(A->locks, n + strlen(v) + 2);
+            if (!A->locks) {
+                return usage("out of memory");
+            }
+            snprintf(A->locks + n, strlen(v) + 2, "%s%s", n ? "," : "", v);
+        }
+        if (r) {
+            return r;
+        }
+    }
+    if (A->n_urdf + A->n_model == 0) {
+        return usage("give --urdf FILE or --model NAME");
+    }
+    if ((A->locks || A->opts.tip) && A->n_urdf == 0) {
+        return usage("--lock and --tip apply to --urdf only");
+    }
+    return parse_locks(A);
+}
+
+/* Print the verdict on one input; returns the exit status it asks for (0 or 1). */
+static int report(const char *input, const rtd_quant_t *q)
+{
+    static const char *const tag[] = { "ok", "warning", "refused" };
+    fprintf(q->verdict == RTD_QUANT_OK ? stdout : stderr, "%s: %s: %s: %s\n", PROG, input, tag[q->verdict], q->message);
+    return q->verdict == RTD_QUANT_REFUSED;
+}
+
+static void on_warning(void *ctx, const char *msg)
+{
+    (void)ctx;
+    fprintf(stderr, "%s: warning: %s\n", PROG, msg);
+}
+
+static int check_urdf(const args_t *A, const char *path)
+{
+    rtd_urdf_opts_t o = A->opts;
+    o.warn = on_warning;
+    rtd_urdf_t *u;
+    char err[1024];
+    if (rtd_urdf_load(path, &o, &u, err, sizeof err) != RTD_OK) {
+        fprintf(stderr, "%s: %s\n", PROG, err);
+        return 2;
+    }
+    rtd_quant_t q;
+    rtd_quant_check(rtd_urdf_model(u), A->frac, &q);
+    const rtd_urdf_link_info_t *const info = rtd_urdf_link_info(u, q.link);
+    char where[1100];
+    if (info) {
+        snprintf(where, sizeof where, "%s:%d", path, info->line);
+    } else {
+        snprintf(where, sizeof where, "%s", path);
+    }
+    const int status = report(where, &q);
+    rtd_urdf_free(u);
+    return status;
+}
+
+static int check_model(const args_t *A, const char *name)
+{
+    for (int i = 0; i < rtd_ctl_n_models; i++) {
+        if (strcmp(rtd_ctl_models[i].name, name) == 0) {
+            rtd_quant_t q;
+            rtd_quant_check(rtd_ctl_models[i].model, A->frac, &q);
+            char where[300];
+            snprintf(where, sizeof where, "model %.200s", name);
+            return report(where, &q);
+        }
+    }
+    fprintf(stderr, "%s: --model %s: no compiled-in model of this name\n", PROG, name);
+    list_models();
+    return 2;
+}
+
+int main(int argc, char **argv)
+{
+    static args_t A;
+    const int bad = parse_args(argc, argv, &A);
+    if (bad) {
+        free(A.locks);
+        return bad;
+    }
+    int status = 0;
+    for (int i = 0; i < A.n_model; i++) {
+        const int s = check_model(&A, A.model[i]);
+        status = s > status ? s : status;
+    }
+    for (int i = 0; i < A.n_urdf; i++) {
+        const int s = check_urdf(&A, A.urdf[i]);
+        status = s > status ? s : status;
+    }
+    free(A.locks);
+    return status;
+}
