@@ -88,7 +88,8 @@ static void test_urdf_rejections_name_file_and_line(void **state)
     assert_int_equal(rtd_urdf_load(CORPUS "reject_point_mass_on_axis.urdf", NULL, &u, err, sizeof err), RTD_E_MASSLESS);
     assert_null(u);
     assert_string_equal(err, CORPUS "reject_point_mass_on_axis.urdf:6: joint 'j1': fails rtd_model_check: "
-                             "a joint moves no mass, inertia or armature (singular mass matrix)");
+                             "a joint moves no mass, inertia or armature (singular mass matrix): lock it (--lock j1, or "
+                             "`lock =` in a configuration) or give its link an <inertial>");
     assert_int_equal(rtd_urdf_load(CORPUS "reject_loop_cycle.urdf", NULL, &u, err, sizeof err), RTD_E_URDF);
     assert_non_null(strstr(err, "reject_loop_cycle.urdf:34: joint 'ja':"));
     assert_int_equal(rtd_urdf_load(CORPUS "no_such_file.urdf", NULL, &u, err, sizeof err), RTD_E_URDF);
