@@ -54,8 +54,9 @@ typedef struct {
     size_t n_armature;
     double coulomb_v;                        /* smoothing velocity of Coulomb friction; 0: 0.01 */
     unsigned flags;                          /* RTD_URDF_* */
-    int q_frac;                              /* > 0: also check what a Q(31-q_frac).q_frac build of
-                                              * the table loses (a fixed-point target); 0: no check */
+    int q_frac;                              /* > 0: also check what a Q(32-q_frac).q_frac build of
+                                              * the table loses (rtd/quant.h's rule: a warning past
+                                              * 1 %, an error past 25 % or on saturation); 0: no check */
     /* Each warning, one line "FILE:LINE: ELEMENT: REASON" without newline. NULL: to stderr. */
     void (*warn)(void *ctx, const char *msg);
     void *warn_ctx;
