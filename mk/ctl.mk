@@ -84,7 +84,10 @@ $(B)/obj/tests/test_ctl_config.o $(B)/obj/tests/test_ctl_loop.o: TEST_CFLAGS += 
 
 # build/robots: example-robot-data's robots folder (the venv of mk/urdf.mk), so that a
 # configuration names a URDF of it by a path that needs no Python version (configs/panda-*.conf).
+# The programs that read configurations get it with them, so that `make test` (which builds
+# them, not `all`) and a user's `make rtd-ctl` find the shipped Panda's file.
 ALL_TARGETS += build/robots
+$(CTL_BIN) $(SIM_LCM): | build/robots
 build/robots: | $$(URDF_VENV_OK)
 	@echo '  LN      $@ -> $(ERD_ROBOTS)'
 	$(Q)ln -sfn $(patsubst build/%,%,$(ERD_ROBOTS)) $@

@@ -22,6 +22,7 @@ $(patsubst tests/%.c,$(B)/tests/%,$(wildcard tests/test_sim_*.c)): $(SIM_LIB)
 # The program: the simulator behind SocketCAN, configured by the controller's own file (its
 # parser and its table of linked models come from mk/ctl.mk).
 SIM_BIN := $(B)/rtd-sim
+$(SIM_BIN): | build/robots # mk/ctl.mk: the shipped configurations' URDF files
 ALL_TARGETS += $(SIM_BIN)
 $(B)/obj/sim/main.o $(B)/obj/sim/sim_config.o: APP_CFLAGS += -Isrc/app
 .SECONDEXPANSION:
