@@ -411,6 +411,39 @@ static void test_ctl_config_unknown_limits_are_refused_until_given(void **state)
     free(c);
 }
 
+/* A continuous joint (arm5's base_yaw made one): no position limit to configure; its home and
+ * waypoints stay within the drive's position field (AK80_64: +-12.5 rad); q_min and q_max, when
+ * both are given, are enforced. */
+static void test_ctl_config_continuous_joint(void **state)
+{
+    (void)state;
+    PATH = "t.conf";
+    UNK_MODEL = rtd_model_arm5;
+    UNK_MODEL.name = "arm5_unknown";
+    memcpy(UNK_LINKS, rtd_model_arm5.links, sizeof UNK_LINKS);
+    UNK_MODEL.links = UNK_LINKS;
+    UNK_LINKS[0].flags |= RTD_LINK_CONTINUOUS;
+    UNK_LINKS[0].q_min = UNK_LINKS[0].q_max = UNK_LINKS[0].q_soft_min = UNK_LINKS[0].q_soft_max = rtd_from_double(0);
+    assert_int_equal(rtd_model_check(&UNK_MODEL, NULL), RTD_OK);
+    static const char *const M = "model = arm5_unknown";
+    if (parse(edit2(GOOD, 1, M, 12, "kp = 150\nhome = 7")) != 0) fail_msg("%s", ERR);
+    const rtd_ctl_joint_t *J = &CFG.params.joint[0];
+    assert_int_equal(J->lim.has_q_limits, 0);
+    assert_near(rtd_to_double(J->q_soft_min), -12.5, 1e-6);
+    assert_near(rtd_to_double(J->q_soft_max), 12.5, 1e-6);
+    assert_near(CFG.home[0], 7, 1e-12);
+    rtd_ctl_t *c = (rtd_ctl_t *)calloc(1, sizeof *c);
+    assert_int_equal(rtd_ctl_init(c, CFG.model, &CFG.params), RTD_OK);
+    free(c);
+    expect(edit2(GOOD, 1, M, 12, "kp = 150\nhome = 100"), "t.conf:13: key 'home': 100 is outside what the drive's position "
+           "field carries [-12.5, 12.5] for continuous joint base_yaw", NULL);
+    expect(edit2(GOOD, 1, M, 32, "waypoint = 20 0.2 0.05 0.3 -0.2"), "t.conf:32: key 'waypoint': value 1 (20, joint base_yaw)",
+           NULL);
+    if (parse(edit2(GOOD, 1, M, 12, "kp = 150\nq_min = -1\nq_max = 2")) != 0) fail_msg("%s", ERR);
+    assert_int_equal(CFG.params.joint[0].lim.has_q_limits, 1);
+    assert_near(rtd_to_double(CFG.params.joint[0].lim.q_max), 2, 1e-6);
+}
+
 /* The same from a URDF whose joint j2 has 0 for every limit: the loader keeps them unknown. */
 static void test_ctl_config_urdf_without_limits_needs_them_in_the_file(void **state)
 {
@@ -449,6 +482,7 @@ int main(void)
         cmocka_unit_test(test_ctl_config_urdf_is_loaded_with_lock_tip_and_home),
         cmocka_unit_test(test_ctl_config_urdf_errors_name_the_key),
         cmocka_unit_test(test_ctl_config_unknown_limits_are_refused_until_given),
+        cmocka_unit_test(test_ctl_config_continuous_joint),
         cmocka_unit_test(test_ctl_config_urdf_without_limits_needs_them_in_the_file),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -600,8 +600,12 @@ static int home_inside(parse_t *P, const int j, const rtd_ctl_config_t *c)
     const char *jn = c->model->links[j].name;
     const rtd_ctl_joint_t *J = &c->params.joint[j];
     const double lo = rtd_to_double(J->lim.q_min), hi = rtd_to_double(J->lim.q_max), h = c->home[j];
-    if (!J->lim.has_q_limits || (h >= lo && h <= hi)) return 0;
+    if (h >= lo && h <= hi) return 0;
     const entry_t *e = find(P, S_JOINT, j, "home");
+    if (e && !J->lim.has_q_limits) {
+        return fail(P, e->line, "home", "%g is outside what the drive's position field carries [%g, %g] for continuous joint %s", h,
+                    lo, hi, jn);
+    }
     if (e) return fail(P, e->line, "home", "%g is outside the position limits [%g, %g] of joint %s", h, lo, hi, jn);
     return fail(P, P->joint_line[j], "home", "the default home pose 0 is outside the position limits [%g, %g] of joint %s: "
                 "add 'home = V' to [joint %s]", lo, hi, jn, jn);
@@ -727,6 +731,17 @@ static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
         et = find(P, S_JOINT, j, rtd_to_double(J->kp) > kpm ? "kp" : "kd");
         return fail(P, et ? et->line : P->joint_line[j], rtd_to_double(J->kp) > kpm ? "kp" : "kd",
                     "with controller = mit the gains run on the drive: at most kp_max %g, kd_max %g", kpm, kdm);
+    }
+    /* A continuous joint: no position limit, unless the file gives both (then they are enforced);
+     * its waypoints and home stay within what the drive's position field can carry. */
+    const int continuous = (c->model->links[j].flags & RTD_LINK_CONTINUOUS) != 0;
+    if (continuous && find(P, S_JOINT, j, "q_min") && find(P, S_JOINT, j, "q_max")) {
+        J->lim.has_q_limits = 1;
+    } else if (continuous) {
+        const double z = rtd_to_double(mj->q_zero);
+        J->lim.has_q_limits = 0;
+        J->lim.q_min = J->q_soft_min = R(z - pm);
+        J->lim.q_max = J->q_soft_max = R(z + pm);
     }
     if (!(rtd_to_double(J->lim.q_min) < rtd_to_double(J->lim.q_max))) {
         et = find(P, S_JOINT, j, "q_max");
