@@ -466,13 +466,32 @@ def test_generated_files(ur5, cc, cflags, lib):
                     '        printf("%s %d\\n", m[k]->name, m[k]->n);\n'
                     "    }\n    return 0;\n}\n")
         exe = os.path.join(tmp, "two")
-        cc = run([*shlex.split(cc), *shlex.split(cflags), "-std=c11", "-Wall", "-Werror", "-Iinclude",
+        built = run([*shlex.split(cc), *shlex.split(cflags), "-std=c11", "-Wall", "-Werror", "-Iinclude",
                   "-Ibuild/models/ur5", "-Ibuild/models/double_pendulum",
                   prog, "build/models/ur5/rtd_model_ur5.c", "build/models/double_pendulum/rtd_model_double_pendulum.c",
                   lib, "-lm", "-o", exe])
-        out = run([exe]) if cc.returncode == 0 else cc
+        out = run([exe]) if built.returncode == 0 else built
         report(out.returncode == 0 and out.stdout.split() == ["ur5", "6", "double_pendulum", "2"],
                "two generated models link into one program", (out.stdout + out.stderr).strip()[:300])
+        # names are the file author's text: a name that would end a C comment, start one, or
+        # make a trigraph compiles cleanly and comes back unchanged
+        evil = 'torso */ int pwned; /* ??/" x'
+        with open(os.path.join(HERE, "feature_tree.urdf")) as f:
+            text = f.read().replace('name="torso"', 'name="%s"' % evil.replace('"', "&quot;"))
+        src = os.path.join(tmp, "evil", "rtd_model_evil.c")
+        with open(os.path.join(tmp, "evil.urdf"), "w") as f:
+            f.write(text)
+        out = run([URDF2C, os.path.join(tmp, "evil.urdf"), "--name", "evil", "-o", src])
+        prog = os.path.join(tmp, "evil.c")
+        with open(prog, "w") as f:
+            f.write('#include <stdio.h>\n#include "rtd_model_evil.h"\n'
+                    'int main(void) { puts(rtd_model_evil.links[0].name); return 0; }\n')
+        cc2 = run([*shlex.split(cc), *shlex.split(cflags), "-std=c11", "-Wall", "-Wextra", "-Werror", "-Iinclude",
+                   "-I" + os.path.dirname(src), prog, src, lib, "-lm", "-o", exe + "_evil"]) if out.returncode == 0 else out
+        got = run([exe + "_evil"]) if cc2.returncode == 0 else cc2
+        report(got.returncode == 0 and got.stdout == evil + "\n",
+               "a joint name with a comment end, a comment start, a trigraph and a quote: compiles, comes back unchanged",
+               (got.stdout + got.stderr).strip()[:300])
 
 
 def test_urdf2c_cli(ur5):
