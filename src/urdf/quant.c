@@ -52,7 +52,7 @@ static void qname(const qctx_t *c, const int link, const char *field, const qkin
 {
     static const char *const vec[3] = { ".x", ".y", ".z" };
     static const char *const ten[6] = { ".xx", ".yy", ".zz", ".xy", ".xz", ".yz" };
-    char comp[16] = "";
+    char comp[32] = ""; /* room for any two ints: no truncation to warn of */
     if (kind == Q_VECTOR) {
         snprintf(comp, sizeof comp, "%s", vec[k]);
     } else if (kind == Q_TENSOR) {
