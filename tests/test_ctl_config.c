@@ -345,6 +345,10 @@ static void test_ctl_config_urdf_errors_name_the_key(void **state)
     expect(arm3(2, "lock = nosuch", NULL), "tests/data/t.conf:2: key 'lock': ", "nosuch");
     expect(arm3(2, "lock = finger=x", NULL), "tests/data/t.conf:2: key 'lock': ", NULL);
     expect(arm3(3, "tip = nolink", NULL), "tests/data/t.conf:3: key 'tip': ", "nolink");
+    /* a fault of the file is the file's, even where its message happens to contain the tip's or a
+     * lock's name ("e" is in "effort") */
+    expect("urdf = ../urdf/reject_nan.urdf\ntip = e\n", "tests/data/t.conf:1: key 'urdf': ",
+           "reject_nan.urdf:25: <limit> of joint 'j2': effort=");
     /* joints by their URDF names */
     expect(arm3(9, "[joint elbow]", NULL), "tests/data/t.conf:9: section [joint elbow]: URDF tests/data/ctl_arm3.urdf has no "
            "joint 'elbow'", "(its joints: j1, j2, j3)");

@@ -244,10 +244,10 @@ static int load_urdf(parse_t *P, const char *file, const int lock_line, const in
         const char *what = strncmp(uerr, c->urdf_path, pl) == 0 ? uerr + pl : uerr; /* past the file's name */
         int line = P->urdf_line;
         const char *key = "urdf";
-        if (tip_line && strstr(what, tip)) line = tip_line, key = "tip";
-        for (int k = 0; k < P->n_locks && line == P->urdf_line; k++) {
-            if (strstr(what, P->locks[k].joint)) line = lock_line, key = "lock";
-        }
+        /* the loader names an option it was given as the element "--tip LINK" or "--lock J", or
+         * says "--lock value": those are the keys' faults, anything else is the file's */
+        if (tip_line && strstr(what, ": --tip ")) line = tip_line, key = "tip";
+        if (lock_line && (strstr(what, ": --lock ") || strstr(what, ": --lock value "))) line = lock_line, key = "lock";
         return fail(P, line, key, "%s%s%s (%s)", what == uerr ? c->urdf_path : "", what == uerr && uerr[0] ? ": " : "", uerr,
                     rtd_err_str(e));
     }
