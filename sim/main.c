@@ -334,7 +334,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "rtd-sim: --config FILE is required (see --help)\n");
         return 2;
     }
-    char err[512];
+    char err[1500];
     if (rtd_sim_config_load(config, &cfg, err, sizeof err)) {
         fprintf(stderr, "rtd-sim: %s\n", err);
         return 2;

@@ -349,6 +349,15 @@ static void test_ctl_config_urdf_errors_name_the_key(void **state)
      * lock's name ("e" is in "effort") */
     expect("urdf = ../urdf/reject_nan.urdf\ntip = e\n", "tests/data/t.conf:1: key 'urdf': ",
            "reject_nan.urdf:25: <limit> of joint 'j2': effort=");
+    /* a value that does not fit is refused, not cut (a waypoint could change meaning) */
+    char longline[700] = "waypoint = 0.1";
+    memset(longline + strlen(longline), ' ', 520);
+    strcpy(longline + 14 + 520, " 0.25");
+    expect(variant(33, longline, NULL), "tests/data/t.conf:33: key 'waypoint': value longer than 511 characters", NULL);
+    char longurdf[700] = "urdf = ";
+    memset(longurdf + 7, 'a', 600);
+    longurdf[607] = 0;
+    expect(arm3(1, longurdf, NULL), "tests/data/t.conf:1: key 'urdf': value longer than 511 characters", NULL);
     /* joints by their URDF names */
     expect(arm3(9, "[joint elbow]", NULL), "tests/data/t.conf:9: section [joint elbow]: URDF tests/data/ctl_arm3.urdf has no "
            "joint 'elbow'", "(its joints: j1, j2, j3)");

@@ -153,7 +153,7 @@ int main(int argc, char **argv)
             }
         } else if (!strcmp(a, "--config") && v) {
             static rtd_sim_config_t sc;
-            char err[600];
+            char err[1500];
             if (rtd_sim_config_load(argv[++i], &sc, err, sizeof err)) {
                 fprintf(stderr, "rtd-sim-lcm: %s\n", err);
                 return 2;

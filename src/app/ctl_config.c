@@ -118,7 +118,7 @@ typedef struct {
 
 static int fail(parse_t *P, const int line, const char *key, const char *fmt, ...)
 {
-    char msg[400];
+    char msg[1400];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
@@ -183,7 +183,7 @@ static long next_line(const char **s, char *buf, const size_t cap)
 }
 
 /* The value of top-level `key` (the first one: a repeat is an error of read_lines) into val;
- * its line, or 0. */
+ * its line, 0 when there is none, minus its line when the value does not fit. */
 static int scan_top(const char *text, const char *key, char *val, const size_t cap)
 {
     const size_t kl = strlen(key);
@@ -199,7 +199,9 @@ static int scan_top(const char *text, const char *key, char *val, const size_t c
         if (*t == '[') return 0;
         char *eq = strchr(t, '=');
         if (eq && strncmp(t, key, kl) == 0 && (isspace((unsigned char)t[kl]) || t[kl] == '=')) {
-            snprintf(val, cap, "%s", trim(eq + 1));
+            const char *v = trim(eq + 1);
+            if (strlen(v) >= cap) return -line; /* too long: the caller names it */
+            snprintf(val, cap, "%s", v);
             return line;
         }
     }
@@ -235,7 +237,7 @@ static int load_urdf(parse_t *P, const char *file, const int lock_line, const in
     }
     const rtd_urdf_opts_t o = { .tip = tip_line ? tip : NULL, .locks = P->locks, .n_locks = (size_t)P->n_locks,
                                 .warn = on_urdf_warning, .warn_ctx = P };
-    char uerr[400] = "";
+    char uerr[1024] = "";
     const rtd_err_t e = rtd_urdf_load(c->urdf_path, &o, &c->urdf, uerr, sizeof uerr);
     if (e != RTD_OK) {
         c->urdf = NULL;
@@ -266,6 +268,11 @@ static int find_robot(parse_t *P, const char *text, const rtd_ctl_model_entry_t 
     const int urdf_line = scan_top(text, "urdf", file, sizeof file);
     const int lock_line = scan_top(text, "lock", lock, sizeof P->lock_buf);
     const int tip_line = scan_top(text, "tip", tip, sizeof tip);
+    static const char *const what[] = { "model", "urdf", "lock", "tip" };
+    const int lines[] = { model_line, urdf_line, lock_line, tip_line };
+    for (int k = 0; k < 4; k++) {
+        if (lines[k] < 0) return fail(P, -lines[k], what[k], "value longer than %d characters", MAX_VAL - 1);
+    }
     char list[512] = "";
     for (int k = 0; k < n_models; k++) {
         const size_t used = strlen(list);
@@ -280,8 +287,6 @@ static int find_robot(parse_t *P, const char *text, const rtd_ctl_model_entry_t 
         return fail(P, 0, "model", "missing: name the robot at the top of the file, 'urdf = FILE' or 'model = NAME' (a "
                     "compiled-in table; linked into this program: %s)", list[0] ? list : "none");
     }
-    static const char *const what[] = { "model", "urdf", "lock", "tip" };
-    const int lines[] = { model_line, urdf_line, lock_line, tip_line };
     const char *const vals[] = { name, file, lock, tip };
     for (int k = 0; k < 4; k++) {
         if (lines[k] && !vals[k][0]) return fail(P, lines[k], what[k], "no value");
@@ -413,6 +418,9 @@ static int read_lines(parse_t *P, const char *text, const rtd_model_t *m)
         e->sec = sec;
         e->joint = sec == S_JOINT ? joint : -1;
         e->key = k;
+        if (strlen(val) >= sizeof e->val) {
+            return fail(P, line, key, "value longer than %zu characters", sizeof e->val - 1);
+        }
         snprintf(e->val, sizeof e->val, "%s", val);
     }
     return 0;

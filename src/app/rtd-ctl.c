@@ -766,7 +766,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "rtd-ctl: --config FILE is required\n%s", USAGE);
         return 2;
     }
-    char err[600];
+    char err[1500];
     if (rtd_ctl_config_load(path, rtd_ctl_models, rtd_ctl_n_models, &g_cfg, err, sizeof err)) {
         fprintf(stderr, "rtd-ctl: %s\n", err);
         return 2;
