@@ -119,13 +119,23 @@ static void test_urdf_parse_values(void **state)
     (void)state;
     rtd_urdf_joint_value_t v[4];
     char err[200];
-    char a[] = "wrist=0.3, spin ,,finger=-0.01";
+    char a[] = "wrist = 0.3, spin ,finger=-0.01";
     assert_int_equal(rtd_urdf_parse_values(a, v, 4, 0, err, sizeof err), 3);
     assert_string_equal(v[0].joint, "wrist");
     assert_true(v[0].value == 0.3);
     assert_string_equal(v[1].joint, "spin");
     assert_true(v[1].value == 0.0);
     assert_true(v[2].value == -0.01);
+    /* nothing is silently dropped: an empty entry, a '=' without a value, an empty list */
+    static const char *const bad[][2] = { { "a,,b", "an empty entry" }, { "a,", "an empty entry" }, { ",a", "an empty entry" },
+                                          { "a=", "no value after '='" }, { "a= ,b", "no value after '='" }, { "", "no joint given" },
+                                          { " ", "no joint given" } };
+    for (unsigned k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        char t[32];
+        snprintf(t, sizeof t, "%s", bad[k][0]);
+        if (rtd_urdf_parse_values(t, v, 4, 0, err, sizeof err) != -1 || !strstr(err, bad[k][1]))
+            fail_msg("'%s': got '%s', expected '%s'", bad[k][0], err, bad[k][1]);
+    }
     char b[] = "a=1,a=2";
     assert_int_equal(rtd_urdf_parse_values(b, v, 4, 0, err, sizeof err), -1);
     assert_non_null(strstr(err, "given twice"));

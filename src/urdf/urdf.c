@@ -1386,6 +1386,19 @@ void rtd_urdf_free(rtd_urdf_t *u)
     }
 }
 
+/* s without leading and trailing white space (the end is cut in place). */
+static char *trim_in_place(char *s)
+{
+    while (is_space(*s)) {
+        s++;
+    }
+    size_t len = strlen(s);
+    while (len > 0 && is_space(s[len - 1])) {
+        s[--len] = '\0';
+    }
+    return s;
+}
+
 int rtd_urdf_parse_values(char *buf, rtd_urdf_joint_value_t *out, const int max, const int need_value, char *err, size_t err_len)
 {
     char dummy[1];
@@ -1398,26 +1411,30 @@ int rtd_urdf_parse_values(char *buf, rtd_urdf_joint_value_t *out, const int max,
         return -1;
     }
     int n = 0;
-    char *save = NULL;
-    for (char *item = strtok_r(buf, ",", &save); item; item = strtok_r(NULL, ",", &save)) {
-        while (is_space(*item)) {
-            item++;
+    for (char *item = buf, *next; item; item = next) {
+        char *const comma = strchr(item, ',');
+        next = comma ? comma + 1 : NULL;
+        if (comma) {
+            *comma = '\0';
         }
-        size_t len = strlen(item);
-        while (len > 0 && is_space(item[len - 1])) {
-            item[--len] = '\0';
-        }
-        if (len == 0) {
-            continue;
+        item = trim_in_place(item);
+        if (!*item) {
+            snprintf(err, err_len, n == 0 && !comma ? "no joint given" : "an empty entry (two commas, or one at an end)");
+            return -1;
         }
         char *const eq = strchr(item, '=');
         const char *value = "";
         if (eq) {
             *eq = '\0';
-            value = eq + 1;
+            value = trim_in_place(eq + 1);
+            item = trim_in_place(item);
+            if (!*value) {
+                snprintf(err, err_len, "joint '%.200s': no value after '='", item);
+                return -1;
+            }
         }
         if (!*item) {
-            snprintf(err, err_len, "'=%s' names no joint", value);
+            snprintf(err, err_len, "'=%.200s' names no joint", value);
             return -1;
         }
         double v = 0.0;
