@@ -102,8 +102,9 @@ void rtd_urdf_free(rtd_urdf_t *u);
 /*
  * Parse a lock list "J[=V],J[=V],..." (a lock without a value fixes the joint at 0) into
  * out[0..max). The names point into `buf`, a writable copy of the list the caller keeps.
- * need_value (armature lists): every entry needs a value, and it must be >= 0. Empty entries are
- * skipped; a joint named twice is an error. Returns the count, or -1 with err naming the bad
+ * need_value (armature lists): every entry needs a value, and it must be >= 0. White space
+ * around names and values is dropped; an empty list, an empty entry ("a,,b", "a,"), a '='
+ * without a value and a joint named twice are errors, never skipped. Returns the count, or -1 with err naming the bad
  * entry (without the option's name: the caller prefixes it).
  */
 int rtd_urdf_parse_values(char *buf, rtd_urdf_joint_value_t *out, int max, int need_value, char *err, size_t err_len);
