@@ -19,7 +19,8 @@
  * Numbers are whitespace-separated, results printed with %.17g. Friction (damping and smooth
  * Coulomb) enters rnea and aba only with --friction, so that by default the results compare
  * with Pinocchio's plain rnea and aba. A bad line (wrong count, not a number, NaN or infinite)
- * gets a message on stderr naming its line number and no output; the exit status is then 1 at
+ * gets a message on stderr naming its line number and no output, and so does a line whose result
+ * is not finite (a model whose numbers overflow); the exit status is then 1 at
  * the end. A usage error exits 2, a model that fails rtd_model_check() exits 3.
  *
  * The model is linked in, or read at start-up. Linked in: the build defines RTD_MODEL_HEADER (a
@@ -71,8 +72,18 @@ static int usage(const char *prog, const char *why)
     return 2;
 }
 
-static void print_row(const rtd_real_t *x, const int n)
+/* One result line; a result that is not finite (a model whose numbers overflow the scalar) is
+ * an error of its input line, like a bad line: a message, no output, exit status 1. */
+static void print_row(const rtd_real_t *x, const int n, const char *prog, const long lineno, int *status)
 {
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(rtd_to_double(x[i]))) {
+            fprintf(stderr, "%s: stdin line %ld: result %d is not finite (the model's numbers overflow)\n", prog, lineno,
+                    i + 1);
+            *status = 1;
+            return;
+        }
+    }
     for (int i = 0; i < n; i++) {
         printf(i ? " %.17g" : "%.17g", rtd_to_double(x[i]));
     }
@@ -331,19 +342,19 @@ static int run(const char *prog, const rtd_model_t *m, const mode_t_ mode, const
         switch (mode) {
         case MODE_RNEA:
             rtd_rnea(m, &ws, in, in + n, in + 2 * n, NULL, flags, out);
-            print_row(out, n);
+            print_row(out, n, prog, lineno, &status);
             break;
         case MODE_GRAVITY:
             rtd_gravity(m, &ws, in, out);
-            print_row(out, n);
+            print_row(out, n, prog, lineno, &status);
             break;
         case MODE_CRBA:
             rtd_crba(m, &ws, in, out);
-            print_row(out, n * n);
+            print_row(out, n * n, prog, lineno, &status);
             break;
         case MODE_ABA:
             rtd_fd(m, &ws, in, in + n, in + 2 * n, NULL, flags, out);
-            print_row(out, n);
+            print_row(out, n, prog, lineno, &status);
             break;
         case MODE_FK: {
             rtd_pose_t tool;
@@ -351,7 +362,7 @@ static int run(const char *prog, const rtd_model_t *m, const mode_t_ mode, const
             const rtd_real_t r[12] = { tool.p.x,      tool.p.y,      tool.p.z,      tool.R.m[0][0],
                                        tool.R.m[0][1], tool.R.m[0][2], tool.R.m[1][0], tool.R.m[1][1],
                                        tool.R.m[1][2], tool.R.m[2][0], tool.R.m[2][1], tool.R.m[2][2] };
-            print_row(r, 12);
+            print_row(r, 12, prog, lineno, &status);
             break;
         }
         case MODE_INFO:

@@ -542,6 +542,16 @@ def test_dyn_urdf_cli(ur5):
     report(o.returncode == 0 and [r.split()[0] for r in o.stdout.splitlines()] ==
            ["shoulder_pan_joint", "shoulder_lift_joint", "wrist_1_joint", "wrist_2_joint"],
            "rtd-dyn --urdf --lock: the locked joints are gone", o.stdout + o.stderr)
+    # finite numbers whose products overflow: no inf printed as a result
+    with tempfile.TemporaryDirectory() as tmp:
+        with open(os.path.join(HERE, "feature_tree.urdf")) as f:
+            text = f.read().replace('<origin xyz="0 0.2 0.4"', '<origin xyz="0 1e200 0.4"')
+        p = os.path.join(tmp, "far.urdf")
+        with open(p, "w") as f:
+            f.write(text)
+        o = run([DYN_URDF, "--urdf", p, "crba"], "0 0 0 0 0\n")
+        report("1e200" in text and o.returncode == 1 and not o.stdout and "stdin line 1: result 1 is not finite" in o.stderr,
+               "rtd-dyn: a result that overflows is an error of its line, not an inf", o.stdout[:100] + o.stderr.strip())
     n = 64  # no fixed size: the workspace is sized for the model
     links = ['<link name="l0"/>']
     joints = []
