@@ -94,6 +94,11 @@ static void test_urdf_rejections_name_file_and_line(void **state)
     assert_non_null(strstr(err, "reject_loop_cycle.urdf:34: joint 'ja':"));
     assert_int_equal(rtd_urdf_load(CORPUS "no_such_file.urdf", NULL, &u, err, sizeof err), RTD_E_URDF);
     assert_non_null(strstr(err, "cannot read"));
+    /* a directory fails early, a device is not read into memory */
+    assert_int_equal(rtd_urdf_load("tests", NULL, &u, err, sizeof err), RTD_E_URDF);
+    assert_non_null(strstr(err, "tests: file: is a directory"));
+    assert_int_equal(rtd_urdf_load("/dev/zero", NULL, &u, err, sizeof err), RTD_E_URDF);
+    assert_non_null(strstr(err, "/dev/zero: file: is neither a file nor a pipe"));
     /* a tiny error buffer is still terminated */
     char small[8];
     assert_int_equal(rtd_urdf_load(CORPUS "reject_nan.urdf", NULL, &u, small, sizeof small), RTD_E_URDF);

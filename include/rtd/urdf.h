@@ -35,6 +35,9 @@
 
 #include "rtd/model.h"
 
+/* The largest file rtd_urdf_load reads (the largest of example-robot-data's is under 1 MiB). */
+#define RTD_URDF_MAX_BYTES (32 << 20)
+
 /* A joint given a value by name: a lock (rad or m) or an armature (kg m^2 or kg). */
 typedef struct {
     const char *joint;

@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "rtd/quant.h"
 #include "rtd/urdf.h"
@@ -315,9 +316,26 @@ static char *read_file(ctx_t *c, size_t *len)
     if (f == NULL) {
         fail(c, NULL, "file", "cannot read: %s", strerror(errno));
     }
-    size_t cap = 65536, n = 0;
+    /* a file or a pipe of a sane size: a directory fails late, a device (/dev/zero) would fill
+     * the memory */
+    struct stat st;
+    if (fstat(fileno(f), &st) != 0 || !(S_ISREG(st.st_mode) || S_ISFIFO(st.st_mode))) {
+        const int dir = S_ISDIR(st.st_mode);
+        fclose(f);
+        fail(c, NULL, "file", dir ? "is a directory" : "is neither a file nor a pipe (a device?)");
+    }
+    if (S_ISREG(st.st_mode) && st.st_size > RTD_URDF_MAX_BYTES) {
+        fclose(f);
+        fail(c, NULL, "file", "is %lld bytes, more than the %d MiB a robot description is allowed", (long long)st.st_size,
+             RTD_URDF_MAX_BYTES >> 20);
+    }
+    size_t cap = S_ISREG(st.st_mode) ? (size_t)st.st_size + 1 : 65536, n = 0;
     char *buf = NULL;
     for (;;) {
+        if (cap > (size_t)RTD_URDF_MAX_BYTES + 1) {
+            fclose(f);
+            fail(c, NULL, "file", "more than the %d MiB a robot description is allowed", RTD_URDF_MAX_BYTES >> 20);
+        }
         char *const nb = tmp_alloc(c, cap, 1);
         if (buf) {
             memcpy(nb, buf, n);
