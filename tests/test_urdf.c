@@ -80,6 +80,22 @@ static void test_urdf_warns_and_strict_refuses(void **state)
     rtd_urdf_free(u);
 }
 
+/* What is not read is named: each kind once, at its first place. */
+static void test_urdf_unread_is_named(void **state)
+{
+    (void)state;
+    warnings_t w = { 0 };
+    rtd_urdf_opts_t o = { .warn = on_warn, .warn_ctx = &w };
+    rtd_urdf_t *u = NULL;
+    char err[512];
+    assert_int_equal(rtd_urdf_load(CORPUS "feature_unread.urdf", &o, &u, err, sizeof err), RTD_OK);
+    assert_int_equal(w.count, 3);
+    rtd_urdf_free(u);
+    o.flags = RTD_URDF_STRICT;
+    assert_int_equal(rtd_urdf_load(CORPUS "feature_unread.urdf", &o, &u, err, sizeof err), RTD_E_URDF);
+    assert_non_null(strstr(err, "feature_unread.urdf:20: <joint> in <link>: is not read"));
+}
+
 static void test_urdf_rejections_name_file_and_line(void **state)
 {
     (void)state;
@@ -193,6 +209,7 @@ int main(void)
         cmocka_unit_test(test_urdf_loads_joints_in_depth_first_order),
         cmocka_unit_test(test_urdf_warns_and_strict_refuses),
         cmocka_unit_test(test_urdf_rejections_name_file_and_line),
+        cmocka_unit_test(test_urdf_unread_is_named),
         cmocka_unit_test(test_urdf_option_errors),
         cmocka_unit_test(test_urdf_parse_values),
         cmocka_unit_test(test_urdf_corpus_never_half_loads),

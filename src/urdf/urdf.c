@@ -1263,6 +1263,174 @@ static void check_quantisation(ctx_t *c, const rtd_urdf_t *u, const int frac)
 }
 
 /* ---------------------------------------------------------------- the calls */
+/* ---------------------------------------------------------------- what is read, and what is not */
+/* The elements and attributes this reader uses, per element: anything else inside them is a
+ * typo or misplaced (<orgin>, uper="1", a <joint> inside a <link>) and would silently fall back
+ * to a default, so it gets a warning (strict loading refuses it). Elements of other tools
+ * (<visual>, <collision>, <gazebo>, <transmission>, ...) are not looked into. */
+typedef struct {
+    const char *parent, *tag;
+    const char *attrs;    /* space-separated; NULL: not checked */
+    const char *children; /* space-separated tags read inside it; NULL: not checked */
+} known_t;
+
+static const known_t KNOWN[] = {
+    { "robot", "link", "name", "inertial visual collision" },
+    { "robot", "joint", "name type", "origin parent child axis calibration dynamics limit safety_controller mimic" },
+    { "link", "inertial", "", "origin mass inertia" },
+    { "inertial", "origin", "xyz rpy", "" },
+    { "inertial", "mass", "value", "" },
+    { "inertial", "inertia", "ixx ixy ixz iyy iyz izz", "" },
+    { "joint", "origin", "xyz rpy", "" },
+    { "joint", "parent", "link", "" },
+    { "joint", "child", "link", "" },
+    { "joint", "axis", "xyz", "" },
+    { "joint", "limit", "lower upper effort velocity", "" },
+    { "joint", "dynamics", "damping friction", "" },
+    { "joint", "safety_controller", "soft_lower_limit soft_upper_limit k_position k_velocity", "" },
+    { "joint", "mimic", "joint multiplier offset", "" },
+    { "joint", "calibration", NULL, NULL },
+};
+
+static int in_list(const char *list, const char *word)
+{
+    const size_t n = strlen(word);
+    for (const char *p = list; p && *p;) {
+        const char *const end = strchr(p, ' ');
+        const size_t len = end ? (size_t)(end - p) : strlen(p);
+        if (len == n && strncmp(p, word, n) == 0) {
+            return 1;
+        }
+        p = end ? end + 1 : p + len;
+    }
+    return 0;
+}
+
+static const known_t *known(const char *parent, const char *tag)
+{
+    for (size_t k = 0; k < sizeof KNOWN / sizeof KNOWN[0]; k++) {
+        if (strcmp(KNOWN[k].parent, parent) == 0 && strcmp(KNOWN[k].tag, tag) == 0) {
+            return &KNOWN[k];
+        }
+    }
+    return NULL;
+}
+
+/* One kind of thing not read (an attribute of an element, or an element inside another),
+ * counted: a file that carries an extension everywhere gets one line for it, not hundreds. */
+typedef struct {
+    const char *where, *what; /* element and attribute, or parent and child element */
+    int is_attr, count, line;
+    char owner[260];          /* of the first */
+} unread_t;
+
+typedef struct {
+    unread_t u[32];
+    int n, more;
+} unread_list_t;
+
+static void note_unread(unread_list_t *L, const char *where, const char *what, const int is_attr, const int line,
+                        const char *owner)
+{
+    for (int k = 0; k < L->n; k++) {
+        if (L->u[k].is_attr == is_attr && strcmp(L->u[k].where, where) == 0 && strcmp(L->u[k].what, what) == 0) {
+            L->u[k].count++;
+            return;
+        }
+    }
+    if (L->n == (int)(sizeof L->u / sizeof L->u[0])) {
+        L->more++;
+        return;
+    }
+    unread_t *const u = &L->u[L->n++];
+    *u = (unread_t){ .where = where, .what = what, .is_attr = is_attr, .count = 1, .line = line };
+    snprintf(u->owner, sizeof u->owner, "%s", owner);
+}
+
+static void lint_element(ctx_t *c, unread_list_t *L, const xnode_t *n, const known_t *kn, const char *owner)
+{
+    for (int k = 0; kn->attrs && n->attrs[k]; k += 2) {
+        if (!in_list(kn->attrs, n->attrs[k]) && !strchr(n->attrs[k], ':')) {
+            note_unread(L, n->tag, n->attrs[k], 1, n->line, owner);
+        }
+    }
+    for (const xnode_t *k = n->first; kn->children && k; k = k->next) {
+        if (!in_list(kn->children, k->tag)) {
+            if (strcmp(n->tag, "link") != 0) { /* a link carries other tools' elements (<contact>, ...) */
+                note_unread(L, n->tag, k->tag, 0, k->line, owner);
+            }
+            continue;
+        }
+        for (const xnode_t *d = n->first; d != k; d = d->next) {
+            if (strcmp(d->tag, k->tag) == 0 && known(n->tag, k->tag) && strcmp(k->tag, "visual") && strcmp(k->tag, "collision")) {
+                char kel[300];
+                snprintf(kel, sizeof kel, "<%.40s> of %.250s", k->tag, owner);
+                warn(c, RTD_E_URDF, k->line, kel, "a second one is ignored (the first, line %d, counts)", d->line);
+                break;
+            }
+        }
+        const known_t *const kk = known(n->tag, k->tag);
+        if (kk) {
+            lint_element(c, L, k, kk, owner);
+        }
+    }
+}
+
+static void report_unread(ctx_t *c, const unread_list_t *L)
+{
+    for (int k = 0; k < L->n; k++) {
+        const unread_t *const u = &L->u[k];
+        char el[300];
+        snprintf(el, sizeof el, "<%.40s> of %.250s", u->is_attr ? u->where : u->what, u->owner);
+        char more[64] = "";
+        if (u->count > 1) {
+            snprintf(more, sizeof more, " (and in %d more place%s)", u->count - 1, u->count > 2 ? "s" : "");
+        }
+        if (u->is_attr) {
+            warn(c, RTD_E_URDF, u->line, el, "attribute '%.60s' is not URDF's and is ignored%s", u->what, more);
+        } else {
+            warn(c, RTD_E_URDF, u->line, el, "is not read inside <%.40s> and is ignored%s", u->where, more);
+        }
+    }
+    if (L->more) {
+        warn(c, RTD_E_URDF, 0, "file", "%d more kinds of attributes or elements are not read", L->more);
+    }
+}
+
+/* <link> and <joint> are read as children of <robot> only: one anywhere deeper is named. */
+static void lint_nested(ctx_t *c, const xnode_t *n, const int depth)
+{
+    for (const xnode_t *k = n->first; k; k = k->next) {
+        if (depth > 0 && (strcmp(k->tag, "link") == 0 || strcmp(k->tag, "joint") == 0 || strcmp(k->tag, "robot") == 0)) {
+            char el[300];
+            snprintf(el, sizeof el, "<%.40s> in <%.40s>", k->tag, n->tag);
+            warn(c, RTD_E_URDF, k->line, el, "is not read: a URDF's links and joints are children of <robot>");
+        }
+        lint_nested(c, k, depth + 1);
+    }
+}
+
+static void lint(ctx_t *c)
+{
+    unread_list_t *const L = tmp_alloc(c, sizeof *L, 1);
+    memset(L, 0, sizeof *L);
+    for (const xnode_t *k = c->root->first; k; k = k->next) {
+        const known_t *const kn = known("robot", k->tag);
+        if (kn) {
+            const char *const name = attr(k, "name");
+            char owner[260];
+            snprintf(owner, sizeof owner, "%s '%.200s'", k->tag, name ? name : "?");
+            lint_element(c, L, k, kn, owner);
+        }
+        if (strcmp(k->tag, "link") == 0 || strcmp(k->tag, "joint") == 0) {
+            lint_nested(c, k, 1);
+        } else if (strcmp(k->tag, "robot") == 0) {
+            warn(c, RTD_E_URDF, k->line, "<robot> in <robot>", "is not read: one file describes one robot");
+        }
+    }
+    report_unread(c, L);
+}
+
 static void load(ctx_t *c, rtd_urdf_t *u)
 {
     const size_t plen = strlen(c->path);
@@ -1276,6 +1444,7 @@ static void load(ctx_t *c, rtd_urdf_t *u)
         snprintf(el, sizeof el, "<%.200s>", c->root->tag);
         fail(c, c->root, el, "the root element is not <robot>: not a URDF");
     }
+    lint(c);
     robot_t r = { .robot = attr(c->root, "name") ? attr(c->root, "name") : "" };
     collect(c, &r);
     check_option_names(c, &r, "--lock", c->opts->locks, c->opts->n_locks);
