@@ -424,6 +424,19 @@ static void test_ctl_config_unknown_limits_are_refused_until_given(void **state)
     free(c);
 }
 
+/* A limit beyond the model's own is the file's word, and said. */
+static void test_ctl_config_wider_limit_is_warned(void **state)
+{
+    (void)state;
+    PATH = "t.conf";
+    if (parse(variant(26, "tau_max = 18\nq_max = 3", NULL)) != 0) fail_msg("%s", ERR);
+    assert_int_equal(CFG.n_warning, 1);
+    assert_non_null(strstr(CFG.warning[0], "t.conf:27: key 'q_max': 3 is beyond model 'arm5''s own limit 2.5 for joint wrist"));
+    assert_near(rtd_to_double(CFG.params.joint[3].lim.q_max), 3, 1e-6);
+    if (parse(variant(26, "tau_max = 18\nq_max = 2", NULL)) != 0) fail_msg("%s", ERR); /* narrower: nothing to say */
+    assert_int_equal(CFG.n_warning, 0);
+}
+
 /* A continuous joint (arm5's base_yaw made one): no position limit to configure; its home and
  * waypoints stay within the drive's position field (AK80_64: +-12.5 rad); q_min and q_max, when
  * both are given, are enforced. */
@@ -496,6 +509,7 @@ int main(void)
         cmocka_unit_test(test_ctl_config_urdf_errors_name_the_key),
         cmocka_unit_test(test_ctl_config_unknown_limits_are_refused_until_given),
         cmocka_unit_test(test_ctl_config_continuous_joint),
+        cmocka_unit_test(test_ctl_config_wider_limit_is_warned),
         cmocka_unit_test(test_ctl_config_urdf_without_limits_needs_them_in_the_file),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -601,6 +601,37 @@ static int given_unknown_limits(parse_t *P, const int j, rtd_ctl_config_t *c, co
     return 0;
 }
 
+/* A limit the file sets beyond the model's own: allowed (the file is the integrator's word), but
+ * said at start-up, since the URDF's limits usually come from the arm's maker. */
+static void warn_wider(parse_t *P, const int j, const rtd_ctl_config_t *c)
+{
+    const rtd_link_t *L = &c->model->links[j];
+    const rtd_ctl_joint_t *J = &c->params.joint[j];
+    const int pos_known = !(L->flags & (RTD_LINK_CONTINUOUS | RTD_LINK_POS_UNKNOWN));
+    const struct {
+        const char *key;
+        double file, model;
+        int known;
+    } k[] = {
+        { "q_min", rtd_to_double(J->lim.q_min), rtd_to_double(L->q_min), pos_known },
+        { "q_max", rtd_to_double(J->lim.q_max), rtd_to_double(L->q_max), pos_known },
+        { "qd_max", rtd_to_double(J->lim.qd_max), rtd_to_double(L->qd_max), rtd_to_double(L->qd_max) > 0 },
+        { "tau_max", rtd_to_double(J->lim.tau_max), rtd_to_double(L->tau_max), rtd_to_double(L->tau_max) > 0 },
+    };
+    for (unsigned i = 0; i < sizeof k / sizeof k[0]; i++) {
+        const entry_t *e = find(P, S_JOINT, j, k[i].key);
+        const int wider = i == 0 ? k[i].file < k[i].model - 1e-9 : k[i].file > k[i].model + 1e-9;
+        if (!e || !k[i].known || !wider) continue;
+        rtd_ctl_config_t *const cw = P->cfg;
+        if (cw->n_warning < RTD_CTL_MAX_WARN) {
+            snprintf(cw->warning[cw->n_warning], sizeof cw->warning[0],
+                     "%.200s:%d: key '%s': %g is beyond %.300s's own limit %g for joint %.100s: this file's value is used",
+                     P->path, e->line, k[i].key, k[i].file, robot_name(P), k[i].model, c->model->links[j].name);
+        }
+        cw->n_warning++;
+    }
+}
+
 /* The home pose inside the position limits in force (the default 0 too: a Panda's joint 4 has
  * -3.07 .. -0.07, and a simulator started at 0 would stop the arm at once). */
 static int home_inside(parse_t *P, const int j, const rtd_ctl_config_t *c)
@@ -757,6 +788,7 @@ static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
                     rtd_to_double(J->lim.q_max));
     }
     if (home_inside(P, j, c)) return -1;
+    warn_wider(P, j, c);
     if (!(rtd_to_double(J->lim.temp_warn_c) < rtd_to_double(J->lim.temp_max_c))) {
         et = find(P, S_JOINT, j, "temp_max");
         return fail(P, et ? et->line : P->joint_line[j], "temp_max", "temp_warn %g is not below temp_max %g",

@@ -43,7 +43,7 @@ typedef struct {
     const rtd_model_t *model;
 } rtd_ctl_model_entry_t;
 
-#define RTD_CTL_MAX_WARN 8
+#define RTD_CTL_MAX_WARN 16
 #define RTD_CTL_MAX_LOCKS 64 /* lock = entries */
 
 typedef struct {
@@ -67,7 +67,7 @@ typedef struct {
     char urdf_path[1024];      /* the file as opened (resolved against the configuration's folder) */
     double home[RTD_MAX_JOINTS]; /* rad (m): each joint's home key; the simulators start there */
     /* what the configuration is accepted with but should be looked at ("FILE:LINE: key 'K': ...") */
-    char warning[RTD_CTL_MAX_WARN][400];
+    char warning[RTD_CTL_MAX_WARN][800];
     int n_warning;             /* may exceed RTD_CTL_MAX_WARN: the rest are counted, not kept */
 } rtd_ctl_config_t;
 

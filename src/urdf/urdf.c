@@ -1319,8 +1319,8 @@ static const known_t *known(const char *parent, const char *tag)
 /* One kind of thing not read (an attribute of an element, or an element inside another),
  * counted: a file that carries an extension everywhere gets one line for it, not hundreds. */
 typedef struct {
-    const char *where, *what; /* element and attribute, or parent and child element */
-    int is_attr, count, line;
+    const char *where, *what; /* element and its attributes ('a', 'b'), or parent and child element */
+    int is_attr, count, line; /* is_attr: 1 one attribute, 2 several, 0 an element */
     char owner[260];          /* of the first */
 } unread_t;
 
@@ -1349,10 +1349,18 @@ static void note_unread(unread_list_t *L, const char *where, const char *what, c
 
 static void lint_element(ctx_t *c, unread_list_t *L, const xnode_t *n, const known_t *kn, const char *owner)
 {
+    char names[400] = ""; /* the element's unknown attributes, one line for all of them */
+    int n_names = 0;
     for (int k = 0; kn->attrs && n->attrs[k]; k += 2) {
         if (!in_list(kn->attrs, n->attrs[k]) && !strchr(n->attrs[k], ':')) {
-            note_unread(L, n->tag, n->attrs[k], 1, n->line, owner);
+            const size_t used = strlen(names);
+            snprintf(names + used, sizeof names - used, "%s'%.60s'", n_names++ ? ", " : "", n->attrs[k]);
         }
+    }
+    if (n_names) {
+        char *const copy = tmp_alloc(c, strlen(names) + 1, 1);
+        memcpy(copy, names, strlen(names) + 1);
+        note_unread(L, n->tag, copy, n_names > 1 ? 2 : 1, n->line, owner);
     }
     for (const xnode_t *k = n->first; kn->children && k; k = k->next) {
         if (!in_list(kn->children, k->tag)) {
@@ -1387,7 +1395,8 @@ static void report_unread(ctx_t *c, const unread_list_t *L)
             snprintf(more, sizeof more, " (and in %d more place%s)", u->count - 1, u->count > 2 ? "s" : "");
         }
         if (u->is_attr) {
-            warn(c, RTD_E_URDF, u->line, el, "attribute '%.60s' is not URDF's and is ignored%s", u->what, more);
+            warn(c, RTD_E_URDF, u->line, el, "attribute%s %.300s %s not URDF's and %s ignored%s", u->is_attr > 1 ? "s" : "", u->what,
+                 u->is_attr > 1 ? "are" : "is", u->is_attr > 1 ? "are" : "is", more);
         } else {
             warn(c, RTD_E_URDF, u->line, el, "is not read inside <%.40s> and is ignored%s", u->where, more);
         }
