@@ -1221,6 +1221,10 @@ static void check_model(ctx_t *c, rtd_urdf_t *u)
             fail_code(c, e, u->info[bad].line, el, "fails rtd_model_check: %s", rtd_err_str(e));
         }
         snprintf(el, sizeof el, "robot '%.200s'", u->robot);
+        if (e == RTD_E_TOO_MANY_LINKS) {
+            fail_code(c, e, c->root->line, el, "%d moving joints, more than the %d a table holds (RTD_MODEL_MAX_N): lock some",
+                      u->model.n, RTD_MODEL_MAX_N);
+        }
         fail_code(c, e, c->root->line, el, "fails rtd_model_check: %s", rtd_err_str(e));
     }
     rtd_err_t w;
