@@ -343,6 +343,7 @@ int main(int argc, char **argv)
     double q0[RTD_MAX_JOINTS];
     memcpy(q0, cfg.q0, sizeof q0);
     if (q0_text && parse_list(q0_text, n, q0)) return 2;
+    if (q0_text) rtd_sim_warn_q0("rtd-sim", cfg.model, q0);
 
     rtd_sim_init(&sim, cfg.model, cfg.joints, q0, (uint64_t)seed);
     sim.lockstep = lockstep;

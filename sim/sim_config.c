@@ -33,3 +33,19 @@ int rtd_sim_config_load(const char *path, rtd_sim_config_t *cfg, char *err, size
     }
     return 0;
 }
+
+int rtd_sim_warn_q0(const char *prog, const rtd_model_t *model, const double *q0)
+{
+    int outside = 0;
+    for (int j = 0; j < model->n; j++) {
+        const rtd_link_t *L = &model->links[j];
+        if (L->flags & (RTD_LINK_CONTINUOUS | RTD_LINK_POS_UNKNOWN)) continue;
+        const double lo = rtd_to_double(L->q_min), hi = rtd_to_double(L->q_max);
+        if (q0[j] < lo || q0[j] > hi) {
+            fprintf(stderr, "%s: warning: --q0: joint %s starts at %g, outside its limits [%g, %g]: the controller will see a "
+                    "position fault\n", prog, L->name ? L->name : "?", q0[j], lo, hi);
+            outside++;
+        }
+    }
+    return outside;
+}

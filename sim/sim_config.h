@@ -24,4 +24,9 @@ typedef struct {
  * warnings (a URDF's) go to stderr. */
 int rtd_sim_config_load(const char *path, rtd_sim_config_t *cfg, char *err, size_t errlen);
 
+/* A start pose given on the command line (--q0) outside a joint's position limits is allowed (a
+ * test of the controller's position fault starts there) but said on stderr, one line a joint,
+ * as "PROG: warning: --q0: ...". Returns how many joints are outside. */
+int rtd_sim_warn_q0(const char *prog, const rtd_model_t *model, const double *q0);
+
 #endif

@@ -221,6 +221,7 @@ int main(int argc, char **argv)
             p = end + 1;
         }
         have_q0 = 1;
+        rtd_sim_warn_q0("rtd-sim-lcm", model, q0);
     }
     if (events.n && !lockstep) {
         fprintf(stderr, "rtd-sim-lcm: --at needs --lockstep (events happen in simulated time)\n");
