@@ -386,17 +386,23 @@ static const char *edit2(const char *const *base, int l1, const char *r1, int l2
     return TEXT;
 }
 
+/* "arm5_unknown": arm5 with link j's range gone (flag: RTD_LINK_POS_UNKNOWN or _CONTINUOUS). */
+static void unk_model_without_range(const int j, const unsigned flag)
+{
+    UNK_MODEL = rtd_model_arm5;
+    UNK_MODEL.name = "arm5_unknown";
+    memcpy(UNK_LINKS, rtd_model_arm5.links, sizeof UNK_LINKS);
+    UNK_MODEL.links = UNK_LINKS;
+    UNK_LINKS[j].flags |= (uint8_t)flag;
+    UNK_LINKS[j].q_min = UNK_LINKS[j].q_max = UNK_LINKS[j].q_soft_min = UNK_LINKS[j].q_soft_max = rtd_from_double(0);
+}
+
 /* A model without a limit (velocity, effort, position): refused until the file gives it. */
 static void test_ctl_config_unknown_limits_are_refused_until_given(void **state)
 {
     (void)state;
     PATH = "t.conf";
-    UNK_MODEL = rtd_model_arm5;
-    UNK_MODEL.name = "arm5_unknown";
-    memcpy(UNK_LINKS, rtd_model_arm5.links, sizeof UNK_LINKS);
-    UNK_MODEL.links = UNK_LINKS;
-    UNK_LINKS[1].flags |= RTD_LINK_POS_UNKNOWN;
-    UNK_LINKS[1].q_min = UNK_LINKS[1].q_max = UNK_LINKS[1].q_soft_min = UNK_LINKS[1].q_soft_max = rtd_from_double(0);
+    unk_model_without_range(1, RTD_LINK_POS_UNKNOWN);
     UNK_LINKS[1].qd_max = rtd_from_double(0);
     UNK_LINKS[1].tau_max = rtd_from_double(0);
     assert_int_equal(rtd_model_check(&UNK_MODEL, NULL), RTD_OK);
@@ -444,12 +450,7 @@ static void test_ctl_config_continuous_joint(void **state)
 {
     (void)state;
     PATH = "t.conf";
-    UNK_MODEL = rtd_model_arm5;
-    UNK_MODEL.name = "arm5_unknown";
-    memcpy(UNK_LINKS, rtd_model_arm5.links, sizeof UNK_LINKS);
-    UNK_MODEL.links = UNK_LINKS;
-    UNK_LINKS[0].flags |= RTD_LINK_CONTINUOUS;
-    UNK_LINKS[0].q_min = UNK_LINKS[0].q_max = UNK_LINKS[0].q_soft_min = UNK_LINKS[0].q_soft_max = rtd_from_double(0);
+    unk_model_without_range(0, RTD_LINK_CONTINUOUS);
     assert_int_equal(rtd_model_check(&UNK_MODEL, NULL), RTD_OK);
     static const char *const M = "model = arm5_unknown";
     if (parse(edit2(GOOD, 1, M, 12, "kp = 150\nhome = 7")) != 0) fail_msg("%s", ERR);
