@@ -135,10 +135,13 @@ endef
 .PHONY: model urdf-force test-urdf
 urdf-force:
 
+# URDF= also names the file of `make compare` (mk/compare.mk), which needs no C name for it.
 ifneq ($(URDF),)
 ifeq ($(wildcard $(URDF)),)
 $(error URDF=$(URDF): no such file)
 endif
+endif
+ifneq ($(and $(URDF),$(filter model,$(MAKECMDGOALS))),)
 NAME ?= $(subst -,_,$(subst .,_,$(basename $(notdir $(URDF)))))
 ifeq ($(shell echo '$(NAME)' | grep -E '^[A-Za-z_][A-Za-z0-9_]*$$'),)
 $(error NAME='$(NAME)' must be a C identifier (letters, digits, _))
