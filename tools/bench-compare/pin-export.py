@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""pin-export.py URDF OUT [--lock J[=V],...]: Pinocchio's model of a URDF file, as plain text.
+
+Part of `make bench-compare` (tools/bench-compare/bench-compare.cpp). Pinocchio's URDF reader
+(urdfdom) is a compiled library; the benchmark builds Pinocchio header-only with its own flags
+(-O3 -march=native), so it cannot link the wheel's library (a different Eigen alignment ABI).
+Instead this script, run in the pin wheel's venv, reads the file with Pinocchio's own reader
+(pin.buildModelFromUrdf, then pin.buildReducedModel for the locks, as tools/rtd-compare does) and
+writes every number of the resulting model: per joint its name, parent, type, axis, placement
+and body inertia, and every frame. bench-compare.cpp rebuilds the same pinocchio::Model from it
+with Model::addJoint / appendBodyToJoint / addFrame. Floats are written with repr (round trip
+exact), so the C++ model is bit for bit the one Pinocchio's reader made.
+
+Format, one record a line, tokens separated by blanks:
+  pinmodel 1 NJOINTS NFRAMES
+  J NAME PARENT TYPE AX AY AZ R00 R01 .. R22 PX PY PZ MASS LX LY LZ I00 I01 I02 I11 I12 I22
+  F NAME PARENT_JOINT R00 .. R22 PX PY PZ
+TYPE: R (revolute, nq 1), RUB (continuous: nq 2, cos sin), P (prismatic); the axis in joint frame.
+"""
+import argparse
+import math
+import sys
+
+import numpy as np
+import pinocchio as pin
+
+
+def axis_of(j):
+    short = j.shortname()
+    for prefix, kind in (("JointModelRUB", "RUB"), ("JointModelR", "R"), ("JointModelP", "P")):
+        if short.startswith(prefix):
+            tail = short[len(prefix):]
+            if tail in ("X", "Y", "Z"):
+                return kind, [1.0 if tail == c else 0.0 for c in "XYZ"]
+            if tail in ("evoluteUnaligned", "rismaticUnaligned", "evoluteUnboundedUnaligned"):
+                if tail == "evoluteUnboundedUnaligned":
+                    kind = "RUB"
+                return kind, [float(x) for x in j.extract().axis]
+    raise SystemExit(f"pin-export: joint type {short} not supported")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("urdf")
+    ap.add_argument("out")
+    ap.add_argument("--lock", default="")
+    a = ap.parse_args()
+    model = pin.buildModelFromUrdf(a.urdf)
+    locks = []
+    for item in filter(None, (s.strip() for s in a.lock.split(","))):
+        name, _, v = item.partition("=")
+        locks.append((name.strip(), float(v) if v else 0.0))
+    if locks:
+        q0 = pin.neutral(model)
+        ids = []
+        for name, v in locks:
+            if not model.existJointName(name):
+                continue
+            jid = model.getJointId(name)
+            ids.append(jid)
+            j = model.joints[jid]
+            if j.nq == 2:
+                q0[j.idx_q], q0[j.idx_q + 1] = math.cos(v), math.sin(v)
+            else:
+                q0[j.idx_q] = v
+        model = pin.buildReducedModel(model, ids, q0)
+    f = lambda x: repr(float(x))
+    lines = [f"pinmodel 1 {model.njoints - 1} {len(model.frames)}"]
+    for jid in range(1, model.njoints):
+        j = model.joints[jid]
+        kind, ax = axis_of(j)
+        M = model.jointPlacements[jid]
+        I = model.inertias[jid]
+        In = np.asarray(I.inertia)
+        lines.append(" ".join(["J", model.names[jid], str(model.parents[jid]), kind] + [f(x) for x in ax]
+                              + [f(x) for x in np.asarray(M.rotation).ravel()] + [f(x) for x in M.translation]
+                              + [f(I.mass)] + [f(x) for x in I.lever]
+                              + [f(In[0, 0]), f(In[0, 1]), f(In[0, 2]), f(In[1, 1]), f(In[1, 2]), f(In[2, 2])]))
+    for fr in model.frames:
+        lines.append(" ".join(["F", fr.name, str(fr.parentJoint)]
+                              + [f(x) for x in np.asarray(fr.placement.rotation).ravel()]
+                              + [f(x) for x in fr.placement.translation]))
+    with open(a.out, "w") as out:
+        out.write("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
