@@ -4,18 +4,11 @@
 #include <math.h>
 #include <string.h>
 
-/* The workspace in the plant's own storage (RTD_MAX_JOINTS links, rtd/joints.h). */
-static rtd_ws_t *plant_ws(rtd_sim_plant_t *p)
-{
-    RTD_WS_BIND(&p->ws, &p->ws_mem, RTD_MAX_JOINTS);
-    return &p->ws;
-}
-
 void rtd_sim_plant_init(rtd_sim_plant_t *p, const rtd_model_t *model, const double *q0)
 {
     memset(p, 0, sizeof *p);
     p->model = model;
-    (void)plant_ws(p);
+    RTD_WS_BIND(&p->ws, &p->ws_mem, RTD_MAX_JOINTS); /* its own storage: RTD_MAX_JOINTS links */
     p->integrator = RTD_SIM_EULER;
     p->substep = 1e-4;
     p->friction = 1;
@@ -52,7 +45,7 @@ static void accel(rtd_sim_plant_t *p, const double *q, const double *qd, const d
         rqd[i] = rtd_from_double(qd[i]);
         rtau[i] = rtd_from_double(tau[i] + p->tau_ext[i] + stop_torque(p, i, q[i], qd[i]));
     }
-    rtd_fd(p->model, plant_ws(p), rq, rqd, rtau, NULL, p->friction ? RTD_DYN_FRICTION : 0u, rqdd);
+    rtd_fd(p->model, &p->ws, rq, rqd, rtau, NULL, p->friction ? RTD_DYN_FRICTION : 0u, rqdd);
     for (int i = 0; i < n; i++) {
         qdd[i] = rtd_to_double(rqdd[i]);
     }
@@ -119,6 +112,6 @@ double rtd_sim_plant_energy(rtd_sim_plant_t *p)
         rq[i] = rtd_from_double(p->q[i]);
         rqd[i] = rtd_from_double(p->qd[i]);
     }
-    return rtd_to_double(rtd_kinetic_energy(p->model, plant_ws(p), rq, rqd)) +
-           rtd_to_double(rtd_potential_energy(p->model, plant_ws(p), rq));
+    return rtd_to_double(rtd_kinetic_energy(p->model, &p->ws, rq, rqd)) +
+           rtd_to_double(rtd_potential_energy(p->model, &p->ws, rq));
 }

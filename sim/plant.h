@@ -28,7 +28,7 @@ typedef struct {
     double t;                /* simulated time, s */
     double q[RTD_MAX_JOINTS], qd[RTD_MAX_JOINTS], qdd[RTD_MAX_JOINTS];
     double tau_ext[RTD_MAX_JOINTS]; /* extra joint torques (disturbances), added to the motors' */
-    rtd_ws_t ws;             /* bound to ws_mem by init and before each use (a copy stays valid) */
+    rtd_ws_t ws;             /* bound to ws_mem by init: do not copy an initialised plant */
     RTD_WS_STORAGE(RTD_MAX_JOINTS) ws_mem;
 } rtd_sim_plant_t;
 

@@ -154,7 +154,7 @@ typedef struct {
     const rtd_model_t *model;
     rtd_ctl_params_t p;
     rtd_sup_t sup;
-    rtd_ws_t ws;                          /* bound to ws_mem by init and by every step */
+    rtd_ws_t ws;                          /* bound to ws_mem by init: do not copy an initialised context */
     RTD_WS_STORAGE(RTD_MAX_JOINTS) ws_mem;
     rtd_traj_t traj[2];
     uint8_t cur;                          /* the running trajectory: traj[cur] */

@@ -383,7 +383,6 @@ static void trajectory(rtd_ctl_t *c, const rtd_ctl_in_t *in)
 
 void rtd_ctl_step(rtd_ctl_t *c, const rtd_ctl_in_t *in, rtd_ctl_cmd_t *cmd)
 {
-    RTD_WS_BIND(&c->ws, &c->ws_mem, RTD_MAX_JOINTS); /* the context may have been copied */
     const rtd_model_t *m = c->model;
     const int n = m->n;
     const rtd_ctl_params_t *p = &c->p;
