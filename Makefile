@@ -58,6 +58,17 @@ LIB := $(B)/librtd.a
 # Fragments add programs to ALL_TARGETS and test steps to TEST_STEPS.
 ALL_TARGETS := $(LIB)
 TEST_STEPS :=
+# A git-ignored Python virtual environment with pinned packages, as the recipe of its stamp file:
+#   STAMP:
+#   	$(call venv_recipe,FOLDER,PACKAGES)
+define venv_recipe
+	@tools/ensure-deps venv
+	@echo '  VENV    $(1): $(2)'
+	$(Q)rm -rf $(1) && $(PYTHON) -m venv $(1)
+	$(Q)$(1)/bin/pip install --quiet --disable-pip-version-check $(2)
+	$(Q)touch $@
+endef
+
 include $(sort $(wildcard mk/*.mk))
 
 all: $(ALL_TARGETS)

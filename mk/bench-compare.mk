@@ -44,11 +44,7 @@ BC_URDFS := $(foreach r,$(BC_ROBOTS),build/robots/$(call bc_field,$(r),2))
 .SECONDEXPANSION:
 .PHONY: bench-compare
 $(BC_VENV_OK):
-	@tools/ensure-deps venv
-	@echo '  VENV    $(BC_VENV): $(BC_PIP_PKGS)'
-	$(Q)rm -rf $(BC_VENV) && $(PYTHON) -m venv $(BC_VENV)
-	$(Q)$(BC_VENV)/bin/pip install --quiet --disable-pip-version-check $(BC_PIP_PKGS)
-	$(Q)touch $@
+	$(call venv_recipe,$(BC_VENV),$(BC_PIP_PKGS))
 $(BC_URDFS): | build/robots
 
 $(BC_PIN_OBJ): tools/bench-compare/bench-compare.cpp tools/bench-compare/rtd-side.h | $(BC_VENV_OK) $$(URDF_VENV_OK)

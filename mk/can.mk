@@ -49,11 +49,7 @@ $(B)/tests/vcan/%: $(B)/obj/tests/vcan/%.o $(CAN_SUPPORT_OBJ) $(CAN_LIB) $(LIB)
 -include $(patsubst $(B)/tests/%,$(B)/obj/tests/%.d,$(CAN_TEST_BIN) $(VCAN_TEST_BIN))
 
 $(CAN_VENV)/.ok:
-	@tools/ensure-deps venv
-	@rm -rf $(CAN_VENV)
-	$(PYTHON) -m venv $(CAN_VENV)
-	$(CAN_VENV)/bin/pip install -q --disable-pip-version-check cantools==$(CANTOOLS_VERSION)
-	@touch $@
+	$(call venv_recipe,$(CAN_VENV),cantools==$(CANTOOLS_VERSION))
 
 build/can/mit-example.dbc: tools/rtd-dbc include/rtd/mit.h
 	@mkdir -p $(dir $@)

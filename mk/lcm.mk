@@ -107,11 +107,7 @@ $(LCM_JAR): $(LCM_TYPES) tools/lcm-java/RtdLogDecode.java
 	@echo '  JAR     $@'
 
 $(LCM_VENV)/.ok:
-	@tools/ensure-deps venv
-	@rm -rf $(LCM_VENV)
-	$(PYTHON) -m venv $(LCM_VENV)
-	$(LCM_VENV)/bin/pip install -q --disable-pip-version-check matplotlib==$(MATPLOTLIB_VERSION)
-	@touch $@
+	$(call venv_recipe,$(LCM_VENV),matplotlib==$(MATPLOTLIB_VERSION))
 
 .PHONY: test-lcm lcm-spy lcm-jar lcm-plot
 lcm-jar: $(LCM_JAR)

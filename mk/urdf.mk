@@ -86,11 +86,7 @@ UR5_OPTS := --tip tool0
 DP_OPTS := --tip link2
 
 $(URDF_VENV_OK):
-	@tools/ensure-deps venv
-	@echo '  VENV    $(URDF_VENV): $(URDF_PIP_PKGS)'
-	$(Q)rm -rf $(URDF_VENV) && $(PYTHON) -m venv $(URDF_VENV)
-	$(Q)$(URDF_VENV)/bin/pip install --quiet --disable-pip-version-check $(URDF_PIP_PKGS)
-	$(Q)touch $@
+	$(call venv_recipe,$(URDF_VENV),$(URDF_PIP_PKGS))
 $(UR5_URDF) $(DP_URDF): | $(URDF_VENV_OK)
 
 # The evaluator of model $(1) in this variant (the struct variant: a syntax-check stamp).
