@@ -20,6 +20,8 @@ Each corpus file states what it expects in a comment: <!-- rtd-test: key=value .
 The seed is printed ("seed N"); RTD_SEED=N replays it. Counts go to --results as "PASSED FAILED".
 """
 import argparse
+import importlib.machinery
+import importlib.util
 import math
 import os
 import random
@@ -34,6 +36,11 @@ import pinocchio as pin
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
+# make compare's tool: its Pinocchio side (reduced models, joints by name, each algorithm's
+# reference) is the one these tests compare against
+_loader = importlib.machinery.SourceFileLoader("rtd_compare", os.path.join(ROOT, "tools", "rtd-compare"))
+RTD_COMPARE = importlib.util.module_from_spec(importlib.util.spec_from_loader("rtd_compare", _loader))
+_loader.exec_module(RTD_COMPARE)
 URDF2C = os.path.join(ROOT, "build", "f64", "rtd-urdf2c")  # --urdf2c
 DYN_URDF = os.path.join(ROOT, "build", "f64", "rtd-dyn")  # --dyn-urdf: rtd-dyn --urdf FILE
 TOL = 1e-9
@@ -71,7 +78,6 @@ class Robot:
 
     def __init__(self, name, dyn, pin_model, tip):
         self.name, self.dyn, self.model, self.tip = name, dyn, pin_model, tip
-        self.data = pin_model.createData()
         out = run([*dyn, "info"])
         if out.returncode != 0:
             raise RuntimeError(f"{dyn} info failed: {out.stderr}")
@@ -80,11 +86,8 @@ class Robot:
             jn, jt, lo, hi, vel, eff = line.split()
             self.joints.append((jn, jt, float(lo), float(hi), float(vel), float(eff)))
         self.n = len(self.joints)
-        self.jid = [pin_model.getJointId(j[0]) for j in self.joints]
-        self.iq = [pin_model.joints[k].idx_q for k in self.jid]
-        self.nq = [pin_model.joints[k].nq for k in self.jid]
-        self.iv = [pin_model.joints[k].idx_v for k in self.jid]
-        self.fid = pin_model.getFrameId(tip)
+        self.ref = RTD_COMPARE.Pin(pin, np, pin_model, [j[0] for j in self.joints], tip)
+        self.reference = self.ref.reference
 
     def sample(self, rng, count):
         lo = np.array([j[2] if math.isfinite(j[2]) else -math.pi for j in self.joints])
@@ -97,41 +100,6 @@ class Robot:
         qdd = rng.uniform(-10.0, 10.0, (count, self.n))
         tau = rng.uniform(-eff, eff, (count, self.n))
         return q, qd, qdd, tau
-
-    def pin_q(self, q):
-        out = np.zeros(self.model.nq)
-        for i in range(self.n):
-            if self.nq[i] == 2:  # a continuous joint in Pinocchio: (cos, sin)
-                out[self.iq[i]], out[self.iq[i] + 1] = math.cos(q[i]), math.sin(q[i])
-            else:
-                out[self.iq[i]] = q[i]
-        return out
-
-    def pin_v(self, v):
-        out = np.zeros(self.model.nv)
-        for i in range(self.n):
-            out[self.iv[i]] = v[i]
-        return out
-
-    def from_pin_v(self, v):
-        return np.array([v[self.iv[i]] for i in range(self.n)])
-
-    def reference(self, algo, q, qd, qdd, tau):
-        m, d = self.model, self.data
-        pq = self.pin_q(q)
-        if algo == "rnea":
-            return self.from_pin_v(pin.rnea(m, d, pq, self.pin_v(qd), self.pin_v(qdd)))
-        if algo == "gravity":
-            return self.from_pin_v(pin.computeGeneralizedGravity(m, d, pq))
-        if algo == "aba":
-            return self.from_pin_v(pin.aba(m, d, pq, self.pin_v(qd), self.pin_v(tau)))
-        if algo == "crba":
-            M = pin.crba(m, d, pq)
-            M = np.triu(M) + np.triu(M, 1).T
-            return np.array([[M[self.iv[r], self.iv[c]] for c in range(self.n)] for r in range(self.n)]).ravel()
-        pin.framesForwardKinematics(m, d, pq)
-        X = d.oMf[self.fid]
-        return np.concatenate([X.translation, X.rotation.ravel()])
 
     def inputs(self, algo, q, qd, qdd, tau):
         return {"rnea": (q, qd, qdd), "gravity": (q,), "crba": (q,), "aba": (q, qd, tau), "fk": (q,)}[algo]
@@ -213,20 +181,8 @@ def table_values(source, field):
 def pin_model_for(path, d):
     """Pinocchio's model of a corpus file, reduced by the locked joints at their values, with the
     armature the generator was given."""
-    model = pin.buildModelFromUrdf(path)
-    if d.get("lock"):
-        q0 = pin.neutral(model)
-        ids = []
-        for item in d["lock"].split(","):
-            jn, _, v = item.partition("=")
-            jid = model.getJointId(jn)
-            ids.append(jid)
-            j = model.joints[jid]
-            if j.nq == 2:
-                q0[j.idx_q], q0[j.idx_q + 1] = math.cos(float(v or 0)), math.sin(float(v or 0))
-            else:
-                q0[j.idx_q] = float(v or 0)
-        model = pin.buildReducedModel(model, ids, q0)
+    locks = [(jn, float(v or 0)) for jn, _, v in (item.partition("=") for item in d["lock"].split(","))] if d.get("lock") else []
+    model = RTD_COMPARE.reduced_model(pin, path, locks)
     for o in d.get("opts", "").split():
         if o.startswith("armature="):
             for item in o[len("armature="):].split(","):
@@ -637,7 +593,7 @@ def main():
         report(np.all(model.armature == 0), f"{name}: Pinocchio's model has no armature (its rnea adds it)",
                f"armature {model.armature}")
         robot = Robot(name, dyn, model, tip)
-        names = [model.names[k] for k in robot.jid]
+        names = [model.names[k] for k in robot.ref.jid]
         report(names == [j[0] for j in robot.joints] and robot.n == model.nv,
                f"{name} info: the same moving joints as Pinocchio", f"{[j[0] for j in robot.joints]}")
         compare_all(robot, rng, args.states, name)
