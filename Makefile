@@ -39,12 +39,18 @@ SCALAR_DEF := -DRTD_SCALAR_$(shell echo $(SCALAR) | tr a-z A-Z)=1 $(if $(QFRAC_T
 WARN := -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow \
         -Wstrict-prototypes -Wmissing-prototypes -Wcast-qual -Wundef -Wvla
 OPT ?= -O2
-CORE_CFLAGS := -std=c11 $(OPT) -g $(WARN) $(SCALAR_DEF) -Iinclude -fstack-usage \
+# The host builds for the machine it runs on, as Pinocchio's benchmarks do: -march=native (on
+# x86-64 AVX2 and FMA; AVX-512 off, which valgrind cannot run) and fused multiply-add wherever
+# a*b + c is written (-std=c11 alone forbids the contraction; measured: UR5 RNEA -28 %).
+# ARCH= builds a binary for any machine of the architecture.
+ARCH ?= $(if $(filter x86_64%,$(shell $(CC) -dumpmachine)),-march=native -mno-avx512f,)
+FP_CONTRACT := -ffp-contract=fast
+CORE_CFLAGS := -std=c11 $(OPT) $(ARCH) $(FP_CONTRACT) -g $(WARN) $(SCALAR_DEF) -Iinclude -fstack-usage \
                $(if $(IS_CLANG),,-fcallgraph-info=su)
 SANITIZE := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 SAN_FLAGS := $(if $(filter 1,$(SAN)),$(SANITIZE))
 # Programs and tests: hosted C, still strict, but tests compute in double by design.
-APP_CFLAGS := -std=gnu11 $(OPT) -g -Wall -Wextra -Werror -Wshadow $(SCALAR_DEF) -Iinclude $(SAN_FLAGS)
+APP_CFLAGS := -std=gnu11 $(OPT) $(ARCH) $(FP_CONTRACT) -g -Wall -Wextra -Werror -Wshadow $(SCALAR_DEF) -Iinclude $(SAN_FLAGS)
 LDLIBS := -lm
 
 CORE_SRC := $(wildcard src/core/*.c) $(wildcard src/models/*.c)
@@ -78,6 +84,11 @@ $(B)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
 	@echo '  CC      $<'
 	$(Q)$(CC) $(CORE_CFLAGS) $(SAN_FLAGS) -MMD -MP -c $< -o $@
+
+# Set-up code computes the table's derived constants (rtd_link_derive) in a fixed order, so a
+# generated table (rtd-urdf2c, mk/urdf.mk, built without contraction) and the same file loaded at
+# run time hold the same bits.
+$(B)/obj/src/core/model.o: CORE_CFLAGS += -ffp-contract=off
 
 $(LIB): $(CORE_OBJ)
 	@rm -f $@

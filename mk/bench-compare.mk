@@ -56,7 +56,8 @@ $(BC_PIN_OBJ): tools/bench-compare/bench-compare.cpp tools/bench-compare/rtd-sid
 $(BC_RTD_OBJ): tools/bench-compare/rtd-side.c tools/bench-compare/rtd-side.h
 	@mkdir -p $(@D)
 	@echo '  CC      $<'
-	$(Q)$(CC) $(APP_CFLAGS) -c $< -o $@
+	$(Q)$(CC) $(APP_CFLAGS) -MMD -MP -c $< -o $@
+-include $(BC_RTD_OBJ:.o=.d)
 $(BC_BIN): $(BC_PIN_OBJ) $(BC_RTD_OBJ) $$(URDF_LIB) $(LIB)
 	@echo '  LD      $@'
 	$(Q)$(BC_CXX) $^ -o $@ $(URDF_LDLIBS) $(LDLIBS)

@@ -137,7 +137,9 @@ static void test_identities_forward_dynamics_inverts_rnea(void **state)
 static void test_identities_forward_dynamics_null_arguments(void **state)
 {
     (void)state;
-    dyn_err_t e = { "FD(q,NULL,tau) vs FD(q,0,tau); RNEA NULLs vs zeros", TOL(1e-14, 1e-6), 0 };
+    /* the NULL and zero paths are specialised apart (rtd_rnea), so they round apart: in f32 with
+     * fused multiply-adds by up to about 10 ulp of a torque of order 1 */
+    dyn_err_t e = { "FD(q,NULL,tau) vs FD(q,0,tau); RNEA NULLs vs zeros", TOL(1e-14, 4e-6), 0 };
     const rtd_model_t *m = &rtd_model_arm5;
     const int n = m->n;
     RTD_WS_DEFINE(ws, NMAX);
@@ -284,7 +286,7 @@ static void test_identities_mdot_minus_2c_is_skew(void **state)
 static void test_identities_gravity_bias_friction_are_special_cases(void **state)
 {
     (void)state;
-    dyn_err_t eg = { "rtd_gravity vs RNEA(q, 0, 0)", TOL(1e-14, 1e-6), 0 };
+    dyn_err_t eg = { "rtd_gravity vs RNEA(q, 0, 0)", TOL(1e-14, 4e-6), 0 }; /* as above */
     dyn_err_t eb = { "rtd_bias vs RNEA(q, qd, 0), with and without friction", TOL(1e-14, 1e-6), 0 };
     dyn_err_t ef = { "RNEA friction part vs damping qd + coulomb sgn_smooth", TOL(1e-13, 2e-5), 0 };
     for (int mi = 0; mi < DYN_N_MODELS; mi++) {

@@ -43,7 +43,22 @@ static rtd_real_t R(double x) { return rtd_from_double(x); }
                      __LINE__, w_, rtd_err_str(w_), at_, (code), rtd_err_str(code), (link));        \
     } while (0)
 
+/* A table edited in place gets its derived constants refreshed, as any editor of a table must
+ * (rtd_link_derive); assert_check_raw checks the table exactly as it stands. */
+static void refresh(table_t *t)
+{
+    for (int i = 0; i < t->m.n && i <= OLD_MAX; i++) {
+        rtd_link_derive(&t->links[i]);
+    }
+}
+
 #define assert_check(t, code, link)                                                                 \
+    do {                                                                                            \
+        refresh(&(t));                                                                              \
+        assert_check_raw(t, code, link);                                                            \
+    } while (0)
+
+#define assert_check_raw(t, code, link)                                                             \
     do {                                                                                            \
         int bad_ = 1234;                                                                            \
         const rtd_err_t e_ = rtd_model_check(&(t).m, &bad_);                                        \
@@ -445,6 +460,9 @@ static void test_model_check_massless_subtree(void **state)
  * random configurations (the smallest seen). */
 static double relative_min_pivot(const rtd_model_t *m)
 {
+    for (int i = 0; i < m->n; i++) {
+        rtd_link_derive((rtd_link_t *)&m->links[i]); /* the tests' own writable tables */
+    }
     RTD_WS_DEFINE(ws, 16);
     double worst = INFINITY;
     for (int k = 0; k < 20; k++) {
@@ -513,6 +531,40 @@ static void test_model_check_joint_that_moves_nothing(void **state)
 }
 
 /* The first error in link order is the one reported. */
+/* Derived constants that disagree with the data they come from are refused, naming the link;
+ * rtd_link_derive makes them agree again. */
+static void test_model_check_derived_constants(void **state)
+{
+    (void)state;
+    table_t t;
+    ARM5(t);
+    assert_check_raw(t, RTD_OK, -1);
+    t.links[2].mass = R(rtd_to_double(t.links[2].mass) * 1.5); /* h and J now stale */
+    assert_check_raw(t, RTD_E_DERIVED, 2);
+    rtd_link_derive(&t.links[2]);
+    assert_check_raw(t, RTD_OK, -1);
+    t.links[3].J.xy = R(rtd_to_double(t.links[3].J.xy) + 1e-3);
+    assert_check_raw(t, RTD_E_DERIVED, 3);
+    rtd_link_derive(&t.links[3]);
+    /* a permutation code that is not E's, and one for an E that is no permutation */
+    t.links[0].perm = RTD_PERM(1, 0, 0, 1, 2, 0);
+    assert_check_raw(t, RTD_E_DERIVED, 0);
+    t.links[0].perm = RTD_PERM_IDENTITY;
+    t.links[1].perm = RTD_PERM_IDENTITY;
+    assert_check_raw(t, RTD_E_DERIVED, 1);
+    /* derive finds the code of a signed permutation, and none for a general rotation */
+    rtd_link_derive(&t.links[1]);
+    assert_int_equal(t.links[1].perm, 0);
+    t.links[1].E = (rtd_mat3_t)RTD_MAT3(0, 0, 1, -1, 0, 0, 0, -1, 0);
+    rtd_link_derive(&t.links[1]);
+    assert_int_equal(t.links[1].perm, RTD_PERM(1, 1, 2, 1, 0, 0));
+    assert_check_raw(t, RTD_OK, -1);
+    /* a reflection is no rotation: no code */
+    t.links[1].E = (rtd_mat3_t)RTD_MAT3(0, 0, 1, 1, 0, 0, 0, -1, 0);
+    rtd_link_derive(&t.links[1]);
+    assert_int_equal(t.links[1].perm, 0);
+}
+
 static void test_model_check_reports_first_bad_link(void **state)
 {
     (void)state;
@@ -555,6 +607,7 @@ int main(void)
         cmocka_unit_test(test_model_check_friction),
         cmocka_unit_test(test_model_check_massless_subtree),
         cmocka_unit_test(test_model_check_joint_that_moves_nothing),
+        cmocka_unit_test(test_model_check_derived_constants),
         cmocka_unit_test(test_model_check_reports_first_bad_link),
         cmocka_unit_test(test_model_check_error_strings),
     };

@@ -162,6 +162,7 @@ static void test_wrench_payload_weight_equals_added_mass(void **state)
     for (int a = 0; a < 3; a++) c[a] = (m0 * c0[a] + mp * cp[a]) / mt;
     links[k].mass = rtd_from_double(mt);
     links[k].com = rtd_v3(rtd_from_double(c[0]), rtd_from_double(c[1]), rtd_from_double(c[2]));
+    rtd_link_derive(&links[k]);
     rtd_model_t heavy = *m;
     heavy.links = links; /* inertia left as it is: gravity does not see it */
     RTD_WS_DEFINE(ws, NMAX);

@@ -129,7 +129,7 @@ static void test_ws_init_refuses(void **state)
     assert_int_equal(rtd_ws_bytes(RTD_MODEL_MAX_N + 1), 0);
     assert_true(rtd_ws_bytes(RTD_MODEL_MAX_N) > 0);
     assert_int_equal(need, sizeof(RTD_WS_STORAGE(7)));
-    assert_int_equal(need, (size_t)n * (51 + (size_t)n) * sizeof(rtd_real_t));
+    assert_int_equal(need, (size_t)n * (53 + (size_t)n) * sizeof(rtd_real_t));
 
     unsigned char *mem = malloc(need + RTD_WS_ALIGN);
     assert_non_null(mem);
@@ -150,18 +150,19 @@ static void test_ws_init_refuses(void **state)
     if (RTD_WS_ALIGN > 1) {
         assert_int_equal(rtd_ws_init(&ws, mem + 1, need, n), RTD_E_TOO_MANY_LINKS);
         assert_int_equal(rtd_ws_init(&ws, mem + 1, need + RTD_WS_ALIGN - 1, n), RTD_OK);
-        assert_int_equal((uintptr_t)ws.R % RTD_WS_ALIGN, 0);
-        assert_true((unsigned char *)(ws.aux + n) <= mem + 1 + need + RTD_WS_ALIGN - 1);
+        assert_int_equal((uintptr_t)ws.W % RTD_WS_ALIGN, 0);
+        assert_true((unsigned char *)(ws.sin_q + n) <= mem + 1 + need + RTD_WS_ALIGN - 1);
     }
     /* exact: every array inside the block, in order, none overlapping */
     assert_int_equal(rtd_ws_init(&ws, mem, need, n), RTD_OK);
     assert_int_equal(ws.cap, n);
-    assert_ptr_equal(ws.R, mem);
-    assert_ptr_equal((unsigned char *)(ws.aux + n), mem + need);
-    assert_true((void *)(ws.R + n) <= (void *)ws.p && (void *)(ws.p + n) <= (void *)ws.omega);
+    assert_ptr_equal(ws.W, mem);
+    assert_ptr_equal((unsigned char *)(ws.sin_q + n), mem + need);
+    assert_true((void *)(ws.W + n) <= (void *)ws.p && (void *)(ws.p + n) <= (void *)ws.omega);
     assert_true((void *)(ws.n + n) <= (void *)ws.mc && (void *)(ws.Ic + n) <= (void *)ws.X0);
     assert_true((void *)(ws.X0 + n) <= (void *)ws.M);
     assert_true((void *)(ws.M + n * n) <= (void *)ws.tmp && (void *)(ws.tmp + n) <= (void *)ws.aux);
+    assert_true((void *)(ws.aux + n) <= (void *)ws.cos_q && (void *)(ws.cos_q + n) <= (void *)ws.sin_q);
     free(mem);
 }
 
@@ -174,7 +175,7 @@ static void test_ws_define_capacity(void **state)
     assert_int_equal(ws.cap, 6);
     assert_int_equal(file_ws.cap, 6);
     assert_int_equal(sizeof ws_storage, rtd_ws_bytes(6));
-    assert_ptr_equal(ws.R, ws_storage.R);
+    assert_ptr_equal(ws.W, ws_storage.W);
     assert_ptr_equal(ws.Ic, ws_storage.Ic);
     assert_ptr_equal(ws.M, ws_storage.M);
     assert_ptr_equal(ws.aux, ws_storage.aux);

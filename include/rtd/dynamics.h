@@ -59,7 +59,7 @@ typedef struct {
  *   rtd_ws_init(&ws, p, bytes, n)  memory the caller got elsewhere (a Linux program mallocs
  *                                  rtd_ws_bytes(n) once at start-up for a model loaded at run
  *                                  time); p is aligned up to RTD_WS_ALIGN if it is not already
- * Bytes: n (51 + n) reals (f64: 6 links 2.7 KB, 29 links 18.6 KB; 8 n^2 of it is the matrix).
+ * Bytes: n (53 + n) reals (f64: 6 links 2.8 KB, 29 links 19.0 KB; 8 n^2 of it is the matrix).
  * The struct itself holds pointers only, so copying an rtd_ws_t shares the storage. Every
  * array has cap entries (M cap x cap).
  * Layout: one array per quantity, as the fixed-size struct had. Measured alternatives: one
@@ -69,7 +69,7 @@ typedef struct {
  */
 typedef struct {
     int cap;                    /* links the storage holds (>= model->n of every call) */
-    rtd_mat3_t *R;              /* parentRlink */
+    rtd_mat3_t *W;              /* skew(omega_dot) + skew(omega)^2 (rtd_rnea) */
     rtd_vec3_t *p;              /* link origin in parent coordinates */
     rtd_vec3_t *omega;          /* angular velocity, link coordinates */
     rtd_vec3_t *omega_dot;      /* angular acceleration */
@@ -85,6 +85,7 @@ typedef struct {
     rtd_real_t *tmp;
     rtd_real_t *aux;            /* cap reals no algorithm here touches: the caller's (the CT
                                  * law's reference acceleration, rtd/ctl.h) */
+    rtd_real_t *cos_q, *sin_q;  /* cos q, sin q of each revolute joint (1, 0 for a slide) */
 } rtd_ws_t;
 
 /* The storage for N links (N a constant expression >= 1) as a struct type. Every member is an
@@ -92,28 +93,28 @@ typedef struct {
  * block in this layout. */
 #define RTD_WS_STORAGE(N)                                                                          \
     struct {                                                                                       \
-        rtd_mat3_t R[N];                                                                           \
+        rtd_mat3_t W[N];                                                                           \
         rtd_vec3_t p[N], omega[N], omega_dot[N], v_dot[N], f[N], n[N];                             \
         rtd_real_t mc[N];                                                                          \
         rtd_vec3_t hc[N];                                                                          \
         rtd_sym3_t Ic[N];                                                                          \
         rtd_pose_t X0[N];                                                                          \
         rtd_real_t M[(N) * (N)];                                                                   \
-        rtd_real_t tmp[N], aux[N];                                                                 \
+        rtd_real_t tmp[N], aux[N], cos_q[N], sin_q[N];                                             \
     }
 
 /* An initialiser of an rtd_ws_t bound to storage object `mem` (an RTD_WS_STORAGE(N)); a
  * constant expression when mem is static. */
 #define RTD_WS_BIND_INIT(mem, N)                                                                   \
-    { (N), (mem).R, (mem).p, (mem).omega, (mem).omega_dot, (mem).v_dot, (mem).f, (mem).n,          \
-      (mem).mc, (mem).hc, (mem).Ic, (mem).X0, (mem).M, (mem).tmp, (mem).aux }
+    { (N), (mem).W, (mem).p, (mem).omega, (mem).omega_dot, (mem).v_dot, (mem).f, (mem).n,          \
+      (mem).mc, (mem).hc, (mem).Ic, (mem).X0, (mem).M, (mem).tmp, (mem).aux, (mem).cos_q, (mem).sin_q }
 
 /* `static rtd_ws_t name`, bound to static storage for N links (name##_storage). */
 #define RTD_WS_DEFINE(name, N)                                                                     \
     static RTD_WS_STORAGE(N) name##_storage;                                                       \
     static rtd_ws_t name = RTD_WS_BIND_INIT(name##_storage, N)
 
-/* Bind ws to an RTD_WS_STORAGE(n) object (or any storage of that layout): ws = {N, mem->R, ...}. */
+/* Bind ws to an RTD_WS_STORAGE(n) object (or any storage of that layout): ws = {N, mem->W, ...}. */
 #define RTD_WS_BIND(ws, mem, N) ((void)(*(ws) = (rtd_ws_t)RTD_WS_BIND_INIT(*(mem), N)))
 
 /* The alignment rtd_ws_init needs (that of a real; malloc's memory has it). */
@@ -133,7 +134,7 @@ RTD_MUST_USE rtd_err_t rtd_ws_init(rtd_ws_t *ws, void *mem, size_t bytes, int n)
 /* 1 when ws holds model's links (ws->cap >= model->n), else 0: the start-up check. */
 static inline int rtd_ws_fits(const rtd_ws_t *ws, const rtd_model_t *model)
 {
-    return ws && model && ws->R && ws->cap >= (int)model->n;
+    return ws && model && ws->W && ws->cap >= (int)model->n;
 }
 
 /* rtd_rnea / rtd_bias / rtd_fd flags */

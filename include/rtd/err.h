@@ -30,7 +30,8 @@ typedef enum {
     RTD_E_FRICTION = -12,       /* negative armature, damping or Coulomb friction; coulomb_v <= 0 */
     RTD_E_MASSLESS = -13,       /* a joint that moves no mass, inertia or armature */
     RTD_E_URDF = -14,           /* a URDF file that cannot be read as a robot (rtd/urdf.h) */
-    RTD_E__COUNT_NEG = -15,
+    RTD_E_DERIVED = -15,        /* a link's derived constants (h, J, perm) disagree with its data */
+    RTD_E__COUNT_NEG = -16,
     /* CAN (rtd/mit.h, rtd/can.h): a block of its own, so other modules can append above. */
     RTD_E_CAN_CONFIG = -30,     /* a CAN joint or bus configuration is invalid */
     RTD_E_CAN_BUS_LOAD = -31,   /* a bus would carry more than the configured load limit */

@@ -14,6 +14,18 @@
  *   revolute:  parentRlink = E Rz(q), origin p
  *   prismatic: parentRlink = E,       origin p + q E e_z
  * Any other axis direction is folded into E by the generator.
+ * Most real files turn their joints by multiples of 90 degrees, so E is a signed permutation
+ * (every entry 0 or +-1). The link's `perm` then says which one, and the algorithms apply E and
+ * E^T by picking and negating components: no multiplication, and R = E Rz(q) is never formed.
+ * perm = 0 means a general rotation (always correct, only slower).
+ *
+ * Derived constants (Balafoutis-style folding: computed once, when the table is made, not in
+ * every call): the first moment h = m c and the second moment of the mass distribution about
+ * the link origin, J = integral of r r^T dm = (tr(I_c)/2) 1 - I_c + m c c^T. The Euler equation
+ * about the origin is then one product with J (rtd_rnea), and the rotational inertia about the
+ * origin is tr(J) 1 - J, by additions only (rtd_crba). Static tables get them from
+ * RTD_INERTIAL, tables built at run time from rtd_link_derive; rtd_model_check refuses a table
+ * whose derived constants disagree with mass, com, inertia and E (RTD_E_DERIVED).
  *
  * Units: SI, no suffix (m, kg, kg m^2, rad or m, N m or N). Inertia is about the centre of
  * mass, in link coordinates, stored as the matrix entries (rtd/vec.h, rtd_sym3_t).
@@ -45,6 +57,26 @@ typedef enum {
 #define RTD_LINK_POS_UNKNOWN 0x02u /* the source gave no position limits (q_min .. q_soft_max 0):
                                     * dynamics need none; a controller must be given them */
 
+/* E as a signed permutation: column k of E (the joint frame's axis k in parent coordinates) is
+ * s_k e_{r_k}, s_k = -1 when n_k is 1, else +1. Rows r_0, r_1, r_2 are a permutation of 0, 1, 2.
+ * Bit 15 marks the code as a permutation, so no valid code is 0. */
+#define RTD_PERM(r0, n0, r1, n1, r2, n2)                                                           \
+    ((uint16_t)(0x8000u | ((unsigned)(r0) | (unsigned)(n0) << 2) | ((unsigned)(r1) | (unsigned)(n1) << 2) << 3 | \
+                ((unsigned)(r2) | (unsigned)(n2) << 2) << 6))
+#define RTD_PERM_IDENTITY RTD_PERM(0, 0, 1, 0, 2, 0)
+#define RTD_PERM_ROW(code, k) (((unsigned)(code) >> (3 * (k))) & 3u)    /* r_k */
+#define RTD_PERM_NEG(code, k) (((unsigned)(code) >> (3 * (k) + 2)) & 1u) /* 1 when s_k = -1 */
+
+/* The inertial fields of a static table, with their derived constants, from the mass m, the
+ * centre of mass (cx, cy, cz) and the inertia about it (URDF order: ixx iyy izz ixy ixz iyz).
+ * Every argument a floating constant expression (it is evaluated at compile time, in double). */
+#define RTD_INERTIAL(m, cx, cy, cz, ixx, iyy, izz, ixy, ixz, iyz)                                  \
+    .mass = RTD_C(m), .com = RTD_VEC3(cx, cy, cz), .inertia = RTD_SYM3(ixx, iyy, izz, ixy, ixz, iyz), \
+    .h = RTD_VEC3((m) * (cx), (m) * (cy), (m) * (cz)),                                             \
+    .J = RTD_SYM3(0.5 * ((iyy) + (izz) - (ixx)) + (m) * (cx) * (cx), 0.5 * ((ixx) + (izz) - (iyy)) + (m) * (cy) * (cy), \
+                  0.5 * ((ixx) + (iyy) - (izz)) + (m) * (cz) * (cz), (m) * (cx) * (cy) - (ixy),        \
+                  (m) * (cx) * (cz) - (ixz), (m) * (cy) * (cz) - (iyz))
+
 typedef struct {
     const char *name;      /* the joint's name, as the generator found it */
     int16_t parent;        /* index of the parent link, -1 for the base; < own index */
@@ -55,6 +87,9 @@ typedef struct {
     rtd_real_t mass;       /* kg */
     rtd_vec3_t com;        /* centre of mass in link coordinates, m */
     rtd_sym3_t inertia;    /* about the centre of mass, link coordinates, kg m^2 */
+    rtd_vec3_t h;          /* derived: first moment m com, kg m */
+    rtd_sym3_t J;          /* derived: second moment about the link origin, kg m^2 */
+    uint16_t perm;         /* derived: 0, or E as RTD_PERM(...) when E is a signed permutation */
     rtd_real_t armature;   /* rotor inertia reflected to the joint, kg m^2 (or kg) */
     rtd_real_t damping;    /* viscous friction, N m s/rad (or N s/m) */
     rtd_real_t coulomb;    /* Coulomb friction, N m (or N) */
@@ -88,6 +123,13 @@ typedef struct {
  * Memory: none. O(n) on a table whose every link carries mass (O(n^2 d) at worst). Any thread.
  */
 RTD_MUST_USE rtd_err_t rtd_model_check(const rtd_model_t *model, int *bad_link);
+
+/*
+ * Fill a link's derived constants (h, J, perm) from its mass, com, inertia and E: for a table
+ * built or edited at run time. perm is set only when E is exactly a signed permutation (a loader
+ * snaps near-permutations first if it wants the fast path; rtd/urdf.h). Memory: none. Any thread.
+ */
+void rtd_link_derive(rtd_link_t *link);
 
 /*
  * What a physical body cannot have but no algorithm minds: an inertia tensor that is not

@@ -37,6 +37,7 @@
 #if defined(RTD_SCALAR_F64)
 /* ---------------------------------------------------------------- double */
 #include <math.h>
+#include <string.h>
 typedef double rtd_real_t;
 #define RTD_SCALAR_NAME "f64"
 #define RTD_C(x) (x)
@@ -52,12 +53,26 @@ static inline int rtd_le(rtd_real_t a, rtd_real_t b) { return a <= b; }
 static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a); }
 static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return sqrt(a); }
 /*
- * sin and cos together, without libm: Cody-Waite reduction by pi/2 in three parts, then Taylor
- * polynomials on [-pi/4, pi/4] (truncation error below 1e-19, so the result is within a few ulp
- * of the true value). About four times faster than glibc's sincos, which dominated the RNEA.
- * Accurate for |a| < 1e6 rad; beyond that (a joint wound up a hundred thousand turns) it falls
- * back to libm, as it does for NaN and infinities.
+ * sin and cos together, without libm: Cody-Waite reduction by pi/2 in three parts, then the
+ * minimax polynomials of fdlibm's __kernel_sin and __kernel_cos (degree 13 and 14, error below
+ * 2^-58 on [-pi/4, pi/4]), so the result is within a few ulp of the true value. The quadrant is
+ * applied without a branch (a swap and two sign flips on the bits): with random joint angles a
+ * switch on it mispredicted most of the time. About six times faster than glibc's sincos,
+ * which dominated the RNEA. Accurate for |a| < 1e6 rad; beyond that (a joint wound up a
+ * hundred thousand turns) it falls back to libm, as it does for NaN and infinities.
  */
+static inline uint64_t rtd_f64_bits(const double x)
+{
+    uint64_t b;
+    memcpy(&b, &x, sizeof b);
+    return b;
+}
+static inline double rtd_f64_from_bits(const uint64_t b)
+{
+    double x;
+    memcpy(&x, &b, sizeof x);
+    return x;
+}
 static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c)
 {
     if (!(a > -1e6 && a < 1e6)) {
@@ -66,22 +81,34 @@ static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c)
         return;
     }
     const double round_magic = 6755399441055744.0; /* 1.5 * 2^52: adding it rounds to an integer */
-    const double k = (a * 0.63661977236758134308 + round_magic) - round_magic;
+    const double shifted = a * 0.63661977236758134308 + round_magic; /* its low bits hold k */
+    const double k = shifted - round_magic;
     /* pi/2 = P1 + P2 + P3, P1 and P2 with trailing zero bits so that k * P1, k * P2 are exact */
     const double r = ((a - k * 1.5707963267341256e+00) - k * 6.077100506303966e-11) - k * 2.0222662487959506e-21;
-    const double r2 = r * r;
-    const double sr = r + r * r2 * (-1.0 / 6 + r2 * (1.0 / 120 + r2 * (-1.0 / 5040 + r2 * (1.0 / 362880 +
-                      r2 * (-1.0 / 39916800 + r2 * (1.0 / 6227020800 + r2 * (-1.0 / 1307674368000 +
-                      r2 * (1.0 / 355687428096000))))))));
-    const double cr = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24 + r2 * (-1.0 / 720 + r2 * (1.0 / 40320 +
-                      r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600 + r2 * (-1.0 / 87178291200 +
-                      r2 * (1.0 / 20922789888000))))))));
-    switch ((int)((long long)k & 3)) {
-    case 0: *s = sr; *c = cr; break;
-    case 1: *s = cr; *c = -sr; break;
-    case 2: *s = -sr; *c = -cr; break;
-    default: *s = -cr; *c = sr; break;
-    }
+    const double z = r * r;
+    const double sr = r + r * z * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03 +
+                      z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06 +
+                      z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+    const double cr = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 +
+                      z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07 +
+                      z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    /* quadrant q = k mod 4: (s, c) = (sr, cr), (cr, -sr), (-sr, -cr), (-cr, sr) */
+    const uint64_t q = rtd_f64_bits(shifted) & 3u;
+    const uint64_t swap = (uint64_t)0 - (q & 1u), sb = rtd_f64_bits(sr), cb = rtd_f64_bits(cr);
+    *s = rtd_f64_from_bits(((sb & ~swap) | (cb & swap)) ^ ((q >> 1) & 1u) << 63);
+    *c = rtd_f64_from_bits(((cb & ~swap) | (sb & swap)) ^ (((q + 1u) >> 1) & 1u) << 63);
+}
+/* -a when neg is 1, a when it is 0: a sign flip on the bits, no branch. */
+static inline rtd_real_t rtd_neg_if(rtd_real_t a, unsigned neg)
+{
+    return rtd_f64_from_bits(rtd_f64_bits(a) ^ (uint64_t)(neg & 1u) << 63);
+}
+/* x, y or z for r = 0, 1, 2, by masks on the bits: no branch on r. */
+static inline rtd_real_t rtd_pick3(rtd_real_t x, rtd_real_t y, rtd_real_t z, unsigned r)
+{
+    const uint64_t m0 = (uint64_t)0 - (uint64_t)(r == 0), m1 = (uint64_t)0 - (uint64_t)(r == 1);
+    const uint64_t m2 = ~(m0 | m1);
+    return rtd_f64_from_bits((rtd_f64_bits(x) & m0) | (rtd_f64_bits(y) & m1) | (rtd_f64_bits(z) & m2));
 }
 static inline rtd_real_t rtd_from_double(double a) { return a; }
 static inline double rtd_to_double(rtd_real_t a) { return a; }
@@ -91,6 +118,7 @@ static inline int32_t rtd_trunc(rtd_real_t a) { return (int32_t)a; }
 #elif defined(RTD_SCALAR_F32)
 /* ----------------------------------------------------------------- float */
 #include <math.h>
+#include <string.h>
 typedef float rtd_real_t;
 #define RTD_SCALAR_NAME "f32"
 #define RTD_C(x) ((float)(x))
@@ -106,6 +134,28 @@ static inline int rtd_le(rtd_real_t a, rtd_real_t b) { return a <= b; }
 static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a); }
 static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return sqrtf(a); }
 static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { *s = sinf(a); *c = cosf(a); }
+/* -a when neg is 1, a when it is 0: a sign flip on the bits, no branch. */
+static inline rtd_real_t rtd_neg_if(rtd_real_t a, unsigned neg)
+{
+    uint32_t b;
+    memcpy(&b, &a, sizeof b);
+    b ^= (uint32_t)(neg & 1u) << 31;
+    memcpy(&a, &b, sizeof a);
+    return a;
+}
+/* x, y or z for r = 0, 1, 2, by masks on the bits: no branch on r. */
+static inline rtd_real_t rtd_pick3(rtd_real_t x, rtd_real_t y, rtd_real_t z, unsigned r)
+{
+    const uint32_t m0 = (uint32_t)0 - (uint32_t)(r == 0), m1 = (uint32_t)0 - (uint32_t)(r == 1);
+    const uint32_t m2 = ~(m0 | m1);
+    uint32_t bx, by, bz;
+    memcpy(&bx, &x, sizeof bx);
+    memcpy(&by, &y, sizeof by);
+    memcpy(&bz, &z, sizeof bz);
+    bx = (bx & m0) | (by & m1) | (bz & m2);
+    memcpy(&x, &bx, sizeof x);
+    return x;
+}
 static inline rtd_real_t rtd_from_double(double a) { return (float)a; }
 static inline double rtd_to_double(rtd_real_t a) { return (double)a; }
 static inline rtd_real_t rtd_from_int(int32_t i) { return (float)i; }
@@ -129,6 +179,8 @@ static inline int rtd_le(rtd_real_t a, rtd_real_t b) { return a.v <= b.v; }
 static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a.v); }
 static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return RTD_K(sqrt(a.v)); }
 static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { s->v = sin(a.v); c->v = cos(a.v); }
+static inline rtd_real_t rtd_neg_if(rtd_real_t a, unsigned neg) { return neg & 1u ? rtd_neg(a) : a; }
+static inline rtd_real_t rtd_pick3(rtd_real_t x, rtd_real_t y, rtd_real_t z, unsigned r) { return r == 0 ? x : (r == 1 ? y : z); }
 static inline rtd_real_t rtd_from_double(double a) { return RTD_K(a); }
 static inline double rtd_to_double(rtd_real_t a) { return a.v; }
 static inline rtd_real_t rtd_from_int(int32_t i) { return RTD_K((double)i); }

@@ -47,6 +47,10 @@ typedef struct {
 /* rtd_urdf_opts_t.flags */
 #define RTD_URDF_STRICT 0x01u         /* warnings (inconsistent inertia, ...) are errors */
 #define RTD_URDF_ALLOW_MASSLESS 0x02u /* accept a moving link without mass when links further out have some */
+#define RTD_URDF_EXACT_FRAMES 0x04u   /* keep joint frames as the file gives them; by default one
+                                       * within 1e-9 of a signed permutation (pi/2 printed to 11
+                                       * digits) becomes that permutation, which the algorithms
+                                       * apply without multiplying (rtd/model.h, perm) */
 
 typedef struct {
     const char *tip;                         /* the link that carries the tool frame; NULL: the last

@@ -2,7 +2,7 @@
  * rtd-dyn - evaluate one model's dynamics, one state per input line.
  *
  *   rtd-dyn [--friction] MODE < states                     (a model linked in)
- *   rtd-dyn --urdf FILE [--lock J[=V],...] [--tip LINK] [--strict] [--friction] MODE < states
+ *   rtd-dyn --urdf FILE [--lock J[=V],...] [--tip LINK] [--strict] [--exact-frames] [--friction] MODE < states
  *
  *   mode     reads (n each)   writes
  *   rnea     q qd qdd         tau (n)
@@ -26,7 +26,7 @@
  * The model is linked in, or read at start-up. Linked in: the build defines RTD_MODEL_HEADER (a
  * string, the generated header) and RTD_MODEL_SYM (the rtd_model_t), one rtd-dyn per model
  * (mk/urdf.mk). Read: the build defines RTD_DYN_URDF and links the URDF reader (rtd/urdf.h);
- * --urdf names the file, --lock, --tip and --strict mean what they mean to rtd-urdf2c, warnings go
+ * --urdf names the file, --lock, --tip, --strict and --exact-frames mean what they mean to rtd-urdf2c, warnings go
  * to stderr and a rejected file exits 3. The workspace and the buffers are sized from the model
  * at start-up (rtd_ws_init), so any model rtd_model_check accepts runs.
  */
@@ -64,7 +64,7 @@ static const struct {
 static int usage(const char *prog, const char *why)
 {
 #if defined(RTD_DYN_URDF)
-    fprintf(stderr, "%s: %s\nusage: %s --urdf FILE [--lock J[=V],...] [--tip LINK] [--strict] [--friction] rnea|gravity|crba|aba|fk|info|tip < states\n",
+    fprintf(stderr, "%s: %s\nusage: %s --urdf FILE [--lock J[=V],...] [--tip LINK] [--strict] [--exact-frames] [--friction] rnea|gravity|crba|aba|fk|info|tip < states\n",
             prog, why, prog);
 #else
     fprintf(stderr, "%s: %s\nusage: %s [--friction] rnea|gravity|crba|aba|fk|info < states\n", prog, why, prog);
@@ -176,6 +176,8 @@ static int urdf_option(const int argc, char **argv, int *a, urdf_args_t *u)
         u->opts.tip = v;
     } else if (strcmp(argv[*a], "--strict") == 0) {
         u->opts.flags |= RTD_URDF_STRICT;
+    } else if (strcmp(argv[*a], "--exact-frames") == 0) {
+        u->opts.flags |= RTD_URDF_EXACT_FRAMES;
     } else {
         return 0;
     }

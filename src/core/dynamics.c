@@ -10,18 +10,22 @@
 
 #include "rtd/dynamics.h"
 
+/* The small helpers of the passes, and the RNEA body that has_qd / has_qdd specialise: gcc's
+ * -O2 heuristics left some of them out of line, which cost more than the calls themselves
+ * (no specialisation, every operand through memory). */
 #if defined(__GNUC__)
-#define ALWAYS_INLINE inline __attribute__((always_inline))
+#define HOT_INLINE inline __attribute__((always_inline))
 #else
-#define ALWAYS_INLINE inline
+#define HOT_INLINE inline
 #endif
+
 
 /* ------------------------------------------------------------------ the workspace */
 
 /* Bytes per link of the per-link arrays of RTD_WS_STORAGE. */
 #define WS_PER_LINK                                                                                \
     (sizeof(rtd_mat3_t) + 7 * sizeof(rtd_vec3_t) + sizeof(rtd_real_t) + sizeof(rtd_sym3_t) +       \
-     sizeof(rtd_pose_t) + 2 * sizeof(rtd_real_t))
+     sizeof(rtd_pose_t) + 4 * sizeof(rtd_real_t))
 #define WS_BYTES(n) ((size_t)(n) * WS_PER_LINK + (size_t)(n) * (size_t)(n) * sizeof(rtd_real_t))
 
 _Static_assert(sizeof(RTD_WS_STORAGE(1)) == WS_BYTES(1), "RTD_WS_STORAGE has padding");
@@ -55,7 +59,7 @@ rtd_err_t rtd_ws_init(rtd_ws_t *ws, void *mem, const size_t bytes, const int n)
     const size_t N = (size_t)n;
     rtd_ws_t w;
     w.cap = n;
-    w.R = take(&at, N, sizeof *w.R);
+    w.W = take(&at, N, sizeof *w.W);
     w.p = take(&at, N, sizeof *w.p);
     w.omega = take(&at, N, sizeof *w.omega);
     w.omega_dot = take(&at, N, sizeof *w.omega_dot);
@@ -69,31 +73,123 @@ rtd_err_t rtd_ws_init(rtd_ws_t *ws, void *mem, const size_t bytes, const int n)
     w.M = take(&at, N * N, sizeof *w.M);
     w.tmp = take(&at, N, sizeof *w.tmp);
     w.aux = take(&at, N, sizeof *w.aux);
+    w.cos_q = take(&at, N, sizeof *w.cos_q);
+    w.sin_q = take(&at, N, sizeof *w.sin_q);
     *ws = w;
     return RTD_OK;
 }
 
-/* ------------------------------------------------------------------ the algorithms */
+/* ------------------------------------------------------------------ joint frames */
 
-/* parentRlink and the link origin in parent coordinates for joint value q (rtd/model.h). */
-static ALWAYS_INLINE void joint_placement(const rtd_link_t *L, const rtd_real_t q, rtd_mat3_t *R, rtd_vec3_t *p)
+/* A link's rotation parentRlink = E Rz(q) is applied, never formed: E^T or E first (a signed
+ * permutation when link->perm says so: components picked and negated, no multiplication), then
+ * Rz's 4 multiplications. c, s: cos q, sin q of a revolute joint (rtd_ws_t.cos_q, sin_q). */
+
+#ifdef RTD_NO_PERM
+#define PERM_OF(L) 0u
+#else
+#define PERM_OF(L) ((unsigned)(L)->perm)
+#endif
+static HOT_INLINE rtd_real_t pick(const rtd_vec3_t v, const unsigned r) { return r == 0 ? v.x : (r == 1 ? v.y : v.z); }
+static HOT_INLINE rtd_real_t flip(const rtd_real_t x, const unsigned neg) { return rtd_neg_if(x, neg); }
+
+/* E^T v: component k is s_k v[r_k] (rtd/model.h, RTD_PERM). */
+static HOT_INLINE rtd_vec3_t e_tmul(const rtd_link_t *L, const rtd_vec3_t v)
+{
+    const unsigned P = PERM_OF(L);
+    if (!P) {
+        return rtd_m3_tmul_v(&L->E, v);
+    }
+    return rtd_v3(flip(pick(v, RTD_PERM_ROW(P, 0)), RTD_PERM_NEG(P, 0)), flip(pick(v, RTD_PERM_ROW(P, 1)), RTD_PERM_NEG(P, 1)),
+                  flip(pick(v, RTD_PERM_ROW(P, 2)), RTD_PERM_NEG(P, 2)));
+}
+
+/* Component r of E v: s_k v_k for the k with r_k = r. */
+static HOT_INLINE rtd_real_t e_row(const unsigned P, const rtd_vec3_t v, const unsigned r)
+{
+    const unsigned k = RTD_PERM_ROW(P, 0) == r ? 0u : (RTD_PERM_ROW(P, 1) == r ? 1u : 2u); /* integer select */
+    return flip(pick(v, k), (P >> (3 * k + 2)) & 1u);
+}
+
+/* E v */
+static HOT_INLINE rtd_vec3_t e_mul(const rtd_link_t *L, const rtd_vec3_t v)
+{
+    const unsigned P = PERM_OF(L);
+    if (!P) {
+        return rtd_m3_mul_v(&L->E, v);
+    }
+    return rtd_v3(e_row(P, v, 0), e_row(P, v, 1), e_row(P, v, 2));
+}
+
+/* Rz(q) v and Rz(q)^T v */
+static HOT_INLINE rtd_vec3_t rz_mul(const rtd_real_t c, const rtd_real_t s, const rtd_vec3_t v)
+{
+    return rtd_v3(rtd_mdiff(c, v.x, s, v.y), rtd_madd(s, v.x, rtd_mul(c, v.y)), v.z);
+}
+
+/* linkRparent v: a parent quantity in this link's coordinates. */
+static HOT_INLINE rtd_vec3_t to_link(const rtd_link_t *L, const rtd_real_t c, const rtd_real_t s, const rtd_vec3_t v)
+{
+    const rtd_vec3_t w = e_tmul(L, v);
+    return L->type == RTD_JOINT_REVOLUTE ? rtd_rz_tmul_v(c, s, w) : w;
+}
+
+/* parentRlink v: a link quantity in its parent's coordinates. */
+static HOT_INLINE rtd_vec3_t to_parent(const rtd_link_t *L, const rtd_real_t c, const rtd_real_t s, const rtd_vec3_t v)
+{
+    return e_mul(L, L->type == RTD_JOINT_REVOLUTE ? rz_mul(c, s, v) : v);
+}
+
+/* The link origin in parent coordinates: p, or p + q E e_z for a sliding joint. */
+static HOT_INLINE rtd_vec3_t joint_origin(const rtd_link_t *L, const rtd_real_t q)
 {
     if (L->type == RTD_JOINT_REVOLUTE) {
-        rtd_real_t s, c;
-        rtd_sincos(q, &s, &c);
-        *R = rtd_m3_mul_rz(&L->E, c, s);
-        *p = L->p;
-    } else {
-        *R = L->E;
-        *p = rtd_v3_axpy(L->p, q, rtd_m3_col(&L->E, 2));
+        return L->p;
+    }
+    return rtd_v3_add(L->p, PERM_OF(L) ? e_mul(L, rtd_v3(rtd_zero(), rtd_zero(), q)) : rtd_v3_scale(rtd_m3_col(&L->E, 2), q));
+}
+
+/* All sines and cosines of a call first, in one loop: its iterations are independent, so the
+ * polynomials overlap instead of waiting on the recursion's chain of dependencies. */
+static void joint_trig(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q)
+{
+    for (int i = 0; i < model->n; i++) {
+        if (model->links[i].type == RTD_JOINT_REVOLUTE) {
+            rtd_sincos(q[i], &ws->sin_q[i], &ws->cos_q[i]);
+        } else {
+            ws->sin_q[i] = rtd_zero();
+            ws->cos_q[i] = rtd_one();
+        }
     }
 }
 
-static void placements(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q)
+/* parentRlink as a matrix, E Rz(q): for kinematics, which composes frames. */
+static rtd_mat3_t joint_rotation(const rtd_link_t *L, const rtd_real_t c, const rtd_real_t s)
 {
-    for (int i = 0; i < model->n; i++) {
-        joint_placement(&model->links[i], q[i], &ws->R[i], &ws->p[i]);
+    return L->type == RTD_JOINT_REVOLUTE ? rtd_m3_mul_rz(&L->E, c, s) : L->E;
+}
+
+/* A R for A a frame's rotation and R = E Rz(q) of link L: A E picks (and negates) A's columns
+ * when E is a permutation, then Rz mixes the first two. */
+static rtd_mat3_t compose(const rtd_mat3_t *A, const rtd_link_t *L, const rtd_real_t c, const rtd_real_t s)
+{
+    rtd_mat3_t AE;
+    const unsigned P = PERM_OF(L);
+    if (P) {
+        for (int r = 0; r < 3; r++) {
+            const rtd_vec3_t row = rtd_v3(A->m[r][0], A->m[r][1], A->m[r][2]);
+            const rtd_vec3_t picked = e_tmul(L, row); /* (A E)[r][k] = s_k A[r][r_k] */
+            AE.m[r][0] = picked.x;
+            AE.m[r][1] = picked.y;
+            AE.m[r][2] = picked.z;
+        }
+    } else {
+        AE = rtd_m3_mul(A, &L->E);
     }
+    if (L->type != RTD_JOINT_REVOLUTE) {
+        return AE;
+    }
+    return rtd_m3_mul_rz(&AE, c, s);
 }
 
 /* The smooth sign qd / sqrt(qd^2 + v0^2) of rtd/model.h, written so that no square of a small
@@ -119,37 +215,90 @@ void rtd_friction(const rtd_model_t *model, const rtd_real_t *qd, rtd_real_t *ta
     }
 }
 
+/* ------------------------------------------------------------------ inverse dynamics */
+
+/* W = skew(omega_dot) + skew(omega)^2: the acceleration of a point r of the body relative to
+ * its origin is W r (6 multiplications). */
+static HOT_INLINE rtd_mat3_t accel_tensor(const rtd_vec3_t w, const rtd_vec3_t wd)
+{
+    const rtd_real_t xx = rtd_sq(w.x), yy = rtd_sq(w.y), zz = rtd_sq(w.z);
+    const rtd_real_t xy = rtd_mul(w.x, w.y), xz = rtd_mul(w.x, w.z), yz = rtd_mul(w.y, w.z);
+    rtd_mat3_t W;
+    W.m[0][0] = rtd_neg(rtd_add(yy, zz));
+    W.m[1][1] = rtd_neg(rtd_add(xx, zz));
+    W.m[2][2] = rtd_neg(rtd_add(xx, yy));
+    W.m[0][1] = rtd_sub(xy, wd.z);
+    W.m[1][0] = rtd_add(xy, wd.z);
+    W.m[0][2] = rtd_add(xz, wd.y);
+    W.m[2][0] = rtd_sub(xz, wd.y);
+    W.m[1][2] = rtd_sub(yz, wd.x);
+    W.m[2][1] = rtd_add(yz, wd.x);
+    return W;
+}
+
+/* The moment about the origin of the body's inertial forces relative to it,
+ * integral of r x (W r) dm = vect(W J - (W J)^T), J the second moment (rtd/model.h): the Euler
+ * equation I omega_dot + omega x I omega about the origin in 18 multiplications. */
+static HOT_INLINE rtd_vec3_t euler_moment(const rtd_mat3_t *W, const rtd_sym3_t *J)
+{
+    /* (W J)[a][b] for the six off-diagonal entries */
+    const rtd_real_t A01 = rtd_madd(W->m[0][2], J->yz, rtd_madd(W->m[0][1], J->yy, rtd_mul(W->m[0][0], J->xy)));
+    const rtd_real_t A10 = rtd_madd(W->m[1][2], J->xz, rtd_madd(W->m[1][1], J->xy, rtd_mul(W->m[1][0], J->xx)));
+    const rtd_real_t A02 = rtd_madd(W->m[0][2], J->zz, rtd_madd(W->m[0][1], J->yz, rtd_mul(W->m[0][0], J->xz)));
+    const rtd_real_t A20 = rtd_madd(W->m[2][2], J->xz, rtd_madd(W->m[2][1], J->xy, rtd_mul(W->m[2][0], J->xx)));
+    const rtd_real_t A12 = rtd_madd(W->m[1][2], J->zz, rtd_madd(W->m[1][1], J->yz, rtd_mul(W->m[1][0], J->xz)));
+    const rtd_real_t A21 = rtd_madd(W->m[2][2], J->yz, rtd_madd(W->m[2][1], J->yy, rtd_mul(W->m[2][0], J->xy)));
+    return rtd_v3(rtd_sub(A21, A12), rtd_sub(A02, A20), rtd_sub(A10, A01));
+}
+
 /*
- * The RNEA proper. has_qd / has_qdd are constants at every call site, so the compiler keeps
- * one specialised copy each for rnea, bias and gravity (the cheap special cases).
+ * The RNEA proper (lecture, "Newton-Euler": a forward iteration of velocities and
+ * accelerations from the base, a backward iteration of forces from the tips; eq. 8.1 term by
+ * term with qd or qdd zero). has_qd / has_qdd are constants at every call site, so the compiler
+ * keeps one specialised copy each for rnea, bias and gravity. The joint sines and cosines are
+ * in ws (joint_trig) before the call.
+ *
+ * Per link i, parent j, all in link coordinates (the lecture's omega, omega_dot, v_dot, f, n):
+ *   omega_i     = R^T omega_j + qd e_z
+ *   omega_dot_i = R^T omega_dot_j + (R^T omega_j) x qd e_z + qdd e_z
+ *   v_dot_i     = R^T (v_dot_j + W_j p_i)      (+ 2 omega x qd e_z + qdd e_z when it slides)
+ *   f_i         = m v_dot_i + W_i h            (Newton, for the whole body about its origin)
+ *   n_i         = vect(W_i J - (W_i J)^T) + h x v_dot_i               (Euler, about the origin)
+ * with W = skew(omega_dot) + skew(omega)^2, h = m c and J the link's derived constants: the
+ * centre-of-mass form of the lecture, f = m (v_dot + W c), n = I_c omega_dot + omega x I_c omega
+ * + c x f, regrouped about the origin so that the table's constants are used as they stand
+ * (Balafoutis). Backward: f_j += R f_i, n_j += R n_i + p_i x R f_i, tau_i = n_i . e_z (f_i . e_z
+ * for a slide) + armature qdd.
  */
-static ALWAYS_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q,
-                                    const rtd_real_t *qd, const rtd_real_t *qdd, const rtd_wrench_t *f_ext,
-                                    const int has_qd, const int has_qdd, rtd_real_t *tau)
+static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q,
+                             const rtd_real_t *qd, const rtd_real_t *qdd, const rtd_wrench_t *f_ext,
+                             const int has_qd, const int has_qdd, rtd_real_t *tau)
 {
     const int n = model->n;
+    const int moving = has_qd || has_qdd;
     /* Gravity enters once, as an upward acceleration of the base (lecture: 0 v_dot_0 = g'). */
     const rtd_vec3_t v_dot_base = rtd_v3_neg(model->gravity);
 
     /* Forward iteration: velocities and accelerations from the base outward. */
     for (int i = 0; i < n; i++) {
         const rtd_link_t *L = &model->links[i];
-        rtd_mat3_t *const R = &ws->R[i];
-        joint_placement(L, q[i], R, &ws->p[i]);
-        const rtd_vec3_t u = ws->p[i]; /* lecture's i-1 u_i: parent origin to this origin */
+        const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
+        const rtd_vec3_t p = joint_origin(L, q[i]);
+        ws->p[i] = p;
         const int j = L->parent;
 
-        rtd_vec3_t a_p = j < 0 ? v_dot_base : ws->v_dot[j];
-        rtd_vec3_t omega_p = rtd_v3_zero(), omega_dot_p = rtd_v3_zero();
-        if (j >= 0 && (has_qd || has_qdd)) {
-            omega_p = rtd_m3_tmul_v(R, ws->omega[j]); /* parent's omega in this link's coordinates */
-            omega_dot_p = ws->omega_dot[j];
-            /* acceleration of this origin as a point of the parent body */
-            a_p = rtd_v3_add(a_p, rtd_v3_add(rtd_v3_cross(omega_dot_p, u), rtd_v3_cross2(ws->omega[j], u)));
-            omega_dot_p = rtd_m3_tmul_v(R, omega_dot_p);
+        rtd_vec3_t a_p = v_dot_base; /* acceleration of this origin as a point of the parent */
+        rtd_vec3_t omega_p = rtd_v3_zero(), omega_dot = rtd_v3_zero();
+        if (j >= 0) {
+            a_p = ws->v_dot[j];
+            if (moving) {
+                a_p = rtd_v3_add(a_p, rtd_m3_mul_v(&ws->W[j], p));
+                omega_p = to_link(L, c, s, ws->omega[j]);
+                omega_dot = to_link(L, c, s, ws->omega_dot[j]);
+            }
         }
-        rtd_vec3_t v_dot = rtd_m3_tmul_v(R, a_p);
-        rtd_vec3_t omega = omega_p, omega_dot = omega_dot_p;
+        rtd_vec3_t v_dot = to_link(L, c, s, a_p);
+        rtd_vec3_t omega = omega_p;
         if (L->type == RTD_JOINT_REVOLUTE) {
             if (has_qd) {
                 omega.z = rtd_add(omega.z, qd[i]);
@@ -166,19 +315,18 @@ static ALWAYS_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, cons
                 v_dot.z = rtd_add(v_dot.z, qdd[i]);
             }
         }
-        ws->omega[i] = omega;
-        ws->omega_dot[i] = omega_dot;
         ws->v_dot[i] = v_dot;
 
-        /* Newton and Euler equations at the centre of mass. */
-        const rtd_vec3_t u_c = L->com;
-        rtd_vec3_t v_dot_c = v_dot, n_c = rtd_v3_zero();
-        if (has_qd || has_qdd) {
-            v_dot_c = rtd_v3_add(v_dot_c, rtd_v3_add(rtd_v3_cross(omega_dot, u_c), rtd_v3_cross2(omega, u_c)));
-            n_c = rtd_v3_add(rtd_s3_mul_v(&L->inertia, omega_dot), rtd_v3_cross(omega, rtd_s3_mul_v(&L->inertia, omega)));
+        /* Newton and Euler equations about the origin. */
+        rtd_vec3_t f_i = rtd_v3_scale(v_dot, L->mass);
+        rtd_vec3_t n_i = rtd_v3_cross(L->h, v_dot);
+        if (moving) {
+            ws->omega[i] = omega;
+            ws->omega_dot[i] = omega_dot;
+            ws->W[i] = accel_tensor(omega, omega_dot);
+            f_i = rtd_v3_add(f_i, rtd_m3_mul_v(&ws->W[i], L->h));
+            n_i = rtd_v3_add(n_i, euler_moment(&ws->W[i], &L->J));
         }
-        const rtd_vec3_t f_c = rtd_v3_scale(v_dot_c, L->mass);
-        rtd_vec3_t f_i = f_c, n_i = rtd_v3_add(n_c, rtd_v3_cross(u_c, f_c));
         if (f_ext) {
             f_i = rtd_v3_add(f_i, f_ext[i].f);
             n_i = rtd_v3_add(n_i, f_ext[i].n);
@@ -198,9 +346,10 @@ static ALWAYS_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, cons
         tau[i] = tau_i;
         const int j = L->parent;
         if (j >= 0) {
-            const rtd_vec3_t Rf = rtd_m3_mul_v(&ws->R[i], f_i);
+            const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
+            const rtd_vec3_t Rf = to_parent(L, c, s, f_i);
             ws->f[j] = rtd_v3_add(ws->f[j], Rf);
-            ws->n[j] = rtd_v3_add(ws->n[j], rtd_v3_add(rtd_m3_mul_v(&ws->R[i], n_i), rtd_v3_cross(ws->p[i], Rf)));
+            ws->n[j] = rtd_v3_add(ws->n[j], rtd_v3_add(to_parent(L, c, s, n_i), rtd_v3_cross(ws->p[i], Rf)));
         }
     }
 }
@@ -213,8 +362,9 @@ static void add_friction(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_
     }
 }
 
-void rtd_rnea(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
-              const rtd_real_t *qdd, const rtd_wrench_t *f_ext, const unsigned flags, rtd_real_t *tau)
+/* rtd_rnea on joint sines and cosines already in ws. */
+static void rnea_trig_done(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
+                           const rtd_real_t *qdd, const rtd_wrench_t *f_ext, const unsigned flags, rtd_real_t *tau)
 {
     if (qd && qdd) {
         rnea_impl(model, ws, q, qd, qdd, f_ext, 1, 1, tau);
@@ -230,8 +380,16 @@ void rtd_rnea(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const
     }
 }
 
+void rtd_rnea(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
+              const rtd_real_t *qdd, const rtd_wrench_t *f_ext, const unsigned flags, rtd_real_t *tau)
+{
+    joint_trig(model, ws, q);
+    rnea_trig_done(model, ws, q, qd, qdd, f_ext, flags, tau);
+}
+
 void rtd_gravity(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *g)
 {
+    joint_trig(model, ws, q);
     rnea_impl(model, ws, q, 0, 0, 0, 0, 0, g);
 }
 
@@ -240,6 +398,8 @@ void rtd_bias(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const
 {
     rtd_rnea(model, ws, q, qd, 0, 0, flags, h);
 }
+
+/* ------------------------------------------------------------------ mass matrix */
 
 /* S(a, b) = 2 (a . b) E - a b^T - b a^T, the symmetric cross term of a shifted inertia:
  * m (p.p E - p p^T) = S(p, m p / 2). */
@@ -255,28 +415,80 @@ static rtd_sym3_t sym_cross(const rtd_vec3_t a, const rtd_vec3_t b)
     return S;
 }
 
+/* Rz X Rz^T in 13 multiplications: the 2x2 block turns by the double angle. */
+static rtd_sym3_t rz_rotate(const rtd_real_t c, const rtd_real_t s, const rtd_sym3_t *X)
+{
+    const rtd_real_t c2 = rtd_mdiff(c, c, s, s), s2 = rtd_mul(c, rtd_add(s, s));
+    const rtd_real_t mean = rtd_mul(RTD_K(0.5), rtd_add(X->xx, X->yy));
+    const rtd_real_t half_diff = rtd_mul(RTD_K(0.5), rtd_sub(X->xx, X->yy));
+    const rtd_real_t u = rtd_mdiff(c2, half_diff, s2, X->xy);
+    rtd_sym3_t Y;
+    Y.xx = rtd_add(mean, u);
+    Y.yy = rtd_sub(mean, u);
+    Y.zz = X->zz;
+    Y.xy = rtd_madd(s2, half_diff, rtd_mul(c2, X->xy));
+    Y.xz = rtd_mdiff(c, X->xz, s, X->yz);
+    Y.yz = rtd_madd(s, X->xz, rtd_mul(c, X->yz));
+    return Y;
+}
+
+/* E X E^T: for a permutation, entry (r_k, r_l) is s_k s_l X[k][l], written through a small
+ * array at computed indices (a switch on the index pairs mispredicted its jump table). */
+static rtd_sym3_t e_rotate(const rtd_link_t *L, const rtd_sym3_t *X)
+{
+    const unsigned P = PERM_OF(L);
+    if (!P) {
+        return rtd_s3_rotate(&L->E, X);
+    }
+    const rtd_real_t in[3][3] = { { X->xx, X->xy, X->xz }, { X->xy, X->yy, X->yz }, { X->xz, X->yz, X->zz } };
+    rtd_real_t out[3][3];
+    for (unsigned k = 0; k < 3; k++) {
+        for (unsigned l = 0; l < 3; l++) {
+            out[RTD_PERM_ROW(P, k)][RTD_PERM_ROW(P, l)] = flip(in[k][l], RTD_PERM_NEG(P, k) ^ RTD_PERM_NEG(P, l));
+        }
+    }
+    rtd_sym3_t Y;
+    Y.xx = out[0][0];
+    Y.yy = out[1][1];
+    Y.zz = out[2][2];
+    Y.xy = out[0][1];
+    Y.xz = out[0][2];
+    Y.yz = out[1][2];
+    return Y;
+}
+
 /* Composite inertias and the ancestor entries of M (lower triangle: M[i][j], j ancestor of i),
- * RBDA table 6.2 written with 3-vectors. Other entries are left untouched. */
+ * RBDA table 6.2 written with 3-vectors, on joint sines and cosines already in ws. Other
+ * entries are left untouched. */
 static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *M)
 {
     const int n = model->n;
-    placements(model, ws, q);
     for (int i = 0; i < n; i++) {
         const rtd_link_t *L = &model->links[i];
+        ws->p[i] = joint_origin(L, q[i]);
         ws->mc[i] = L->mass;
-        ws->hc[i] = rtd_v3_scale(L->com, L->mass);
-        const rtd_sym3_t S = rtd_s3_steiner(L->mass, L->com);
-        ws->Ic[i] = rtd_s3_add(&L->inertia, &S);
+        ws->hc[i] = L->h;
+        /* rotational inertia about the origin, tr(J) 1 - J: additions only */
+        const rtd_sym3_t *J = &L->J;
+        rtd_sym3_t I;
+        I.xx = rtd_add(J->yy, J->zz);
+        I.yy = rtd_add(J->xx, J->zz);
+        I.zz = rtd_add(J->xx, J->yy);
+        I.xy = rtd_neg(J->xy);
+        I.xz = rtd_neg(J->xz);
+        I.yz = rtd_neg(J->yz);
+        ws->Ic[i] = I;
     }
     for (int i = n - 1; i >= 0; i--) {
         const rtd_link_t *L = &model->links[i];
         const int revolute = L->type == RTD_JOINT_REVOLUTE;
         const int j0 = L->parent;
         if (j0 >= 0) { /* fold the composite body i into its parent */
-            const rtd_mat3_t *R = &ws->R[i];
+            const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
             const rtd_vec3_t p = ws->p[i];
-            const rtd_vec3_t Rh = rtd_m3_mul_v(R, ws->hc[i]);
-            const rtd_sym3_t I_rot = rtd_s3_rotate(R, &ws->Ic[i]);
+            const rtd_vec3_t Rh = to_parent(L, c, s, ws->hc[i]);
+            const rtd_sym3_t I_z = revolute ? rz_rotate(c, s, &ws->Ic[i]) : ws->Ic[i];
+            const rtd_sym3_t I_rot = e_rotate(L, &I_z);
             const rtd_sym3_t I_shift = sym_cross(p, rtd_v3_axpy(Rh, rtd_mul(RTD_K(0.5), ws->mc[i]), p));
             const rtd_sym3_t I_i = rtd_s3_add(&I_rot, &I_shift);
             ws->Ic[j0] = rtd_s3_add(&ws->Ic[j0], &I_i);
@@ -295,9 +507,11 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
         }
         M[i * n + i] = rtd_add(revolute ? F_n.z : F_f.z, L->armature);
         for (int j = i; model->links[j].parent >= 0; j = model->links[j].parent) {
-            F_f = rtd_m3_mul_v(&ws->R[j], F_f);
-            F_n = rtd_v3_add(rtd_m3_mul_v(&ws->R[j], F_n), rtd_v3_cross(ws->p[j], F_f));
-            const int k = model->links[j].parent;
+            const rtd_link_t *Lj = &model->links[j];
+            const rtd_real_t c = ws->cos_q[j], s = ws->sin_q[j];
+            F_f = to_parent(Lj, c, s, F_f);
+            F_n = rtd_v3_add(to_parent(Lj, c, s, F_n), rtd_v3_cross(ws->p[j], F_f));
+            const int k = Lj->parent;
             M[i * n + k] = model->links[k].type == RTD_JOINT_REVOLUTE ? F_n.z : F_f.z;
         }
     }
@@ -309,6 +523,7 @@ void rtd_crba(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_r
     for (int k = 0; k < n * n; k++) {
         M[k] = rtd_zero();
     }
+    joint_trig(model, ws, q);
     crba_lower(model, ws, q, M);
     for (int i = 0; i < n; i++) {
         for (int j = 0; j < i; j++) {
@@ -317,6 +532,8 @@ void rtd_crba(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_r
     }
 }
 
+/* ------------------------------------------------------------------ forward dynamics */
+
 void rtd_fd(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
             const rtd_real_t *tau, const rtd_wrench_t *f_ext, const unsigned flags, rtd_real_t *qdd)
 {
@@ -324,8 +541,10 @@ void rtd_fd(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const r
     const rtd_link_t *const links = model->links;
     rtd_real_t *const H = ws->M;
 
-    /* qdd holds the right-hand side tau - bias until the solve overwrites it in place. */
-    rtd_rnea(model, ws, q, qd, 0, f_ext, flags, qdd);
+    /* qdd holds the right-hand side tau - bias until the solve overwrites it in place. One set
+     * of joint sines and cosines serves both passes. */
+    joint_trig(model, ws, q);
+    rnea_trig_done(model, ws, q, qd, 0, f_ext, flags, qdd);
     for (int i = 0; i < n; i++) {
         qdd[i] = rtd_sub(tau[i], qdd[i]);
     }
@@ -358,18 +577,21 @@ void rtd_fd(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const r
     }
 }
 
+/* ------------------------------------------------------------------ kinematics and energy */
+
 void rtd_fk(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_pose_t *tool)
 {
+    joint_trig(model, ws, q);
     for (int i = 0; i < model->n; i++) {
-        rtd_mat3_t R;
-        rtd_vec3_t p;
-        joint_placement(&model->links[i], q[i], &R, &p);
-        const int j = model->links[i].parent;
+        const rtd_link_t *L = &model->links[i];
+        const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
+        const rtd_vec3_t p = joint_origin(L, q[i]);
+        const int j = L->parent;
         if (j < 0) {
-            ws->X0[i].R = R;
+            ws->X0[i].R = joint_rotation(L, c, s);
             ws->X0[i].p = p;
         } else {
-            ws->X0[i].R = rtd_m3_mul(&ws->X0[j].R, &R);
+            ws->X0[i].R = compose(&ws->X0[j].R, L, c, s);
             ws->X0[i].p = rtd_v3_add(ws->X0[j].p, rtd_m3_mul_v(&ws->X0[j].R, p));
         }
     }
@@ -421,17 +643,17 @@ void rtd_jacobian(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, r
 rtd_real_t rtd_kinetic_energy(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd)
 {
     /* Velocity pass; ws->v_dot holds the origin's velocity v here, not an acceleration. */
+    joint_trig(model, ws, q);
     rtd_real_t twice_T = rtd_zero();
     for (int i = 0; i < model->n; i++) {
         const rtd_link_t *L = &model->links[i];
-        rtd_mat3_t R;
-        rtd_vec3_t p;
-        joint_placement(L, q[i], &R, &p);
+        const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
+        const rtd_vec3_t p = joint_origin(L, q[i]);
         const int j = L->parent;
         rtd_vec3_t omega = rtd_v3_zero(), v = rtd_v3_zero();
         if (j >= 0) {
-            omega = rtd_m3_tmul_v(&R, ws->omega[j]);
-            v = rtd_m3_tmul_v(&R, rtd_v3_add(ws->v_dot[j], rtd_v3_cross(ws->omega[j], p)));
+            omega = to_link(L, c, s, ws->omega[j]);
+            v = to_link(L, c, s, rtd_v3_add(ws->v_dot[j], rtd_v3_cross(ws->omega[j], p)));
         }
         if (L->type == RTD_JOINT_REVOLUTE) {
             omega.z = rtd_add(omega.z, qd[i]);

@@ -1,5 +1,6 @@
 /* Model validation, done once at start-up so that the algorithms need no checks of their own. */
 #include <stddef.h>
+#include <stdint.h>
 
 #include "rtd/model.h"
 
@@ -21,6 +22,7 @@ const char *rtd_err_str(const int err)
     case RTD_E_FRICTION: return "armature, damping or Coulomb friction is negative, or coulomb_v is not positive";
     case RTD_E_MASSLESS: return "a joint moves no mass, inertia or armature (singular mass matrix)";
     case RTD_E_URDF: return "the URDF file cannot be read as a robot";
+    case RTD_E_DERIVED: return "derived constants (h = m com, J, perm) disagree with mass, com, inertia or E: regenerate the table, or call rtd_link_derive";
     case RTD_E_CAN_CONFIG: return "invalid CAN joint configuration (ids, bus, reply length, sign or ranges)";
     case RTD_E_CAN_BUS_LOAD: return "a CAN bus would be loaded above its configured limit";
     case RTD_E_CAN_NO_CAN: return "the kernel has no CAN support (AF_CAN socket not supported)";
@@ -100,6 +102,85 @@ static int is_psd(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, co
     return !rtd_lt(det, t3);
 }
 
+/* ------------------------------------------------------------------ derived constants */
+
+static rtd_sym3_t second_moment(const rtd_link_t *L)
+{
+    const rtd_sym3_t *I = &L->inertia;
+    const rtd_vec3_t c = L->com, h = rtd_v3_scale(c, L->mass);
+    const rtd_real_t half_tr = rtd_mul(RTD_K(0.5), rtd_add(rtd_add(I->xx, I->yy), I->zz));
+    rtd_sym3_t J;
+    J.xx = rtd_madd(h.x, c.x, rtd_sub(half_tr, I->xx));
+    J.yy = rtd_madd(h.y, c.y, rtd_sub(half_tr, I->yy));
+    J.zz = rtd_madd(h.z, c.z, rtd_sub(half_tr, I->zz));
+    J.xy = rtd_madd(h.x, c.y, rtd_neg(I->xy));
+    J.xz = rtd_madd(h.x, c.z, rtd_neg(I->xz));
+    J.yz = rtd_madd(h.y, c.z, rtd_neg(I->yz));
+    return J;
+}
+
+/* The code of E if it is exactly a proper signed permutation, else 0. */
+static uint16_t perm_of(const rtd_mat3_t *E)
+{
+    unsigned row[3], neg[3], used = 0;
+    for (int k = 0; k < 3; k++) {
+        int found = 0;
+        for (int r = 0; r < 3; r++) {
+            const rtd_real_t e = E->m[r][k];
+            if (rtd_is_zero(e)) {
+                continue;
+            }
+            const int pos = rtd_is_zero(rtd_sub(e, rtd_one())), negv = rtd_is_zero(rtd_add(e, rtd_one()));
+            if ((!pos && !negv) || found) {
+                return 0;
+            }
+            found = 1;
+            row[k] = (unsigned)r;
+            neg[k] = (unsigned)negv;
+        }
+        if (!found || (used & (1u << row[k]))) {
+            return 0;
+        }
+        used |= 1u << row[k];
+    }
+    /* proper: the determinant is the permutation's parity times the product of the signs */
+    const unsigned odd = (unsigned)((row[0] > row[1]) + (row[0] > row[2]) + (row[1] > row[2]));
+    if (((odd + neg[0] + neg[1] + neg[2]) & 1u) != 0) {
+        return 0;
+    }
+    return RTD_PERM(row[0], neg[0], row[1], neg[1], row[2], neg[2]);
+}
+
+void rtd_link_derive(rtd_link_t *L)
+{
+    L->h = rtd_v3_scale(L->com, L->mass);
+    L->J = second_moment(L);
+    L->perm = perm_of(&L->E);
+}
+
+/* Derived constants within rounding of what rtd_link_derive gives (a static table computed them
+ * in double, once: a few units of the scalar's last place apart). */
+static int derived_ok(const rtd_link_t *L)
+{
+    if (L->perm != 0 && L->perm != perm_of(&L->E)) {
+        return 0;
+    }
+    const rtd_sym3_t J = second_moment(L), *I = &L->inertia;
+    const rtd_vec3_t h = rtd_v3_scale(L->com, L->mass);
+    const rtd_real_t c2 = rtd_v3_dot(L->com, L->com);
+    const rtd_real_t scale = rtd_add(rtd_mul(rtd_abs(L->mass), rtd_add(c2, rtd_one())),
+                                     rtd_add(rtd_add(rtd_abs(I->xx), rtd_abs(I->yy)), rtd_abs(I->zz)));
+    const rtd_real_t tol = rtd_madd(TOL, scale, RTD_K(8.0 * RTD_REAL_EPS));
+    const rtd_real_t got[9] = { L->h.x, L->h.y, L->h.z, L->J.xx, L->J.yy, L->J.zz, L->J.xy, L->J.xz, L->J.yz };
+    const rtd_real_t want[9] = { h.x, h.y, h.z, J.xx, J.yy, J.zz, J.xy, J.xz, J.yz };
+    for (int k = 0; k < 9; k++) {
+        if (!rtd_isfinite(got[k]) || !near(got[k], want[k], tol)) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 static rtd_err_t check_link(const rtd_model_t *model, const int i)
 {
     const rtd_link_t *L = &model->links[i];
@@ -142,6 +223,9 @@ static rtd_err_t check_link(const rtd_model_t *model, const int i)
     }
     if (rtd_lt(L->armature, rtd_zero()) || rtd_lt(L->damping, rtd_zero()) || rtd_lt(L->coulomb, rtd_zero())) {
         return RTD_E_FRICTION;
+    }
+    if (!derived_ok(L)) {
+        return RTD_E_DERIVED;
     }
     return RTD_OK;
 }

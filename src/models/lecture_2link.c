@@ -15,15 +15,15 @@
 static const rtd_link_t links[2] = {
     {
         .name = "joint1", .parent = -1, .type = RTD_JOINT_REVOLUTE,
-        .E = RTD_MAT3_IDENTITY, .p = RTD_VEC3(0, 0, 0),
-        .mass = RTD_C(M1), .com = RTD_VEC3(A1 / 2, 0, 0), .inertia = RTD_SYM3(0, 0, 0, 0, 0, 0),
+        .E = RTD_MAT3_IDENTITY, .perm = RTD_PERM_IDENTITY, .p = RTD_VEC3(0, 0, 0),
+        RTD_INERTIAL(M1, A1 / 2, 0, 0, 0, 0, 0, 0, 0, 0),
         .q_min = RTD_C(-3.14), .q_max = RTD_C(3.14), .q_soft_min = RTD_C(-3.0), .q_soft_max = RTD_C(3.0),
         .qd_max = RTD_C(10), .tau_max = RTD_C(50),
     },
     {
         .name = "joint2", .parent = 0, .type = RTD_JOINT_REVOLUTE,
-        .E = RTD_MAT3_IDENTITY, .p = RTD_VEC3(A1, 0, 0),
-        .mass = RTD_C(M2), .com = RTD_VEC3(A2 / 2, 0, 0), .inertia = RTD_SYM3(0, 0, 0, 0, 0, 0),
+        .E = RTD_MAT3_IDENTITY, .perm = RTD_PERM_IDENTITY, .p = RTD_VEC3(A1, 0, 0),
+        RTD_INERTIAL(M2, A2 / 2, 0, 0, 0, 0, 0, 0, 0, 0),
         .q_min = RTD_C(-3.14), .q_max = RTD_C(3.14), .q_soft_min = RTD_C(-3.0), .q_soft_max = RTD_C(3.0),
         .qd_max = RTD_C(10), .tau_max = RTD_C(30),
     },

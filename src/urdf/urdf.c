@@ -1136,6 +1136,39 @@ static rtd_mat3_t to_m3(const dm3_t *R)
     return o;
 }
 
+/* A joint frame within 1e-9 of a signed permutation is one: the file's 1.57079632679 is pi/2 to
+ * its printed digits, and an exact permutation lets the algorithms skip every product with 0 and
+ * 1 (rtd/model.h, perm). 1e-9 is far above the rounding of 11 printed digits (5e-12) and far
+ * below any rotation a robot is built with. RTD_URDF_EXACT_FRAMES keeps the file's numbers. */
+#define SNAP_TOL 1e-9
+static dm3_t snapped(const dm3_t *E)
+{
+    dm3_t S = *E;
+    for (int a = 0; a < 3; a++) {
+        for (int b = 0; b < 3; b++) {
+            const double v = E->m[a][b], r = v > 0.5 ? 1.0 : (v < -0.5 ? -1.0 : 0.0);
+            if (!(fabs(v - r) <= SNAP_TOL)) {
+                return *E;
+            }
+            S.m[a][b] = r;
+        }
+    }
+    for (int a = 0; a < 3; a++) { /* one nonzero per row and column, determinant +1 */
+        double row = 0, col = 0;
+        for (int b = 0; b < 3; b++) {
+            row += fabs(S.m[a][b]);
+            col += fabs(S.m[b][a]);
+        }
+        if (row != 1.0 || col != 1.0) {
+            return *E;
+        }
+    }
+    const double det = S.m[0][0] * (S.m[1][1] * S.m[2][2] - S.m[1][2] * S.m[2][1]) -
+                       S.m[0][1] * (S.m[1][0] * S.m[2][2] - S.m[1][2] * S.m[2][0]) +
+                       S.m[0][2] * (S.m[1][0] * S.m[2][1] - S.m[1][1] * S.m[2][0]);
+    return det > 0 ? S : *E;
+}
+
 static void fill_link(ctx_t *c, const robot_t *r, const int i, rtd_link_t *L, rtd_urdf_link_info_t *info)
 {
     const body_t *const b = &r->bodies[i];
@@ -1144,7 +1177,8 @@ static void fill_link(ctx_t *c, const robot_t *r, const int i, rtd_link_t *L, rt
     L->parent = (int16_t)b->parent_body;
     L->type = (uint8_t)(b->prismatic ? RTD_JOINT_PRISMATIC : RTD_JOINT_REVOLUTE);
     L->flags = (uint8_t)b->flags;
-    L->E = to_m3(&b->E);
+    const dm3_t E = (c->opts->flags & RTD_URDF_EXACT_FRAMES) ? b->E : snapped(&b->E);
+    L->E = to_m3(&E);
     L->p = to_v3(b->p);
     L->mass = rtd_from_double(b->mass);
     L->com = to_v3(b->com);
@@ -1159,6 +1193,7 @@ static void fill_link(ctx_t *c, const robot_t *r, const int i, rtd_link_t *L, rt
     L->q_soft_max = rtd_from_double(b->q_soft_max);
     L->qd_max = rtd_from_double(b->qd_max);
     L->tau_max = rtd_from_double(b->tau_max);
+    rtd_link_derive(L);
     info->urdf_type = str_in(c, c->keep, j->type);
     info->line = j->node->line;
     int n = 0;

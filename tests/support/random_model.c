@@ -39,6 +39,24 @@ static rtd_vec3_t random_vec(double a)
     return rtd_v3(R(rtd_test_uniform(-a, a)), R(rtd_test_uniform(-a, a)), R(rtd_test_uniform(-a, a)));
 }
 
+/* A random proper signed permutation (most real joint frames are one: rtd/model.h, perm). */
+static rtd_mat3_t random_signed_permutation(void)
+{
+    static const int perms[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 }, { 2, 0, 1 }, { 2, 1, 0 } };
+    const int *const r = perms[(int)rtd_test_uniform(0, 6) % 6];
+    rtd_mat3_t E;
+    memset(&E, 0, sizeof E);
+    for (int k = 0; k < 3; k++) {
+        E.m[r[k]][k] = R(rtd_test_uniform(0, 1) < 0.5 ? -1.0 : 1.0);
+    }
+    /* det = +1: flip the last column if needed */
+    const rtd_real_t det = rtd_v3_dot(rtd_m3_col(&E, 0), rtd_v3_cross(rtd_m3_col(&E, 1), rtd_m3_col(&E, 2)));
+    if (rtd_lt(det, rtd_zero())) {
+        E.m[r[2]][2] = rtd_neg(E.m[r[2]][2]);
+    }
+    return E;
+}
+
 void rtd_test_random_model(rtd_model_t *m, rtd_link_t *links, const int n, const int shape)
 {
     memset(m, 0, sizeof *m);
@@ -54,7 +72,7 @@ void rtd_test_random_model(rtd_model_t *m, rtd_link_t *links, const int n, const
         }
         if (L->parent >= i) L->parent = (int16_t)(i - 1);
         L->type = rtd_test_uniform(0, 1) < 0.3 ? RTD_JOINT_PRISMATIC : RTD_JOINT_REVOLUTE;
-        L->E = random_rotation();
+        L->E = rtd_test_uniform(0, 1) < 0.5 ? random_rotation() : random_signed_permutation();
         L->p = random_vec(0.3);
         L->mass = R(rtd_test_uniform(0.2, 3));
         L->com = random_vec(0.15);
@@ -74,6 +92,7 @@ void rtd_test_random_model(rtd_model_t *m, rtd_link_t *links, const int n, const
         L->q_max = R(prism ? 0.2 : 3);
         L->qd_max = R(prism ? 0.5 : 3);
         L->tau_max = R(100);
+        rtd_link_derive(L);
     }
     m->name = "random";
     m->n = (uint16_t)n;

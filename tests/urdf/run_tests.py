@@ -365,7 +365,9 @@ def test_dyn_urdf_same(label, path, d, compiled):
         for flags in ([], ["--friction"]) if mode in ("rnea", "aba") else ([],):
             a, b = run([*cmd, *flags, mode], lines), run([*compiled, *flags, mode], lines)
             if a.returncode != 0 or a.stdout != b.stdout or b.returncode != 0 or not a.stdout:
-                problems.append(f"{mode} {' '.join(flags)}: exit {a.returncode}/{b.returncode} {a.stderr.strip()[:200]}")
+                diff = next(((i, x, y) for i, (x, y) in enumerate(zip(a.stdout.splitlines(), b.stdout.splitlines())) if x != y), None)
+                problems.append(f"{mode} {' '.join(flags)}: exit {a.returncode}/{b.returncode} {a.stderr.strip()[:200]}"
+                                + (f" first difference, state {diff[0]}: {diff[1][:120]} | {diff[2][:120]}" if diff else ""))
     report(not problems, f"{label}: rtd-dyn --urdf prints byte for byte what the generated table's rtd-dyn prints",
            "; ".join(problems[:3]))
 

@@ -64,6 +64,15 @@ def main():
             else:
                 q0[j.idx_q] = v
         model = pin.buildReducedModel(model, ids, q0)
+    # The joint frames as rtdyn loads them by default (rtd/urdf.h, RTD_URDF_EXACT_FRAMES): a
+    # rotation within 1e-9 of a signed permutation is that permutation, so both libraries run
+    # the same robot (UR5 writes pi/2 as 1.57079632679). Pinocchio's cost does not depend on it.
+    for jid in range(1, model.njoints):
+        R = np.asarray(model.jointPlacements[jid].rotation)
+        S = np.round(R)
+        if np.all(np.abs(R - S) <= 1e-9) and np.all(np.abs(S).sum(axis=0) == 1) and np.linalg.det(S) > 0:
+            M = model.jointPlacements[jid]
+            model.jointPlacements[jid] = pin.SE3(S, M.translation)
     f = lambda x: repr(float(x))
     lines = [f"pinmodel 1 {model.njoints - 1} {len(model.frames)}"]
     for jid in range(1, model.njoints):

@@ -16,6 +16,8 @@
  *   --coulomb-v V          smoothing velocity of the Coulomb friction term (default 0.01)
  *   --allow-massless       accept a moving link that carries no mass when links further out do
  *   --strict               warnings (inconsistent inertia, unknown limits) are errors
+ *   --exact-frames         keep joint frames as the file gives them (default: a frame within 1e-9
+ *                          of a signed permutation becomes it, rtd/urdf.h RTD_URDF_EXACT_FRAMES)
  *   --q-frac F             also check what the table loses in the fixed-point build with F
  *                          fractional bits (14 to 24; 0, the default: no check). mk/urdf.mk
  *                          passes it for SCALAR=q16 builds only.
@@ -51,7 +53,7 @@ typedef struct {
 static int usage(const char *why)
 {
     fprintf(stderr, "%s: %s\nusage: %s [-o FILE.c] [--header FILE.h] [--name NAME] [--tip LINK] [--lock J[=V],...] "
-                    "[--armature J=V,...] [--coulomb-v V] [--allow-massless] [--strict] [--q-frac F] FILE.urdf\n",
+                    "[--armature J=V,...] [--coulomb-v V] [--allow-massless] [--strict] [--exact-frames] [--q-frac F] FILE.urdf\n",
             PROG, why, PROG);
     return 2;
 }
@@ -140,6 +142,8 @@ static int parse_args(int argc, char **argv, args_t *A)
             A->opts.flags |= RTD_URDF_ALLOW_MASSLESS;
         } else if (strcmp(argv[a], "--strict") == 0) {
             A->opts.flags |= RTD_URDF_STRICT;
+        } else if (strcmp(argv[a], "--exact-frames") == 0) {
+            A->opts.flags |= RTD_URDF_EXACT_FRAMES;
         } else if (missing) {
             snprintf(why, sizeof why, "%.100s needs a value", argv[a]);
             return usage(why);
@@ -346,6 +350,10 @@ static void emit_link(text_t *t, const rtd_urdf_t *u, const int i)
         L->type == RTD_JOINT_PRISMATIC ? "RTD_JOINT_PRISMATIC" : "RTD_JOINT_REVOLUTE", link_flags(L));
     put(t, "        .E = ");
     put_mat3(t, &L->E);
+    if (L->perm) { /* rtd/model.h: E as a signed permutation */
+        put(t, ", .perm = RTD_PERM(%u, %u, %u, %u, %u, %u)", RTD_PERM_ROW(L->perm, 0), RTD_PERM_NEG(L->perm, 0),
+            RTD_PERM_ROW(L->perm, 1), RTD_PERM_NEG(L->perm, 1), RTD_PERM_ROW(L->perm, 2), RTD_PERM_NEG(L->perm, 2));
+    }
     put(t, ",\n        .p = ");
     put_vec3(t, L->p);
     put(t, ",\n        ");
@@ -357,6 +365,16 @@ static void emit_link(text_t *t, const rtd_urdf_t *u, const int i)
     for (int k = 0; k < 6; k++) {
         put(t, k ? ", " : "");
         put_num(t, rtd_to_double(I[k]));
+    }
+    /* derived constants as rtd_link_derive computed them, so a table and the same file loaded
+     * at run time hold the same numbers (rtd/model.h) */
+    put(t, "),\n        .h = ");
+    put_vec3(t, L->h);
+    put(t, ", .J = RTD_SYM3(");
+    const rtd_real_t J[6] = { L->J.xx, L->J.yy, L->J.zz, L->J.xy, L->J.xz, L->J.yz };
+    for (int k = 0; k < 6; k++) {
+        put(t, k ? ", " : "");
+        put_num(t, rtd_to_double(J[k]));
     }
     put(t, "),");
     /* the scalars, three lines of them (a line break before each group) */

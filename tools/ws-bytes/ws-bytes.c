@@ -19,7 +19,7 @@
 int main(int argc, char **argv)
 {
     int bad = 0;
-    printf("workspace: rtd_ws_bytes(n) = sizeof(RTD_WS_STORAGE(n)), scalar %s (%zu-byte real), n (51 + n) reals\n",
+    printf("workspace: rtd_ws_bytes(n) = sizeof(RTD_WS_STORAGE(n)), scalar %s (%zu-byte real), n (53 + n) reals\n",
            RTD_SCALAR_NAME, sizeof(rtd_real_t));
     ROW(6);
     ROW(7);
