@@ -14,8 +14,25 @@ endef
 $(foreach m,$(BENCH_MODELS),$(eval $(call bench_rule,$(m))))
 BENCH_BINS = $(foreach m,$(BENCH_MODELS),$(B)/bench/bench-$(call bench_field,$(m),1))
 
-.PHONY: bench
-bench: $(BENCH_BINS)
+# Operation counts (tools/bench/opcount.c): the same algorithms and table compiled with the
+# counting scalar (rtd/real.h, RTD_SCALAR_COUNT), one program per model. Exact, machine-free.
+OPCOUNT_CFLAGS := -std=gnu11 -O1 -Wall -Wextra -Werror -DRTD_SCALAR_COUNT=1 -Iinclude
+define opcount_rule
+$(B)/bench/opcount-$(call bench_field,$(1),1): tools/bench/opcount.c src/core/dynamics.c src/core/model.c \
+  $(or $(call bench_field,$(1),4),src/models/$(call bench_field,$(1),1).c) $(wildcard include/rtd/*.h)
+	@mkdir -p $$(dir $$@)
+	$$(CC) $$(OPCOUNT_CFLAGS) $(BENCH_EXTRA_CFLAGS_$(call bench_field,$(1),1)) -DBENCH_MODEL=$(call bench_field,$(1),2) \
+	  '-DBENCH_HEADER="$(call bench_field,$(1),3)"' $$(filter %.c,$$^) -o $$@ -lm
+endef
+$(foreach m,$(BENCH_MODELS),$(eval $(call opcount_rule,$(m))))
+OPCOUNT_BINS = $(foreach m,$(BENCH_MODELS),$(B)/bench/opcount-$(call bench_field,$(m),1))
+
+.PHONY: bench opcount
+opcount: $(OPCOUNT_BINS)
+	@for b in $(OPCOUNT_BINS); do $$b || exit 1; done
+bench: $(BENCH_BINS) $(OPCOUNT_BINS)
 	@uname -srm; grep -m1 'model name' /proc/cpuinfo || true; $(CC) --version | head -n 1
 	@echo "flags: $(BENCH_CFLAGS)"
 	@for b in $(BENCH_BINS); do $$b $(BENCH_ROUNDS) || exit 1; done
+	@echo "operations per call, counted by the counting scalar (rtd/real.h, RTD_SCALAR_COUNT):"
+	@for b in $(OPCOUNT_BINS); do $$b || exit 1; done

@@ -177,6 +177,8 @@ BENCH_MODELS += $(URDF_BENCH_MODELS)
 # mk/bench.mk is read before this file and has made its rules already: make ours the same way.
 ifdef bench_rule
 $(foreach m,$(URDF_BENCH_MODELS),$(eval $(call bench_rule,$(m))))
+$(foreach m,$(URDF_BENCH_MODELS),$(eval $(call opcount_rule,$(m))))
 bench: $(foreach m,$(URDF_BENCH_MODELS),$(B)/bench/bench-$(call bench_field,$(m),1))
+bench opcount: $(foreach m,$(URDF_BENCH_MODELS),$(B)/bench/opcount-$(call bench_field,$(m),1))
 endif
 endif

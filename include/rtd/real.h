@@ -7,6 +7,9 @@
  *   RTD_SCALAR_STRUCT  a struct around a double: compile-only check that no core file applies a
  *                      raw arithmetic operator to a real (it would not compile)
  *   RTD_SCALAR_Q16     fixed point, int32 Q16.16 (rtd/q16.h: scaling, rounding, saturation)
+ *   RTD_SCALAR_COUNT   the struct around a double, counting every operation into rtd_op_count
+ *                      (a global the counting program defines): `make bench` prints the
+ *                      multiplications and additions of each algorithm (tools/bench/opcount.c)
  *
  * Core code touches reals only through the operations below; the small vector layer (rtd/vec.h)
  * hides most of them, so the algorithms read as vector algebra.
@@ -26,11 +29,11 @@
 #include <stdint.h>
 
 #if !defined(RTD_SCALAR_F64) && !defined(RTD_SCALAR_F32) && !defined(RTD_SCALAR_STRUCT) && \
-    !defined(RTD_SCALAR_Q16)
+    !defined(RTD_SCALAR_Q16) && !defined(RTD_SCALAR_COUNT)
 #define RTD_SCALAR_F64 1
 #endif
 
-#if defined(RTD_SCALAR_F64) || defined(RTD_SCALAR_STRUCT)
+#if defined(RTD_SCALAR_F64) || defined(RTD_SCALAR_STRUCT) || defined(RTD_SCALAR_COUNT)
 #define RTD_REAL_DOUBLE_BASED 1
 #endif
 
@@ -179,6 +182,37 @@ static inline int rtd_le(rtd_real_t a, rtd_real_t b) { return a.v <= b.v; }
 static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a.v); }
 static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return RTD_K(sqrt(a.v)); }
 static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { s->v = sin(a.v); c->v = cos(a.v); }
+static inline rtd_real_t rtd_neg_if(rtd_real_t a, unsigned neg) { return neg & 1u ? rtd_neg(a) : a; }
+static inline rtd_real_t rtd_pick3(rtd_real_t x, rtd_real_t y, rtd_real_t z, unsigned r) { return r == 0 ? x : (r == 1 ? y : z); }
+static inline rtd_real_t rtd_from_double(double a) { return RTD_K(a); }
+static inline double rtd_to_double(rtd_real_t a) { return a.v; }
+static inline rtd_real_t rtd_from_int(int32_t i) { return RTD_K((double)i); }
+static inline int32_t rtd_trunc(rtd_real_t a) { return (int32_t)a.v; }
+
+#elif defined(RTD_SCALAR_COUNT)
+/* ------------------------------------------- struct that counts (bench only) */
+#include <math.h>
+typedef struct { double v; } rtd_real_t;
+#define RTD_SCALAR_NAME "count"
+#define RTD_C(x) { (x) }
+#define RTD_K(x) ((rtd_real_t){ (x) })
+#define RTD_REAL_EPS 2.220446049250313e-16
+/* A multiply-add counts one of each; a negation, a comparison or a pick counts nothing (no
+ * arithmetic); sincos is counted as a call, not by its polynomial. */
+typedef struct {
+    unsigned long mul, add, div, sqrt, sincos;
+} rtd_op_count_t;
+extern rtd_op_count_t rtd_op_count;
+static inline rtd_real_t rtd_add(rtd_real_t a, rtd_real_t b) { rtd_op_count.add++; return RTD_K(a.v + b.v); }
+static inline rtd_real_t rtd_sub(rtd_real_t a, rtd_real_t b) { rtd_op_count.add++; return RTD_K(a.v - b.v); }
+static inline rtd_real_t rtd_mul(rtd_real_t a, rtd_real_t b) { rtd_op_count.mul++; return RTD_K(a.v * b.v); }
+static inline rtd_real_t rtd_div(rtd_real_t a, rtd_real_t b) { rtd_op_count.div++; return RTD_K(a.v / b.v); }
+static inline rtd_real_t rtd_neg(rtd_real_t a) { return RTD_K(-a.v); }
+static inline int rtd_lt(rtd_real_t a, rtd_real_t b) { return a.v < b.v; }
+static inline int rtd_le(rtd_real_t a, rtd_real_t b) { return a.v <= b.v; }
+static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a.v); }
+static inline rtd_real_t rtd_sqrt(rtd_real_t a) { rtd_op_count.sqrt++; return RTD_K(sqrt(a.v)); }
+static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { rtd_op_count.sincos++; s->v = sin(a.v); c->v = cos(a.v); }
 static inline rtd_real_t rtd_neg_if(rtd_real_t a, unsigned neg) { return neg & 1u ? rtd_neg(a) : a; }
 static inline rtd_real_t rtd_pick3(rtd_real_t x, rtd_real_t y, rtd_real_t z, unsigned r) { return r == 0 ? x : (r == 1 ? y : z); }
 static inline rtd_real_t rtd_from_double(double a) { return RTD_K(a); }

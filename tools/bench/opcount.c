@@ -1,0 +1,64 @@
+/*
+ * opcount - arithmetic operations per call of each core algorithm on one linked model, counted
+ * by the counting scalar (rtd/real.h, RTD_SCALAR_COUNT: every rtd_mul, rtd_add, ... executed).
+ * Built once per model like bench.c, with the core's dynamics.c and model.c compiled in that
+ * scalar. A report, not a test; the counts do not depend on the machine. For the RNEA it also
+ * prints the lecture's count (126n - 99 multiplications, 106n - 92 additions: the Newton-Euler
+ * operation count) and Balafoutis' (93n - 69, 81n - 66) for this n.
+ *
+ * usage: opcount-MODEL    prints "ops ALGO MODEL n N mul M add A div D sqrt S sincos C"
+ */
+#include <stdio.h>
+#include <string.h>
+
+#include "rtd/dynamics.h"
+#include BENCH_HEADER
+
+rtd_op_count_t rtd_op_count;
+
+#define MAX_N 64
+
+static rtd_real_t q[MAX_N], qd[MAX_N], qdd[MAX_N], out[MAX_N * MAX_N];
+static rtd_pose_t tool;
+
+static void report(const char *algo, const rtd_model_t *m)
+{
+    const rtd_op_count_t c = rtd_op_count;
+    printf("ops %-8s %s n %d mul %lu add %lu div %lu sqrt %lu sincos %lu\n", algo, m->name, m->n, c.mul, c.add, c.div,
+           c.sqrt, c.sincos);
+    memset(&rtd_op_count, 0, sizeof rtd_op_count);
+}
+
+int main(void)
+{
+    const rtd_model_t *m = &BENCH_MODEL;
+    if (m->n > MAX_N) {
+        fprintf(stderr, "opcount: %s has %d links, more than %d\n", m->name, m->n, MAX_N);
+        return 1;
+    }
+    RTD_WS_DEFINE(ws, MAX_N);
+    for (int i = 0; i < m->n; i++) { /* any state: the counts do not depend on it */
+        q[i] = rtd_from_double(0.1 * (i + 1));
+        qd[i] = rtd_from_double(0.2 - 0.05 * i);
+        qdd[i] = rtd_from_double(0.3 + 0.1 * i);
+    }
+    memset(&rtd_op_count, 0, sizeof rtd_op_count);
+    rtd_rnea(m, &ws, q, qd, qdd, NULL, 0, out);
+    report("rnea", m);
+    rtd_gravity(m, &ws, q, out);
+    report("gravity", m);
+    rtd_bias(m, &ws, q, qd, 0, out);
+    report("bias", m);
+    rtd_crba(m, &ws, q, out);
+    report("crba", m);
+    rtd_fd(m, &ws, q, qd, qdd, NULL, 0, out);
+    report("aba(fd)", m);
+    rtd_fk(m, &ws, q, &tool);
+    report("fk", m);
+    const int n = m->n;
+    printf("ops %-8s %s n %d mul %d add %d (the lecture's Newton-Euler count, 126n - 99, 106n - 92)\n", "lecture", m->name,
+           n, 126 * n - 99, 106 * n - 92);
+    printf("ops %-8s %s n %d mul %d add %d (Balafoutis' recursive Newton-Euler, 93n - 69, 81n - 66)\n", "balafoutis",
+           m->name, n, 93 * n - 69, 81 * n - 66);
+    return 0;
+}
