@@ -39,11 +39,13 @@ SCALAR_DEF := -DRTD_SCALAR_$(shell echo $(SCALAR) | tr a-z A-Z)=1 $(if $(QFRAC_T
 WARN := -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion -Wshadow \
         -Wstrict-prototypes -Wmissing-prototypes -Wcast-qual -Wundef -Wvla
 OPT ?= -O2
-# The host builds for the machine it runs on, as Pinocchio's benchmarks do: -march=native (on
-# x86-64 AVX2 and FMA; AVX-512 off, which valgrind cannot run) and fused multiply-add wherever
-# a*b + c is written (-std=c11 alone forbids the contraction; measured: UR5 RNEA -28 %).
-# ARCH= builds a binary for any machine of the architecture.
-ARCH ?= $(if $(filter x86_64%,$(shell $(CC) -dumpmachine)),-march=native -mno-avx512f,)
+# On an x86-64 host with AVX2 and FMA the build targets x86-64-v3 (Haswell, Zen and later: AVX2,
+# FMA, BMI2) and contracts a*b + c into fused multiply-adds (-std=c11 alone forbids it; measured:
+# UR5 RNEA -28 %). v3 rather than -march=native: the same code on every such machine, and code
+# valgrind and QEMU's TCG (the vcan guest, tools/vcan-run: -cpu max) can run. ARCH= builds for
+# any x86-64 (or set your own -march).
+HOST_HAS_V3 := $(shell grep -m1 -w avx2 /proc/cpuinfo 2>/dev/null | grep -qw fma && echo 1)
+ARCH ?= $(if $(and $(filter x86_64%,$(shell $(CC) -dumpmachine)),$(HOST_HAS_V3)),-march=x86-64-v3,)
 FP_CONTRACT := -ffp-contract=fast
 CORE_CFLAGS := -std=c11 $(OPT) $(ARCH) $(FP_CONTRACT) -g $(WARN) $(SCALAR_DEF) -Iinclude -fstack-usage \
                $(if $(IS_CLANG),,-fcallgraph-info=su)
@@ -89,6 +91,7 @@ $(B)/obj/%.o: %.c
 # generated table (rtd-urdf2c, mk/urdf.mk, built without contraction) and the same file loaded at
 # run time hold the same bits.
 $(B)/obj/src/core/model.o: CORE_CFLAGS += -ffp-contract=off
+$(B)/obj/src/core/dynamics.o: CORE_CFLAGS += -O3
 
 $(LIB): $(CORE_OBJ)
 	@rm -f $@

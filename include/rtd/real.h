@@ -76,13 +76,9 @@ static inline double rtd_f64_from_bits(const uint64_t b)
     memcpy(&x, &b, sizeof x);
     return x;
 }
-static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c)
+/* The branch-free part, for |a| < 1e6. */
+static inline void rtd_sincos_kernel(const double a, double *s, double *c)
 {
-    if (!(a > -1e6 && a < 1e6)) {
-        *s = sin(a);
-        *c = cos(a);
-        return;
-    }
     const double round_magic = 6755399441055744.0; /* 1.5 * 2^52: adding it rounds to an integer */
     const double shifted = a * 0.63661977236758134308 + round_magic; /* its low bits hold k */
     const double k = shifted - round_magic;
@@ -100,6 +96,29 @@ static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c)
     const uint64_t swap = (uint64_t)0 - (q & 1u), sb = rtd_f64_bits(sr), cb = rtd_f64_bits(cr);
     *s = rtd_f64_from_bits(((sb & ~swap) | (cb & swap)) ^ ((q >> 1) & 1u) << 63);
     *c = rtd_f64_from_bits(((cb & ~swap) | (sb & swap)) ^ (((q + 1u) >> 1) & 1u) << 63);
+}
+static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c)
+{
+    if (!(a > -1e6 && a < 1e6)) {
+        *s = sin(a);
+        *c = cos(a);
+        return;
+    }
+    rtd_sincos_kernel(a, s, c);
+}
+/* rtd_sincos of n angles: one loop without branches the compiler can vectorise, then libm for
+ * any angle outside the kernel's range. */
+static inline void rtd_sincos_n(const rtd_real_t *restrict a, rtd_real_t *restrict s, rtd_real_t *restrict c, int n)
+{
+    for (int i = 0; i < n; i++) {
+        rtd_sincos_kernel(a[i], &s[i], &c[i]);
+    }
+    for (int i = 0; i < n; i++) {
+        if (!(a[i] > -1e6 && a[i] < 1e6)) {
+            s[i] = sin(a[i]);
+            c[i] = cos(a[i]);
+        }
+    }
 }
 /* -a when neg is 1, a when it is 0: a sign flip on the bits, no branch. */
 static inline rtd_real_t rtd_neg_if(rtd_real_t a, unsigned neg)
@@ -136,8 +155,40 @@ static inline int rtd_lt(rtd_real_t a, rtd_real_t b) { return a < b; }
 static inline int rtd_le(rtd_real_t a, rtd_real_t b) { return a <= b; }
 static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a); }
 static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return sqrtf(a); }
-static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { *s = sinf(a); *c = cosf(a); }
-/* -a when neg is 1, a when it is 0: a sign flip on the bits, no branch. */
+/*
+ * sin and cos together: Cody-Waite reduction by pi/2 in three parts (8 and 11 significant bits,
+ * so k * P1 and k * P2 are exact for |k| < 2^13), then Cephes' single-precision minimax
+ * polynomials on [-pi/4, pi/4], and the quadrant applied on the bits without a branch. A few
+ * ulp, and about a tenth of the instructions of newlib's sinf plus cosf on a Cortex-M4F. Angles
+ * beyond +-1e4 rad (or not finite) go to libm.
+ */
+static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c)
+{
+    if (!(a > -1e4f && a < 1e4f)) {
+        *s = sinf(a);
+        *c = cosf(a);
+        return;
+    }
+    const float round_magic = 12582912.0f; /* 1.5 * 2^23: adding it rounds to an integer */
+    const float shifted = a * 0.636619772f + round_magic; /* its low bits hold k */
+    const float k = shifted - round_magic;
+    const float r = ((a - k * 1.5703125f) - k * 4.837512969970703e-4f) - k * 7.549790126404332e-8f;
+    const float z = r * r;
+    const float sr = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
+    const float cr = 1.0f - 0.5f * z + z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
+    uint32_t q, sb, cb;
+    memcpy(&q, &shifted, sizeof q);
+    memcpy(&sb, &sr, sizeof sb);
+    memcpy(&cb, &cr, sizeof cb);
+    q &= 3u;
+    const uint32_t swap = (uint32_t)0 - (q & 1u);
+    const uint32_t so = ((sb & ~swap) | (cb & swap)) ^ ((q >> 1) & 1u) << 31;
+    const uint32_t co = ((cb & ~swap) | (sb & swap)) ^ (((q + 1u) >> 1) & 1u) << 31;
+    memcpy(s, &so, sizeof so);
+    memcpy(c, &co, sizeof co);
+}
+/* -a when neg is 1, a when it is 0: a sign flip on the bits, no branch (on a Cortex-M4F 3
+ * instructions, fewer than a compare, a branch and a vneg). */
 static inline rtd_real_t rtd_neg_if(rtd_real_t a, unsigned neg)
 {
     uint32_t b;
@@ -238,6 +289,15 @@ static inline rtd_real_t rtd_clamp(rtd_real_t x, rtd_real_t lo, rtd_real_t hi)
 {
     return rtd_min(rtd_max(x, lo), hi);
 }
+#if !defined(RTD_SCALAR_F64)
+/* rtd_sincos of n angles (the double scalar has a vectorisable one of its own). */
+static inline void rtd_sincos_n(const rtd_real_t *a, rtd_real_t *s, rtd_real_t *c, int n)
+{
+    for (int i = 0; i < n; i++) {
+        rtd_sincos(a[i], &s[i], &c[i]);
+    }
+}
+#endif
 #if !defined(RTD_REAL_HAS_FUSED)
 /* a*b + c: one place to switch to a fused or saturating form per scalar (rtd/q16.h has its own,
  * fused with one rounding, and defines RTD_REAL_HAS_FUSED). */

@@ -153,10 +153,9 @@ static HOT_INLINE rtd_vec3_t joint_origin(const rtd_link_t *L, const rtd_real_t 
  * polynomials overlap instead of waiting on the recursion's chain of dependencies. */
 static void joint_trig(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q)
 {
+    rtd_sincos_n(q, ws->sin_q, ws->cos_q, model->n);
     for (int i = 0; i < model->n; i++) {
-        if (model->links[i].type == RTD_JOINT_REVOLUTE) {
-            rtd_sincos(q[i], &ws->sin_q[i], &ws->cos_q[i]);
-        } else {
+        if (model->links[i].type != RTD_JOINT_REVOLUTE) {
             ws->sin_q[i] = rtd_zero();
             ws->cos_q[i] = rtd_one();
         }
