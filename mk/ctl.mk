@@ -5,8 +5,10 @@
 #   make coverage    branch coverage of the control files by the unit tests (gcc --coverage,
 #                    gcov -b): every test runs against one set of instrumented objects, so the
 #                    counts add up; annotated sources in build/coverage/*.gcov
-#   make bench-ctl   compute time per period of the control step (p50, p99, ...) for computed
-#                    torque on every linked model: a report, no thresholds
+#   make bench-ctl   compute time per period of the control step (p50, p99, ...) for each law
+#                    on every linked model and the Panda and xArm7 from URDF, the arm running
+#                    (checked: a row with any timed period outside RUN prints no figure and the
+#                    bench exits 1): a report, no thresholds
 #
 # The host part (configuration, loop, MIT transport) is a library that the unit tests
 # tests/test_ctl_config.c and tests/test_ctl_loop.c link as well.
@@ -117,17 +119,26 @@ coverage: deps
 	done; true
 
 # ---------------------------------------------------------------- benchmark
+# bench-ctl times every compiled-in model and the robots of BENCH_CTL_ROBOTS, read at start-up
+# (NAME:URDF under example-robot-data's robots:TIP:LOCKS, '-' for none): the Panda, 7 joints, its
+# fingers locked. Each row is checked to have run the law in RUN in every timed period, else it
+# prints no figure and bench-ctl exits 1 (tools/bench-ctl/bench-ctl.c).
+BENCH_CTL_ROBOTS := panda:panda_description/urdf/panda.urdf:panda_hand:panda_finger_joint1,panda_finger_joint2 \
+  xarm7:xarm_description/urdf/xarm7.urdf:-:-
+BENCH_CTL_URDF_ARGS = $(foreach r,$(BENCH_CTL_ROBOTS),--urdf $(call ctl_mfield,$(r),1):build/robots/$(call ctl_mfield,$(r),2):$(call ctl_mfield,$(r),3):$(call ctl_mfield,$(r),4))
 CTL_BENCH := $(B)/bench/bench-ctl
-$(CTL_BENCH): tools/bench-ctl/bench-ctl.c $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CAN_LIB) $(LIB)
+$(CTL_BENCH): tools/bench-ctl/bench-ctl.c $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $$(CTL_URDF_LIB) $(CAN_LIB) $(LIB)
 	@mkdir -p $(dir $@)
 	@echo '  LD      $@'
-	$(Q)$(CC) $(APP_CFLAGS) -Isrc/app $< $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CAN_LIB) $(LIB) -o $@ $(LDLIBS)
+	$(Q)$(CC) $(APP_CFLAGS) -Isrc/app $< $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CTL_URDF_LIB) $(CAN_LIB) $(LIB) -o $@ \
+	    $(CTL_URDF_LDLIBS) $(LDLIBS)
 
 .PHONY: bench-ctl
-bench-ctl: $(CTL_BENCH)
+bench-ctl: $(CTL_BENCH) | build/robots
 	@uname -srm; grep -m1 'model name' /proc/cpuinfo || true; $(CC) --version | head -n 1
 	@echo "flags: $(APP_CFLAGS)"
-	@$(CTL_BENCH) $(BENCH_CTL_ARGS)
+	@echo "command: $(CTL_BENCH) $(BENCH_CTL_URDF_ARGS) $(BENCH_CTL_ARGS)"
+	@$(CTL_BENCH) $(BENCH_CTL_URDF_ARGS) $(BENCH_CTL_ARGS)
 
 # ---------------------------------------------------------------- the program from outside
 .PHONY: test-ctl-cli
