@@ -373,6 +373,9 @@ typedef struct {
     rtd_controller_status_t snap;
     rtd_lcm_cmd_t cmd[2];   /* the command taken this period: it must live until the next step */
     int cmd_cur;
+    /* periods by the state the step left the supervisor in, [0] the run, [1] the shutdown;
+     * RUN periods that repeated the last command apart (index 4) */
+    uint64_t sup_periods[2][5];
 } hook_t;
 
 static void record(hook_t *h, const rtd_ctl_t *ctl)
@@ -452,6 +455,7 @@ static void hook(void *ctx, const rtd_ctl_t *ctl, rtd_ctl_in_t *next)
 {
     hook_t *h = ctx;
     note_latches(h, ctl);
+    h->sup_periods[h->shutdown ? 1 : 0][ctl->sup.state == RTD_SUP_RUN && ctl->sup.hold ? 4 : (int)ctl->sup.state]++;
     if (h->rec) record(h, ctl);
     if (h->shutdown == 1) {
         next->stop = 1;
@@ -605,6 +609,14 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
     printf("\nsupervisor: %s, faults latched 0x%04x (first: %s)\n", rtd_sup_state_name(L->ctl->sup.state),
            L->ctl->sup.faults, first);
     print_latches(h);
+    printf("  periods per state:");
+    for (int ph = 0; ph < 2; ph++) {
+        const uint64_t *n = h->sup_periods[ph];
+        printf("%s INIT %llu, RUN %llu (held %llu), SOFT_STOP %llu, DISABLED %llu", ph ? "; shutdown" : " run",
+               (unsigned long long)n[RTD_SUP_INIT], (unsigned long long)(n[RTD_SUP_RUN] + n[4]), (unsigned long long)n[4],
+               (unsigned long long)n[RTD_SUP_SOFT_STOP], (unsigned long long)n[RTD_SUP_DISABLED]);
+    }
+    printf("\n");
     printf("  periods with a joint missing %u, held %u; good in the last %u periods: %u\n", d->miss_periods,
            d->hold_periods, d->window, d->good_last100);
     for (int j = 0; j < c->model->n; j++) {
