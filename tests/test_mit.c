@@ -318,7 +318,12 @@ static void test_mit_carry_makes_the_mean_torque_exact(void **state)
             rtd_mit_pack_cmd_carry(&J, &cmd, &carry, &f, NULL);
             sum_carry += drive_law(&J, &f, q, qd) - tau;
             const double cy = rtd_to_double(carry);
-            assert_true(cy >= -TOLQ(1e-9, 1e-4, 1e-3) && cy <= lsb * (1 + TOLQ(1e-9, 1e-4, 1e-2)));
+            /* f32: the carry is a difference of terms up to several hundred N m, each rounded to
+             * 24 bits (and fused differently where the build contracts a*b + c): a few ulp of them */
+            const double mag = fabs(kp * (q - q0)) + fabs(kd * qd) + fabs(tau) + 1.0;
+            (void)mag; /* read by the f32 bounds only */
+            const double below = TOLQ(1e-9, 1e-6 * mag, 1e-3);
+            assert_true(cy >= -below && cy <= lsb * (1 + TOLQ(1e-9, 1e-4, 1e-2)) + TOLQ(0, 1e-6 * mag, 0));
         }
         /* f32, q16: each frame's compensation and carry are rounded (to 24 bits, to 2^-16). In f32
          * that rounding scales with the terms the compensation is computed from (kp q, kd qd and

@@ -103,11 +103,66 @@ static void test_random_trees_match_oracles(void **state)
     dyn_report(&eJ);
 }
 
+/* A joint frame given as a signed permutation (perm) is applied by picking components; the same
+ * frame as a general rotation (perm = 0) by multiplying with its matrix. Both paths must give the
+ * same results up to rounding, on every algorithm, for random trees half of whose frames are
+ * permutations (tests/support/random_model.c). */
+static void test_random_trees_permutation_path_matches_general_path(void **state)
+{
+    (void)state;
+    dyn_err_t e = { "perm path vs general path (rnea, crba, fd, fk)", TOL(1e-13, 2e-5), 0 };
+    int perms = 0;
+    for (int k = 0; k < 60; k++) {
+        const int n = 1 + (int)rtd_test_uniform(0, NMAX);
+        table_t t, g;
+        random_table(&t, n > NMAX ? NMAX : n, k % 4);
+        g = t;
+        g.m.links = g.links;
+        for (int i = 0; i < t.m.n; i++) {
+            perms += t.links[i].perm != 0;
+            g.links[i].perm = 0;
+        }
+        assert_int_equal(rtd_model_check(&g.m, NULL), RTD_OK);
+        RTD_WS_DEFINE(ws, NMAX);
+        for (int s = 0; s < 20; s++) {
+            double q[NMAX], qd[NMAX], qdd[NMAX];
+            dyn_random_state(&t.m, 5, q, qd, qdd);
+            rtd_real_t rq[NMAX], rqd[NMAX], rqdd[NMAX], a[NMAX * NMAX], b[NMAX * NMAX];
+            const int nn = t.m.n;
+            to_real(rq, q, nn);
+            to_real(rqd, qd, nn);
+            to_real(rqdd, qdd, nn);
+            rtd_rnea(&t.m, &ws, rq, rqd, rqdd, NULL, RTD_DYN_FRICTION, a);
+            rtd_rnea(&g.m, &ws, rq, rqd, rqdd, NULL, RTD_DYN_FRICTION, b);
+            for (int i = 0; i < nn; i++) DYN_CHECK(&e, rtd_to_double(a[i]), rtd_to_double(b[i]));
+            rtd_crba(&t.m, &ws, rq, a);
+            rtd_crba(&g.m, &ws, rq, b);
+            for (int i = 0; i < nn * nn; i++) DYN_CHECK(&e, rtd_to_double(a[i]), rtd_to_double(b[i]));
+            rtd_fd(&t.m, &ws, rq, rqd, rqdd, NULL, 0, a);
+            rtd_fd(&g.m, &ws, rq, rqd, rqdd, NULL, 0, b);
+            for (int i = 0; i < nn; i++) DYN_CHECK(&e, rtd_to_double(a[i]), rtd_to_double(b[i]));
+            rtd_pose_t pa, pb;
+            rtd_fk(&t.m, &ws, rq, &pa);
+            rtd_fk(&g.m, &ws, rq, &pb);
+            for (int r = 0; r < 3; r++) {
+                DYN_CHECK(&e, rtd_to_double(pa.R.m[r][0]), rtd_to_double(pb.R.m[r][0]));
+                DYN_CHECK(&e, rtd_to_double(pa.R.m[r][2]), rtd_to_double(pb.R.m[r][2]));
+            }
+            DYN_CHECK(&e, rtd_to_double(pa.p.x), rtd_to_double(pb.p.x));
+            DYN_CHECK(&e, rtd_to_double(pa.p.z), rtd_to_double(pb.p.z));
+        }
+    }
+    printf("  %d joint frames given as permutations\n", perms);
+    assert_true(perms > 50);
+    dyn_report(&e);
+}
+
 int main(void)
 {
     rtd_test_seed();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_random_trees_match_oracles),
+        cmocka_unit_test(test_random_trees_permutation_path_matches_general_path),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

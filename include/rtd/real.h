@@ -84,13 +84,17 @@ static inline void rtd_sincos_kernel(const double a, double *s, double *c)
     const double k = shifted - round_magic;
     /* pi/2 = P1 + P2 + P3, P1 and P2 with trailing zero bits so that k * P1, k * P2 are exact */
     const double r = ((a - k * 1.5707963267341256e+00) - k * 6.077100506303966e-11) - k * 2.0222662487959506e-21;
-    const double z = r * r;
-    const double sr = r + r * z * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03 +
-                      z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06 +
-                      z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
-    const double cr = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03 +
-                      z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07 +
-                      z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    /* Estrin's scheme rather than Horner's: the same polynomials in three levels of dependent
+     * operations instead of six, since every later step of a dynamics call waits for them */
+    const double z = r * r, z2 = z * z, z4 = z2 * z2;
+    const double ps = (-1.66666666666666324348e-01 + z * 8.33333333332248946124e-03) +
+                      z2 * (-1.98412698298579493134e-04 + z * 2.75573137070700676789e-06) +
+                      z4 * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10);
+    const double pc = (4.16666666666666019037e-02 + z * -1.38888888888741095749e-03) +
+                      z2 * (2.48015872894767294178e-05 + z * -2.75573143513906633035e-07) +
+                      z4 * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11);
+    const double sr = r + (r * z) * ps;
+    const double cr = (1.0 - 0.5 * z) + z2 * pc;
     /* quadrant q = k mod 4: (s, c) = (sr, cr), (cr, -sr), (-sr, -cr), (-cr, sr) */
     const uint64_t q = rtd_f64_bits(shifted) & 3u;
     const uint64_t swap = (uint64_t)0 - (q & 1u), sb = rtd_f64_bits(sr), cb = rtd_f64_bits(cr);

@@ -431,31 +431,6 @@ static rtd_sym3_t rz_rotate(const rtd_real_t c, const rtd_real_t s, const rtd_sy
     return Y;
 }
 
-/* E X E^T: for a permutation, entry (r_k, r_l) is s_k s_l X[k][l], written through a small
- * array at computed indices (a switch on the index pairs mispredicted its jump table). */
-static rtd_sym3_t e_rotate(const rtd_link_t *L, const rtd_sym3_t *X)
-{
-    const unsigned P = PERM_OF(L);
-    if (!P) {
-        return rtd_s3_rotate(&L->E, X);
-    }
-    const rtd_real_t in[3][3] = { { X->xx, X->xy, X->xz }, { X->xy, X->yy, X->yz }, { X->xz, X->yz, X->zz } };
-    rtd_real_t out[3][3];
-    for (unsigned k = 0; k < 3; k++) {
-        for (unsigned l = 0; l < 3; l++) {
-            out[RTD_PERM_ROW(P, k)][RTD_PERM_ROW(P, l)] = flip(in[k][l], RTD_PERM_NEG(P, k) ^ RTD_PERM_NEG(P, l));
-        }
-    }
-    rtd_sym3_t Y;
-    Y.xx = out[0][0];
-    Y.yy = out[1][1];
-    Y.zz = out[2][2];
-    Y.xy = out[0][1];
-    Y.xz = out[0][2];
-    Y.yz = out[1][2];
-    return Y;
-}
-
 /* Composite inertias and the ancestor entries of M (lower triangle: M[i][j], j ancestor of i),
  * RBDA table 6.2 written with 3-vectors, on joint sines and cosines already in ws. Other
  * entries are left untouched. */
@@ -486,8 +461,12 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
             const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
             const rtd_vec3_t p = ws->p[i];
             const rtd_vec3_t Rh = to_parent(L, c, s, ws->hc[i]);
+            /* R I R^T = E (Rz I Rz^T) E^T. E by its matrix even when it is a permutation:
+             * measured, 45 fused multiply-adds beat every way of picking entries (through an
+             * array: store-forwarding stalls; by compares: mispredictions), 156 against 193-240 ns
+             * for the UR5 mass matrix. */
             const rtd_sym3_t I_z = revolute ? rz_rotate(c, s, &ws->Ic[i]) : ws->Ic[i];
-            const rtd_sym3_t I_rot = e_rotate(L, &I_z);
+            const rtd_sym3_t I_rot = rtd_s3_rotate(&L->E, &I_z);
             const rtd_sym3_t I_shift = sym_cross(p, rtd_v3_axpy(Rh, rtd_mul(RTD_K(0.5), ws->mc[i]), p));
             const rtd_sym3_t I_i = rtd_s3_add(&I_rot, &I_shift);
             ws->Ic[j0] = rtd_s3_add(&ws->Ic[j0], &I_i);
