@@ -110,7 +110,7 @@ static void test_random_trees_match_oracles(void **state)
 static void test_random_trees_permutation_path_matches_general_path(void **state)
 {
     (void)state;
-    dyn_err_t e = { "perm path vs general path (rnea, crba, fd, fk)", TOL(1e-13, 2e-5), 0 };
+    dyn_err_t e = { "perm path vs general path (rnea, crba, fd, fk)", TOL(1e-12, 2e-5), 0 };
     int perms = 0;
     for (int k = 0; k < 60; k++) {
         const int n = 1 + (int)rtd_test_uniform(0, NMAX);

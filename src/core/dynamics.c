@@ -140,6 +140,29 @@ static HOT_INLINE rtd_vec3_t to_parent(const rtd_link_t *L, const rtd_real_t c, 
     return e_mul(L, L->type == RTD_JOINT_REVOLUTE ? rz_mul(c, s, v) : v);
 }
 
+/*
+ * The mass matrix turns whole tensors and walks vectors held in registers from link to link.
+ * Where a fused multiply-add costs no more than a move (x86-64 with FMA: the host build), E is
+ * applied there by its matrix, 0s and 1s multiplied: picking components cost more instructions
+ * and mispredictions (measured, UR5 CRBA: 2,862 against 3,651 instructions, 0.61 against 0.65
+ * of Pinocchio's time). Where multiplications are dear (fixed point, soft float, a Cortex-M)
+ * the permutation is applied by picking, as in the RNEA.
+ */
+#if defined(__FMA__) && (defined(RTD_SCALAR_F64) || defined(RTD_SCALAR_F32))
+#define CRBA_E_BY_MATRIX 1
+#else
+#define CRBA_E_BY_MATRIX 0
+#endif
+
+/* parentRlink v for the mass matrix (above). */
+static HOT_INLINE rtd_vec3_t to_parent_m(const rtd_link_t *L, const rtd_real_t c, const rtd_real_t s, const rtd_vec3_t v)
+{
+    if (CRBA_E_BY_MATRIX) {
+        return rtd_m3_mul_v(&L->E, L->type == RTD_JOINT_REVOLUTE ? rz_mul(c, s, v) : v);
+    }
+    return to_parent(L, c, s, v);
+}
+
 /* The link origin in parent coordinates: p, or p + q E e_z for a sliding joint. */
 static HOT_INLINE rtd_vec3_t joint_origin(const rtd_link_t *L, const rtd_real_t q)
 {
@@ -431,6 +454,32 @@ static rtd_sym3_t rz_rotate(const rtd_real_t c, const rtd_real_t s, const rtd_sy
     return Y;
 }
 
+/* E X E^T. With CRBA_E_BY_MATRIX by E's matrix (45 fused multiply-adds: measured faster on the
+ * host than any way of picking entries, 156 against 193-240 ns for the UR5 mass matrix); else,
+ * for a permutation, entry (r_k, r_l) is s_k s_l X[k][l], written through a small array. */
+static rtd_sym3_t e_rotate(const rtd_link_t *L, const rtd_sym3_t *X)
+{
+    const unsigned P = PERM_OF(L);
+    if (CRBA_E_BY_MATRIX || !P) {
+        return rtd_s3_rotate(&L->E, X);
+    }
+    const rtd_real_t in[3][3] = { { X->xx, X->xy, X->xz }, { X->xy, X->yy, X->yz }, { X->xz, X->yz, X->zz } };
+    rtd_real_t out[3][3];
+    for (unsigned k = 0; k < 3; k++) {
+        for (unsigned l = 0; l < 3; l++) {
+            out[RTD_PERM_ROW(P, k)][RTD_PERM_ROW(P, l)] = flip(in[k][l], RTD_PERM_NEG(P, k) ^ RTD_PERM_NEG(P, l));
+        }
+    }
+    rtd_sym3_t Y;
+    Y.xx = out[0][0];
+    Y.yy = out[1][1];
+    Y.zz = out[2][2];
+    Y.xy = out[0][1];
+    Y.xz = out[0][2];
+    Y.yz = out[1][2];
+    return Y;
+}
+
 /* Composite inertias and the ancestor entries of M (lower triangle: M[i][j], j ancestor of i),
  * RBDA table 6.2 written with 3-vectors, on joint sines and cosines already in ws. Other
  * entries are left untouched. */
@@ -460,13 +509,10 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
         if (j0 >= 0) { /* fold the composite body i into its parent */
             const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
             const rtd_vec3_t p = ws->p[i];
-            const rtd_vec3_t Rh = to_parent(L, c, s, ws->hc[i]);
-            /* R I R^T = E (Rz I Rz^T) E^T. E by its matrix even when it is a permutation:
-             * measured, 45 fused multiply-adds beat every way of picking entries (through an
-             * array: store-forwarding stalls; by compares: mispredictions), 156 against 193-240 ns
-             * for the UR5 mass matrix. */
+            const rtd_vec3_t Rh = to_parent_m(L, c, s, ws->hc[i]);
+            /* R I R^T = E (Rz I Rz^T) E^T */
             const rtd_sym3_t I_z = revolute ? rz_rotate(c, s, &ws->Ic[i]) : ws->Ic[i];
-            const rtd_sym3_t I_rot = rtd_s3_rotate(&L->E, &I_z);
+            const rtd_sym3_t I_rot = e_rotate(L, &I_z);
             const rtd_sym3_t I_shift = sym_cross(p, rtd_v3_axpy(Rh, rtd_mul(RTD_K(0.5), ws->mc[i]), p));
             const rtd_sym3_t I_i = rtd_s3_add(&I_rot, &I_shift);
             ws->Ic[j0] = rtd_s3_add(&ws->Ic[j0], &I_i);
@@ -487,8 +533,8 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
         for (int j = i; model->links[j].parent >= 0; j = model->links[j].parent) {
             const rtd_link_t *Lj = &model->links[j];
             const rtd_real_t c = ws->cos_q[j], s = ws->sin_q[j];
-            F_f = to_parent(Lj, c, s, F_f);
-            F_n = rtd_v3_add(to_parent(Lj, c, s, F_n), rtd_v3_cross(ws->p[j], F_f));
+            F_f = to_parent_m(Lj, c, s, F_f);
+            F_n = rtd_v3_add(to_parent_m(Lj, c, s, F_n), rtd_v3_cross(ws->p[j], F_f));
             const int k = Lj->parent;
             M[i * n + k] = model->links[k].type == RTD_JOINT_REVOLUTE ? F_n.z : F_f.z;
         }
