@@ -59,13 +59,23 @@ typedef enum {
 
 /* E as a signed permutation: column k of E (the joint frame's axis k in parent coordinates) is
  * s_k e_{r_k}, s_k = -1 when n_k is 1, else +1. Rows r_0, r_1, r_2 are a permutation of 0, 1, 2.
- * Bit 15 marks the code as a permutation, so no valid code is 0. */
+ * The low 16 bits hold E's code, the high 16 bits the same code of E^T (the algorithms apply
+ * both without working one out from the other); bit 15 of each marks a code, so no valid perm
+ * is 0. All of it is a constant expression. */
+#define RTD_PERM_CODE_(r0, n0, r1, n1, r2, n2)                                                     \
+    (0x8000u | ((unsigned)(r0) | (unsigned)(n0) << 2) | ((unsigned)(r1) | (unsigned)(n1) << 2) << 3 | \
+     ((unsigned)(r2) | (unsigned)(n2) << 2) << 6)
+#define RTD_PERM_K_(r, r0, r1) ((unsigned)(r0) == (r) ? 0u : (unsigned)(r1) == (r) ? 1u : 2u)
+#define RTD_PERM_N_(k, n0, n1, n2) ((k) == 0u ? (unsigned)(n0) : (k) == 1u ? (unsigned)(n1) : (unsigned)(n2))
 #define RTD_PERM(r0, n0, r1, n1, r2, n2)                                                           \
-    ((uint16_t)(0x8000u | ((unsigned)(r0) | (unsigned)(n0) << 2) | ((unsigned)(r1) | (unsigned)(n1) << 2) << 3 | \
-                ((unsigned)(r2) | (unsigned)(n2) << 2) << 6))
+    ((uint32_t)RTD_PERM_CODE_(r0, n0, r1, n1, r2, n2) |                                              \
+     (uint32_t)RTD_PERM_CODE_(RTD_PERM_K_(0u, r0, r1), RTD_PERM_N_(RTD_PERM_K_(0u, r0, r1), n0, n1, n2),   \
+                              RTD_PERM_K_(1u, r0, r1), RTD_PERM_N_(RTD_PERM_K_(1u, r0, r1), n0, n1, n2),   \
+                              RTD_PERM_K_(2u, r0, r1), RTD_PERM_N_(RTD_PERM_K_(2u, r0, r1), n0, n1, n2)) << 16)
 #define RTD_PERM_IDENTITY RTD_PERM(0, 0, 1, 0, 2, 0)
 #define RTD_PERM_ROW(code, k) (((unsigned)(code) >> (3 * (k))) & 3u)    /* r_k */
 #define RTD_PERM_NEG(code, k) (((unsigned)(code) >> (3 * (k) + 2)) & 1u) /* 1 when s_k = -1 */
+#define RTD_PERM_T(code) ((uint32_t)(code) >> 16)                         /* E^T's code */
 
 /* The inertial fields of a static table, with their derived constants, from the mass m, the
  * centre of mass (cx, cy, cz) and the inertia about it (URDF order: ixx iyy izz ixy ixz iyz).
@@ -89,7 +99,7 @@ typedef struct {
     rtd_sym3_t inertia;    /* about the centre of mass, link coordinates, kg m^2 */
     rtd_vec3_t h;          /* derived: first moment m com, kg m */
     rtd_sym3_t J;          /* derived: second moment about the link origin, kg m^2 */
-    uint16_t perm;         /* derived: 0, or E as RTD_PERM(...) when E is a signed permutation */
+    uint32_t perm;         /* derived: 0, or E as RTD_PERM(...) when E is a signed permutation */
     rtd_real_t armature;   /* rotor inertia reflected to the joint, kg m^2 (or kg) */
     rtd_real_t damping;    /* viscous friction, N m s/rad (or N s/m) */
     rtd_real_t coulomb;    /* Coulomb friction, N m (or N) */

@@ -104,21 +104,16 @@ static HOT_INLINE rtd_vec3_t e_tmul(const rtd_link_t *L, const rtd_vec3_t v)
                   flip(pick(v, RTD_PERM_ROW(P, 2)), RTD_PERM_NEG(P, 2)));
 }
 
-/* Component r of E v: s_k v_k for the k with r_k = r. */
-static HOT_INLINE rtd_real_t e_row(const unsigned P, const rtd_vec3_t v, const unsigned r)
-{
-    const unsigned k = RTD_PERM_ROW(P, 0) == r ? 0u : (RTD_PERM_ROW(P, 1) == r ? 1u : 2u); /* integer select */
-    return flip(pick(v, k), (P >> (3 * k + 2)) & 1u);
-}
-
-/* E v */
+/* E v: E^T's code applied the way E^T v applies E's (rtd/model.h, RTD_PERM_T). */
 static HOT_INLINE rtd_vec3_t e_mul(const rtd_link_t *L, const rtd_vec3_t v)
 {
     const unsigned P = PERM_OF(L);
     if (!P) {
         return rtd_m3_mul_v(&L->E, v);
     }
-    return rtd_v3(e_row(P, v, 0), e_row(P, v, 1), e_row(P, v, 2));
+    const unsigned T = RTD_PERM_T(P);
+    return rtd_v3(flip(pick(v, RTD_PERM_ROW(T, 0)), RTD_PERM_NEG(T, 0)), flip(pick(v, RTD_PERM_ROW(T, 1)), RTD_PERM_NEG(T, 1)),
+                  flip(pick(v, RTD_PERM_ROW(T, 2)), RTD_PERM_NEG(T, 2)));
 }
 
 /* Rz(q) v and Rz(q)^T v */

@@ -120,7 +120,7 @@ static rtd_sym3_t second_moment(const rtd_link_t *L)
 }
 
 /* The code of E if it is exactly a proper signed permutation, else 0. */
-static uint16_t perm_of(const rtd_mat3_t *E)
+static uint32_t perm_of(const rtd_mat3_t *E)
 {
     unsigned row[3], neg[3], used = 0;
     for (int k = 0; k < 3; k++) {
