@@ -138,11 +138,6 @@ static inline rtd_real_t rtd_sub(const rtd_real_t a, const rtd_real_t b) { retur
 static inline rtd_real_t rtd_neg(const rtd_real_t a) { return rtd_q16_sat(-(int64_t)a, RTD_Q16_ADD); }
 /* -a when neg is 1, a when it is 0. */
 static inline rtd_real_t rtd_neg_if(const rtd_real_t a, const unsigned neg) { return neg & 1u ? rtd_neg(a) : a; }
-/* x, y or z for r = 0, 1, 2. */
-static inline rtd_real_t rtd_pick3(const rtd_real_t x, const rtd_real_t y, const rtd_real_t z, const unsigned r)
-{
-    return r == 0 ? x : (r == 1 ? y : z);
-}
 static inline rtd_real_t rtd_mul(const rtd_real_t a, const rtd_real_t b)
 {
     return rtd_q16_sat(rtd_q16_round((int64_t)a * b), RTD_Q16_MUL);

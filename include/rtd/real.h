@@ -128,13 +128,6 @@ static inline void rtd_sincos_n(const rtd_real_t *restrict a, rtd_real_t *restri
  * the model, so the branches are the same in every call and predicted (measured faster here than
  * flipping the sign bit through an integer register: UR5 gravity 0.18 against 0.22 of Pinocchio). */
 static inline rtd_real_t rtd_neg_if(rtd_real_t a, unsigned neg) { return neg & 1u ? -a : a; }
-/* x, y or z for r = 0, 1, 2, by masks on the bits: no branch on r. */
-static inline rtd_real_t rtd_pick3(rtd_real_t x, rtd_real_t y, rtd_real_t z, unsigned r)
-{
-    const uint64_t m0 = (uint64_t)0 - (uint64_t)(r == 0), m1 = (uint64_t)0 - (uint64_t)(r == 1);
-    const uint64_t m2 = ~(m0 | m1);
-    return rtd_f64_from_bits((rtd_f64_bits(x) & m0) | (rtd_f64_bits(y) & m1) | (rtd_f64_bits(z) & m2));
-}
 static inline rtd_real_t rtd_from_double(double a) { return a; }
 static inline double rtd_to_double(rtd_real_t a) { return a; }
 static inline rtd_real_t rtd_from_int(int32_t i) { return (double)i; }
@@ -200,19 +193,6 @@ static inline rtd_real_t rtd_neg_if(rtd_real_t a, unsigned neg)
     memcpy(&a, &b, sizeof a);
     return a;
 }
-/* x, y or z for r = 0, 1, 2, by masks on the bits: no branch on r. */
-static inline rtd_real_t rtd_pick3(rtd_real_t x, rtd_real_t y, rtd_real_t z, unsigned r)
-{
-    const uint32_t m0 = (uint32_t)0 - (uint32_t)(r == 0), m1 = (uint32_t)0 - (uint32_t)(r == 1);
-    const uint32_t m2 = ~(m0 | m1);
-    uint32_t bx, by, bz;
-    memcpy(&bx, &x, sizeof bx);
-    memcpy(&by, &y, sizeof by);
-    memcpy(&bz, &z, sizeof bz);
-    bx = (bx & m0) | (by & m1) | (bz & m2);
-    memcpy(&x, &bx, sizeof x);
-    return x;
-}
 static inline rtd_real_t rtd_from_double(double a) { return (float)a; }
 static inline double rtd_to_double(rtd_real_t a) { return (double)a; }
 static inline rtd_real_t rtd_from_int(int32_t i) { return (float)i; }
@@ -237,7 +217,6 @@ static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a.v); }
 static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return RTD_K(sqrt(a.v)); }
 static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { s->v = sin(a.v); c->v = cos(a.v); }
 static inline rtd_real_t rtd_neg_if(rtd_real_t a, unsigned neg) { return neg & 1u ? rtd_neg(a) : a; }
-static inline rtd_real_t rtd_pick3(rtd_real_t x, rtd_real_t y, rtd_real_t z, unsigned r) { return r == 0 ? x : (r == 1 ? y : z); }
 static inline rtd_real_t rtd_from_double(double a) { return RTD_K(a); }
 static inline double rtd_to_double(rtd_real_t a) { return a.v; }
 static inline rtd_real_t rtd_from_int(int32_t i) { return RTD_K((double)i); }
@@ -268,7 +247,6 @@ static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a.v); }
 static inline rtd_real_t rtd_sqrt(rtd_real_t a) { rtd_op_count.sqrt++; return RTD_K(sqrt(a.v)); }
 static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { rtd_op_count.sincos++; s->v = sin(a.v); c->v = cos(a.v); }
 static inline rtd_real_t rtd_neg_if(rtd_real_t a, unsigned neg) { return neg & 1u ? rtd_neg(a) : a; }
-static inline rtd_real_t rtd_pick3(rtd_real_t x, rtd_real_t y, rtd_real_t z, unsigned r) { return r == 0 ? x : (r == 1 ? y : z); }
 static inline rtd_real_t rtd_from_double(double a) { return RTD_K(a); }
 static inline double rtd_to_double(rtd_real_t a) { return a.v; }
 static inline rtd_real_t rtd_from_int(int32_t i) { return RTD_K((double)i); }
