@@ -570,10 +570,15 @@ void rtd_fd(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const r
     crba_lower(model, ws, q, H);
 
     /* H = L^T D L in place (RBDA table 6.3): L in the strict lower ancestor entries, D on the
-     * diagonal. Only ancestor entries are read or written, so fill-in stays within the tree. */
+     * diagonal. Only ancestor entries are read or written, so fill-in stays within the tree.
+     * One division per joint, 1/D[k] (kept in ws->tmp, free once the RNEA is done), and
+     * products by it: a division is several times a multiplication's latency, and the
+     * factorisation had one per ancestor entry. */
+    rtd_real_t *const inv_d = ws->tmp;
     for (int k = n - 1; k >= 0; k--) {
+        inv_d[k] = rtd_div(rtd_one(), H[k * n + k]);
         for (int i = links[k].parent; i >= 0; i = links[i].parent) {
-            const rtd_real_t a = rtd_div(H[k * n + i], H[k * n + k]);
+            const rtd_real_t a = rtd_mul(H[k * n + i], inv_d[k]);
             for (int j = i; j >= 0; j = links[j].parent) {
                 H[i * n + j] = rtd_sub(H[i * n + j], rtd_mul(a, H[k * n + j]));
             }
@@ -587,7 +592,7 @@ void rtd_fd(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const r
         }
     }
     for (int k = 0; k < n; k++) {
-        qdd[k] = rtd_div(qdd[k], H[k * n + k]);
+        qdd[k] = rtd_mul(qdd[k], inv_d[k]);
     }
     for (int i = 0; i < n; i++) {
         for (int j = links[i].parent; j >= 0; j = links[j].parent) {
