@@ -32,6 +32,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "../bench/bench-load.h"
+
 #include "ctl_models.h"
 #include "rtd/ctl.h"
 #include "rtd/loop.h"
@@ -52,20 +54,7 @@ static double uniform(double lo, double hi)
     return lo + (hi - lo) * (double)(rng >> 11) / 9007199254740992.0;
 }
 
-/* The 1, 5 and 15 minute load averages as /proc/loadavg gives them ("?" where it cannot be read). */
-static const char *loadavg(void)
-{
-    static char buf[64];
-    FILE *f = fopen("/proc/loadavg", "r");
-    double a = 0, b = 0, c = 0;
-    if (!f || fscanf(f, "%lf %lf %lf", &a, &b, &c) != 3) {
-        if (f) fclose(f);
-        return "?";
-    }
-    fclose(f);
-    snprintf(buf, sizeof buf, "%.2f %.2f %.2f", a, b, c);
-    return buf;
-}
+static const char *loadavg(void) { return rtd_bench_loadavg(); }
 
 static rtd_ctl_t C;
 static rtd_tstats_t S_STEP, S_PLAN;

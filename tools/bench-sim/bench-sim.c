@@ -25,6 +25,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "../bench/bench-load.h"
+
 #include "rtd/mit.h"
 #include "sim/sim.h"
 #include "sim/sim_config.h"
@@ -36,19 +38,7 @@ static double clock_s(clockid_t id)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static const char *loadavg(void)
-{
-    static char buf[64];
-    FILE *f = fopen("/proc/loadavg", "r");
-    double a = 0, b = 0, c = 0;
-    if (!f || fscanf(f, "%lf %lf %lf", &a, &b, &c) != 3) {
-        if (f) fclose(f);
-        return "?";
-    }
-    fclose(f);
-    snprintf(buf, sizeof buf, "%.2f %.2f %.2f", a, b, c);
-    return buf;
-}
+static const char *loadavg(void) { return rtd_bench_loadavg(); }
 
 static rtd_sim_config_t CFG;
 static rtd_sim_t SIM;

@@ -263,6 +263,18 @@ static void put_vec3(text_t *t, const rtd_vec3_t v)
     put(t, ")");
 }
 
+/* RTD_SYM3(xx, yy, zz, xy, xz, yz) */
+static void put_sym3(text_t *t, const rtd_sym3_t *S)
+{
+    const rtd_real_t v[6] = { S->xx, S->yy, S->zz, S->xy, S->xz, S->yz };
+    put(t, "RTD_SYM3(");
+    for (int k = 0; k < 6; k++) {
+        put(t, k ? ", " : "");
+        put_num(t, rtd_to_double(v[k]));
+    }
+    put(t, ")");
+}
+
 static void put_c_string(text_t *t, const char *s)
 {
     put(t, "\"");
@@ -360,23 +372,15 @@ static void emit_link(text_t *t, const rtd_urdf_t *u, const int i)
     put_rc(t, "mass", L->mass);
     put(t, ", .com = ");
     put_vec3(t, L->com);
-    put(t, ",\n        .inertia = RTD_SYM3(");
-    const rtd_real_t I[6] = { L->inertia.xx, L->inertia.yy, L->inertia.zz, L->inertia.xy, L->inertia.xz, L->inertia.yz };
-    for (int k = 0; k < 6; k++) {
-        put(t, k ? ", " : "");
-        put_num(t, rtd_to_double(I[k]));
-    }
+    put(t, ",\n        .inertia = ");
+    put_sym3(t, &L->inertia);
     /* derived constants as rtd_link_derive computed them, so a table and the same file loaded
      * at run time hold the same numbers (rtd/model.h) */
-    put(t, "),\n        .h = ");
+    put(t, ",\n        .h = ");
     put_vec3(t, L->h);
-    put(t, ", .J = RTD_SYM3(");
-    const rtd_real_t J[6] = { L->J.xx, L->J.yy, L->J.zz, L->J.xy, L->J.xz, L->J.yz };
-    for (int k = 0; k < 6; k++) {
-        put(t, k ? ", " : "");
-        put_num(t, rtd_to_double(J[k]));
-    }
-    put(t, "),");
+    put(t, ", .J = ");
+    put_sym3(t, &L->J);
+    put(t, ",");
     /* the scalars, three lines of them (a line break before each group) */
     const struct {
         const char *field;
