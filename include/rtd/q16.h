@@ -17,7 +17,9 @@
  * Rounding: every operation computes its exact result in 64 bits (products of two int32 need
  * 62 bits) and rounds once to the nearest representable value, ties away from zero (symmetric:
  * f(-x) = -f(x)). Rounding is done on magnitudes: no right shift of a negative value (which
- * C leaves implementation-defined) and no left shift of a negative value (undefined).
+ * C leaves implementation-defined) and no left shift of a negative value (undefined). On a
+ * target without a 64-bit multiply (Cortex-M0) the products are computed in 32-bit pieces
+ * instead (RTD_Q16_MUL32, below), with the same results bit for bit.
  *
  * Scaling and overflow of each operation (a, b, c, d in the format, E the exact result):
  *   rtd_add, rtd_sub   E = a +- b, exact; saturates when |E| > max            (counter: add)
@@ -138,10 +140,6 @@ static inline rtd_real_t rtd_sub(const rtd_real_t a, const rtd_real_t b) { retur
 static inline rtd_real_t rtd_neg(const rtd_real_t a) { return rtd_q16_sat(-(int64_t)a, RTD_Q16_ADD); }
 /* -a when neg is 1, a when it is 0. */
 static inline rtd_real_t rtd_neg_if(const rtd_real_t a, const unsigned neg) { return neg & 1u ? rtd_neg(a) : a; }
-static inline rtd_real_t rtd_mul(const rtd_real_t a, const rtd_real_t b)
-{
-    return rtd_q16_sat(rtd_q16_round((int64_t)a * b), RTD_Q16_MUL);
-}
 static inline rtd_real_t rtd_div(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_div(a, b); }
 static inline int rtd_lt(const rtd_real_t a, const rtd_real_t b) { return a < b; }
 static inline int rtd_le(const rtd_real_t a, const rtd_real_t b) { return a <= b; }
@@ -149,17 +147,171 @@ static inline int rtd_isfinite(const rtd_real_t a) { return a > -RTD_Q_MAX && a 
 static inline rtd_real_t rtd_sqrt(const rtd_real_t a) { return rtd_q16_sqrt(a); }
 static inline void rtd_sincos(const rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { rtd_q16_sincos(a, s, c); }
 
-/* Fused forms used by rtd/real.h in place of its generic madd / mdiff. |a b| <= 2^62 and
- * |c 2^F| <= 2^55, so neither sum can overflow 64 bits. */
+/*
+ * The products: rtd_mul, and the fused forms used by rtd/real.h in place of its generic madd /
+ * mdiff. The definition is the 64-bit form below (the reference): |a b| <= 2^62 and
+ * |c 2^F| <= 2^55, so neither sum can overflow 64 bits.
+ */
 #define RTD_REAL_HAS_FUSED 1
-static inline rtd_real_t rtd_madd(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c)
+static inline rtd_real_t rtd_q16_mul64(const rtd_real_t a, const rtd_real_t b)
+{
+    return rtd_q16_sat(rtd_q16_round((int64_t)a * b), RTD_Q16_MUL);
+}
+static inline rtd_real_t rtd_q16_madd64(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c)
 {
     return rtd_q16_sat(rtd_q16_round((int64_t)a * b + (int64_t)c * RTD_Q_ONE), RTD_Q16_MUL);
 }
-static inline rtd_real_t rtd_mdiff(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, const rtd_real_t d)
+static inline rtd_real_t rtd_q16_mdiff64(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, const rtd_real_t d)
 {
     return rtd_q16_sat(rtd_q16_round((int64_t)a * b - (int64_t)c * d), RTD_Q16_MUL);
 }
+
+/*
+ * The same products in 32-bit arithmetic, for targets without a 32x32->64 multiply: on ARMv6-M
+ * (Cortex-M0/M0+/M1) and in Thumb-1 code generally, MULS keeps only the low 32 bits, so gcc
+ * turns each int64 product into a call of __aeabi_lmul (a 64x64 multiply, about 45
+ * instructions) and the rounding and saturation into 64-bit shifts and compares; the products
+ * were two thirds of the M0's instructions per RNEA. RTD_Q16_MUL32=1 selects these forms, 0 the
+ * 64-bit ones; unset, it is 1 on those targets and 0 elsewhere (the M4F's SMULL and a 64-bit
+ * host do the 64-bit form in a few instructions). Written for Q16.16 only: other RTD_Q_FRAC
+ * keep the 64-bit forms everywhere.
+ *
+ * Each returns exactly what its 64-bit form returns, for every input (tests/test_q16_mul32.c
+ * compares them): the exact product comes from four 16x16 multiplies, and a fast path handles
+ * results that are clearly inside the range (below 2^30 or so in magnitude, 16384 in Q16.16;
+ * the dynamics stay far below); anything else, every saturation included, goes to the 64-bit
+ * form out of line (rtd_q16_*_wide, src/core/q16.c), so the counters see the same events.
+ * Rounding on the fast path is that of the 64-bit form: nearest, ties away from zero, taken on
+ * the magnitude of the exact result.
+ */
+#if !defined(RTD_Q16_MUL32)
+#if defined(__ARM_ARCH_6M__) || (defined(__thumb__) && !defined(__thumb2__))
+#define RTD_Q16_MUL32 1
+#else
+#define RTD_Q16_MUL32 0
+#endif
+#endif
+
+#if RTD_Q_FRAC == 16
+#define RTD_Q16_HAVE_MUL32 1
+#if defined(__GNUC__)
+/* The helpers below are the body of one operation: gcc -Os would otherwise call them. */
+#define RTD_Q16_INLINE_ static inline __attribute__((always_inline))
+#define RTD_Q16_COLD_ __attribute__((cold))
+#else
+#define RTD_Q16_INLINE_ static inline
+#define RTD_Q16_COLD_
+#endif
+
+/* The 64-bit forms, out of line: the slow paths of the 32-bit ones. */
+RTD_Q16_COLD_ rtd_real_t rtd_q16_mul_wide(rtd_real_t a, rtd_real_t b);
+RTD_Q16_COLD_ rtd_real_t rtd_q16_madd_wide(rtd_real_t a, rtd_real_t b, rtd_real_t c);
+RTD_Q16_COLD_ rtd_real_t rtd_q16_mdiff_wide(rtd_real_t a, rtd_real_t b, rtd_real_t c, rtd_real_t d);
+
+/* |a| as an unsigned number (2^31 for INT32_MIN). */
+RTD_Q16_INLINE_ uint32_t rtd_q16_mag(const rtd_real_t a) { return a < 0 ? 0u - (uint32_t)a : (uint32_t)a; }
+
+/*
+ * x y for x, y <= 2^31 from 16-bit halves: x y = hh 2^32 + (xh yl + xl yh) 2^16 + ll. Returns
+ * floor(x y 2^-16 + bias 2^-16) (bias 2^15 rounds to nearest, 0 truncates) as hh 2^16 + m with
+ * m = xh yl + xl yh + floor((ll + bias) 2^-16), which cannot wrap: as xh, yh <= 2^15 and
+ * xh = 2^15 only with xl = 0, the cross terms sum to at most 2^16 (2^16 - 1), and the last term
+ * is below 2^16. The returned value is the true one when hh and m >> 16 are small; *big is
+ * or-ed with both for the caller's range test. *low = (ll + bias) mod 2^16.
+ */
+RTD_Q16_INLINE_ uint32_t rtd_q16_umul(const uint32_t x, const uint32_t y, const uint32_t bias, uint32_t *big, uint32_t *low)
+{
+    const uint32_t xl = x & 0xFFFFu, xh = x >> 16, yl = y & 0xFFFFu, yh = y >> 16;
+    const uint32_t ll = xl * yl + bias; /* <= (2^16 - 1)^2 + 2^15: no wrap */
+    const uint32_t hh = xh * yh;
+    const uint32_t m = xh * yl + xl * yh + (ll >> 16);
+    *big |= hh | (m >> 16);
+    *low = ll & 0xFFFFu;
+    return (hh << 16) + m;
+}
+
+/* round(a b 2^-16): the fast path takes |a b| 2^-16 < 2^31 (hh < 2^14, m < 2^30), never a
+ * saturation. The magnitude is rounded, so ties go away from zero by themselves. */
+static inline rtd_real_t rtd_q16_mul32(const rtd_real_t a, const rtd_real_t b)
+{
+    uint32_t big = 0, low;
+    const uint32_t r = rtd_q16_umul(rtd_q16_mag(a), rtd_q16_mag(b), 0x8000u, &big, &low);
+    (void)low;
+    if ((big >> 14) != 0) {
+        return rtd_q16_mul_wide(a, b);
+    }
+    return (a ^ b) < 0 ? -(int32_t)r : (int32_t)r;
+}
+
+/*
+ * round(a b 2^-16 + c): with p = round(a b 2^-16) (magnitude rounded, sign applied), the sum
+ * p + c is the result except at a tie of a b 2^-16 (fraction exactly 1/2) when a b and the sum
+ * have opposite signs: p was rounded away from zero in the direction of a b, the sum must go
+ * away from zero the other way, one LSB less. The fast path takes |p| < 2^30 and
+ * -2^30 <= c < 2^30, so the sum is inside the range.
+ */
+static inline rtd_real_t rtd_q16_madd32(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c)
+{
+    uint32_t big = ((uint32_t)c + 0x40000000u) >> 18, low;
+    const uint32_t r = rtd_q16_umul(rtd_q16_mag(a), rtd_q16_mag(b), 0x8000u, &big, &low);
+    if ((big >> 13) != 0) {
+        return rtd_q16_madd_wide(a, b, c);
+    }
+    if ((a ^ b) < 0) {
+        const int32_t s = c - (int32_t)r;
+        return low == 0 && s >= 0 ? s + 1 : s; /* a tie: a b < 0 but the sum is positive */
+    }
+    const int32_t s = c + (int32_t)r;
+    return low == 0 && s <= 0 ? s - 1 : s; /* a tie: a b > 0 but the sum is negative */
+}
+
+/*
+ * round((a b - c d) 2^-16): each product as v 2^16 + f (v = floor(|.| 2^-16), f = |.| mod 2^16)
+ * with its sign applied to both parts, so a b - c d = (v1 - v2) 2^16 + (f1 - f2) exactly; then
+ * floor(. 2^-16 + 1/2) is the rounding except at a tie of a negative result, one LSB less. The
+ * fast path takes both |products| 2^-16 < 2^29.
+ */
+static inline rtd_real_t rtd_q16_mdiff32(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, const rtd_real_t d)
+{
+    uint32_t big = 0, f1, f2;
+    uint32_t v1 = rtd_q16_umul(rtd_q16_mag(a), rtd_q16_mag(b), 0u, &big, &f1);
+    if ((a ^ b) < 0) {
+        v1 = 0u - v1;
+        f1 = 0u - f1;
+    }
+    uint32_t v2 = rtd_q16_umul(rtd_q16_mag(c), rtd_q16_mag(d), 0u, &big, &f2);
+    if ((c ^ d) < 0) {
+        v2 = 0u - v2;
+        f2 = 0u - f2;
+    }
+    if ((big >> 12) != 0) {
+        return rtd_q16_mdiff_wide(a, b, c, d);
+    }
+    /* f1 - f2 + 2^15 lies in (-2^17 + 2^15, 2^17 + 2^15); g adds 2^17 to keep it positive */
+    const uint32_t g = f1 - f2 + 0x28000u;
+    const uint32_t u = v1 - v2 + (g >> 16) - 2u; /* the result mod 2^32; |result| < 2^30 + 3 */
+    const int32_t s = u <= INT32_MAX ? (int32_t)u : -(int32_t)~u - 1;
+    return (g & 0xFFFFu) == 0 && s <= 0 ? s - 1 : s;
+}
+#else
+#define RTD_Q16_HAVE_MUL32 0
+#endif
+
+#if RTD_Q16_MUL32 && RTD_Q16_HAVE_MUL32
+static inline rtd_real_t rtd_mul(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_mul32(a, b); }
+static inline rtd_real_t rtd_madd(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c) { return rtd_q16_madd32(a, b, c); }
+static inline rtd_real_t rtd_mdiff(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, const rtd_real_t d)
+{
+    return rtd_q16_mdiff32(a, b, c, d);
+}
+#else
+static inline rtd_real_t rtd_mul(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_mul64(a, b); }
+static inline rtd_real_t rtd_madd(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c) { return rtd_q16_madd64(a, b, c); }
+static inline rtd_real_t rtd_mdiff(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, const rtd_real_t d)
+{
+    return rtd_q16_mdiff64(a, b, c, d);
+}
+#endif
 
 static inline rtd_real_t rtd_from_double(const double x)
 {

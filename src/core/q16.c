@@ -44,6 +44,16 @@ uint32_t rtd_q16_diag_total(void)
     return t > UINT32_MAX ? UINT32_MAX : (uint32_t)t;
 }
 
+#if RTD_Q16_HAVE_MUL32
+/* The slow paths of the 32-bit products (rtd/q16.h): the 64-bit forms themselves. */
+rtd_real_t rtd_q16_mul_wide(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_mul64(a, b); }
+rtd_real_t rtd_q16_madd_wide(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c) { return rtd_q16_madd64(a, b, c); }
+rtd_real_t rtd_q16_mdiff_wide(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, const rtd_real_t d)
+{
+    return rtd_q16_mdiff64(a, b, c, d);
+}
+#endif
+
 static uint64_t magnitude(const rtd_real_t a) { return a < 0 ? (uint64_t)0 - (uint64_t)(int64_t)a : (uint64_t)a; }
 
 rtd_real_t rtd_q16_div(const rtd_real_t a, const rtd_real_t b)
