@@ -1,12 +1,14 @@
 /*
- * The 32-bit products of rtd/q16.h (rtd_q16_mul32, _madd32, _mdiff32: the forms of targets
- * without a 64-bit multiply, RTD_Q16_MUL32) against the 64-bit forms they replace: the same
- * result and the same saturation counts for every input. Both forms are compiled on every
- * target, so the host compares them here whichever one its rtd_mul uses. Inputs: every pair
- * (mul) and triple (madd) of a set of edge values (0, +-1, powers of two and their neighbours,
- * square roots of powers of two, the rails, INT32_MIN), then millions of random ones at every
- * scale, ties (a product or result with fraction exactly 1/2) near a sign change, and the
- * magnitudes the dynamics use. Built only for SCALAR=q16 (mk/unit.mk).
+ * The 32-bit forms of rtd/q16.h (RTD_Q16_MUL32, the forms of targets without a 64-bit multiply:
+ * rtd_q16_mul32, _madd32, _mdiff32, and rtd_q16_div32, _sqrt32 in src/core/q16.c) against the
+ * 64-bit forms they replace: the same result and the same saturation counts for every input.
+ * Both forms are compiled on every target, so the host compares them here whichever its
+ * rtd_mul uses. Inputs: every pair (mul, div) and a quarter of the triples (madd) of a set of
+ * edge values (0, +-1, powers of two and their neighbours, square roots of powers of two, the
+ * rails, INT32_MIN), then millions of random ones at every scale, ties (a product, sum or
+ * quotient with fraction exactly 1/2) near a change of sign, the magnitudes the dynamics use,
+ * every square root argument below 2^20 and arguments at its rounding points. Built only for
+ * SCALAR=q16 (mk/unit.mk); the products only for Q16.16, the only format they are written for.
  */
 #include <math.h>
 #include <stdio.h>
@@ -17,8 +19,6 @@
 #if !defined(RTD_SCALAR_Q16)
 #error "test_q16_mul32 is for the fixed-point build"
 #endif
-
-#if RTD_Q16_HAVE_MUL32
 
 /* splitmix64 from the run's seed: raw 32-bit words, which rtd_test_uniform does not give. */
 static uint64_t rng;
@@ -99,6 +99,7 @@ static void same_counts(const char *op, const int32_t *x, const int n, const rtd
         report(op, x, n, want, got);
     }
 }
+#if RTD_Q16_HAVE_MUL32
 static void check_mul(const int32_t a, const int32_t b)
 {
     rtd_q16_diag_t d0, d1, d2;
@@ -132,12 +133,44 @@ static void check_mdiff(const int32_t a, const int32_t b, const int32_t c, const
     const int32_t x[4] = { a, b, c, d };
     same_counts("mdiff", x, 4, &d0, &d1, &d2, want, got);
 }
+#endif
+
+static void check_div(const int32_t a, const int32_t b)
+{
+    rtd_q16_diag_t d0, d1, d2;
+    rtd_q16_diag_get(&d0);
+    const rtd_real_t want = rtd_q16_div64(a, b);
+    rtd_q16_diag_get(&d1);
+    const rtd_real_t got = rtd_q16_div32(a, b);
+    rtd_q16_diag_get(&d2);
+    const int32_t x[2] = { a, b };
+    if (want != got || d1.div - d0.div != d2.div - d1.div || d1.mul + d1.add + d1.sqrt != d0.mul + d0.add + d0.sqrt ||
+        d2.mul + d2.add + d2.sqrt != d1.mul + d1.add + d1.sqrt) {
+        report("div", x, 2, want, got);
+    }
+}
+static void check_sqrt(const int32_t a)
+{
+    rtd_q16_diag_t d0, d1, d2;
+    rtd_q16_diag_get(&d0);
+    const rtd_real_t want = rtd_q16_sqrt64(a);
+    rtd_q16_diag_get(&d1);
+    const rtd_real_t got = rtd_q16_sqrt32(a);
+    rtd_q16_diag_get(&d2);
+    if (want != got || d1.sqrt - d0.sqrt != d2.sqrt - d1.sqrt) {
+        report("sqrt", &a, 1, want, got);
+    }
+}
+
+#if RTD_Q16_HAVE_MUL32
 static void check_all(const int32_t a, const int32_t b, const int32_t c, const int32_t d)
 {
     check_mul(a, b);
     check_madd(a, b, c);
     check_mdiff(a, b, c, d);
 }
+
+#endif
 
 static int setup(void **state)
 {
@@ -148,6 +181,7 @@ static int setup(void **state)
     return 0;
 }
 
+#if RTD_Q16_HAVE_MUL32
 static void test_q16_mul32_known_values(void **state)
 {
     (void)state;
@@ -246,22 +280,78 @@ static void test_q16_mul32_ties(void **state)
     assert_int_equal(failures, 0);
 }
 
+#endif
+
+static void test_q16_div32_same_as_div64(void **state)
+{
+    (void)state;
+    assert_int_equal(rtd_q16_div32(RTD_C(1), RTD_C(3)), 21845);
+    assert_int_equal(rtd_q16_div32(RTD_C(-1), RTD_C(3)), -21845);
+    assert_int_equal(rtd_q16_div32(RTD_C(1), 0), RTD_Q_MAX);
+    assert_int_equal(rtd_q16_div32(0, 0), 0);
+    assert_int_equal(rtd_q16_div32(RTD_C(30000), RTD_C(0.5)), RTD_Q_MAX);
+    for (int i = 0; i < n_edge; i++) {
+        for (int j = 0; j < n_edge; j++) {
+            check_div(edge[i], edge[j]);
+        }
+    }
+    for (long t = 0; t < 2000000; t++) {
+        check_div(any_scale(), any_scale());
+    }
+    for (long t = 0; t < 1000000; t++) {
+        /* ties: a = (2 q + 1) m, b = m 2^(F+1), so a 2^F / b = q + 1/2 */
+        const int64_t m = (int64_t)(next32() % (1u << (30 - RTD_Q_FRAC))) + 1, h = next32() % 65536u;
+        if ((2 * h + 1) * m <= RTD_Q_MAX) {
+            const int32_t a = (int32_t)((2 * h + 1) * m), b = (int32_t)(m << (RTD_Q_FRAC + 1));
+            check_div(a, b);
+            check_div(-a, b);
+            check_div(a, -b);
+        }
+        const int32_t q = (int32_t)(next32() >> (next32() % 32u)), b = any_scale(); /* quotients at the rails */
+        check_div((int32_t)((int64_t)q * b / RTD_Q_ONE), b);
+    }
+    assert_int_equal(failures, 0);
+}
+
+static void test_q16_sqrt32_same_as_sqrt64(void **state)
+{
+    (void)state;
+    assert_int_equal(rtd_q16_sqrt32(RTD_C(4)), RTD_C(2));
+    assert_int_equal(rtd_q16_sqrt32(RTD_C(-1)), 0);
+    for (int i = 0; i < n_edge; i++) {
+        check_sqrt(edge[i]);
+    }
+    for (int32_t a = 0; a < (1 << 20); a++) {
+        check_sqrt(a);
+    }
+    for (long t = 0; t < 2000000; t++) {
+        check_sqrt(any_scale());
+        /* around the rounding points: a 2^F = r^2 + r (+-1) and r^2 (+-1) */
+        const uint32_t r = next32() % 46341u * 256u + next32() % 256u;
+        const int64_t m = (int64_t)r * r + (next32() & 1u ? (int64_t)r : 0);
+        for (int64_t k = -1; k <= 1; k++) {
+            const int64_t a = (m + k * RTD_Q_ONE) / RTD_Q_ONE;
+            if (a >= 0 && a <= RTD_Q_MAX) {
+                check_sqrt((int32_t)a);
+            }
+        }
+    }
+    assert_int_equal(failures, 0);
+}
+
 int main(void)
 {
     rng = rtd_test_seed();
     const struct CMUnitTest tests[] = {
+#if RTD_Q16_HAVE_MUL32 /* the 32-bit products exist for Q16.16 only */
         cmocka_unit_test_setup(test_q16_mul32_known_values, setup),
         cmocka_unit_test_setup(test_q16_mul32_edge_values, setup),
         cmocka_unit_test_setup(test_q16_mul32_random, setup),
         cmocka_unit_test_setup(test_q16_mul32_ties, setup),
+#endif
+        cmocka_unit_test_setup(test_q16_div32_same_as_div64, setup),
+        cmocka_unit_test_setup(test_q16_sqrt32_same_as_sqrt64, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
 
-#else
-int main(void)
-{
-    printf("test_q16_mul32: no 32-bit products for RTD_Q_FRAC %d\n", RTD_Q_FRAC);
-    return 0;
-}
-#endif

@@ -18,8 +18,9 @@
  * 62 bits) and rounds once to the nearest representable value, ties away from zero (symmetric:
  * f(-x) = -f(x)). Rounding is done on magnitudes: no right shift of a negative value (which
  * C leaves implementation-defined) and no left shift of a negative value (undefined). On a
- * target without a 64-bit multiply (Cortex-M0) the products are computed in 32-bit pieces
- * instead (RTD_Q16_MUL32, below), with the same results bit for bit.
+ * target without a 64-bit multiply (Cortex-M0) the products, the division and the square root
+ * are computed in 32-bit pieces instead (RTD_Q16_MUL32, below), with the same results bit for
+ * bit.
  *
  * Scaling and overflow of each operation (a, b, c, d in the format, E the exact result):
  *   rtd_add, rtd_sub   E = a +- b, exact; saturates when |E| > max            (counter: add)
@@ -105,13 +106,32 @@ void rtd_q16_diag_reset(void);
 /* Sum of all counters: 0 when nothing has saturated since the last reset. */
 uint32_t rtd_q16_diag_total(void);
 
-/* The slow paths, out of line (src/core/q16.c). */
+/*
+ * RTD_Q16_MUL32: 1 selects the forms of the operations written in 32-bit arithmetic, for targets
+ * without a 32x32->64 multiply (ARMv6-M: Cortex-M0/M0+/M1, and Thumb-1 code in general, where
+ * gcc makes each 64-bit product a call of __aeabi_lmul and each 64-bit division one of
+ * __aeabi_uldivmod); 0 the 64-bit forms, the reference, which the M4F (SMULL) and a 64-bit host
+ * do in a few instructions. Unset, it is 1 on those targets and 0 elsewhere. Both give the same
+ * results bit for bit; both are compiled everywhere, so the host tests compare them
+ * (tests/test_q16_mul32.c).
+ */
+#if !defined(RTD_Q16_MUL32)
+#if defined(__ARM_ARCH_6M__) || (defined(__thumb__) && !defined(__thumb2__))
+#define RTD_Q16_MUL32 1
+#else
+#define RTD_Q16_MUL32 0
+#endif
+#endif
+
+/* The slow paths, out of line (src/core/q16.c). Division and square root in both forms. */
 #if defined(__GNUC__)
 __attribute__((cold))
 #endif
 void rtd_q16_saturated(int kind);
-rtd_real_t rtd_q16_div(rtd_real_t a, rtd_real_t b);
-rtd_real_t rtd_q16_sqrt(rtd_real_t a);
+rtd_real_t rtd_q16_div64(rtd_real_t a, rtd_real_t b);
+rtd_real_t rtd_q16_div32(rtd_real_t a, rtd_real_t b);
+rtd_real_t rtd_q16_sqrt64(rtd_real_t a);
+rtd_real_t rtd_q16_sqrt32(rtd_real_t a);
 void rtd_q16_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c);
 
 static inline rtd_real_t rtd_q16_sat(const int64_t v, const int kind)
@@ -138,13 +158,18 @@ static inline int64_t rtd_q16_round(const int64_t p)
 static inline rtd_real_t rtd_add(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sat((int64_t)a + b, RTD_Q16_ADD); }
 static inline rtd_real_t rtd_sub(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sat((int64_t)a - b, RTD_Q16_ADD); }
 static inline rtd_real_t rtd_neg(const rtd_real_t a) { return rtd_q16_sat(-(int64_t)a, RTD_Q16_ADD); }
+#if RTD_Q16_MUL32
+static inline rtd_real_t rtd_div(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_div32(a, b); }
+static inline rtd_real_t rtd_sqrt(const rtd_real_t a) { return rtd_q16_sqrt32(a); }
+#else
+static inline rtd_real_t rtd_div(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_div64(a, b); }
+static inline rtd_real_t rtd_sqrt(const rtd_real_t a) { return rtd_q16_sqrt64(a); }
+#endif
 /* -a when neg is 1, a when it is 0. */
 static inline rtd_real_t rtd_neg_if(const rtd_real_t a, const unsigned neg) { return neg & 1u ? rtd_neg(a) : a; }
-static inline rtd_real_t rtd_div(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_div(a, b); }
 static inline int rtd_lt(const rtd_real_t a, const rtd_real_t b) { return a < b; }
 static inline int rtd_le(const rtd_real_t a, const rtd_real_t b) { return a <= b; }
 static inline int rtd_isfinite(const rtd_real_t a) { return a > -RTD_Q_MAX && a < RTD_Q_MAX; }
-static inline rtd_real_t rtd_sqrt(const rtd_real_t a) { return rtd_q16_sqrt(a); }
 static inline void rtd_sincos(const rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { rtd_q16_sincos(a, s, c); }
 
 /*
@@ -171,10 +196,8 @@ static inline rtd_real_t rtd_q16_mdiff64(const rtd_real_t a, const rtd_real_t b,
  * (Cortex-M0/M0+/M1) and in Thumb-1 code generally, MULS keeps only the low 32 bits, so gcc
  * turns each int64 product into a call of __aeabi_lmul (a 64x64 multiply, about 45
  * instructions) and the rounding and saturation into 64-bit shifts and compares; the products
- * were two thirds of the M0's instructions per RNEA. RTD_Q16_MUL32=1 selects these forms, 0 the
- * 64-bit ones; unset, it is 1 on those targets and 0 elsewhere (the M4F's SMULL and a 64-bit
- * host do the 64-bit form in a few instructions). Written for Q16.16 only: other RTD_Q_FRAC
- * keep the 64-bit forms everywhere.
+ * were two thirds of the M0's instructions per RNEA. Used when RTD_Q16_MUL32 (above) is 1.
+ * Written for Q16.16 only: other RTD_Q_FRAC keep the 64-bit forms everywhere.
  *
  * Each returns exactly what its 64-bit form returns, for every input (tests/test_q16_mul32.c
  * compares them): the exact product comes from four 16x16 multiplies, and a fast path handles
@@ -184,13 +207,6 @@ static inline rtd_real_t rtd_q16_mdiff64(const rtd_real_t a, const rtd_real_t b,
  * Rounding on the fast path is that of the 64-bit form: nearest, ties away from zero, taken on
  * the magnitude of the exact result.
  */
-#if !defined(RTD_Q16_MUL32)
-#if defined(__ARM_ARCH_6M__) || (defined(__thumb__) && !defined(__thumb2__))
-#define RTD_Q16_MUL32 1
-#else
-#define RTD_Q16_MUL32 0
-#endif
-#endif
 
 #if RTD_Q_FRAC == 16
 #define RTD_Q16_HAVE_MUL32 1
