@@ -300,15 +300,17 @@ static void test_q16_div32_same_as_div64(void **state)
     }
     for (long t = 0; t < 1000000; t++) {
         /* ties: a = (2 q + 1) m, b = m 2^(F+1), so a 2^F / b = q + 1/2 */
-        const int64_t m = (int64_t)(next32() % (1u << (30 - RTD_Q_FRAC))) + 1, h = next32() % 65536u;
+        const int64_t m = (int64_t)(next32() % ((1u << (30 - RTD_Q_FRAC)) - 1u)) + 1, h = next32() % 65536u;
         if ((2 * h + 1) * m <= RTD_Q_MAX) {
             const int32_t a = (int32_t)((2 * h + 1) * m), b = (int32_t)(m << (RTD_Q_FRAC + 1));
             check_div(a, b);
             check_div(-a, b);
             check_div(a, -b);
         }
-        const int32_t q = (int32_t)(next32() >> (next32() % 32u)), b = any_scale(); /* quotients at the rails */
-        check_div((int32_t)((int64_t)q * b / RTD_Q_ONE), b);
+        const int64_t q = next32() >> (next32() % 32u), b = any_scale(), a = q * b / RTD_Q_ONE; /* quotients at the rails */
+        if (a >= INT32_MIN && a <= INT32_MAX) {
+            check_div((int32_t)a, (int32_t)b);
+        }
     }
     assert_int_equal(failures, 0);
 }

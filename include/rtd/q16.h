@@ -155,9 +155,48 @@ static inline int64_t rtd_q16_round(const int64_t p)
     return p < 0 ? -r : r;
 }
 
-static inline rtd_real_t rtd_add(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sat((int64_t)a + b, RTD_Q16_ADD); }
-static inline rtd_real_t rtd_sub(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sat((int64_t)a - b, RTD_Q16_ADD); }
+static inline rtd_real_t rtd_q16_add64(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sat((int64_t)a + b, RTD_Q16_ADD); }
+static inline rtd_real_t rtd_q16_sub64(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sat((int64_t)a - b, RTD_Q16_ADD); }
+
+/* x as int32 (two's complement), without the implementation-defined conversion of a value
+ * above INT32_MAX; compiles to nothing. */
+static inline int32_t rtd_q16_s32(const uint32_t x) { return x <= (uint32_t)INT32_MAX ? (int32_t)x : -(int32_t)~x - 1; }
+
+/*
+ * The same sums in 32 bits (RTD_Q16_MUL32): on the M0 the 64-bit sum and its two compares with
+ * the rails are twice the instructions of the wrapped 32-bit sum and a test of its sign bits.
+ * The sum is exact unless it overflowed (a and b of one sign, s of the other) or is INT32_MIN,
+ * outside the symmetric range; those go to the 64-bit form (rtd_q16_*_wide in src/core/q16.c),
+ * which saturates and counts.
+ */
+rtd_real_t rtd_q16_add_wide(rtd_real_t a, rtd_real_t b);
+rtd_real_t rtd_q16_sub_wide(rtd_real_t a, rtd_real_t b);
+static inline rtd_real_t rtd_q16_add32(const rtd_real_t a, const rtd_real_t b)
+{
+    const uint32_t s = (uint32_t)a + (uint32_t)b;
+    if (((((uint32_t)a ^ s) & ((uint32_t)b ^ s)) >> 31) != 0 || s == 0x80000000u) {
+        return rtd_q16_add_wide(a, b);
+    }
+    return rtd_q16_s32(s);
+}
+static inline rtd_real_t rtd_q16_sub32(const rtd_real_t a, const rtd_real_t b)
+{
+    const uint32_t s = (uint32_t)a - (uint32_t)b;
+    if (((((uint32_t)a ^ (uint32_t)b) & ((uint32_t)a ^ s)) >> 31) != 0 || s == 0x80000000u) {
+        return rtd_q16_sub_wide(a, b);
+    }
+    return rtd_q16_s32(s);
+}
+
+#if RTD_Q16_MUL32
+static inline rtd_real_t rtd_add(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_add32(a, b); }
+static inline rtd_real_t rtd_sub(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sub32(a, b); }
+static inline rtd_real_t rtd_neg(const rtd_real_t a) { return a == INT32_MIN ? rtd_q16_sub_wide(0, a) : -a; }
+#else
+static inline rtd_real_t rtd_add(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_add64(a, b); }
+static inline rtd_real_t rtd_sub(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sub64(a, b); }
 static inline rtd_real_t rtd_neg(const rtd_real_t a) { return rtd_q16_sat(-(int64_t)a, RTD_Q16_ADD); }
+#endif
 #if RTD_Q16_MUL32
 static inline rtd_real_t rtd_div(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_div32(a, b); }
 static inline rtd_real_t rtd_sqrt(const rtd_real_t a) { return rtd_q16_sqrt32(a); }
@@ -224,90 +263,93 @@ RTD_Q16_COLD_ rtd_real_t rtd_q16_mul_wide(rtd_real_t a, rtd_real_t b);
 RTD_Q16_COLD_ rtd_real_t rtd_q16_madd_wide(rtd_real_t a, rtd_real_t b, rtd_real_t c);
 RTD_Q16_COLD_ rtd_real_t rtd_q16_mdiff_wide(rtd_real_t a, rtd_real_t b, rtd_real_t c, rtd_real_t d);
 
-/* |a| as an unsigned number (2^31 for INT32_MIN). */
-RTD_Q16_INLINE_ uint32_t rtd_q16_mag(const rtd_real_t a) { return a < 0 ? 0u - (uint32_t)a : (uint32_t)a; }
+/* floor(a 2^-16), without shifting a negative value (gcc makes it one arithmetic shift). */
+RTD_Q16_INLINE_ int32_t rtd_q16_hi16(const int32_t a) { return (a - (int32_t)((uint32_t)a & 0xFFFFu)) / 65536; }
 
 /*
- * x y for x, y <= 2^31 from 16-bit halves: x y = hh 2^32 + (xh yl + xl yh) 2^16 + ll. Returns
- * floor(x y 2^-16 + bias 2^-16) (bias 2^15 rounds to nearest, 0 truncates) as hh 2^16 + m with
- * m = xh yl + xl yh + floor((ll + bias) 2^-16), which cannot wrap: as xh, yh <= 2^15 and
- * xh = 2^15 only with xl = 0, the cross terms sum to at most 2^16 (2^16 - 1), and the last term
- * is below 2^16. The returned value is the true one when hh and m >> 16 are small; *big is
- * or-ed with both for the caller's range test. *low = (ll + bias) mod 2^16.
+ * a b + bias from 16-bit halves, a = ah 2^16 + al with ah = floor(a 2^-16) signed and
+ * 0 <= al < 2^16 (the same for b): a b = hh 2^32 + (x + y) 2^16 + ll with hh = ah bh,
+ * x = ah bl, y = al bh (each of magnitude below 2^31, so no product overflows) and
+ * ll = al bl (unsigned, below 2^32 even with a bias up to 2^17 added). Returns
+ * V = floor((a b + bias) 2^-16) modulo 2^32, which is V itself when V is small, and
+ * *low = (ll + bias) mod 2^16, the bits below. Adds hh + floor(x 2^-16) + floor(y 2^-16) to
+ * *est (modulo 2^32): that is V 2^-16 less a part in [0, 3), so a small estimate proves a
+ * small V, whatever the sizes of a and b.
  */
-RTD_Q16_INLINE_ uint32_t rtd_q16_umul(const uint32_t x, const uint32_t y, const uint32_t bias, uint32_t *big, uint32_t *low)
+RTD_Q16_INLINE_ uint32_t rtd_q16_prod(const int32_t a, const int32_t b, const uint32_t bias, uint32_t *est, uint32_t *low)
 {
-    const uint32_t xl = x & 0xFFFFu, xh = x >> 16, yl = y & 0xFFFFu, yh = y >> 16;
-    const uint32_t ll = xl * yl + bias; /* <= (2^16 - 1)^2 + 2^15: no wrap */
-    const uint32_t hh = xh * yh;
-    const uint32_t m = xh * yl + xl * yh + (ll >> 16);
-    *big |= hh | (m >> 16);
+    const int32_t ah = rtd_q16_hi16(a), bh = rtd_q16_hi16(b);
+    const uint32_t al = (uint32_t)a & 0xFFFFu, bl = (uint32_t)b & 0xFFFFu;
+    const int32_t hh = ah * bh, x = ah * (int32_t)bl, y = (int32_t)al * bh;
+    const uint32_t ll = al * bl + bias;
+    *est += (uint32_t)hh + (uint32_t)rtd_q16_hi16(x) + (uint32_t)rtd_q16_hi16(y);
     *low = ll & 0xFFFFu;
-    return (hh << 16) + m;
+    return ((uint32_t)hh << 16) + (uint32_t)x + (uint32_t)y + (ll >> 16);
 }
 
-/* round(a b 2^-16): the fast path takes |a b| 2^-16 < 2^31 (hh < 2^14, m < 2^30), never a
- * saturation. The magnitude is rounded, so ties go away from zero by themselves. */
+/*
+ * The fast paths take a V whose estimate lies in [-2^13, 2^13) (2^16 units), so |V| < 2^29 +
+ * 2^18; the result is one such V or, for mdiff, the difference of two: below 2^31 - 1 in
+ * magnitude, so nothing saturates and V modulo 2^32 is V. V = floor(E + 1/2) for the exact
+ * result E is the rounding, ties away from zero, except at a tie (fraction of E exactly 1/2,
+ * the bits below V zero) with E < 0, i.e. V <= 0: there it is V - 1.
+ */
+RTD_Q16_INLINE_ int rtd_q16_small(const uint32_t est)
+{
+    const int32_t e = rtd_q16_s32(est);
+    return ((uint32_t)(e < 0 ? ~e : e) >> 13) == 0;
+}
+RTD_Q16_INLINE_ rtd_real_t rtd_q16_tie(const uint32_t v, const uint32_t low)
+{
+    const int32_t s = rtd_q16_s32(v);
+    return low == 0 && s <= 0 ? s - 1 : s;
+}
+
+/* round(a b 2^-16) */
 static inline rtd_real_t rtd_q16_mul32(const rtd_real_t a, const rtd_real_t b)
 {
-    uint32_t big = 0, low;
-    const uint32_t r = rtd_q16_umul(rtd_q16_mag(a), rtd_q16_mag(b), 0x8000u, &big, &low);
-    (void)low;
-    if ((big >> 14) != 0) {
+    uint32_t est = 0, low;
+    const uint32_t v = rtd_q16_prod(a, b, 0x8000u, &est, &low);
+    if (!rtd_q16_small(est)) {
         return rtd_q16_mul_wide(a, b);
     }
-    return (a ^ b) < 0 ? -(int32_t)r : (int32_t)r;
+    return rtd_q16_tie(v, low);
 }
 
-/*
- * round(a b 2^-16 + c): with p = round(a b 2^-16) (magnitude rounded, sign applied), the sum
- * p + c is the result except at a tie of a b 2^-16 (fraction exactly 1/2) when a b and the sum
- * have opposite signs: p was rounded away from zero in the direction of a b, the sum must go
- * away from zero the other way, one LSB less. The fast path takes |p| < 2^30 and
- * -2^30 <= c < 2^30, so the sum is inside the range.
- */
+/* round(a b 2^-16 + c): c is a whole number of units, so it adds to V and to the estimate. */
 static inline rtd_real_t rtd_q16_madd32(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c)
 {
-    uint32_t big = ((uint32_t)c + 0x40000000u) >> 18, low;
-    const uint32_t r = rtd_q16_umul(rtd_q16_mag(a), rtd_q16_mag(b), 0x8000u, &big, &low);
-    if ((big >> 13) != 0) {
+    uint32_t est = (uint32_t)rtd_q16_hi16(c), low;
+    const uint32_t v = rtd_q16_prod(a, b, 0x8000u, &est, &low) + (uint32_t)c;
+    if (!rtd_q16_small(est)) {
         return rtd_q16_madd_wide(a, b, c);
     }
-    if ((a ^ b) < 0) {
-        const int32_t s = c - (int32_t)r;
-        return low == 0 && s >= 0 ? s + 1 : s; /* a tie: a b < 0 but the sum is positive */
-    }
-    const int32_t s = c + (int32_t)r;
-    return low == 0 && s <= 0 ? s - 1 : s; /* a tie: a b > 0 but the sum is negative */
+    return rtd_q16_tie(v, low);
 }
 
+/* The slow path of rtd_q16_mdiff32 once c d is known exactly: round((a b - (v 2^16 + f)) 2^-16). */
+RTD_Q16_COLD_ rtd_real_t rtd_q16_mdiff_wide2(rtd_real_t a, rtd_real_t b, uint32_t v, uint32_t f);
+
 /*
- * round((a b - c d) 2^-16): each product as v 2^16 + f (v = floor(|.| 2^-16), f = |.| mod 2^16)
- * with its sign applied to both parts, so a b - c d = (v1 - v2) 2^16 + (f1 - f2) exactly; then
- * floor(. 2^-16 + 1/2) is the rounding except at a tie of a negative result, one LSB less. The
- * fast path takes both |products| 2^-16 < 2^29.
+ * round((a b - c d) 2^-16): c d first, truncated, as V2 2^16 + f2 (checked small, so exact:
+ * then c and d are no longer needed, which spares the M0's eight registers); then a b with the
+ * bias 2^15 + 2^16 - f2, so that V = floor((a b + bias) 2^-16) - V2 - 1 and the bits below are
+ * those of a b - c d + 2^15. Each product is checked on its own, so a difference of two large
+ * products that cancel takes the slow path.
  */
 static inline rtd_real_t rtd_q16_mdiff32(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, const rtd_real_t d)
 {
-    uint32_t big = 0, f1, f2;
-    uint32_t v1 = rtd_q16_umul(rtd_q16_mag(a), rtd_q16_mag(b), 0u, &big, &f1);
-    if ((a ^ b) < 0) {
-        v1 = 0u - v1;
-        f1 = 0u - f1;
-    }
-    uint32_t v2 = rtd_q16_umul(rtd_q16_mag(c), rtd_q16_mag(d), 0u, &big, &f2);
-    if ((c ^ d) < 0) {
-        v2 = 0u - v2;
-        f2 = 0u - f2;
-    }
-    if ((big >> 12) != 0) {
+    uint32_t e2 = 0, f2, low;
+    const uint32_t v2 = rtd_q16_prod(c, d, 0, &e2, &f2);
+    if (!rtd_q16_small(e2)) {
         return rtd_q16_mdiff_wide(a, b, c, d);
     }
-    /* f1 - f2 + 2^15 lies in (-2^17 + 2^15, 2^17 + 2^15); g adds 2^17 to keep it positive */
-    const uint32_t g = f1 - f2 + 0x28000u;
-    const uint32_t u = v1 - v2 + (g >> 16) - 2u; /* the result mod 2^32; |result| < 2^30 + 3 */
-    const int32_t s = u <= INT32_MAX ? (int32_t)u : -(int32_t)~u - 1;
-    return (g & 0xFFFFu) == 0 && s <= 0 ? s - 1 : s;
+    uint32_t est = 0;
+    const uint32_t v = rtd_q16_prod(a, b, 0x18000u - f2, &est, &low) - v2 - 1u;
+    if (!rtd_q16_small(est)) {
+        return rtd_q16_mdiff_wide2(a, b, v2, f2);
+    }
+    return rtd_q16_tie(v, low);
 }
 #else
 #define RTD_Q16_HAVE_MUL32 0

@@ -44,6 +44,10 @@ uint32_t rtd_q16_diag_total(void)
     return t > UINT32_MAX ? UINT32_MAX : (uint32_t)t;
 }
 
+/* The slow paths of the 32-bit sums (rtd/q16.h): the 64-bit forms themselves. */
+rtd_real_t rtd_q16_add_wide(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_add64(a, b); }
+rtd_real_t rtd_q16_sub_wide(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sub64(a, b); }
+
 #if RTD_Q16_HAVE_MUL32
 /* The slow paths of the 32-bit products (rtd/q16.h): the 64-bit forms themselves. */
 rtd_real_t rtd_q16_mul_wide(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_mul64(a, b); }
@@ -51,6 +55,11 @@ rtd_real_t rtd_q16_madd_wide(const rtd_real_t a, const rtd_real_t b, const rtd_r
 rtd_real_t rtd_q16_mdiff_wide(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, const rtd_real_t d)
 {
     return rtd_q16_mdiff64(a, b, c, d);
+}
+rtd_real_t rtd_q16_mdiff_wide2(const rtd_real_t a, const rtd_real_t b, const uint32_t v, const uint32_t f)
+{
+    const int64_t cd = (int64_t)rtd_q16_s32(v) * 65536 + (int64_t)f; /* exact: |v| < 2^30 */
+    return rtd_q16_sat(rtd_q16_round((int64_t)a * b - cd), RTD_Q16_MUL);
 }
 #endif
 
