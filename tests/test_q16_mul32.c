@@ -1,14 +1,15 @@
 /*
  * The 32-bit forms of rtd/q16.h (RTD_Q16_MUL32, the forms of targets without a 64-bit multiply:
- * rtd_q16_mul32, _madd32, _mdiff32, and rtd_q16_div32, _sqrt32 in src/core/q16.c) against the
- * 64-bit forms they replace: the same result and the same saturation counts for every input.
- * Both forms are compiled on every target, so the host compares them here whichever its
- * rtd_mul uses. Inputs: every pair (mul, div) and a quarter of the triples (madd) of a set of
- * edge values (0, +-1, powers of two and their neighbours, square roots of powers of two, the
- * rails, INT32_MIN), then millions of random ones at every scale, ties (a product, sum or
- * quotient with fraction exactly 1/2) near a change of sign, the magnitudes the dynamics use,
- * every square root argument below 2^20 and arguments at its rounding points. Built only for
- * SCALAR=q16 (mk/unit.mk); the products only for Q16.16, the only format they are written for.
+ * rtd_q16_mul32, _madd32, _mdiff32, _add32, _sub32, _neg32, and rtd_q16_div32, _sqrt32 in
+ * src/core/q16.c) against the 64-bit forms they replace: the same result and the same
+ * saturation counts for every input. Both forms are compiled on every target, so the host
+ * compares them here whichever its rtd_mul uses. Inputs: every pair (mul, add, sub, div) and a
+ * quarter of the triples (madd) of a set of edge values (0, +-1, powers of two and their
+ * neighbours, square roots of powers of two, the rails, INT32_MIN), then millions of random ones
+ * at every scale, ties (a product, sum or quotient with fraction exactly 1/2) near a change of
+ * sign, sums at the rails, the magnitudes the dynamics use, every square root argument below
+ * 2^20 and arguments at its rounding points. Built only for SCALAR=q16 (mk/unit.mk); the
+ * products only for Q16.16, the only format they are written for.
  */
 #include <math.h>
 #include <stdio.h>
@@ -134,6 +135,37 @@ static void check_mdiff(const int32_t a, const int32_t b, const int32_t c, const
     same_counts("mdiff", x, 4, &d0, &d1, &d2, want, got);
 }
 #endif
+
+/* add, sub and neg: the 32-bit forms (those of the M0) against the 64-bit ones. */
+static void check_add_sub(const int32_t a, const int32_t b)
+{
+    rtd_q16_diag_t d0, d1, d2;
+    const int32_t x[2] = { a, b };
+    rtd_q16_diag_get(&d0);
+    rtd_real_t want = rtd_q16_add64(a, b);
+    rtd_q16_diag_get(&d1);
+    rtd_real_t got = rtd_q16_add32(a, b);
+    rtd_q16_diag_get(&d2);
+    if (want != got || d1.add - d0.add != d2.add - d1.add || d1.mul != d0.mul || d2.mul != d1.mul) {
+        report("add", x, 2, want, got);
+    }
+    rtd_q16_diag_get(&d0);
+    want = rtd_q16_sub64(a, b);
+    rtd_q16_diag_get(&d1);
+    got = rtd_q16_sub32(a, b);
+    rtd_q16_diag_get(&d2);
+    if (want != got || d1.add - d0.add != d2.add - d1.add || d1.mul != d0.mul || d2.mul != d1.mul) {
+        report("sub", x, 2, want, got);
+    }
+    rtd_q16_diag_get(&d0);
+    want = rtd_q16_sat(-(int64_t)a, RTD_Q16_ADD);
+    rtd_q16_diag_get(&d1);
+    got = rtd_q16_neg32(a);
+    rtd_q16_diag_get(&d2);
+    if (want != got || d1.add - d0.add != d2.add - d1.add) {
+        report("neg", x, 1, want, got);
+    }
+}
 
 static void check_div(const int32_t a, const int32_t b)
 {
@@ -282,6 +314,31 @@ static void test_q16_mul32_ties(void **state)
 
 #endif
 
+static void test_q16_add32_same_as_add64(void **state)
+{
+    (void)state;
+    assert_int_equal(rtd_q16_add32(RTD_Q_MAX, 1), RTD_Q_MAX);
+    assert_int_equal(rtd_q16_add32(-RTD_Q_MAX, -1), -RTD_Q_MAX); /* INT32_MIN is never produced */
+    assert_int_equal(rtd_q16_sub32(0, INT32_MIN), RTD_Q_MAX);
+    assert_int_equal(rtd_q16_neg32(INT32_MIN), RTD_Q_MAX);
+    rtd_q16_diag_t d;
+    rtd_q16_diag_get(&d);
+    assert_int_equal(d.add, 4);
+    for (int i = 0; i < n_edge; i++) {
+        for (int j = 0; j < n_edge; j++) {
+            check_add_sub(edge[i], edge[j]);
+            check_add_sub(as_s32((uint32_t)edge[i] + ((uint32_t)edge[j] & 3u) - 1u), edge[j]); /* and neighbours */
+        }
+    }
+    for (long t = 0; t < 2000000; t++) {
+        check_add_sub(as_s32(next32()), as_s32(next32()));
+        check_add_sub(any_scale(), any_scale());
+        const int32_t a = as_s32(next32()); /* sums at the rails */
+        check_add_sub(a, as_s32((uint32_t)(a < 0 ? INT32_MIN - a : RTD_Q_MAX - a) + (uint32_t)small(3)));
+    }
+    assert_int_equal(failures, 0);
+}
+
 static void test_q16_div32_same_as_div64(void **state)
 {
     (void)state;
@@ -351,6 +408,7 @@ int main(void)
         cmocka_unit_test_setup(test_q16_mul32_random, setup),
         cmocka_unit_test_setup(test_q16_mul32_ties, setup),
 #endif
+        cmocka_unit_test_setup(test_q16_add32_same_as_add64, setup),
         cmocka_unit_test_setup(test_q16_div32_same_as_div64, setup),
         cmocka_unit_test_setup(test_q16_sqrt32_same_as_sqrt64, setup),
     };

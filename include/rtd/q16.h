@@ -188,10 +188,12 @@ static inline rtd_real_t rtd_q16_sub32(const rtd_real_t a, const rtd_real_t b)
     return rtd_q16_s32(s);
 }
 
+static inline rtd_real_t rtd_q16_neg32(const rtd_real_t a) { return a == INT32_MIN ? rtd_q16_sub_wide(0, a) : -a; }
+
 #if RTD_Q16_MUL32
 static inline rtd_real_t rtd_add(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_add32(a, b); }
 static inline rtd_real_t rtd_sub(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sub32(a, b); }
-static inline rtd_real_t rtd_neg(const rtd_real_t a) { return a == INT32_MIN ? rtd_q16_sub_wide(0, a) : -a; }
+static inline rtd_real_t rtd_neg(const rtd_real_t a) { return rtd_q16_neg32(a); }
 #else
 static inline rtd_real_t rtd_add(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_add64(a, b); }
 static inline rtd_real_t rtd_sub(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sub64(a, b); }
