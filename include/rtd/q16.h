@@ -123,6 +123,15 @@ uint32_t rtd_q16_diag_total(void);
 #endif
 #endif
 
+#if defined(__GNUC__)
+/* Helpers that are a part of one operation, which gcc -Os would otherwise call. */
+#define RTD_Q16_INLINE_ static inline __attribute__((always_inline))
+#define RTD_Q16_COLD_ __attribute__((cold))
+#else
+#define RTD_Q16_INLINE_ static inline
+#define RTD_Q16_COLD_
+#endif
+
 /* The slow paths, out of line (src/core/q16.c). Division and square root in both forms. */
 #if defined(__GNUC__)
 __attribute__((cold))
@@ -164,30 +173,27 @@ static inline int32_t rtd_q16_s32(const uint32_t x) { return x <= (uint32_t)INT3
 
 /*
  * The same sums in 32 bits (RTD_Q16_MUL32): on the M0 the 64-bit sum and its two compares with
- * the rails are twice the instructions of the wrapped 32-bit sum and a test of its sign bits.
- * The sum is exact unless it overflowed (a and b of one sign, s of the other) or is INT32_MIN,
- * outside the symmetric range; those go to the 64-bit form (rtd_q16_*_wide in src/core/q16.c),
- * which saturates and counts.
+ * the rails cost twice the instructions of a 32-bit range test. a + b is inside the range, and
+ * so exact, when a lies in [-2^30 + 1, 2^30] and b in [-2^30, 2^30 - 1] (a - b: both in the
+ * first); anything else goes to the 64-bit form (rtd_q16_*_wide in src/core/q16.c), which
+ * saturates and counts.
  */
 rtd_real_t rtd_q16_add_wide(rtd_real_t a, rtd_real_t b);
 rtd_real_t rtd_q16_sub_wide(rtd_real_t a, rtd_real_t b);
 static inline rtd_real_t rtd_q16_add32(const rtd_real_t a, const rtd_real_t b)
 {
-    const uint32_t s = (uint32_t)a + (uint32_t)b;
-    if (((((uint32_t)a ^ s) & ((uint32_t)b ^ s)) >> 31) != 0 || s == 0x80000000u) {
+    if (((((uint32_t)a + 0x3FFFFFFFu) | ((uint32_t)b + 0x40000000u)) >> 31) != 0) {
         return rtd_q16_add_wide(a, b);
     }
-    return rtd_q16_s32(s);
+    return rtd_q16_s32((uint32_t)a + (uint32_t)b);
 }
 static inline rtd_real_t rtd_q16_sub32(const rtd_real_t a, const rtd_real_t b)
 {
-    const uint32_t s = (uint32_t)a - (uint32_t)b;
-    if (((((uint32_t)a ^ (uint32_t)b) & ((uint32_t)a ^ s)) >> 31) != 0 || s == 0x80000000u) {
+    if (((((uint32_t)a + 0x3FFFFFFFu) | ((uint32_t)b + 0x3FFFFFFFu)) >> 31) != 0) {
         return rtd_q16_sub_wide(a, b);
     }
-    return rtd_q16_s32(s);
+    return rtd_q16_s32((uint32_t)a - (uint32_t)b);
 }
-
 static inline rtd_real_t rtd_q16_neg32(const rtd_real_t a) { return a == INT32_MIN ? rtd_q16_sub_wide(0, a) : -a; }
 
 #if RTD_Q16_MUL32
@@ -251,14 +257,6 @@ static inline rtd_real_t rtd_q16_mdiff64(const rtd_real_t a, const rtd_real_t b,
 
 #if RTD_Q_FRAC == 16
 #define RTD_Q16_HAVE_MUL32 1
-#if defined(__GNUC__)
-/* The helpers below are the body of one operation: gcc -Os would otherwise call them. */
-#define RTD_Q16_INLINE_ static inline __attribute__((always_inline))
-#define RTD_Q16_COLD_ __attribute__((cold))
-#else
-#define RTD_Q16_INLINE_ static inline
-#define RTD_Q16_COLD_
-#endif
 
 /* The 64-bit forms, out of line: the slow paths of the 32-bit ones. */
 RTD_Q16_COLD_ rtd_real_t rtd_q16_mul_wide(rtd_real_t a, rtd_real_t b);
