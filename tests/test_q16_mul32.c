@@ -1,15 +1,15 @@
 /*
  * The 32-bit forms of rtd/q16.h (RTD_Q16_MUL32, the forms of targets without a 64-bit multiply:
- * rtd_q16_mul32, _madd32, _mdiff32, _add32, _sub32, _neg32, and rtd_q16_div32, _sqrt32 in
- * src/core/q16.c) against the 64-bit forms they replace: the same result and the same
- * saturation counts for every input. Both forms are compiled on every target, so the host
+ * rtd_q16_mul32, _madd32, _mdiff32, _add32, _sub32, _neg32, and rtd_q16_div32, _sqrt32,
+ * _sincos32 in src/core/q16.c) against the 64-bit forms they replace: the same result and the
+ * same saturation counts for every input. Both forms are compiled on every target, so the host
  * compares them here whichever its rtd_mul uses. Inputs: every pair (mul, add, sub, div) and a
  * quarter of the triples (madd) of a set of edge values (0, +-1, powers of two and their
  * neighbours, square roots of powers of two, the rails, INT32_MIN), then millions of random ones
  * at every scale, ties (a product, sum or quotient with fraction exactly 1/2) near a change of
  * sign, sums at the rails, the magnitudes the dynamics use, every square root argument below
- * 2^20 and arguments at its rounding points. Built only for SCALAR=q16 (mk/unit.mk); the
- * products only for Q16.16, the only format they are written for.
+ * 2^20 and arguments at its rounding points, every angle within +-8 rad. Built only for
+ * SCALAR=q16 (mk/unit.mk); the products only for Q16.16, the only format they are written for.
  */
 #include <math.h>
 #include <stdio.h>
@@ -372,6 +372,35 @@ static void test_q16_div32_same_as_div64(void **state)
     assert_int_equal(failures, 0);
 }
 
+static void check_sincos(const int32_t a)
+{
+    rtd_real_t s1, c1, s2, c2;
+    rtd_q16_sincos64(a, &s1, &c1);
+    rtd_q16_sincos32(a, &s2, &c2);
+    if (s1 != s2) {
+        report("sin", &a, 1, s1, s2);
+    }
+    if (c1 != c2) {
+        report("cos", &a, 1, c1, c2);
+    }
+}
+
+static void test_q16_sincos32_same_as_sincos64(void **state)
+{
+    (void)state;
+    for (int i = 0; i < n_edge; i++) {
+        check_sincos(edge[i]);
+    }
+    for (int32_t a = -(1 << 19); a < (1 << 19); a++) { /* every angle within +-8 rad */
+        check_sincos(a);
+    }
+    for (long t = 0; t < 2000000; t++) {
+        check_sincos(as_s32(next32()));
+        check_sincos(any_scale());
+    }
+    assert_int_equal(failures, 0);
+}
+
 static void test_q16_sqrt32_same_as_sqrt64(void **state)
 {
     (void)state;
@@ -411,6 +440,7 @@ int main(void)
         cmocka_unit_test_setup(test_q16_add32_same_as_add64, setup),
         cmocka_unit_test_setup(test_q16_div32_same_as_div64, setup),
         cmocka_unit_test_setup(test_q16_sqrt32_same_as_sqrt64, setup),
+        cmocka_unit_test_setup(test_q16_sincos32_same_as_sincos64, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

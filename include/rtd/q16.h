@@ -132,7 +132,8 @@ uint32_t rtd_q16_diag_total(void);
 #define RTD_Q16_COLD_
 #endif
 
-/* The slow paths, out of line (src/core/q16.c). Division and square root in both forms. */
+/* The slow paths, out of line (src/core/q16.c). Division, square root, sine and cosine in both
+ * forms. */
 #if defined(__GNUC__)
 __attribute__((cold))
 #endif
@@ -141,7 +142,8 @@ rtd_real_t rtd_q16_div64(rtd_real_t a, rtd_real_t b);
 rtd_real_t rtd_q16_div32(rtd_real_t a, rtd_real_t b);
 rtd_real_t rtd_q16_sqrt64(rtd_real_t a);
 rtd_real_t rtd_q16_sqrt32(rtd_real_t a);
-void rtd_q16_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c);
+void rtd_q16_sincos64(rtd_real_t a, rtd_real_t *s, rtd_real_t *c);
+void rtd_q16_sincos32(rtd_real_t a, rtd_real_t *s, rtd_real_t *c);
 
 static inline rtd_real_t rtd_q16_sat(const int64_t v, const int kind)
 {
@@ -208,16 +210,17 @@ static inline rtd_real_t rtd_neg(const rtd_real_t a) { return rtd_q16_sat(-(int6
 #if RTD_Q16_MUL32
 static inline rtd_real_t rtd_div(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_div32(a, b); }
 static inline rtd_real_t rtd_sqrt(const rtd_real_t a) { return rtd_q16_sqrt32(a); }
+static inline void rtd_sincos(const rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { rtd_q16_sincos32(a, s, c); }
 #else
 static inline rtd_real_t rtd_div(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_div64(a, b); }
 static inline rtd_real_t rtd_sqrt(const rtd_real_t a) { return rtd_q16_sqrt64(a); }
+static inline void rtd_sincos(const rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { rtd_q16_sincos64(a, s, c); }
 #endif
 /* -a when neg is 1, a when it is 0. */
 static inline rtd_real_t rtd_neg_if(const rtd_real_t a, const unsigned neg) { return neg & 1u ? rtd_neg(a) : a; }
 static inline int rtd_lt(const rtd_real_t a, const rtd_real_t b) { return a < b; }
 static inline int rtd_le(const rtd_real_t a, const rtd_real_t b) { return a <= b; }
 static inline int rtd_isfinite(const rtd_real_t a) { return a > -RTD_Q_MAX && a < RTD_Q_MAX; }
-static inline void rtd_sincos(const rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { rtd_q16_sincos(a, s, c); }
 
 /*
  * The products: rtd_mul, and the fused forms used by rtd/real.h in place of its generic madd /

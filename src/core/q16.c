@@ -8,7 +8,7 @@
 #if defined(RTD_SCALAR_Q16)
 
 #if RTD_Q_FRAC < 14
-#error "rtd_q16_sincos needs RTD_Q_FRAC >= 14 (its 64-bit phase product)"
+#error "rtd_q16_sincos needs RTD_Q_FRAC >= 14 (its 64-bit phase product; its K below 2^32)"
 #endif
 
 static rtd_q16_diag_t counts;
@@ -281,9 +281,23 @@ static const int32_t quarter[513] = {
     1073721611, 1073736771, 1073741824,
 };
 
+/*
+ * dy frac 2^-21 rounded, dy < 2^22 (the largest step of the table is 3294193), frac < 2^21: in
+ * 64 bits, or (narrow, RTD_Q16_MUL32) in 32 with dy = dh 2^11 + dl, both parts below 2^11, so
+ * that each partial product and their sum stay below 2^32.
+ */
+RTD_Q16_INLINE_ uint32_t lerp(const uint32_t dy, const uint32_t frac, const int narrow)
+{
+    if (!narrow) {
+        return (uint32_t)(((uint64_t)dy * frac + ((uint64_t)1 << 20)) >> 21);
+    }
+    const uint32_t low = (dy & 0x7FFu) * frac + ((uint32_t)1 << 20);
+    return ((dy >> 11) * frac + (low >> 11)) >> 10;
+}
+
 /* sin of r 2^-32 turns, 0 <= r <= 2^30 (a quarter turn), in Q1.30: 512 intervals of 2^21,
  * linear interpolation. Interpolation error <= h^2/8 = (pi/1024)^2/8 = 1.2e-6. */
-static uint32_t quarter_sin(const uint32_t r)
+RTD_Q16_INLINE_ uint32_t quarter_sin(const uint32_t r, const int narrow)
 {
     const uint32_t i = r >> 21;
     const uint32_t frac = r & 0x1FFFFFu;
@@ -292,7 +306,7 @@ static uint32_t quarter_sin(const uint32_t r)
         return y0; /* also the end point i = 512 */
     }
     const uint32_t dy = (uint32_t)quarter[i + 1] - y0; /* the sine rises on a quarter wave */
-    return y0 + (uint32_t)(((uint64_t)dy * frac + ((uint64_t)1 << 20)) >> 21);
+    return y0 + lerp(dy, frac, narrow);
 }
 
 /* Q1.30 magnitude to the format, rounded, with its sign. */
@@ -307,16 +321,33 @@ static rtd_real_t from_q30(const uint32_t v, const int negative)
  * its error, |a| 0.5 2^-48 turns, stays below 8e-7 rad for |angle| <= 1000 rad. */
 #define TURNS_K ((int64_t)(281474976710656.0 / (double)(1L << RTD_Q_FRAC) / 6.283185307179586 + 0.5))
 
-void rtd_q16_sincos(const rtd_real_t a, rtd_real_t *s, rtd_real_t *c)
+/*
+ * The phase of a: bits 16..47 of a K + 2^15, modulo 2^32, in 2^-32 turns. The conversion to
+ * unsigned is modular, so it is right for negative angles too. Narrow (RTD_Q16_MUL32): the same
+ * bits from 16-bit halves, x = xh 2^16 + xl the bits of a and K = kh 2^16 + kl (K < 2^32 for
+ * F >= 14): a K = x K - 2^32 K for a < 0, and only bits 16..47 are wanted, so every partial
+ * product and sum may wrap modulo 2^32.
+ */
+RTD_Q16_INLINE_ uint32_t phase_of(const rtd_real_t a, const int narrow)
 {
-    static const int64_t K = TURNS_K;
-    /* The conversion to unsigned is modular, so the phase is right for negative angles too. */
-    const uint64_t t = (uint64_t)((int64_t)a * K) + 0x8000u;
-    const uint32_t phase = (uint32_t)(t >> 16);
+    static const int64_t K = TURNS_K; /* static: folded at compile time, no floating point */
+    static const uint32_t kh = (uint32_t)(TURNS_K >> 16), kl = (uint32_t)(TURNS_K & 0xFFFF);
+    if (!narrow) {
+        const uint64_t t = (uint64_t)((int64_t)a * K) + 0x8000u;
+        return (uint32_t)(t >> 16);
+    }
+    const uint32_t x = (uint32_t)a, xh = x >> 16, xl = x & 0xFFFFu;
+    const uint32_t p = ((xh * kh) << 16) + xh * kl + xl * kh + ((xl * kl + 0x8000u) >> 16);
+    return a < 0 ? p - (kl << 16) : p;
+}
+
+RTD_Q16_INLINE_ void sincos_of(const rtd_real_t a, rtd_real_t *s, rtd_real_t *c, const int narrow)
+{
+    const uint32_t phase = phase_of(a, narrow);
     const uint32_t quadrant = phase >> 30;
     const uint32_t r = phase & 0x3FFFFFFFu;
-    const uint32_t sr = quarter_sin(r);                         /* sin r */
-    const uint32_t cr = quarter_sin((uint32_t)0x40000000u - r); /* cos r = sin(pi/2 - r) */
+    const uint32_t sr = quarter_sin(r, narrow);                         /* sin r */
+    const uint32_t cr = quarter_sin((uint32_t)0x40000000u - r, narrow); /* cos r = sin(pi/2 - r) */
     switch (quadrant) {
     case 0: *s = from_q30(sr, 0); *c = from_q30(cr, 0); break;
     case 1: *s = from_q30(cr, 0); *c = from_q30(sr, 1); break;
@@ -324,6 +355,9 @@ void rtd_q16_sincos(const rtd_real_t a, rtd_real_t *s, rtd_real_t *c)
     default: *s = from_q30(cr, 1); *c = from_q30(sr, 0); break;
     }
 }
+
+void rtd_q16_sincos64(const rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { sincos_of(a, s, c, 0); }
+void rtd_q16_sincos32(const rtd_real_t a, rtd_real_t *s, rtd_real_t *c) { sincos_of(a, s, c, 1); }
 
 #else
 typedef int rtd_q16_not_built_t; /* ISO C wants a non-empty translation unit */
