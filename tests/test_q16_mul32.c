@@ -90,6 +90,7 @@ static void report(const char *op, const int32_t *x, const int n, const rtd_real
     }
 }
 
+#if RTD_Q16_HAVE_MUL32
 /* Run the 64-bit form, then the 32-bit one; the results and the counters' increments must agree. */
 static void same_counts(const char *op, const int32_t *x, const int n, const rtd_q16_diag_t *d0,
                         const rtd_q16_diag_t *d1, const rtd_q16_diag_t *d2, const rtd_real_t want, const rtd_real_t got)
@@ -100,7 +101,6 @@ static void same_counts(const char *op, const int32_t *x, const int n, const rtd
         report(op, x, n, want, got);
     }
 }
-#if RTD_Q16_HAVE_MUL32
 static void check_mul(const int32_t a, const int32_t b)
 {
     rtd_q16_diag_t d0, d1, d2;
@@ -342,11 +342,11 @@ static void test_q16_add32_same_as_add64(void **state)
 static void test_q16_div32_same_as_div64(void **state)
 {
     (void)state;
-    assert_int_equal(rtd_q16_div32(RTD_C(1), RTD_C(3)), 21845);
-    assert_int_equal(rtd_q16_div32(RTD_C(-1), RTD_C(3)), -21845);
+    assert_int_equal(rtd_q16_div32(RTD_C(1), RTD_C(3)), RTD_C(1.0 / 3.0));
+    assert_int_equal(rtd_q16_div32(RTD_C(-1), RTD_C(3)), RTD_C(-1.0 / 3.0));
     assert_int_equal(rtd_q16_div32(RTD_C(1), 0), RTD_Q_MAX);
     assert_int_equal(rtd_q16_div32(0, 0), 0);
-    assert_int_equal(rtd_q16_div32(RTD_C(30000), RTD_C(0.5)), RTD_Q_MAX);
+    assert_int_equal(rtd_q16_div32(1 << 30, RTD_C(0.5)), RTD_Q_MAX); /* 2^31: just beyond */
     for (int i = 0; i < n_edge; i++) {
         for (int j = 0; j < n_edge; j++) {
             check_div(edge[i], edge[j]);

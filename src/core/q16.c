@@ -101,7 +101,20 @@ rtd_real_t rtd_q16_div32(const rtd_real_t a, const rtd_real_t b)
         rtd_q16_saturated(RTD_Q16_DIV);
         return negative ? -RTD_Q_MAX : RTD_Q_MAX;
     }
-    for (int i = 0; i < RTD_Q_FRAC; i++) {
+    for (int i = 0; i < RTD_Q_FRAC / 2; i++) { /* two bits a turn: the loop's own instructions */
+        r <<= 1;                                  /* are a third of each turn on the M0 */
+        q <<= 2;
+        if (r >= den) {
+            r -= den;
+            q |= 2u;
+        }
+        r <<= 1;
+        if (r >= den) {
+            r -= den;
+            q |= 1u;
+        }
+    }
+    if (RTD_Q_FRAC % 2 != 0) {
         r <<= 1;
         q <<= 1;
         if (r >= den) {
