@@ -313,10 +313,11 @@ static inline rtd_real_t rtd_q16_mul32(const rtd_real_t a, const rtd_real_t b)
 {
     uint32_t est = 0, low;
     const uint32_t v = rtd_q16_prod(a, b, 0x8000u, &est, &low);
+    const rtd_real_t r = rtd_q16_tie(v, low);
     if (!rtd_q16_small(est)) {
         return rtd_q16_mul_wide(a, b);
     }
-    return rtd_q16_tie(v, low);
+    return r;
 }
 
 /* round(a b 2^-16 + c): c is a whole number of units, so it adds to V and to the estimate. */
