@@ -166,8 +166,8 @@ static inline int64_t rtd_q16_round(const int64_t p)
     return p < 0 ? -r : r;
 }
 
-static inline rtd_real_t rtd_q16_add64(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sat((int64_t)a + b, RTD_Q16_ADD); }
-static inline rtd_real_t rtd_q16_sub64(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sat((int64_t)a - b, RTD_Q16_ADD); }
+RTD_Q16_INLINE_ rtd_real_t rtd_q16_add64(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sat((int64_t)a + b, RTD_Q16_ADD); }
+RTD_Q16_INLINE_ rtd_real_t rtd_q16_sub64(const rtd_real_t a, const rtd_real_t b) { return rtd_q16_sat((int64_t)a - b, RTD_Q16_ADD); }
 
 /* x as int32 (two's complement), without the implementation-defined conversion of a value
  * above INT32_MAX; compiles to nothing. */
@@ -225,18 +225,20 @@ static inline int rtd_isfinite(const rtd_real_t a) { return a > -RTD_Q_MAX && a 
 /*
  * The products: rtd_mul, and the fused forms used by rtd/real.h in place of its generic madd /
  * mdiff. The definition is the 64-bit form below (the reference): |a b| <= 2^62 and
- * |c 2^F| <= 2^55, so neither sum can overflow 64 bits.
+ * |c 2^F| <= 2^55, so neither sum can overflow 64 bits. The 64-bit forms (and add64, sub64)
+ * are always inlined, so that rtd_mul and the others are, to gcc's inliner, the functions
+ * they were before the 32-bit forms came (the M4F's code stays the same).
  */
 #define RTD_REAL_HAS_FUSED 1
-static inline rtd_real_t rtd_q16_mul64(const rtd_real_t a, const rtd_real_t b)
+RTD_Q16_INLINE_ rtd_real_t rtd_q16_mul64(const rtd_real_t a, const rtd_real_t b)
 {
     return rtd_q16_sat(rtd_q16_round((int64_t)a * b), RTD_Q16_MUL);
 }
-static inline rtd_real_t rtd_q16_madd64(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c)
+RTD_Q16_INLINE_ rtd_real_t rtd_q16_madd64(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c)
 {
     return rtd_q16_sat(rtd_q16_round((int64_t)a * b + (int64_t)c * RTD_Q_ONE), RTD_Q16_MUL);
 }
-static inline rtd_real_t rtd_q16_mdiff64(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, const rtd_real_t d)
+RTD_Q16_INLINE_ rtd_real_t rtd_q16_mdiff64(const rtd_real_t a, const rtd_real_t b, const rtd_real_t c, const rtd_real_t d)
 {
     return rtd_q16_sat(rtd_q16_round((int64_t)a * b - (int64_t)c * d), RTD_Q16_MUL);
 }
