@@ -85,11 +85,19 @@ rtd_err_t rtd_ws_init(rtd_ws_t *ws, void *mem, const size_t bytes, const int n)
  * permutation when link->perm says so: components picked and negated, no multiplication), then
  * Rz's 4 multiplications. c, s: cos q, sin q of a revolute joint (rtd_ws_t.cos_q, sin_q). */
 
-#ifdef RTD_NO_PERM
-#define PERM_OF(L) 0u
+/* The permutation a link's E is applied by, or 0 for its matrix. On a Cortex-M4F in f32 the
+ * matrix: a fused multiply-add is one instruction there and a pick three or four (measured, UR5
+ * on the M4F: RNEA 2,715 instructions against 3,241, CRBA 3,536 against 4,539). Elsewhere the
+ * permutation (x86-64: UR5 RNEA 0.20 of Pinocchio's time against 0.24 by the matrix; fixed point
+ * and soft float, where every product is dear). RTD_E_BY_MATRIX=1 forces the matrix (a check). */
+#if !defined(RTD_E_BY_MATRIX)
+#if defined(__ARM_FEATURE_FMA) && defined(RTD_SCALAR_F32)
+#define RTD_E_BY_MATRIX 1
 #else
-#define PERM_OF(L) ((unsigned)(L)->perm)
+#define RTD_E_BY_MATRIX 0
 #endif
+#endif
+#define PERM_OF(L) (RTD_E_BY_MATRIX ? 0u : (unsigned)(L)->perm)
 static HOT_INLINE rtd_real_t pick(const rtd_vec3_t v, const unsigned r) { return r == 0 ? v.x : (r == 1 ? v.y : v.z); }
 static HOT_INLINE rtd_real_t flip(const rtd_real_t x, const unsigned neg) { return rtd_neg_if(x, neg); }
 
