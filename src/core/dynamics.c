@@ -277,6 +277,20 @@ static HOT_INLINE rtd_vec3_t euler_moment(const rtd_mat3_t *W, const rtd_sym3_t 
 }
 
 /*
+ * In fixed point the Euler equation is taken at the centre of mass, the lecture's form: J about
+ * the origin holds m c c^T, large beside the inertia about the centre, and vect(W J - (W J)^T)
+ * subtracts nearly equal products, each rounded to 2^-16. Measured (`make accuracy`, worst
+ * torque error in LSB of the MIT field, Q16.16): 0.0762 against 0.0233 on the double pendulum,
+ * 0.0654 against 0.0348 on the 2-link arm, for 6 more multiplications a link. Floating point
+ * keeps the origin form, whose rounding is relative.
+ */
+#if defined(RTD_SCALAR_Q16)
+#define EULER_AT_COM 1
+#else
+#define EULER_AT_COM 0
+#endif
+
+/*
  * The RNEA proper (lecture, "Newton-Euler": a forward iteration of velocities and
  * accelerations from the base, a backward iteration of forces from the tips; eq. 8.1 term by
  * term with qd or qdd zero). has_qd / has_qdd are constants at every call site, so the compiler
@@ -349,8 +363,15 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
             ws->omega[i] = omega;
             ws->omega_dot[i] = omega_dot;
             ws->W[i] = accel_tensor(omega, omega_dot);
-            f_i = rtd_v3_add(f_i, rtd_m3_mul_v(&ws->W[i], L->h));
-            n_i = rtd_v3_add(n_i, euler_moment(&ws->W[i], &L->J));
+            if (EULER_AT_COM) { /* f = m (v_dot + W c), n = I_c omega_dot + omega x I_c omega + c x f */
+                f_i = rtd_v3_scale(rtd_v3_add(v_dot, rtd_m3_mul_v(&ws->W[i], L->com)), L->mass);
+                n_i = rtd_v3_add(rtd_v3_add(rtd_s3_mul_v(&L->inertia, omega_dot),
+                                            rtd_v3_cross(omega, rtd_s3_mul_v(&L->inertia, omega))),
+                                 rtd_v3_cross(L->com, f_i));
+            } else {
+                f_i = rtd_v3_add(f_i, rtd_m3_mul_v(&ws->W[i], L->h));
+                n_i = rtd_v3_add(n_i, euler_moment(&ws->W[i], &L->J));
+            }
         }
         if (f_ext) {
             f_i = rtd_v3_add(f_i, f_ext[i].f);
