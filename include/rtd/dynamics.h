@@ -64,7 +64,7 @@ typedef struct {
  * array has cap entries (M cap x cap).
  * Layout: one array per quantity, as the fixed-size struct had. Measured alternatives: one
  * struct per link (one base pointer) saves 2 % instructions in rtd_rnea but made rtd_crba
- * 10-20 % slower in time (it walks R and p up the ancestors); restrict-qualified locals
+ * 10-20 % slower in time (it walks the joint frames and p up the ancestors); restrict-qualified locals
  * changed nothing (gcc already keeps the pointers in registers).
  */
 typedef struct {

@@ -129,7 +129,8 @@ typedef struct {
  * q_soft_max <= q_max unless continuous or unknown; qd_max >= 0 and tau_max >= 0 (0: unknown);
  * coulomb_v > 0; every joint moves something (RTD_E_MASSLESS): its armature, or for a prismatic
  * joint mass in its subtree, for a revolute joint its own link's inertia about the axis (I_zz +
- * m (c_x^2 + c_y^2)) or a body further out with mass or inertia; tool_link < n.
+ * m (c_x^2 + c_y^2)) or a body further out with mass or inertia; tool_link < n; the derived
+ * constants h, J and perm agree with mass, com, inertia and E (RTD_E_DERIVED).
  * Memory: none. O(n) on a table whose every link carries mass (O(n^2 d) at worst). Any thread.
  */
 RTD_MUST_USE rtd_err_t rtd_model_check(const rtd_model_t *model, int *bad_link);

@@ -129,6 +129,11 @@ static inline rtd_mat3_t rtd_m3_mul_rz(const rtd_mat3_t *A, rtd_real_t c, rtd_re
     }
     return C;
 }
+/* Rz(theta) v */
+static inline rtd_vec3_t rtd_rz_mul_v(rtd_real_t c, rtd_real_t s, rtd_vec3_t v)
+{
+    return rtd_v3(rtd_mdiff(c, v.x, s, v.y), rtd_madd(s, v.x, rtd_mul(c, v.y)), v.z);
+}
 /* Rz(theta)^T v */
 static inline rtd_vec3_t rtd_rz_tmul_v(rtd_real_t c, rtd_real_t s, rtd_vec3_t v)
 {

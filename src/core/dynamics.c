@@ -124,11 +124,6 @@ static HOT_INLINE rtd_vec3_t e_mul(const rtd_link_t *L, const rtd_vec3_t v)
                   flip(pick(v, RTD_PERM_ROW(T, 2)), RTD_PERM_NEG(T, 2)));
 }
 
-/* Rz(q) v and Rz(q)^T v */
-static HOT_INLINE rtd_vec3_t rz_mul(const rtd_real_t c, const rtd_real_t s, const rtd_vec3_t v)
-{
-    return rtd_v3(rtd_mdiff(c, v.x, s, v.y), rtd_madd(s, v.x, rtd_mul(c, v.y)), v.z);
-}
 
 /* linkRparent v: a parent quantity in this link's coordinates. */
 static HOT_INLINE rtd_vec3_t to_link(const rtd_link_t *L, const rtd_real_t c, const rtd_real_t s, const rtd_vec3_t v)
@@ -140,7 +135,7 @@ static HOT_INLINE rtd_vec3_t to_link(const rtd_link_t *L, const rtd_real_t c, co
 /* parentRlink v: a link quantity in its parent's coordinates. */
 static HOT_INLINE rtd_vec3_t to_parent(const rtd_link_t *L, const rtd_real_t c, const rtd_real_t s, const rtd_vec3_t v)
 {
-    return e_mul(L, L->type == RTD_JOINT_REVOLUTE ? rz_mul(c, s, v) : v);
+    return e_mul(L, L->type == RTD_JOINT_REVOLUTE ? rtd_rz_mul_v(c, s, v) : v);
 }
 
 /*
@@ -161,7 +156,7 @@ static HOT_INLINE rtd_vec3_t to_parent(const rtd_link_t *L, const rtd_real_t c, 
 static HOT_INLINE rtd_vec3_t to_parent_m(const rtd_link_t *L, const rtd_real_t c, const rtd_real_t s, const rtd_vec3_t v)
 {
     if (CRBA_E_BY_MATRIX) {
-        return rtd_m3_mul_v(&L->E, L->type == RTD_JOINT_REVOLUTE ? rz_mul(c, s, v) : v);
+        return rtd_m3_mul_v(&L->E, L->type == RTD_JOINT_REVOLUTE ? rtd_rz_mul_v(c, s, v) : v);
     }
     return to_parent(L, c, s, v);
 }

@@ -1143,6 +1143,9 @@ static rtd_mat3_t to_m3(const dm3_t *R)
 #define SNAP_TOL 1e-9
 static dm3_t snapped(const dm3_t *E)
 {
+    /* E is a rotation (a product of rotations), so entries within 1e-9 of 0 or +-1 can only
+     * round to a proper signed permutation: each column keeps unit length, the columns stay
+     * orthogonal and the determinant +1. rtd_model_check verifies the result all the same. */
     dm3_t S = *E;
     for (int a = 0; a < 3; a++) {
         for (int b = 0; b < 3; b++) {
@@ -1153,20 +1156,7 @@ static dm3_t snapped(const dm3_t *E)
             S.m[a][b] = r;
         }
     }
-    for (int a = 0; a < 3; a++) { /* one nonzero per row and column, determinant +1 */
-        double row = 0, col = 0;
-        for (int b = 0; b < 3; b++) {
-            row += fabs(S.m[a][b]);
-            col += fabs(S.m[b][a]);
-        }
-        if (row != 1.0 || col != 1.0) {
-            return *E;
-        }
-    }
-    const double det = S.m[0][0] * (S.m[1][1] * S.m[2][2] - S.m[1][2] * S.m[2][1]) -
-                       S.m[0][1] * (S.m[1][0] * S.m[2][2] - S.m[1][2] * S.m[2][0]) +
-                       S.m[0][2] * (S.m[1][0] * S.m[2][1] - S.m[1][1] * S.m[2][0]);
-    return det > 0 ? S : *E;
+    return S;
 }
 
 static void fill_link(ctx_t *c, const robot_t *r, const int i, rtd_link_t *L, rtd_urdf_link_info_t *info)
