@@ -92,6 +92,9 @@ $(B)/obj/%.o: %.c
 # run time hold the same bits.
 $(B)/obj/src/core/model.o: CORE_CFLAGS += -ffp-contract=off
 $(B)/obj/src/core/dynamics.o: CORE_CFLAGS += -O3
+# A table generated with kernels (rtd-urdf2c --kernels, rtd/kernels.h) includes src/core/dynamics.c
+# and is compiled as dynamics.o is.
+KERNEL_CFLAGS = $(filter-out -fstack-usage -fcallgraph-info%,$(CORE_CFLAGS)) -O3 -Isrc/core
 
 $(LIB): $(CORE_OBJ)
 	@rm -f $@

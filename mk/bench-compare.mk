@@ -4,8 +4,9 @@
 #   make bench-compare [BENCH_COMPARE_ROUNDS=20]
 #
 # prints per algorithm (rnea, gravity, crba, aba, fk) and robot (UR5, Panda with its fingers
-# locked, xArm7) "ratio ALGO ROBOT VALUE" (rtdyn time / Pinocchio time), each side's ns per call,
-# the largest relative difference of their results and their heap calls.
+# locked, xArm7) "ratio ALGO ROBOT VALUE" (rtdyn time / Pinocchio time, the URDF read at run time),
+# "ratio-kernels ALGO ROBOT VALUE" (the same robot as a table generated with kernels), each side's
+# ns per call, the largest relative difference of their results and their heap calls.
 # The rtdyn side is the f64 build as `make` builds it ($(B)/librtd.a, $(B)/librtd-urdf.a, the
 # URDF read at run time); Pinocchio (PyPI pin 4.1.0's headers, the venv of mk/urdf.mk) is built
 # header-only with g++ -O3 -march=native -DNDEBUG against Eigen from PyPI cmeel-eigen (its own
@@ -39,6 +40,7 @@ BC_ROBOTS := ur5:ur_description/urdf/ur5_robot.urdf:tool0:- \
 bc_field = $(word $(2),$(subst :, ,$(1)))
 BC_MODELS := $(foreach r,$(BC_ROBOTS),$(BC_DIR)/$(call bc_field,$(r),1).pinmodel)
 BC_URDFS := $(foreach r,$(BC_ROBOTS),build/robots/$(call bc_field,$(r),2))
+BC_KERNEL_OBJS := $(foreach r,$(BC_ROBOTS),$(B)/bench-compare/rtd_model_bc_$(call bc_field,$(r),1).o)
 
 # Fragments read later define URDF_*, ERD_*: deferred here (= and $$ in prerequisites).
 .SECONDEXPANSION:
@@ -56,11 +58,26 @@ $(BC_PIN_OBJ): tools/bench-compare/bench-compare.cpp tools/bench-compare/rtd-sid
 $(BC_RTD_OBJ): tools/bench-compare/rtd-side.c tools/bench-compare/rtd-side.h
 	@mkdir -p $(@D)
 	@echo '  CC      $<'
-	$(Q)$(CC) $(APP_CFLAGS) -MMD -MP -c $< -o $@
+	$(Q)$(CC) $(APP_CFLAGS) "-DRTDB_COMPILED=$(foreach r,$(BC_ROBOTS),X($(call bc_field,$(r),1)))" -MMD -MP -c $< -o $@
 -include $(BC_RTD_OBJ:.o=.d)
-$(BC_BIN): $(BC_PIN_OBJ) $(BC_RTD_OBJ) $$(URDF_LIB) $(LIB)
+$(BC_BIN): $(BC_PIN_OBJ) $(BC_RTD_OBJ) $(BC_KERNEL_OBJS) $$(URDF_LIB) $(LIB)
 	@echo '  LD      $@'
 	$(Q)$(BC_CXX) $^ -o $@ $(URDF_LDLIBS) $(LDLIBS)
+
+# Each robot once more as a table generated with kernels (rtd/kernels.h), from the same file with
+# the same tip and locks: rtd_model_bc_NAME, the "ratio-kernels" lines.
+define bc_kernel_rule
+$(BC_DIR)/kernels/rtd_model_bc_$(call bc_field,$(1),1).c: build/robots/$(call bc_field,$(1),2) $$$$(URDF2C) mk/bench-compare.mk
+	@mkdir -p $$(@D)
+	@echo '  URDF2C  $$< -> $$@ (kernels)'
+	$(Q)$$(URDF2C) $$< --name bc_$(call bc_field,$(1),1) --kernels -o $$@ $(if $(filter-out -,$(call bc_field,$(1),3)),--tip $(call bc_field,$(1),3)) $(if $(filter-out -,$(call bc_field,$(1),4)),--lock $(call bc_field,$(1),4))
+$(B)/bench-compare/rtd_model_bc_$(call bc_field,$(1),1).o: $(BC_DIR)/kernels/rtd_model_bc_$(call bc_field,$(1),1).c
+	@mkdir -p $$(@D)
+	@echo '  CC      $$< (kernels)'
+	$(Q)$$(CC) $$(KERNEL_CFLAGS) -MMD -MP -c $$< -o $$@
+endef
+$(foreach r,$(BC_ROBOTS),$(eval $(call bc_kernel_rule,$(r))))
+-include $(BC_KERNEL_OBJS:.o=.d)
 
 # Pinocchio's model of each file (its URDF reader, its buildReducedModel for the locks).
 define bc_model_rule

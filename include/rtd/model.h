@@ -109,6 +109,9 @@ typedef struct {
     rtd_real_t tau_max;    /* torque (force) limit, > 0; 0 when the source gave none (unknown) */
 } rtd_link_t;
 
+/* Functions compiled for one table (rtd/kernels.h). */
+typedef struct rtd_kernels rtd_kernels_t;
+
 typedef struct {
     const char *name;
     uint16_t n;                 /* number of links (= joints = degrees of freedom) */
@@ -118,6 +121,7 @@ typedef struct {
     int16_t tool_link;          /* link the tool frame is fixed to, -1 for none */
     rtd_mat3_t tool_R;          /* linkRtool */
     rtd_vec3_t tool_p;          /* tool origin in link coordinates */
+    const rtd_kernels_t *kernels; /* NULL, or the dynamics compiled for this table (rtd/kernels.h) */
 } rtd_model_t;
 
 /*

@@ -37,6 +37,19 @@
 #define RTD_REAL_DOUBLE_BASED 1
 #endif
 
+/*
+ * RTD_KNOWN_ZERO_(x): x is a zero the compiler knows, in a table's kernels (RTD_DYN_KERNELS,
+ * rtd/kernels.h) only. There the floating scalars drop a product with such a zero and a sum
+ * with one, as a generator of straight-line code omits a term its table makes zero (IEEE
+ * rules keep x * 0 when x could be infinite or NaN, and x + 0 for the sign of a zero; a table's
+ * zero entries are structure, not measurements). Fixed point folds its integer zeros anyway.
+ */
+#if defined(RTD_DYN_KERNELS) && defined(__GNUC__)
+#define RTD_KNOWN_ZERO_(x) (__builtin_constant_p(x) && (x) == 0)
+#else
+#define RTD_KNOWN_ZERO_(x) 0
+#endif
+
 #if defined(RTD_SCALAR_F64)
 /* ---------------------------------------------------------------- double */
 #include <math.h>
@@ -46,9 +59,9 @@ typedef double rtd_real_t;
 #define RTD_C(x) (x)
 #define RTD_K(x) (x)
 #define RTD_REAL_EPS 2.220446049250313e-16
-static inline rtd_real_t rtd_add(rtd_real_t a, rtd_real_t b) { return a + b; }
-static inline rtd_real_t rtd_sub(rtd_real_t a, rtd_real_t b) { return a - b; }
-static inline rtd_real_t rtd_mul(rtd_real_t a, rtd_real_t b) { return a * b; }
+static inline rtd_real_t rtd_add(rtd_real_t a, rtd_real_t b) { return RTD_KNOWN_ZERO_(a) ? b : RTD_KNOWN_ZERO_(b) ? a : a + b; }
+static inline rtd_real_t rtd_sub(rtd_real_t a, rtd_real_t b) { return RTD_KNOWN_ZERO_(b) ? a : RTD_KNOWN_ZERO_(a) ? -b : a - b; }
+static inline rtd_real_t rtd_mul(rtd_real_t a, rtd_real_t b) { return RTD_KNOWN_ZERO_(a) || RTD_KNOWN_ZERO_(b) ? RTD_K(0.0) : a * b; }
 static inline rtd_real_t rtd_div(rtd_real_t a, rtd_real_t b) { return a / b; }
 static inline rtd_real_t rtd_neg(rtd_real_t a) { return -a; }
 static inline int rtd_lt(rtd_real_t a, rtd_real_t b) { return a < b; }
@@ -142,9 +155,9 @@ typedef float rtd_real_t;
 #define RTD_C(x) ((float)(x))
 #define RTD_K(x) ((float)(x))
 #define RTD_REAL_EPS 1.1920929e-7
-static inline rtd_real_t rtd_add(rtd_real_t a, rtd_real_t b) { return a + b; }
-static inline rtd_real_t rtd_sub(rtd_real_t a, rtd_real_t b) { return a - b; }
-static inline rtd_real_t rtd_mul(rtd_real_t a, rtd_real_t b) { return a * b; }
+static inline rtd_real_t rtd_add(rtd_real_t a, rtd_real_t b) { return RTD_KNOWN_ZERO_(a) ? b : RTD_KNOWN_ZERO_(b) ? a : a + b; }
+static inline rtd_real_t rtd_sub(rtd_real_t a, rtd_real_t b) { return RTD_KNOWN_ZERO_(b) ? a : RTD_KNOWN_ZERO_(a) ? -b : a - b; }
+static inline rtd_real_t rtd_mul(rtd_real_t a, rtd_real_t b) { return RTD_KNOWN_ZERO_(a) || RTD_KNOWN_ZERO_(b) ? RTD_K(0.0) : a * b; }
 static inline rtd_real_t rtd_div(rtd_real_t a, rtd_real_t b) { return a / b; }
 static inline rtd_real_t rtd_neg(rtd_real_t a) { return -a; }
 static inline int rtd_lt(rtd_real_t a, rtd_real_t b) { return a < b; }
@@ -236,9 +249,27 @@ typedef struct {
     unsigned long mul, add, div, sqrt, sincos;
 } rtd_op_count_t;
 extern rtd_op_count_t rtd_op_count;
-static inline rtd_real_t rtd_add(rtd_real_t a, rtd_real_t b) { rtd_op_count.add++; return RTD_K(a.v + b.v); }
-static inline rtd_real_t rtd_sub(rtd_real_t a, rtd_real_t b) { rtd_op_count.add++; return RTD_K(a.v - b.v); }
-static inline rtd_real_t rtd_mul(rtd_real_t a, rtd_real_t b) { rtd_op_count.mul++; return RTD_K(a.v * b.v); }
+/* In kernels, what they drop is not counted (RTD_KNOWN_ZERO_). */
+static inline rtd_real_t rtd_add(rtd_real_t a, rtd_real_t b)
+{
+    if (RTD_KNOWN_ZERO_(a.v)) return b;
+    if (RTD_KNOWN_ZERO_(b.v)) return a;
+    rtd_op_count.add++;
+    return RTD_K(a.v + b.v);
+}
+static inline rtd_real_t rtd_sub(rtd_real_t a, rtd_real_t b)
+{
+    if (RTD_KNOWN_ZERO_(b.v)) return a;
+    if (RTD_KNOWN_ZERO_(a.v)) return RTD_K(-b.v);
+    rtd_op_count.add++;
+    return RTD_K(a.v - b.v);
+}
+static inline rtd_real_t rtd_mul(rtd_real_t a, rtd_real_t b)
+{
+    if (RTD_KNOWN_ZERO_(a.v) || RTD_KNOWN_ZERO_(b.v)) return RTD_K(0.0);
+    rtd_op_count.mul++;
+    return RTD_K(a.v * b.v);
+}
 static inline rtd_real_t rtd_div(rtd_real_t a, rtd_real_t b) { rtd_op_count.div++; return RTD_K(a.v / b.v); }
 static inline rtd_real_t rtd_neg(rtd_real_t a) { return RTD_K(-a.v); }
 static inline int rtd_lt(rtd_real_t a, rtd_real_t b) { return a.v < b.v; }

@@ -5,10 +5,21 @@
  * Symbols follow the lecture (omega, omega_dot, v_dot, f_c, n_c, u) in the Newton-Euler passes
  * and RBDA (Featherstone) in the mass-matrix and factorisation code. Every quantity of link i is
  * in link i's coordinates, about link i's origin, unless its name says otherwise.
+ *
+ * One text, two ways to compile it:
+ *   - on its own (librtd.a): the algorithms walk whatever table they are given, and the rtd_*
+ *     entry points at the end of the file call them (or a table's own kernels, below);
+ *   - included by a table generated with kernels (rtd-urdf2c --kernels, rtd/kernels.h), with
+ *     RTD_DYN_KERNELS defined: the same algorithms on that one constant table. Every loop over
+ *     the links is then unrolled (UNROLL), the tree walks become counted loops (FOR_PATH), so
+ *     the compiler sees each link's constants and drops what they make trivial: permutation
+ *     picks become moves, products with a structural zero disappear (rtd/real.h). The entry
+ *     points are left out; the table's file defines its own (RTD_KERNELS_DEFINE).
  */
 #include <stdint.h>
 
 #include "rtd/dynamics.h"
+#include "rtd/kernels.h"
 
 /* The small helpers of the passes, and the RNEA body that has_qd / has_qdd specialise: gcc's
  * -O2 heuristics left some of them out of line, which cost more than the calls themselves
@@ -19,7 +30,23 @@
 #define HOT_INLINE inline
 #endif
 
+#if defined(RTD_DYN_KERNELS)
+#define UNROLL _Pragma("GCC unroll 64")
+/* The path from link `start` to the base (start itself first, then its ancestors): a loop over
+ * every lower index whose test the constant table decides, so that it unrolls to the path's
+ * bodies alone. */
+#define FOR_PATH(a, start, links)                                                                  \
+    UNROLL for (int a##_below = (start), a = a##_below; a >= 0; a--)                               \
+        if ((a == a##_below || (links)[a##_below].parent == a) && ((a##_below = a), 1))
+#else
+#define UNROLL
+/* The path from link `start` to the base, by the parent links: O(depth). */
+#define FOR_PATH(a, start, links) for (int a = (start); a >= 0; a = (links)[a].parent)
+#endif
+/* The ancestors of link i, nearest first. */
+#define FOR_ANCESTORS(a, i, links) FOR_PATH(a, (links)[i].parent, links)
 
+#if !defined(RTD_DYN_KERNELS)
 /* ------------------------------------------------------------------ the workspace */
 
 /* Bytes per link of the per-link arrays of RTD_WS_STORAGE. */
@@ -78,6 +105,8 @@ rtd_err_t rtd_ws_init(rtd_ws_t *ws, void *mem, const size_t bytes, const int n)
     *ws = w;
     return RTD_OK;
 }
+
+#endif /* !RTD_DYN_KERNELS: the workspace */
 
 /* ------------------------------------------------------------------ joint frames */
 
@@ -175,7 +204,7 @@ static HOT_INLINE rtd_vec3_t joint_origin(const rtd_link_t *L, const rtd_real_t 
 static void joint_trig(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q)
 {
     rtd_sincos_n(q, ws->sin_q, ws->cos_q, model->n);
-    for (int i = 0; i < model->n; i++) {
+    UNROLL for (int i = 0; i < model->n; i++) {
         if (model->links[i].type != RTD_JOINT_REVOLUTE) {
             ws->sin_q[i] = rtd_zero();
             ws->cos_q[i] = rtd_one();
@@ -227,9 +256,9 @@ static rtd_real_t smooth_sign(const rtd_real_t qd, const rtd_real_t v0)
     return rtd_lt(qd, rtd_zero()) ? rtd_neg(s) : s;
 }
 
-void rtd_friction(const rtd_model_t *model, const rtd_real_t *qd, rtd_real_t *tau_f)
+static inline void friction(const rtd_model_t *model, const rtd_real_t *qd, rtd_real_t *tau_f)
 {
-    for (int i = 0; i < model->n; i++) {
+    UNROLL for (int i = 0; i < model->n; i++) {
         const rtd_link_t *L = &model->links[i];
         tau_f[i] = rtd_madd(L->damping, qd[i], rtd_mul(L->coulomb, smooth_sign(qd[i], model->coulomb_v)));
     }
@@ -314,7 +343,7 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
     const rtd_vec3_t v_dot_base = rtd_v3_neg(model->gravity);
 
     /* Forward iteration: velocities and accelerations from the base outward. */
-    for (int i = 0; i < n; i++) {
+    UNROLL for (int i = 0; i < n; i++) {
         const rtd_link_t *L = &model->links[i];
         const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
         const rtd_vec3_t p = joint_origin(L, q[i]);
@@ -377,7 +406,7 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
     }
 
     /* Backward iteration: forces from the outermost links to the base. */
-    for (int i = n - 1; i >= 0; i--) {
+    UNROLL for (int i = n - 1; i >= 0; i--) {
         const rtd_link_t *L = &model->links[i];
         const rtd_vec3_t f_i = ws->f[i], n_i = ws->n[i]; /* read before tau[i] is stored */
         rtd_real_t tau_i = L->type == RTD_JOINT_REVOLUTE ? n_i.z : f_i.z;
@@ -397,8 +426,8 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
 
 static void add_friction(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *qd, rtd_real_t *tau)
 {
-    rtd_friction(model, qd, ws->tmp);
-    for (int i = 0; i < model->n; i++) {
+    friction(model, qd, ws->tmp);
+    UNROLL for (int i = 0; i < model->n; i++) {
         tau[i] = rtd_add(tau[i], ws->tmp[i]);
     }
 }
@@ -421,23 +450,23 @@ static void rnea_trig_done(const rtd_model_t *model, rtd_ws_t *ws, const rtd_rea
     }
 }
 
-void rtd_rnea(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
+static inline void inverse_dynamics(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
               const rtd_real_t *qdd, const rtd_wrench_t *f_ext, const unsigned flags, rtd_real_t *tau)
 {
     joint_trig(model, ws, q);
     rnea_trig_done(model, ws, q, qd, qdd, f_ext, flags, tau);
 }
 
-void rtd_gravity(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *g)
+static inline void gravity_torques(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *g)
 {
     joint_trig(model, ws, q);
     rnea_impl(model, ws, q, 0, 0, 0, 0, 0, g);
 }
 
-void rtd_bias(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
+static inline void bias_forces(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
               const unsigned flags, rtd_real_t *h)
 {
-    rtd_rnea(model, ws, q, qd, 0, 0, flags, h);
+    inverse_dynamics(model, ws, q, qd, 0, 0, flags, h);
 }
 
 /* ------------------------------------------------------------------ mass matrix */
@@ -505,7 +534,7 @@ static rtd_sym3_t e_rotate(const rtd_link_t *L, const rtd_sym3_t *X)
 static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *M)
 {
     const int n = model->n;
-    for (int i = 0; i < n; i++) {
+    UNROLL for (int i = 0; i < n; i++) {
         const rtd_link_t *L = &model->links[i];
         ws->p[i] = joint_origin(L, q[i]);
         ws->mc[i] = L->mass;
@@ -521,7 +550,7 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
         I.yz = rtd_neg(J->yz);
         ws->Ic[i] = I;
     }
-    for (int i = n - 1; i >= 0; i--) {
+    UNROLL for (int i = n - 1; i >= 0; i--) {
         const rtd_link_t *L = &model->links[i];
         const int revolute = L->type == RTD_JOINT_REVOLUTE;
         const int j0 = L->parent;
@@ -549,18 +578,19 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
             F_n = rtd_v3(h.y, rtd_neg(h.x), rtd_zero()); /* h x e_z */
         }
         M[i * n + i] = rtd_add(revolute ? F_n.z : F_f.z, L->armature);
-        for (int j = i; model->links[j].parent >= 0; j = model->links[j].parent) {
+        int j = i; /* the link whose joint the momentum crosses next */
+        FOR_ANCESTORS(k, i, model->links) {
             const rtd_link_t *Lj = &model->links[j];
             const rtd_real_t c = ws->cos_q[j], s = ws->sin_q[j];
             F_f = to_parent_m(Lj, c, s, F_f);
             F_n = rtd_v3_add(to_parent_m(Lj, c, s, F_n), rtd_v3_cross(ws->p[j], F_f));
-            const int k = Lj->parent;
             M[i * n + k] = model->links[k].type == RTD_JOINT_REVOLUTE ? F_n.z : F_f.z;
+            j = k;
         }
     }
 }
 
-void rtd_crba(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *M)
+static inline void mass_matrix(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *M)
 {
     const int n = model->n;
     for (int k = 0; k < n * n; k++) {
@@ -568,7 +598,7 @@ void rtd_crba(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_r
     }
     joint_trig(model, ws, q);
     crba_lower(model, ws, q, M);
-    for (int i = 0; i < n; i++) {
+    UNROLL for (int i = 0; i < n; i++) {
         for (int j = 0; j < i; j++) {
             M[j * n + i] = M[i * n + j];
         }
@@ -577,7 +607,7 @@ void rtd_crba(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_r
 
 /* ------------------------------------------------------------------ forward dynamics */
 
-void rtd_fd(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
+static inline void forward_dynamics(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
             const rtd_real_t *tau, const rtd_wrench_t *f_ext, const unsigned flags, rtd_real_t *qdd)
 {
     const int n = model->n;
@@ -588,7 +618,7 @@ void rtd_fd(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const r
      * of joint sines and cosines serves both passes. */
     joint_trig(model, ws, q);
     rnea_trig_done(model, ws, q, qd, 0, f_ext, flags, qdd);
-    for (int i = 0; i < n; i++) {
+    UNROLL for (int i = 0; i < n; i++) {
         qdd[i] = rtd_sub(tau[i], qdd[i]);
     }
     crba_lower(model, ws, q, H);
@@ -599,27 +629,27 @@ void rtd_fd(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const r
      * products by it: a division is several times a multiplication's latency, and the
      * factorisation had one per ancestor entry. */
     rtd_real_t *const inv_d = ws->tmp;
-    for (int k = n - 1; k >= 0; k--) {
+    UNROLL for (int k = n - 1; k >= 0; k--) {
         inv_d[k] = rtd_div(rtd_one(), H[k * n + k]);
-        for (int i = links[k].parent; i >= 0; i = links[i].parent) {
+        FOR_ANCESTORS(i, k, links) {
             const rtd_real_t a = rtd_mul(H[k * n + i], inv_d[k]);
-            for (int j = i; j >= 0; j = links[j].parent) {
+            FOR_PATH(j, i, links) {
                 H[i * n + j] = rtd_sub(H[i * n + j], rtd_mul(a, H[k * n + j]));
             }
             H[k * n + i] = a;
         }
     }
     /* qdd = L^-1 D^-1 L^-T (tau - bias) (RBDA table 6.5). */
-    for (int k = n - 1; k >= 0; k--) {
-        for (int j = links[k].parent; j >= 0; j = links[j].parent) {
+    UNROLL for (int k = n - 1; k >= 0; k--) {
+        FOR_ANCESTORS(j, k, links) {
             qdd[j] = rtd_sub(qdd[j], rtd_mul(H[k * n + j], qdd[k]));
         }
     }
-    for (int k = 0; k < n; k++) {
+    UNROLL for (int k = 0; k < n; k++) {
         qdd[k] = rtd_mul(qdd[k], inv_d[k]);
     }
-    for (int i = 0; i < n; i++) {
-        for (int j = links[i].parent; j >= 0; j = links[j].parent) {
+    UNROLL for (int i = 0; i < n; i++) {
+        FOR_ANCESTORS(j, i, links) {
             qdd[i] = rtd_sub(qdd[i], rtd_mul(H[i * n + j], qdd[j]));
         }
     }
@@ -627,10 +657,10 @@ void rtd_fd(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const r
 
 /* ------------------------------------------------------------------ kinematics and energy */
 
-void rtd_fk(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_pose_t *tool)
+static inline void link_poses(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_pose_t *tool)
 {
     joint_trig(model, ws, q);
-    for (int i = 0; i < model->n; i++) {
+    UNROLL for (int i = 0; i < model->n; i++) {
         const rtd_link_t *L = &model->links[i];
         const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
         const rtd_vec3_t p = joint_origin(L, q[i]);
@@ -654,11 +684,11 @@ void rtd_fk(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_pos
     }
 }
 
-void rtd_jacobian_point(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const int k,
+static inline void point_jacobian(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const int k,
                         const rtd_vec3_t point, rtd_real_t *J)
 {
     const int n = model->n;
-    rtd_fk(model, ws, q, 0);
+    link_poses(model, ws, q, 0);
     for (int r = 0; r < 6 * n; r++) {
         J[r] = rtd_zero();
     }
@@ -679,21 +709,21 @@ void rtd_jacobian_point(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t
     }
 }
 
-void rtd_jacobian(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *J)
+static inline void tool_jacobian(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *J)
 {
     if (model->tool_link >= 0) {
-        rtd_jacobian_point(model, ws, q, model->tool_link, model->tool_p, J);
+        point_jacobian(model, ws, q, model->tool_link, model->tool_p, J);
     } else {
-        rtd_jacobian_point(model, ws, q, model->n - 1, rtd_v3_zero(), J);
+        point_jacobian(model, ws, q, model->n - 1, rtd_v3_zero(), J);
     }
 }
 
-rtd_real_t rtd_kinetic_energy(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd)
+static inline rtd_real_t kinetic_energy(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd)
 {
     /* Velocity pass; ws->v_dot holds the origin's velocity v here, not an acceleration. */
     joint_trig(model, ws, q);
     rtd_real_t twice_T = rtd_zero();
-    for (int i = 0; i < model->n; i++) {
+    UNROLL for (int i = 0; i < model->n; i++) {
         const rtd_link_t *L = &model->links[i];
         const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
         const rtd_vec3_t p = joint_origin(L, q[i]);
@@ -718,14 +748,158 @@ rtd_real_t rtd_kinetic_energy(const rtd_model_t *model, rtd_ws_t *ws, const rtd_
     return rtd_mul(RTD_K(0.5), twice_T);
 }
 
-rtd_real_t rtd_potential_energy(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q)
+static inline rtd_real_t potential_energy(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q)
 {
-    rtd_fk(model, ws, q, 0);
+    link_poses(model, ws, q, 0);
     rtd_real_t V = rtd_zero();
-    for (int i = 0; i < model->n; i++) {
+    UNROLL for (int i = 0; i < model->n; i++) {
         const rtd_pose_t *X = &ws->X0[i];
         const rtd_vec3_t c0 = rtd_v3_add(X->p, rtd_m3_mul_v(&X->R, model->links[i].com));
         V = rtd_sub(V, rtd_mul(model->links[i].mass, rtd_v3_dot(model->gravity, c0)));
     }
     return V;
 }
+
+#if !defined(RTD_DYN_KERNELS)
+/* ------------------------------------------------------------------ entry points */
+
+/* A table that carries kernels compiled for it (rtd/kernels.h) is computed by them, any other
+ * table (a copy of one included) by the algorithms above. */
+
+void rtd_rnea(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
+              const rtd_real_t *qdd, const rtd_wrench_t *f_ext, const unsigned flags, rtd_real_t *tau)
+{
+    const rtd_kernels_t *const k = rtd_kernels_of(model);
+    if (k) {
+        k->rnea(model, ws, q, qd, qdd, f_ext, flags, tau);
+    } else {
+        inverse_dynamics(model, ws, q, qd, qdd, f_ext, flags, tau);
+    }
+}
+
+void rtd_gravity(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *g)
+{
+    const rtd_kernels_t *const k = rtd_kernels_of(model);
+    if (k) {
+        k->gravity(model, ws, q, g);
+    } else {
+        gravity_torques(model, ws, q, g);
+    }
+}
+
+void rtd_bias(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
+              const unsigned flags, rtd_real_t *h)
+{
+    const rtd_kernels_t *const k = rtd_kernels_of(model);
+    if (k) {
+        k->bias(model, ws, q, qd, flags, h);
+    } else {
+        bias_forces(model, ws, q, qd, flags, h);
+    }
+}
+
+void rtd_crba(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *M)
+{
+    const rtd_kernels_t *const k = rtd_kernels_of(model);
+    if (k) {
+        k->crba(model, ws, q, M);
+    } else {
+        mass_matrix(model, ws, q, M);
+    }
+}
+
+void rtd_fd(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
+            const rtd_real_t *tau, const rtd_wrench_t *f_ext, const unsigned flags, rtd_real_t *qdd)
+{
+    const rtd_kernels_t *const k = rtd_kernels_of(model);
+    if (k) {
+        k->fd(model, ws, q, qd, tau, f_ext, flags, qdd);
+    } else {
+        forward_dynamics(model, ws, q, qd, tau, f_ext, flags, qdd);
+    }
+}
+
+void rtd_fk(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_pose_t *tool)
+{
+    const rtd_kernels_t *const k = rtd_kernels_of(model);
+    if (k) {
+        k->fk(model, ws, q, tool);
+    } else {
+        link_poses(model, ws, q, tool);
+    }
+}
+
+void rtd_friction(const rtd_model_t *model, const rtd_real_t *qd, rtd_real_t *tau_f) { friction(model, qd, tau_f); }
+
+void rtd_jacobian_point(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const int k,
+                        const rtd_vec3_t point, rtd_real_t *J)
+{
+    point_jacobian(model, ws, q, k, point, J);
+}
+
+void rtd_jacobian(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *J)
+{
+    tool_jacobian(model, ws, q, J);
+}
+
+rtd_real_t rtd_kinetic_energy(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd)
+{
+    return kinetic_energy(model, ws, q, qd);
+}
+
+rtd_real_t rtd_potential_energy(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q)
+{
+    return potential_energy(model, ws, q);
+}
+
+#else
+/* ------------------------------------------------------------------ kernels of one table */
+
+#if defined(__GNUC__)
+#define KERNEL static __attribute__((flatten))
+#else
+#define KERNEL static
+#endif
+
+/*
+ * RTD_KERNELS_DEFINE(sym, constant, table): the kernels `sym` (an rtd_kernels_t) of `table`,
+ * computed on `constant`, a static const copy of it in the same file (a static object's
+ * initializer is always known to the compiler, an exported one's may be interposed in a shared
+ * library). Written by rtd-urdf2c --kernels after its table and `#include "dynamics.c"`.
+ */
+#define RTD_KERNELS_DEFINE(sym, constant, table)                                                   \
+    KERNEL void sym##_rnea(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,  \
+                           const rtd_real_t *qdd, const rtd_wrench_t *f_ext, unsigned flags, rtd_real_t *tau) \
+    {                                                                                              \
+        (void)m;                                                                                   \
+        inverse_dynamics(&(constant), ws, q, qd, qdd, f_ext, flags, tau);                          \
+    }                                                                                              \
+    KERNEL void sym##_gravity(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *g) \
+    {                                                                                              \
+        (void)m;                                                                                   \
+        gravity_torques(&(constant), ws, q, g);                                                    \
+    }                                                                                              \
+    KERNEL void sym##_bias(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd, \
+                           unsigned flags, rtd_real_t *h)                                          \
+    {                                                                                              \
+        (void)m;                                                                                   \
+        bias_forces(&(constant), ws, q, qd, flags, h);                                             \
+    }                                                                                              \
+    KERNEL void sym##_crba(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *M) \
+    {                                                                                              \
+        (void)m;                                                                                   \
+        mass_matrix(&(constant), ws, q, M);                                                        \
+    }                                                                                              \
+    KERNEL void sym##_fd(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd, \
+                         const rtd_real_t *tau, const rtd_wrench_t *f_ext, unsigned flags, rtd_real_t *qdd) \
+    {                                                                                              \
+        (void)m;                                                                                   \
+        forward_dynamics(&(constant), ws, q, qd, tau, f_ext, flags, qdd);                          \
+    }                                                                                              \
+    KERNEL void sym##_fk(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, rtd_pose_t *tool) \
+    {                                                                                              \
+        (void)m;                                                                                   \
+        link_poses(&(constant), ws, q, tool);                                                      \
+    }                                                                                              \
+    const rtd_kernels_t sym = { &(table), sym##_rnea, sym##_gravity, sym##_bias, sym##_crba, sym##_fd, sym##_fk }
+#endif

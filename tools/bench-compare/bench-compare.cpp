@@ -5,23 +5,27 @@
 //
 // TIP and LOCKS are "-" for none. PINMODEL is Pinocchio's model of URDF (with LOCKS), written by
 // pin-export.py with Pinocchio's own URDF reader; it is rebuilt here into a pinocchio::Model
-// (header-only Pinocchio, g++ -O3 -march=native -DNDEBUG). The rtdyn side (rtd-side.c, built with
-// the project's flags) loads URDF with rtd_urdf_load and links build/f64/librtd.a as shipped.
+// (header-only Pinocchio, g++ -O3 -march=native -DNDEBUG). rtdyn has two sides (rtd-side.c, built
+// with the project's flags, linking build/f64/librtd.a as shipped): the URDF read at run time with
+// rtd_urdf_load (the general code), and the same robot's table generated at build time with
+// kernels (rtd-urdf2c --kernels, rtd/kernels.h: the same algorithms compiled for that table).
 //
 // Per robot and algorithm (rnea, gravity, crba, aba = rtd_fd, fk = tool frame pose):
-//   - S random states within the joint limits (rtdyn's, from the same file), the same for both;
+//   - S random states within the joint limits (rtdyn's, from the same file), the same for all;
 //     joints mapped by name (Pinocchio's q, v indices of the joint of the same name);
 //   - each side is called through the same harness, a function pointer void (void *, int k);
 //     an empty function through the same pointer is timed next to each side and subtracted;
-//   - thread CPU time (CLOCK_THREAD_CPUTIME_ID) of batches of N calls; R interleaved rounds
-//     (rtdyn first on even rounds, Pinocchio first on odd); the ratio is the median of the
+//   - thread CPU time (CLOCK_THREAD_CPUTIME_ID) of batches of N calls; R interleaved rounds, the
+//     three sides in an order that rotates from round to round; a ratio is the median of the
 //     rounds' ratios, the ns the medians of each side's per-round ns;
 //   - outputs: rtdyn into static arrays, Pinocchio into its Data fields (no per-call heap: the
 //     calls are counted through malloc and the count printed);
-//   - a check that both compute the same: the largest relative difference over all states
-//     (max |a - b| / max |b| per output), printed.
-// Printed lines: "ratio ALGO ROBOT VALUE" (rtdyn time / Pinocchio time), "ns ALGO ROBOT rtdyn X
-// pinocchio Y empty E", "maxrel ALGO ROBOT VALUE", "mallocs ALGO ROBOT rtdyn A pinocchio B".
+//   - a check that they compute the same: the largest relative difference over all states
+//     (max |a - b| / max |b| per output), printed for each rtdyn side against Pinocchio.
+// Printed lines: "ratio ALGO ROBOT VALUE" (the run-time table's time / Pinocchio's),
+// "ratio-kernels ALGO ROBOT VALUE" (the compiled table's / Pinocchio's), "ns ALGO ROBOT rtdyn X
+// kernels K pinocchio Y empty E ...", "maxrel ALGO ROBOT VALUE kernels VALUE", "mallocs ALGO
+// ROBOT rtdyn A pinocchio B" (both rtdyn sides together).
 // Pinocchio's crba fills the upper triangle of data.M only (its API); rtd_crba both triangles.
 // The check compares the upper triangle.
 
@@ -285,6 +289,9 @@ int main(int argc, char **argv)
         rtdb_t *rb = rtdb_load(urdf, tip, locks, err, sizeof err);
         if (!rb)
             die(std::string(urdf) + ": " + err);
+        rtdb_t *rk = rtdb_compiled(rb, robot, err, sizeof err);
+        if (!rk)
+            die(std::string(robot) + ": " + err);
         const int n = rtdb_n(rb);
         const char *rtip = rtdb_tip(rb);
         PinSide *ps = new PinSide;
@@ -332,13 +339,14 @@ int main(int argc, char **argv)
                 continue;
             }
             // Agreement and heap use over every state.
-            double maxrel = 0;
+            double maxrel = 0, maxrel_k = 0;
             unsigned long m_rtd = 0, m_pin = 0;
-            for (int k = 0; k < S; k++) {
+            for (int k = 0; k < 2 * S; k++) {
+                rtdb_t *side = k < S ? rb : rk; // the run-time table, then the compiled one
                 unsigned long m0 = g_mallocs;
-                al.rtd(rb, k);
+                al.rtd(side, k % S);
                 unsigned long m1 = g_mallocs;
-                al.pin(ps, k);
+                al.pin(ps, k % S);
                 unsigned long m2 = g_mallocs;
                 m_rtd += m1 - m0, m_pin += m2 - m1;
                 std::vector<double> r, p;
@@ -368,36 +376,43 @@ int main(int argc, char **argv)
                 double dmax = 0, bmax = 0;
                 for (size_t i = 0; i < r.size(); i++)
                     dmax = std::max(dmax, std::fabs(r[i] - p[i])), bmax = std::max(bmax, std::fabs(p[i]));
-                maxrel = std::max(maxrel, bmax > 0 ? dmax / bmax : dmax);
+                double &mr = k < S ? maxrel : maxrel_k;
+                mr = std::max(mr, bmax > 0 ? dmax / bmax : dmax);
             }
             // Batch size: about 4 ms of Pinocchio per batch.
             for (int w = 0; w < 3; w++)
-                time_batch(al.pin, ps, 1000, S), time_batch(al.rtd, rb, 1000, S);
+                time_batch(al.pin, ps, 1000, S), time_batch(al.rtd, rb, 1000, S), time_batch(al.rtd, rk, 1000, S);
             double t1 = time_batch(al.pin, ps, 2000, S) / 2000;
             int N = (int)std::max(2000.0, std::min(2e6, 4e6 / std::max(t1, 1.0)));
-            std::vector<double> ratio, ns_r, ns_p, ns_e;
+            // Three sides per round, in an order that rotates: the run-time table (rb), the
+            // compiled one with its kernels (rk), Pinocchio; each batch followed by its empty call.
+            std::vector<double> ratio, ratio_k, ns_r, ns_k, ns_p, ns_e;
             for (int r = 0; r < rounds; r++) {
-                double tr, ter, tp, tep;
-                if (r % 2 == 0) {
-                    tr = time_batch(al.rtd, rb, N, S), ter = time_batch(empty_fn, rb, N, S);
-                    tp = time_batch(al.pin, ps, N, S), tep = time_batch(empty_fn, ps, N, S);
-                } else {
-                    tp = time_batch(al.pin, ps, N, S), tep = time_batch(empty_fn, ps, N, S);
-                    tr = time_batch(al.rtd, rb, N, S), ter = time_batch(empty_fn, rb, N, S);
+                double t[3], te[3]; // rb, rk, Pinocchio
+                for (int j = 0; j < 3; j++) {
+                    const int side = (r + j) % 3;
+                    void *ctx = side == 0 ? (void *)rb : side == 1 ? (void *)rk : (void *)ps;
+                    t[side] = time_batch(side == 2 ? al.pin : al.rtd, ctx, N, S);
+                    te[side] = time_batch(empty_fn, ctx, N, S);
                 }
-                double r_ns = (tr - ter) / N, p_ns = (tp - tep) / N;
-                ns_r.push_back(r_ns), ns_p.push_back(p_ns), ns_e.push_back(0.5 * (ter + tep) / N);
-                ratio.push_back(r_ns / p_ns);
+                double r_ns = (t[0] - te[0]) / N, k_ns = (t[1] - te[1]) / N, p_ns = (t[2] - te[2]) / N;
+                ns_r.push_back(r_ns), ns_k.push_back(k_ns), ns_p.push_back(p_ns);
+                ns_e.push_back((te[0] + te[1] + te[2]) / (3.0 * N));
+                ratio.push_back(r_ns / p_ns), ratio_k.push_back(k_ns / p_ns);
             }
             std::printf("ratio %s %s %.3f\n", an, robot, median(ratio));
-            std::printf("ns %s %s rtdyn %.1f pinocchio %.1f empty %.1f calls/batch %d ratio-range %.3f..%.3f\n", an, robot,
-                        median(ns_r), median(ns_p), median(ns_e), N, *std::min_element(ratio.begin(), ratio.end()),
-                        *std::max_element(ratio.begin(), ratio.end()));
-            std::printf("maxrel %s %s %.2e\n", an, robot, maxrel);
+            std::printf("ratio-kernels %s %s %.3f\n", an, robot, median(ratio_k));
+            std::printf("ns %s %s rtdyn %.1f kernels %.1f pinocchio %.1f empty %.1f calls/batch %d ratio-range %.3f..%.3f "
+                        "kernels %.3f..%.3f\n",
+                        an, robot, median(ns_r), median(ns_k), median(ns_p), median(ns_e), N,
+                        *std::min_element(ratio.begin(), ratio.end()), *std::max_element(ratio.begin(), ratio.end()),
+                        *std::min_element(ratio_k.begin(), ratio_k.end()), *std::max_element(ratio_k.begin(), ratio_k.end()));
+            std::printf("maxrel %s %s %.2e kernels %.2e\n", an, robot, maxrel, maxrel_k);
             std::printf("mallocs %s %s rtdyn %lu pinocchio %lu\n", an, robot, m_rtd, m_pin);
             std::fflush(stdout);
         }
         delete ps;
+        rtdb_free(rk);
         rtdb_free(rb);
     }
     return 0;

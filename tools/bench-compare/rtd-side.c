@@ -7,14 +7,35 @@
 #include <string.h>
 
 #include "rtd/dynamics.h"
+#include "rtd/kernels.h"
 #include "rtd/urdf.h"
 
 struct rtdb {
-    rtd_urdf_t *urdf;
+    rtd_urdf_t *urdf; /* NULL for a compiled table's side (rtdb_compiled) */
     const rtd_model_t *model;
+    const rtdb_t *like; /* the run-time side a compiled one follows (names, limits, tip) */
     rtd_ws_t ws;
     void *ws_mem;
 };
+
+/* The tables generated with kernels for the robots (mk/bench-compare.mk: RTDB_COMPILED, a list
+ * X(name) X(name)...; the symbols rtd_model_bc_NAME). */
+#if defined(RTDB_COMPILED)
+#define X(name) extern const rtd_model_t rtd_model_bc_##name;
+RTDB_COMPILED
+#undef X
+static const struct {
+    const char *robot;
+    const rtd_model_t *model;
+} compiled[] = {
+#define X(name) { #name, &rtd_model_bc_##name },
+    RTDB_COMPILED
+#undef X
+};
+#define N_COMPILED (sizeof compiled / sizeof compiled[0])
+#endif
+
+static int make_ws(rtdb_t *b, char *err, size_t err_len);
 
 /* Inputs and outputs: static storage, as firmware would have it. */
 static double st_q[RTDB_MAX_STATES][RTDB_MAX_N], st_qd[RTDB_MAX_STATES][RTDB_MAX_N];
@@ -54,10 +75,62 @@ rtdb_t *rtdb_load(const char *urdf, const char *tip, const char *locks, char *er
         rtdb_free(b);
         return NULL;
     }
-    size_t bytes = rtd_ws_bytes(n);
+    if (make_ws(b, err, err_len) != 0) {
+        rtdb_free(b);
+        return NULL;
+    }
+    return b;
+}
+
+static int make_ws(rtdb_t *b, char *err, size_t err_len)
+{
+    const int n = (int)b->model->n;
+    const size_t bytes = rtd_ws_bytes(n);
     b->ws_mem = malloc(bytes);
     if (!b->ws_mem || rtd_ws_init(&b->ws, b->ws_mem, bytes, n) != RTD_OK || !rtd_ws_fits(&b->ws, b->model)) {
         snprintf(err, err_len, "workspace for %d links", n);
+        return -1;
+    }
+    return 0;
+}
+
+rtdb_t *rtdb_compiled(const rtdb_t *like, const char *robot, char *err, size_t err_len)
+{
+    const rtd_model_t *m = NULL;
+#if defined(RTDB_COMPILED)
+    for (size_t k = 0; k < N_COMPILED; k++) {
+        if (strcmp(compiled[k].robot, robot) == 0)
+            m = compiled[k].model;
+    }
+#endif
+    if (!m) {
+        snprintf(err, err_len, "no table compiled for '%s'", robot);
+        return NULL;
+    }
+    int bad = -1;
+    if (rtd_model_check(m, &bad) != RTD_OK || !rtd_kernels_of(m)) {
+        snprintf(err, err_len, "compiled table '%s': refused by rtd_model_check (link %d) or without kernels", robot, bad);
+        return NULL;
+    }
+    if (m->n != like->model->n) {
+        snprintf(err, err_len, "compiled table '%s': %d links, the URDF read at run time %d", robot, m->n, like->model->n);
+        return NULL;
+    }
+    for (int i = 0; i < m->n; i++) {
+        if (strcmp(m->links[i].name, like->model->links[i].name) != 0) {
+            snprintf(err, err_len, "compiled table '%s': joint %d is '%s', at run time '%s'", robot, i, m->links[i].name,
+                     like->model->links[i].name);
+            return NULL;
+        }
+    }
+    rtdb_t *b = calloc(1, sizeof *b);
+    if (!b) {
+        snprintf(err, err_len, "out of memory");
+        return NULL;
+    }
+    b->model = m;
+    b->like = like;
+    if (make_ws(b, err, err_len) != 0) {
         rtdb_free(b);
         return NULL;
     }
@@ -75,7 +148,7 @@ void rtdb_free(rtdb_t *b)
 
 int rtdb_n(const rtdb_t *b) { return (int)b->model->n; }
 const char *rtdb_joint_name(const rtdb_t *b, int i) { return b->model->links[i].name; }
-const char *rtdb_tip(const rtdb_t *b) { return rtd_urdf_tip(b->urdf); }
+const char *rtdb_tip(const rtdb_t *b) { return rtd_urdf_tip(b->like ? b->like->urdf : b->urdf); }
 
 void rtdb_limits(const rtdb_t *b, int i, double *q_lo, double *q_hi, double *qd_max, double *tau_max)
 {

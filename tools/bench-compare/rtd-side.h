@@ -1,5 +1,6 @@
 /* rtd-side.h - the rtdyn side of bench-compare (rtd-side.c, plain C built with the project's
- * flags): a URDF loaded at run time with rtd_urdf_load, a workspace sized by rtd_ws_bytes, and
+ * flags): a URDF loaded at run time with rtd_urdf_load, or the same robot's table generated with
+ * kernels at build time (rtdb_compiled), a workspace sized by rtd_ws_bytes, and
  * one entry point per algorithm with the harness's signature void (void *ctx, int k), k the
  * state. Outputs go to static arrays. */
 #ifndef BENCH_RTD_SIDE_H
@@ -18,6 +19,9 @@ typedef struct rtdb rtdb_t;
 
 /* locks: "J[=V],..." or "" ; tip: a link name or NULL. NULL on error (err says why). */
 rtdb_t *rtdb_load(const char *urdf, const char *tip, const char *locks, char *err, size_t err_len);
+/* The same robot as the table generated with kernels at build time (rtd/kernels.h; the robot's
+ * name as on the command line), states and names following `like`. NULL on error. */
+rtdb_t *rtdb_compiled(const rtdb_t *like, const char *robot, char *err, size_t err_len);
 void rtdb_free(rtdb_t *b);
 int rtdb_n(const rtdb_t *b);
 const char *rtdb_joint_name(const rtdb_t *b, int i);
