@@ -77,6 +77,9 @@ define venv_recipe
 	$(Q)touch $@
 endef
 
+# A table generated with kernels (rtd-urdf2c --kernels, rtd/kernels.h) includes src/core/dynamics.c
+# and is compiled as dynamics.o is.
+KERNEL_CFLAGS = $(filter-out -fstack-usage -fcallgraph-info%,$(CORE_CFLAGS)) -O3 -Isrc/core
 include $(sort $(wildcard mk/*.mk))
 
 all: $(ALL_TARGETS)
@@ -92,9 +95,6 @@ $(B)/obj/%.o: %.c
 # run time hold the same bits.
 $(B)/obj/src/core/model.o: CORE_CFLAGS += -ffp-contract=off
 $(B)/obj/src/core/dynamics.o: CORE_CFLAGS += -O3
-# A table generated with kernels (rtd-urdf2c --kernels, rtd/kernels.h) includes src/core/dynamics.c
-# and is compiled as dynamics.o is.
-KERNEL_CFLAGS = $(filter-out -fstack-usage -fcallgraph-info%,$(CORE_CFLAGS)) -O3 -Isrc/core
 
 $(LIB): $(CORE_OBJ)
 	@rm -f $@

@@ -16,7 +16,8 @@ BENCH_BINS = $(foreach m,$(BENCH_MODELS),$(B)/bench/bench-$(call bench_field,$(m
 
 # Operation counts (tools/bench/opcount.c): the same algorithms and table compiled with the
 # counting scalar (rtd/real.h, RTD_SCALAR_COUNT), one program per model. Exact, machine-free.
-OPCOUNT_CFLAGS := -std=gnu11 -O1 -Wall -Wextra -Werror -DRTD_SCALAR_COUNT=1 -Iinclude
+# -O2: a table's kernels drop their structural zeros only when optimised (rtd/real.h).
+OPCOUNT_CFLAGS := -std=gnu11 -O2 -Wall -Wextra -Werror -DRTD_SCALAR_COUNT=1 -Iinclude
 define opcount_rule
 $(B)/bench/opcount-$(call bench_field,$(1),1): tools/bench/opcount.c src/core/dynamics.c src/core/model.c \
   $(or $(call bench_field,$(1),4),src/models/$(call bench_field,$(1),1).c) $(wildcard include/rtd/*.h)

@@ -30,10 +30,13 @@ mcu_scalar = $(word 2,$(subst -, ,$(1)))
 # (3.4 KB for rtd_rnea) for 15 % fewer instructions (README, "Cortex-M").
 mcu_opt_m4f ?= -O2
 mcu_opt_m0 ?= -Os
+# A table generated with kernels (rtd/kernels.h) is compiled here as the table alone
+# (RTD_TABLE_ONLY): unrolled for every variant its kernels are tens of KB (UR5, x86: 44 KB in f64,
+# 390 KB in Q16.16), beyond these parts' flash next to the rest.
 # The M4F's FPU has a fused multiply-add (vfma.f32): f32 contracts a*b + c into it, as the host does.
 MCU_CORE_CFLAGS = -std=c11 $(mcu_opt_$(call mcu_chip,$(1))) $(if $(filter m4f-f32,$(1)),-ffp-contract=fast) -g $(WARN) -DRTD_SCALAR_$(shell echo $(call mcu_scalar,$(1)) | tr a-z A-Z)=1 \
                   $(mcu_cpu_$(call mcu_chip,$(1))) -Iinclude -ffunction-sections -fdata-sections \
-                  -fno-math-errno -fstack-usage -fcallgraph-info=su
+                  -fno-math-errno -fstack-usage -fcallgraph-info=su -DRTD_TABLE_ONLY
 MCU_APP_CFLAGS = -std=gnu11 -O2 -g -Wall -Wextra -Werror -DRTD_SCALAR_$(shell echo $(call mcu_scalar,$(1)) | tr a-z A-Z)=1 \
                  $(mcu_cpu_$(call mcu_chip,$(1))) -Iinclude -Isrc/mcu -Itests/support -ffunction-sections \
                  -fdata-sections '-DRTD_MCU_TARGET="$(1)"' $(foreach n,$(model_names),$(BENCH_EXTRA_CFLAGS_$(n)))

@@ -29,3 +29,26 @@ $(B)/tests/%: $(B)/obj/tests/%.o $(SUPPORT_OBJ) $(LIB)
 .PHONY: test-unit
 test-unit: $(UNIT_BIN)
 	@tools/run-tests $(VARIANT) $(UNIT_BIN)
+
+# tests/test_kernels.c: tables generated with kernels (rtd-urdf2c --kernels) from files of the
+# URDF corpus, and UR5's (mk/urdf.mk), against the general code on copies of them.
+KT_DIR := build/kernels-test
+KT_URDFS := feature_tree feature_axes feature_prismatic
+KT_OPTS_feature_tree := --tip left_hand --armature torso=0.1,a_right_elbow=0.02
+KT_OPTS_feature_axes := --armature j2=0.05
+KT_OPTS_feature_prismatic := --tip link3
+KT_OBJS := $(KT_URDFS:%=$(B)/obj/$(KT_DIR)/rtd_model_k_%.o)
+$(KT_DIR)/rtd_model_k_%.c: tests/urdf/%.urdf $(URDF2C) mk/unit.mk
+	@mkdir -p $(@D)
+	@echo '  URDF2C  $< -> $@ (kernels)'
+	$(Q)$(URDF2C) $< --name k_$* --kernels $(KT_OPTS_$*) -o $@
+$(KT_DIR)/rtd_model_k_%.h: $(KT_DIR)/rtd_model_k_%.c
+	@test -f $@
+$(B)/obj/$(KT_DIR)/%.o: $(KT_DIR)/%.c
+	@mkdir -p $(@D)
+	@echo '  CC      $< (kernels)'
+	$(Q)$(CC) $(KERNEL_CFLAGS) $(SAN_FLAGS) -MMD -MP -c $< -o $@
+-include $(KT_OBJS:.o=.d)
+$(B)/obj/tests/test_kernels.o: TEST_CFLAGS += -I$(KT_DIR) -Ibuild/models/ur5
+$(B)/obj/tests/test_kernels.o: $(KT_URDFS:%=$(KT_DIR)/rtd_model_k_%.h) build/models/ur5/rtd_model_ur5.h
+$(B)/tests/test_kernels: $(KT_OBJS) build/models/ur5/$(VARIANT)/rtd_model_ur5.o

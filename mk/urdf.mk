@@ -9,7 +9,10 @@
 # always runs on the host in double, whatever SCALAR is being built. In SCALAR=q16 builds each
 # model is also checked for what quantisation to Q(32-QFRAC).QFRAC loses (--q-frac $(QFRAC)).
 #
-#   make model URDF=path [NAME=name] [TIP=link] [LOCK=joint[=value],...] [URDF2C_FLAGS=...]
+#   make model URDF=path [NAME=name] [TIP=link] [LOCK=joint[=value],...] [KERNELS=1] [URDF2C_FLAGS=...]
+#
+# KERNELS=1: the table carries the core's dynamics compiled for it (rtd-urdf2c --kernels,
+# rtd/kernels.h), two to four times faster than the general code on the same table.
 #
 # generates build/models/NAME/rtd_model_NAME.c and .h (NAME defaults to the file's base name,
 # made a C identifier) and builds build/models/NAME/rtd-dyn (other variants:
@@ -82,7 +85,9 @@ UR5_URDF := $(ERD_ROBOTS)/ur_description/urdf/ur5_robot.urdf
 DP_URDF := $(ERD_ROBOTS)/double_pendulum_description/urdf/double_pendulum.urdf
 # The tip of each: UR5's tool flange. The pendulum's exporter wrote 0 for every limit: they are
 # stored as unknown (with a warning each).
-UR5_OPTS := --tip tool0
+# UR5's table carries kernels (rtd/kernels.h: the core's dynamics compiled for it), the
+# pendulum's is a plain table: the reference tests and the programs run both kinds.
+UR5_OPTS := --tip tool0 --kernels
 DP_OPTS := --tip link2
 
 $(URDF_VENV_OK):
@@ -91,7 +96,8 @@ $(UR5_URDF) $(DP_URDF): | $(URDF_VENV_OK)
 
 # The evaluator of model $(1) in this variant (the struct variant: a syntax-check stamp).
 urdf_dyn = build/models/$(1)/$(if $(filter f64,$(VARIANT)),,$(VARIANT)/)$(if $(filter struct,$(SCALAR)),.syntax-ok,rtd-dyn)
-URDF_MODEL_CFLAGS := $(filter-out -fstack-usage -fcallgraph-info%,$(CORE_CFLAGS)) $(SAN_FLAGS)
+# A table with kernels includes src/core/dynamics.c: the flags of the core's dynamics.o (KERNEL_CFLAGS).
+URDF_MODEL_CFLAGS = $(KERNEL_CFLAGS) $(SAN_FLAGS)
 
 # $(1) model name, $(2) URDF path, $(3) the name of a variable holding the generator's options.
 define urdf_model_rules
@@ -142,13 +148,13 @@ NAME ?= $(subst -,_,$(subst .,_,$(basename $(notdir $(URDF)))))
 ifeq ($(shell echo '$(NAME)' | grep -E '^[A-Za-z_][A-Za-z0-9_]*$$'),)
 $(error NAME='$(NAME)' must be a C identifier (letters, digits, _))
 endif
-MODEL_OPTS := $(if $(TIP),--tip $(TIP)) $(if $(LOCK),--lock $(LOCK)) $(URDF2C_FLAGS)
+MODEL_OPTS := $(if $(TIP),--tip $(TIP)) $(if $(LOCK),--lock $(LOCK)) $(if $(filter 1,$(KERNELS)),--kernels) $(URDF2C_FLAGS)
 $(eval $(call urdf_model_rules,$(NAME),$(URDF),MODEL_OPTS))
 model: $(call urdf_dyn,$(NAME))
 	@echo "model: $(call urdf_dyn,$(NAME)) (symbol rtd_model_$(NAME) in build/models/$(NAME)/rtd_model_$(NAME).c)"
 else
 model:
-	@echo "usage: make model URDF=path [NAME=name] [TIP=link] [LOCK=joint[=value],...] [URDF2C_FLAGS=...]" >&2
+	@echo "usage: make model URDF=path [NAME=name] [TIP=link] [LOCK=joint[=value],...] [KERNELS=1] [URDF2C_FLAGS=...]" >&2
 	@exit 2
 endif
 
@@ -170,7 +176,7 @@ test-urdf: $(URDF_VENV_OK) $(LIB) $(URDF2C) $(URDF2C_SAN) $(RTD_DYN) $(call urdf
 # make bench: the bench harness (mk/bench.mk, tools/bench/bench.c) runs on both reference robots.
 URDF_BENCH_MODELS := ur5:rtd_model_ur5:rtd_model_ur5.h:build/models/ur5/rtd_model_ur5.c \
   double_pendulum:rtd_model_double_pendulum:rtd_model_double_pendulum.h:build/models/double_pendulum/rtd_model_double_pendulum.c
-BENCH_EXTRA_CFLAGS_ur5 := -Ibuild/models/ur5
+BENCH_EXTRA_CFLAGS_ur5 := -Ibuild/models/ur5 -Isrc/core
 BENCH_EXTRA_CFLAGS_double_pendulum := -Ibuild/models/double_pendulum
 ifneq ($(wildcard tools/bench/bench.c),)
 BENCH_MODELS += $(URDF_BENCH_MODELS)

@@ -6,10 +6,11 @@
  * its loops unrolled, its joint frames and structural zeros known to the compiler. The table
  * points at them (rtd_model_t.kernels) and rtd_rnea, rtd_gravity, rtd_bias, rtd_crba, rtd_fd
  * and rtd_fk call them for that table; nothing else changes for a caller. They give the same
- * results as the general code to rounding (products with a structural zero are dropped, so a
- * zero may change sign and a term that only a zero constant multiplies no longer carries an
- * infinity or NaN of its own: the results are specified for finite inputs, as the control loop
- * checks them).
+ * results as the general code to rounding (tests/test_kernels.c). Products with a structural
+ * zero are dropped, so a zero may change sign, and an input that meets only zeros no longer
+ * reaches the result: at rest, a NaN in UR5's base angle gives NaN torques in the general code
+ * and finite ones here (gravity does not depend on that angle). The results are specified for
+ * finite inputs, as the controller checks its feedback and setpoints before using them.
  *
  * A copy of such a table, or a table edited at run time, is not the one the kernels were
  * compiled for: rtd_kernels_of() returns NULL for it and the general code runs. Memory: none.

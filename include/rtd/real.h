@@ -45,7 +45,7 @@
  * zero entries are structure, not measurements). Fixed point folds its integer zeros anyway.
  */
 #if defined(RTD_DYN_KERNELS) && defined(__GNUC__)
-#define RTD_KNOWN_ZERO_(x) (__builtin_constant_p(x) && (x) == 0)
+#define RTD_KNOWN_ZERO_(x) (__builtin_constant_p((x) == 0) && (x) == 0)
 #else
 #define RTD_KNOWN_ZERO_(x) 0
 #endif

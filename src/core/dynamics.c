@@ -43,6 +43,15 @@
 /* The path from link `start` to the base, by the parent links: O(depth). */
 #define FOR_PATH(a, start, links) for (int a = (start); a >= 0; a = (links)[a].parent)
 #endif
+/* SCRATCH(type, name, field): the array `name` of one call's intermediate results, n entries:
+ * the workspace's `field`; in kernels a local array of the table's size (RTD_DYN_KERNELS_N, set
+ * by the table's file), which the unrolled code keeps in registers instead of memory. */
+#if defined(RTD_DYN_KERNELS)
+#define SCRATCH(type, name, field) type name##_[RTD_DYN_KERNELS_N]; type *const name = name##_
+#else
+#define SCRATCH(type, name, field) type *const name = (field)
+#endif
+
 /* The ancestors of link i, nearest first. */
 #define FOR_ANCESTORS(a, i, links) FOR_PATH(a, (links)[i].parent, links)
 
@@ -338,6 +347,12 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
                              const int has_qd, const int has_qdd, rtd_real_t *tau)
 {
     const int n = model->n;
+    SCRATCH(rtd_mat3_t, Ws, ws->W);
+    SCRATCH(rtd_vec3_t, omegas, ws->omega);
+    SCRATCH(rtd_vec3_t, omega_dots, ws->omega_dot);
+    SCRATCH(rtd_vec3_t, v_dots, ws->v_dot);
+    SCRATCH(rtd_vec3_t, forces, ws->f);
+    SCRATCH(rtd_vec3_t, moments, ws->n);
     const int moving = has_qd || has_qdd;
     /* Gravity enters once, as an upward acceleration of the base (lecture: 0 v_dot_0 = g'). */
     const rtd_vec3_t v_dot_base = rtd_v3_neg(model->gravity);
@@ -347,17 +362,16 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
         const rtd_link_t *L = &model->links[i];
         const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
         const rtd_vec3_t p = joint_origin(L, q[i]);
-        ws->p[i] = p;
         const int j = L->parent;
 
         rtd_vec3_t a_p = v_dot_base; /* acceleration of this origin as a point of the parent */
         rtd_vec3_t omega_p = rtd_v3_zero(), omega_dot = rtd_v3_zero();
         if (j >= 0) {
-            a_p = ws->v_dot[j];
+            a_p = v_dots[j];
             if (moving) {
-                a_p = rtd_v3_add(a_p, rtd_m3_mul_v(&ws->W[j], p));
-                omega_p = to_link(L, c, s, ws->omega[j]);
-                omega_dot = to_link(L, c, s, ws->omega_dot[j]);
+                a_p = rtd_v3_add(a_p, rtd_m3_mul_v(&Ws[j], p));
+                omega_p = to_link(L, c, s, omegas[j]);
+                omega_dot = to_link(L, c, s, omega_dots[j]);
             }
         }
         rtd_vec3_t v_dot = to_link(L, c, s, a_p);
@@ -378,37 +392,37 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
                 v_dot.z = rtd_add(v_dot.z, qdd[i]);
             }
         }
-        ws->v_dot[i] = v_dot;
+        v_dots[i] = v_dot;
 
         /* Newton and Euler equations about the origin. */
         rtd_vec3_t f_i = rtd_v3_scale(v_dot, L->mass);
         rtd_vec3_t n_i = rtd_v3_cross(L->h, v_dot);
         if (moving) {
-            ws->omega[i] = omega;
-            ws->omega_dot[i] = omega_dot;
-            ws->W[i] = accel_tensor(omega, omega_dot);
+            omegas[i] = omega;
+            omega_dots[i] = omega_dot;
+            Ws[i] = accel_tensor(omega, omega_dot);
             if (EULER_AT_COM) { /* f = m (v_dot + W c), n = I_c omega_dot + omega x I_c omega + c x f */
-                f_i = rtd_v3_scale(rtd_v3_add(v_dot, rtd_m3_mul_v(&ws->W[i], L->com)), L->mass);
+                f_i = rtd_v3_scale(rtd_v3_add(v_dot, rtd_m3_mul_v(&Ws[i], L->com)), L->mass);
                 n_i = rtd_v3_add(rtd_v3_add(rtd_s3_mul_v(&L->inertia, omega_dot),
                                             rtd_v3_cross(omega, rtd_s3_mul_v(&L->inertia, omega))),
                                  rtd_v3_cross(L->com, f_i));
             } else {
-                f_i = rtd_v3_add(f_i, rtd_m3_mul_v(&ws->W[i], L->h));
-                n_i = rtd_v3_add(n_i, euler_moment(&ws->W[i], &L->J));
+                f_i = rtd_v3_add(f_i, rtd_m3_mul_v(&Ws[i], L->h));
+                n_i = rtd_v3_add(n_i, euler_moment(&Ws[i], &L->J));
             }
         }
         if (f_ext) {
             f_i = rtd_v3_add(f_i, f_ext[i].f);
             n_i = rtd_v3_add(n_i, f_ext[i].n);
         }
-        ws->f[i] = f_i;
-        ws->n[i] = n_i;
+        forces[i] = f_i;
+        moments[i] = n_i;
     }
 
     /* Backward iteration: forces from the outermost links to the base. */
     UNROLL for (int i = n - 1; i >= 0; i--) {
         const rtd_link_t *L = &model->links[i];
-        const rtd_vec3_t f_i = ws->f[i], n_i = ws->n[i]; /* read before tau[i] is stored */
+        const rtd_vec3_t f_i = forces[i], n_i = moments[i]; /* read before tau[i] is stored */
         rtd_real_t tau_i = L->type == RTD_JOINT_REVOLUTE ? n_i.z : f_i.z;
         if (has_qdd) {
             tau_i = rtd_madd(L->armature, qdd[i], tau_i);
@@ -418,8 +432,8 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
         if (j >= 0) {
             const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
             const rtd_vec3_t Rf = to_parent(L, c, s, f_i);
-            ws->f[j] = rtd_v3_add(ws->f[j], Rf);
-            ws->n[j] = rtd_v3_add(ws->n[j], rtd_v3_add(to_parent(L, c, s, n_i), rtd_v3_cross(ws->p[i], Rf)));
+            forces[j] = rtd_v3_add(forces[j], Rf);
+            moments[j] = rtd_v3_add(moments[j], rtd_v3_add(to_parent(L, c, s, n_i), rtd_v3_cross(joint_origin(L, q[i]), Rf)));
         }
     }
 }
@@ -457,10 +471,40 @@ static inline void inverse_dynamics(const rtd_model_t *model, rtd_ws_t *ws, cons
     rnea_trig_done(model, ws, q, qd, qdd, f_ext, flags, tau);
 }
 
+/*
+ * g(q) by composite bodies. At rest the RNEA's forces are gravity's alone: every link's upward
+ * acceleration a is the base's turned into its coordinates, so the force and moment that joint
+ * i carries are those of the whole subtree i under a: f_i = m_i' a_i and n_i = h_i' x a_i, with
+ * m_i' and h_i' the subtree's mass and first moment about link i's origin (the same sums as the
+ * mass matrix's composite bodies). tau_i = (h_i' x a_i) . e_z, or m_i' a_i . e_z for a slide:
+ * one rotation a link forward, one back, against the RNEA's three.
+ */
 static inline void gravity_torques(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *g)
 {
+    const int n = model->n;
+    SCRATCH(rtd_vec3_t, a_up, ws->v_dot);
+    SCRATCH(rtd_real_t, mc, ws->mc);
+    SCRATCH(rtd_vec3_t, hc, ws->hc);
     joint_trig(model, ws, q);
-    rnea_impl(model, ws, q, 0, 0, 0, 0, 0, g);
+    UNROLL for (int i = 0; i < n; i++) { /* a_i (in ws->v_dot), and the subtree sums' start */
+        const rtd_link_t *L = &model->links[i];
+        const int j = L->parent;
+        const rtd_vec3_t a_p = j >= 0 ? a_up[j] : rtd_v3_neg(model->gravity);
+        a_up[i] = to_link(L, ws->cos_q[i], ws->sin_q[i], a_p);
+        mc[i] = L->mass;
+        hc[i] = L->h;
+    }
+    UNROLL for (int i = n - 1; i >= 0; i--) {
+        const rtd_link_t *L = &model->links[i];
+        const rtd_vec3_t a = a_up[i], h = hc[i];
+        g[i] = L->type == RTD_JOINT_REVOLUTE ? rtd_mdiff(h.x, a.y, h.y, a.x) : rtd_mul(mc[i], a.z);
+        const int j = L->parent;
+        if (j >= 0) { /* fold subtree i into its parent: h_j' += R h_i' + m_i' p_i */
+            const rtd_vec3_t Rh = to_parent(L, ws->cos_q[i], ws->sin_q[i], h);
+            hc[j] = rtd_v3_add(hc[j], rtd_v3_axpy(Rh, mc[i], joint_origin(L, q[i])));
+            mc[j] = rtd_add(mc[j], mc[i]);
+        }
+    }
 }
 
 static inline void bias_forces(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
@@ -531,14 +575,16 @@ static rtd_sym3_t e_rotate(const rtd_link_t *L, const rtd_sym3_t *X)
 /* Composite inertias and the ancestor entries of M (lower triangle: M[i][j], j ancestor of i),
  * RBDA table 6.2 written with 3-vectors, on joint sines and cosines already in ws. Other
  * entries are left untouched. */
-static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *M)
+static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *restrict M)
 {
     const int n = model->n;
+    SCRATCH(rtd_real_t, mc, ws->mc);
+    SCRATCH(rtd_vec3_t, hc, ws->hc);
+    SCRATCH(rtd_sym3_t, Ic, ws->Ic);
     UNROLL for (int i = 0; i < n; i++) {
         const rtd_link_t *L = &model->links[i];
-        ws->p[i] = joint_origin(L, q[i]);
-        ws->mc[i] = L->mass;
-        ws->hc[i] = L->h;
+        mc[i] = L->mass;
+        hc[i] = L->h;
         /* rotational inertia about the origin, tr(J) 1 - J: additions only */
         const rtd_sym3_t *J = &L->J;
         rtd_sym3_t I;
@@ -548,7 +594,7 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
         I.xy = rtd_neg(J->xy);
         I.xz = rtd_neg(J->xz);
         I.yz = rtd_neg(J->yz);
-        ws->Ic[i] = I;
+        Ic[i] = I;
     }
     UNROLL for (int i = n - 1; i >= 0; i--) {
         const rtd_link_t *L = &model->links[i];
@@ -556,25 +602,25 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
         const int j0 = L->parent;
         if (j0 >= 0) { /* fold the composite body i into its parent */
             const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
-            const rtd_vec3_t p = ws->p[i];
-            const rtd_vec3_t Rh = to_parent_m(L, c, s, ws->hc[i]);
+            const rtd_vec3_t p = joint_origin(L, q[i]);
+            const rtd_vec3_t Rh = to_parent_m(L, c, s, hc[i]);
             /* R I R^T = E (Rz I Rz^T) E^T */
-            const rtd_sym3_t I_z = revolute ? rz_rotate(c, s, &ws->Ic[i]) : ws->Ic[i];
+            const rtd_sym3_t I_z = revolute ? rz_rotate(c, s, &Ic[i]) : Ic[i];
             const rtd_sym3_t I_rot = e_rotate(L, &I_z);
-            const rtd_sym3_t I_shift = sym_cross(p, rtd_v3_axpy(Rh, rtd_mul(RTD_K(0.5), ws->mc[i]), p));
+            const rtd_sym3_t I_shift = sym_cross(p, rtd_v3_axpy(Rh, rtd_mul(RTD_K(0.5), mc[i]), p));
             const rtd_sym3_t I_i = rtd_s3_add(&I_rot, &I_shift);
-            ws->Ic[j0] = rtd_s3_add(&ws->Ic[j0], &I_i);
-            ws->hc[j0] = rtd_v3_add(ws->hc[j0], rtd_v3_axpy(Rh, ws->mc[i], p));
-            ws->mc[j0] = rtd_add(ws->mc[j0], ws->mc[i]);
+            Ic[j0] = rtd_s3_add(&Ic[j0], &I_i);
+            hc[j0] = rtd_v3_add(hc[j0], rtd_v3_axpy(Rh, mc[i], p));
+            mc[j0] = rtd_add(mc[j0], mc[i]);
         }
         /* Momentum of the composite body i for a unit rate of joint i: (linear F_f, angular F_n). */
-        const rtd_vec3_t h = ws->hc[i];
+        const rtd_vec3_t h = hc[i];
         rtd_vec3_t F_f, F_n;
         if (revolute) {
             F_f = rtd_v3(rtd_neg(h.y), h.x, rtd_zero()); /* e_z x h */
-            F_n = rtd_v3(ws->Ic[i].xz, ws->Ic[i].yz, ws->Ic[i].zz);
+            F_n = rtd_v3(Ic[i].xz, Ic[i].yz, Ic[i].zz);
         } else {
-            F_f = rtd_v3(rtd_zero(), rtd_zero(), ws->mc[i]);
+            F_f = rtd_v3(rtd_zero(), rtd_zero(), mc[i]);
             F_n = rtd_v3(h.y, rtd_neg(h.x), rtd_zero()); /* h x e_z */
         }
         M[i * n + i] = rtd_add(revolute ? F_n.z : F_f.z, L->armature);
@@ -583,14 +629,14 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
             const rtd_link_t *Lj = &model->links[j];
             const rtd_real_t c = ws->cos_q[j], s = ws->sin_q[j];
             F_f = to_parent_m(Lj, c, s, F_f);
-            F_n = rtd_v3_add(to_parent_m(Lj, c, s, F_n), rtd_v3_cross(ws->p[j], F_f));
+            F_n = rtd_v3_add(to_parent_m(Lj, c, s, F_n), rtd_v3_cross(joint_origin(Lj, q[j]), F_f));
             M[i * n + k] = model->links[k].type == RTD_JOINT_REVOLUTE ? F_n.z : F_f.z;
             j = k;
         }
     }
 }
 
-static inline void mass_matrix(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *M)
+static inline void mass_matrix(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *restrict M)
 {
     const int n = model->n;
     for (int k = 0; k < n * n; k++) {

@@ -344,8 +344,27 @@ def test_mutations(seed, count, gen=None, label="rtd-urdf2c"):
            "; ".join(problems[:3]) or f"{accepted} accepted, {count - accepted} rejected with a message")
 
 
-def test_dyn_urdf_same(label, path, d, compiled):
-    """rtd-dyn --urdf FILE and the rtd-dyn compiled from the generated table: the same bytes."""
+def same_numbers(a, b, rel):
+    """Two outputs of rtd-dyn: the same lines, the same numbers within rel of each line's largest."""
+    la, lb = a.splitlines(), b.splitlines()
+    if len(la) != len(lb):
+        return False
+    for x, y in zip(la, lb):
+        try:
+            u, v = [float(t) for t in x.split()], [float(t) for t in y.split()]
+        except ValueError:
+            if x != y:
+                return False
+            continue
+        scale = max([1.0] + [abs(t) for t in v])
+        if len(u) != len(v) or any(not abs(p - q) <= rel * scale for p, q in zip(u, v)):
+            return False
+    return True
+
+
+def test_dyn_urdf_same(label, path, d, compiled, kernels=False):
+    """rtd-dyn --urdf FILE and the rtd-dyn compiled from the generated table: the same bytes; for a
+    table with kernels (rtd/kernels.h, other roundings) the same numbers to 1e-13."""
     if not os.path.exists(DYN_URDF):
         report(False, f"{label}: rtd-dyn --urdf", f"{DYN_URDF} is missing")
         return
@@ -364,12 +383,13 @@ def test_dyn_urdf_same(label, path, d, compiled):
         lines = "\n".join(" ".join(repr(rng.uniform(-1.5, 1.5)) for _ in range(k * n)) for _ in range(20)) + "\n"
         for flags in ([], ["--friction"]) if mode in ("rnea", "aba") else ([],):
             a, b = run([*cmd, *flags, mode], lines), run([*compiled, *flags, mode], lines)
-            if a.returncode != 0 or a.stdout != b.stdout or b.returncode != 0 or not a.stdout:
+            same = same_numbers(a.stdout, b.stdout, 1e-13) if kernels else a.stdout == b.stdout
+            if a.returncode != 0 or not same or b.returncode != 0 or not a.stdout:
                 diff = next(((i, x, y) for i, (x, y) in enumerate(zip(a.stdout.splitlines(), b.stdout.splitlines())) if x != y), None)
                 problems.append(f"{mode} {' '.join(flags)}: exit {a.returncode}/{b.returncode} {a.stderr.strip()[:200]}"
                                 + (f" first difference, state {diff[0]}: {diff[1][:120]} | {diff[2][:120]}" if diff else ""))
-    report(not problems, f"{label}: rtd-dyn --urdf prints byte for byte what the generated table's rtd-dyn prints",
-           "; ".join(problems[:3]))
+    what = "the same numbers to 1e-13 as the generated table's kernels" if kernels else "byte for byte what the generated table's rtd-dyn prints"
+    report(not problems, f"{label}: rtd-dyn --urdf prints {what}", "; ".join(problems[:3]))
 
 
 # ---------------------------------------------------------------- rtd-dyn's own input handling
@@ -424,7 +444,8 @@ def test_generated_files(ur5, cc, cflags, lib):
                     '        printf("%s %d\\n", m[k]->name, m[k]->n);\n'
                     "    }\n    return 0;\n}\n")
         exe = os.path.join(tmp, "two")
-        built = run([*shlex.split(cc), *shlex.split(cflags), "-std=c11", "-Wall", "-Werror", "-Iinclude",
+        # UR5's table carries kernels (rtd/kernels.h): it includes the core's src/core/dynamics.c
+        built = run([*shlex.split(cc), *shlex.split(cflags), "-std=c11", "-O2", "-Wall", "-Werror", "-Iinclude", "-Isrc/core",
                   "-Ibuild/models/ur5", "-Ibuild/models/double_pendulum",
                   prog, "build/models/ur5/rtd_model_ur5.c", "build/models/double_pendulum/rtd_model_double_pendulum.c",
                   lib, "-lm", "-o", exe])
@@ -482,7 +503,7 @@ def test_urdf2c_cli(ur5):
                        (["--q-frac", "16"], "--q-frac 16 passes ur5 quietly")):
         with tempfile.TemporaryDirectory() as tmp:
             src = os.path.join(tmp, "rtd_model_ur5.c")
-            out = run([URDF2C, ur5, "--tip", "tool0", "--name", "ur5", "-o", src, *args])
+            out = run([URDF2C, ur5, "--tip", "tool0", "--kernels", "--name", "ur5", "-o", src, *args])
             same = out.returncode == 0 and open(src).read() == open(os.path.join(ROOT, "build/models/ur5/rtd_model_ur5.c")).read()
         report(same and not out.stderr, f"rtd-urdf2c {' '.join(args)}: {what} (the same table)", out.stderr.strip()[:300])
 
@@ -599,7 +620,8 @@ def main():
         report(names == [j[0] for j in robot.joints] and robot.n == model.nv,
                f"{name} info: the same moving joints as Pinocchio", f"{[j[0] for j in robot.joints]}")
         compare_all(robot, rng, args.states, name)
-        test_dyn_urdf_same(name, path, {"tip": tip}, dyn)
+        source = os.path.join(ROOT, f"build/models/{name}/rtd_model_{name}.c")
+        test_dyn_urdf_same(name, path, {"tip": tip}, dyn, kernels="RTD_DYN_KERNELS" in open(source).read())
 
     # The float build against the same reference: a report of its accuracy, with a loose bound.
     f32_dyn = dyn_path("ur5", "f32")

@@ -7,11 +7,15 @@
  * operation count) and Balafoutis' (93n - 69, 81n - 66) for this n.
  *
  * usage: opcount-MODEL    prints "ops ALGO MODEL n N mul M add A div D sqrt S sincos C"
+ *
+ * A table generated with kernels (rtd/kernels.h) is counted twice: its kernels ("ops"), and the
+ * general code on a copy of it ("ops-general"); the kernels' dropped products are not counted.
  */
 #include <stdio.h>
 #include <string.h>
 
 #include "rtd/dynamics.h"
+#include "rtd/kernels.h"
 #include BENCH_HEADER
 
 rtd_op_count_t rtd_op_count;
@@ -21,12 +25,31 @@ rtd_op_count_t rtd_op_count;
 static rtd_real_t q[MAX_N], qd[MAX_N], qdd[MAX_N], out[MAX_N * MAX_N];
 static rtd_pose_t tool;
 
+static const char *tag = "ops";
+
 static void report(const char *algo, const rtd_model_t *m)
 {
     const rtd_op_count_t c = rtd_op_count;
-    printf("ops %-8s %s n %d mul %lu add %lu div %lu sqrt %lu sincos %lu\n", algo, m->name, m->n, c.mul, c.add, c.div,
+    printf("%s %-8s %s n %d mul %lu add %lu div %lu sqrt %lu sincos %lu\n", tag, algo, m->name, m->n, c.mul, c.add, c.div,
            c.sqrt, c.sincos);
     memset(&rtd_op_count, 0, sizeof rtd_op_count);
+}
+
+static void count_all(const rtd_model_t *m, rtd_ws_t *ws)
+{
+    memset(&rtd_op_count, 0, sizeof rtd_op_count);
+    rtd_rnea(m, ws, q, qd, qdd, NULL, 0, out);
+    report("rnea", m);
+    rtd_gravity(m, ws, q, out);
+    report("gravity", m);
+    rtd_bias(m, ws, q, qd, 0, out);
+    report("bias", m);
+    rtd_crba(m, ws, q, out);
+    report("crba", m);
+    rtd_fd(m, ws, q, qd, qdd, NULL, 0, out);
+    report("aba(fd)", m);
+    rtd_fk(m, ws, q, &tool);
+    report("fk", m);
 }
 
 int main(void)
@@ -42,19 +65,13 @@ int main(void)
         qd[i] = rtd_from_double(0.2 - 0.05 * i);
         qdd[i] = rtd_from_double(0.3 + 0.1 * i);
     }
-    memset(&rtd_op_count, 0, sizeof rtd_op_count);
-    rtd_rnea(m, &ws, q, qd, qdd, NULL, 0, out);
-    report("rnea", m);
-    rtd_gravity(m, &ws, q, out);
-    report("gravity", m);
-    rtd_bias(m, &ws, q, qd, 0, out);
-    report("bias", m);
-    rtd_crba(m, &ws, q, out);
-    report("crba", m);
-    rtd_fd(m, &ws, q, qd, qdd, NULL, 0, out);
-    report("aba(fd)", m);
-    rtd_fk(m, &ws, q, &tool);
-    report("fk", m);
+    count_all(m, &ws);
+    if (rtd_kernels_of(m)) {
+        const rtd_model_t copy = *m; /* not the kernels' table: the general code */
+        tag = "ops-general";
+        count_all(&copy, &ws);
+        tag = "ops";
+    }
     const int n = m->n;
     printf("ops %-8s %s n %d mul %d add %d (the lecture's Newton-Euler count, 126n - 99, 106n - 92)\n", "lecture", m->name,
            n, 126 * n - 99, 106 * n - 92);

@@ -427,8 +427,10 @@ static void emit_source(text_t *t, const rtd_urdf_t *u, const args_t *A, const c
         cm(rtd_urdf_robot(u)));
     if (A->kernels) {
         put(t, "/* With the core's dynamics compiled for this table alone (rtd/kernels.h): build it with the\n"
-               " * core's src/core on the include path (for dynamics.c) and -O2 or more. */\n"
-               "#define RTD_DYN_KERNELS 1\n");
+               " * core's src/core on the include path (for dynamics.c) and -O2 or more, or with\n"
+               " * -DRTD_TABLE_ONLY for the table alone (the general code then computes it). */\n"
+               "#if !defined(RTD_TABLE_ONLY)\n#define RTD_DYN_KERNELS 1\n#define RTD_DYN_KERNELS_N %d /* its links */\n#endif\n",
+            m->n);
     }
     put(t, "#include \"%s\"\n\nstatic const rtd_link_t %s_links[%d] = {\n", base_name(header), sym, m->n);
     for (int i = 0; i < m->n; i++) {
@@ -438,20 +440,22 @@ static void emit_source(text_t *t, const rtd_urdf_t *u, const args_t *A, const c
     snprintf(links, sizeof links, "%s_links", sym);
     put(t, "};\n\n");
     if (A->kernels) {
+        put(t, "#if defined(RTD_DYN_KERNELS)\n");
         /* the kernels compute on a static copy: its initializer is known wherever the file is
          * compiled (an exported object's may be interposed in a shared library) */
         put(t, "static const rtd_model_t %s_constant = {\n", sym);
         emit_model_fields(t, u, name, links);
-        put(t, "};\n\n");
+        put(t, "};\n#endif\n\n");
     }
     put(t, "const rtd_model_t %s = {\n", sym);
     emit_model_fields(t, u, name, links);
     if (A->kernels) {
-        put(t, "    .kernels = &%s_kernels,\n", sym);
+        put(t, "#if defined(RTD_DYN_KERNELS)\n    .kernels = &%s_kernels,\n#endif\n", sym);
     }
     put(t, "};\n");
     if (A->kernels) {
-        put(t, "\n#include \"dynamics.c\"\n\nRTD_KERNELS_DEFINE(%s_kernels, %s_constant, %s);\n", sym, sym, sym);
+        put(t, "\n#if defined(RTD_DYN_KERNELS)\n#include \"dynamics.c\"\n\nRTD_KERNELS_DEFINE(%s_kernels, %s_constant, %s);\n#endif\n",
+            sym, sym, sym);
     }
 }
 
