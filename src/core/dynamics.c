@@ -43,15 +43,6 @@
 /* The path from link `start` to the base, by the parent links: O(depth). */
 #define FOR_PATH(a, start, links) for (int a = (start); a >= 0; a = (links)[a].parent)
 #endif
-/* SCRATCH(type, name, field): the array `name` of one call's intermediate results, n entries:
- * the workspace's `field`; in kernels a local array of the table's size (RTD_DYN_KERNELS_N, set
- * by the table's file), which the unrolled code keeps in registers instead of memory. */
-#if defined(RTD_DYN_KERNELS)
-#define SCRATCH(type, name, field) type name##_[RTD_DYN_KERNELS_N]; type *const name = name##_
-#else
-#define SCRATCH(type, name, field) type *const name = (field)
-#endif
-
 /* The ancestors of link i, nearest first. */
 #define FOR_ANCESTORS(a, i, links) FOR_PATH(a, (links)[i].parent, links)
 
@@ -347,12 +338,6 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
                              const int has_qd, const int has_qdd, rtd_real_t *tau)
 {
     const int n = model->n;
-    SCRATCH(rtd_mat3_t, Ws, ws->W);
-    SCRATCH(rtd_vec3_t, omegas, ws->omega);
-    SCRATCH(rtd_vec3_t, omega_dots, ws->omega_dot);
-    SCRATCH(rtd_vec3_t, v_dots, ws->v_dot);
-    SCRATCH(rtd_vec3_t, forces, ws->f);
-    SCRATCH(rtd_vec3_t, moments, ws->n);
     const int moving = has_qd || has_qdd;
     /* Gravity enters once, as an upward acceleration of the base (lecture: 0 v_dot_0 = g'). */
     const rtd_vec3_t v_dot_base = rtd_v3_neg(model->gravity);
@@ -367,11 +352,11 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
         rtd_vec3_t a_p = v_dot_base; /* acceleration of this origin as a point of the parent */
         rtd_vec3_t omega_p = rtd_v3_zero(), omega_dot = rtd_v3_zero();
         if (j >= 0) {
-            a_p = v_dots[j];
+            a_p = ws->v_dot[j];
             if (moving) {
-                a_p = rtd_v3_add(a_p, rtd_m3_mul_v(&Ws[j], p));
-                omega_p = to_link(L, c, s, omegas[j]);
-                omega_dot = to_link(L, c, s, omega_dots[j]);
+                a_p = rtd_v3_add(a_p, rtd_m3_mul_v(&ws->W[j], p));
+                omega_p = to_link(L, c, s, ws->omega[j]);
+                omega_dot = to_link(L, c, s, ws->omega_dot[j]);
             }
         }
         rtd_vec3_t v_dot = to_link(L, c, s, a_p);
@@ -392,37 +377,37 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
                 v_dot.z = rtd_add(v_dot.z, qdd[i]);
             }
         }
-        v_dots[i] = v_dot;
+        ws->v_dot[i] = v_dot;
 
         /* Newton and Euler equations about the origin. */
         rtd_vec3_t f_i = rtd_v3_scale(v_dot, L->mass);
         rtd_vec3_t n_i = rtd_v3_cross(L->h, v_dot);
         if (moving) {
-            omegas[i] = omega;
-            omega_dots[i] = omega_dot;
-            Ws[i] = accel_tensor(omega, omega_dot);
+            ws->omega[i] = omega;
+            ws->omega_dot[i] = omega_dot;
+            ws->W[i] = accel_tensor(omega, omega_dot);
             if (EULER_AT_COM) { /* f = m (v_dot + W c), n = I_c omega_dot + omega x I_c omega + c x f */
-                f_i = rtd_v3_scale(rtd_v3_add(v_dot, rtd_m3_mul_v(&Ws[i], L->com)), L->mass);
+                f_i = rtd_v3_scale(rtd_v3_add(v_dot, rtd_m3_mul_v(&ws->W[i], L->com)), L->mass);
                 n_i = rtd_v3_add(rtd_v3_add(rtd_s3_mul_v(&L->inertia, omega_dot),
                                             rtd_v3_cross(omega, rtd_s3_mul_v(&L->inertia, omega))),
                                  rtd_v3_cross(L->com, f_i));
             } else {
-                f_i = rtd_v3_add(f_i, rtd_m3_mul_v(&Ws[i], L->h));
-                n_i = rtd_v3_add(n_i, euler_moment(&Ws[i], &L->J));
+                f_i = rtd_v3_add(f_i, rtd_m3_mul_v(&ws->W[i], L->h));
+                n_i = rtd_v3_add(n_i, euler_moment(&ws->W[i], &L->J));
             }
         }
         if (f_ext) {
             f_i = rtd_v3_add(f_i, f_ext[i].f);
             n_i = rtd_v3_add(n_i, f_ext[i].n);
         }
-        forces[i] = f_i;
-        moments[i] = n_i;
+        ws->f[i] = f_i;
+        ws->n[i] = n_i;
     }
 
     /* Backward iteration: forces from the outermost links to the base. */
     UNROLL for (int i = n - 1; i >= 0; i--) {
         const rtd_link_t *L = &model->links[i];
-        const rtd_vec3_t f_i = forces[i], n_i = moments[i]; /* read before tau[i] is stored */
+        const rtd_vec3_t f_i = ws->f[i], n_i = ws->n[i]; /* read before tau[i] is stored */
         rtd_real_t tau_i = L->type == RTD_JOINT_REVOLUTE ? n_i.z : f_i.z;
         if (has_qdd) {
             tau_i = rtd_madd(L->armature, qdd[i], tau_i);
@@ -432,8 +417,8 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
         if (j >= 0) {
             const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
             const rtd_vec3_t Rf = to_parent(L, c, s, f_i);
-            forces[j] = rtd_v3_add(forces[j], Rf);
-            moments[j] = rtd_v3_add(moments[j], rtd_v3_add(to_parent(L, c, s, n_i), rtd_v3_cross(joint_origin(L, q[i]), Rf)));
+            ws->f[j] = rtd_v3_add(ws->f[j], Rf);
+            ws->n[j] = rtd_v3_add(ws->n[j], rtd_v3_add(to_parent(L, c, s, n_i), rtd_v3_cross(joint_origin(L, q[i]), Rf)));
         }
     }
 }
@@ -482,27 +467,24 @@ static inline void inverse_dynamics(const rtd_model_t *model, rtd_ws_t *ws, cons
 static inline void gravity_torques(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *g)
 {
     const int n = model->n;
-    SCRATCH(rtd_vec3_t, a_up, ws->v_dot);
-    SCRATCH(rtd_real_t, mc, ws->mc);
-    SCRATCH(rtd_vec3_t, hc, ws->hc);
     joint_trig(model, ws, q);
     UNROLL for (int i = 0; i < n; i++) { /* a_i (in ws->v_dot), and the subtree sums' start */
         const rtd_link_t *L = &model->links[i];
         const int j = L->parent;
-        const rtd_vec3_t a_p = j >= 0 ? a_up[j] : rtd_v3_neg(model->gravity);
-        a_up[i] = to_link(L, ws->cos_q[i], ws->sin_q[i], a_p);
-        mc[i] = L->mass;
-        hc[i] = L->h;
+        const rtd_vec3_t a_p = j >= 0 ? ws->v_dot[j] : rtd_v3_neg(model->gravity);
+        ws->v_dot[i] = to_link(L, ws->cos_q[i], ws->sin_q[i], a_p);
+        ws->mc[i] = L->mass;
+        ws->hc[i] = L->h;
     }
     UNROLL for (int i = n - 1; i >= 0; i--) {
         const rtd_link_t *L = &model->links[i];
-        const rtd_vec3_t a = a_up[i], h = hc[i];
-        g[i] = L->type == RTD_JOINT_REVOLUTE ? rtd_mdiff(h.x, a.y, h.y, a.x) : rtd_mul(mc[i], a.z);
+        const rtd_vec3_t a = ws->v_dot[i], h = ws->hc[i];
+        g[i] = L->type == RTD_JOINT_REVOLUTE ? rtd_mdiff(h.x, a.y, h.y, a.x) : rtd_mul(ws->mc[i], a.z);
         const int j = L->parent;
         if (j >= 0) { /* fold subtree i into its parent: h_j' += R h_i' + m_i' p_i */
             const rtd_vec3_t Rh = to_parent(L, ws->cos_q[i], ws->sin_q[i], h);
-            hc[j] = rtd_v3_add(hc[j], rtd_v3_axpy(Rh, mc[i], joint_origin(L, q[i])));
-            mc[j] = rtd_add(mc[j], mc[i]);
+            ws->hc[j] = rtd_v3_add(ws->hc[j], rtd_v3_axpy(Rh, ws->mc[i], joint_origin(L, q[i])));
+            ws->mc[j] = rtd_add(ws->mc[j], ws->mc[i]);
         }
     }
 }
@@ -578,13 +560,10 @@ static rtd_sym3_t e_rotate(const rtd_link_t *L, const rtd_sym3_t *X)
 static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *restrict M)
 {
     const int n = model->n;
-    SCRATCH(rtd_real_t, mc, ws->mc);
-    SCRATCH(rtd_vec3_t, hc, ws->hc);
-    SCRATCH(rtd_sym3_t, Ic, ws->Ic);
     UNROLL for (int i = 0; i < n; i++) {
         const rtd_link_t *L = &model->links[i];
-        mc[i] = L->mass;
-        hc[i] = L->h;
+        ws->mc[i] = L->mass;
+        ws->hc[i] = L->h;
         /* rotational inertia about the origin, tr(J) 1 - J: additions only */
         const rtd_sym3_t *J = &L->J;
         rtd_sym3_t I;
@@ -594,7 +573,7 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
         I.xy = rtd_neg(J->xy);
         I.xz = rtd_neg(J->xz);
         I.yz = rtd_neg(J->yz);
-        Ic[i] = I;
+        ws->Ic[i] = I;
     }
     UNROLL for (int i = n - 1; i >= 0; i--) {
         const rtd_link_t *L = &model->links[i];
@@ -603,24 +582,24 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
         if (j0 >= 0) { /* fold the composite body i into its parent */
             const rtd_real_t c = ws->cos_q[i], s = ws->sin_q[i];
             const rtd_vec3_t p = joint_origin(L, q[i]);
-            const rtd_vec3_t Rh = to_parent_m(L, c, s, hc[i]);
+            const rtd_vec3_t Rh = to_parent_m(L, c, s, ws->hc[i]);
             /* R I R^T = E (Rz I Rz^T) E^T */
-            const rtd_sym3_t I_z = revolute ? rz_rotate(c, s, &Ic[i]) : Ic[i];
+            const rtd_sym3_t I_z = revolute ? rz_rotate(c, s, &ws->Ic[i]) : ws->Ic[i];
             const rtd_sym3_t I_rot = e_rotate(L, &I_z);
-            const rtd_sym3_t I_shift = sym_cross(p, rtd_v3_axpy(Rh, rtd_mul(RTD_K(0.5), mc[i]), p));
+            const rtd_sym3_t I_shift = sym_cross(p, rtd_v3_axpy(Rh, rtd_mul(RTD_K(0.5), ws->mc[i]), p));
             const rtd_sym3_t I_i = rtd_s3_add(&I_rot, &I_shift);
-            Ic[j0] = rtd_s3_add(&Ic[j0], &I_i);
-            hc[j0] = rtd_v3_add(hc[j0], rtd_v3_axpy(Rh, mc[i], p));
-            mc[j0] = rtd_add(mc[j0], mc[i]);
+            ws->Ic[j0] = rtd_s3_add(&ws->Ic[j0], &I_i);
+            ws->hc[j0] = rtd_v3_add(ws->hc[j0], rtd_v3_axpy(Rh, ws->mc[i], p));
+            ws->mc[j0] = rtd_add(ws->mc[j0], ws->mc[i]);
         }
         /* Momentum of the composite body i for a unit rate of joint i: (linear F_f, angular F_n). */
-        const rtd_vec3_t h = hc[i];
+        const rtd_vec3_t h = ws->hc[i];
         rtd_vec3_t F_f, F_n;
         if (revolute) {
             F_f = rtd_v3(rtd_neg(h.y), h.x, rtd_zero()); /* e_z x h */
-            F_n = rtd_v3(Ic[i].xz, Ic[i].yz, Ic[i].zz);
+            F_n = rtd_v3(ws->Ic[i].xz, ws->Ic[i].yz, ws->Ic[i].zz);
         } else {
-            F_f = rtd_v3(rtd_zero(), rtd_zero(), mc[i]);
+            F_f = rtd_v3(rtd_zero(), rtd_zero(), ws->mc[i]);
             F_n = rtd_v3(h.y, rtd_neg(h.x), rtd_zero()); /* h x e_z */
         }
         M[i * n + i] = rtd_add(revolute ? F_n.z : F_f.z, L->armature);
@@ -639,13 +618,13 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
 static inline void mass_matrix(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *restrict M)
 {
     const int n = model->n;
-    for (int k = 0; k < n * n; k++) {
+    UNROLL for (int k = 0; k < n * n; k++) {
         M[k] = rtd_zero();
     }
     joint_trig(model, ws, q);
     crba_lower(model, ws, q, M);
     UNROLL for (int i = 0; i < n; i++) {
-        for (int j = 0; j < i; j++) {
+        UNROLL for (int j = 0; j < i; j++) {
             M[j * n + i] = M[i * n + j];
         }
     }
@@ -908,6 +887,24 @@ rtd_real_t rtd_potential_energy(const rtd_model_t *model, rtd_ws_t *ws, const rt
 #endif
 
 /*
+ * A kernel's workspace: the arrays of one call's intermediate results in a local workspace of the
+ * table's size (RTD_DYN_KERNELS_N, from the table's file), which the unrolled code keeps in
+ * registers instead of memory. The caller's ws keeps what the API promises there: the link
+ * frames of rtd_fk (X0) and aux, which no algorithm touches.
+ */
+#define KERNEL_WS(w, ws)                                                                           \
+    rtd_mat3_t w##_W[RTD_DYN_KERNELS_N];                                                           \
+    rtd_vec3_t w##_p[RTD_DYN_KERNELS_N], w##_omega[RTD_DYN_KERNELS_N], w##_omega_dot[RTD_DYN_KERNELS_N]; \
+    rtd_vec3_t w##_v_dot[RTD_DYN_KERNELS_N], w##_f[RTD_DYN_KERNELS_N], w##_n[RTD_DYN_KERNELS_N];   \
+    rtd_vec3_t w##_hc[RTD_DYN_KERNELS_N];                                                          \
+    rtd_sym3_t w##_Ic[RTD_DYN_KERNELS_N];                                                          \
+    rtd_real_t w##_mc[RTD_DYN_KERNELS_N], w##_M[RTD_DYN_KERNELS_N * RTD_DYN_KERNELS_N];            \
+    rtd_real_t w##_tmp[RTD_DYN_KERNELS_N], w##_cos_q[RTD_DYN_KERNELS_N], w##_sin_q[RTD_DYN_KERNELS_N]; \
+    rtd_ws_t w##_ws = { RTD_DYN_KERNELS_N, w##_W, w##_p, w##_omega, w##_omega_dot, w##_v_dot, w##_f, w##_n, \
+                        w##_mc, w##_hc, w##_Ic, (ws)->X0, w##_M, w##_tmp, (ws)->aux, w##_cos_q, w##_sin_q }; \
+    rtd_ws_t *const w = &w##_ws
+
+/*
  * RTD_KERNELS_DEFINE(sym, constant, table): the kernels `sym` (an rtd_kernels_t) of `table`,
  * computed on `constant`, a static const copy of it in the same file (a static object's
  * initializer is always known to the compiler, an exported one's may be interposed in a shared
@@ -918,34 +915,40 @@ rtd_real_t rtd_potential_energy(const rtd_model_t *model, rtd_ws_t *ws, const rt
                            const rtd_real_t *qdd, const rtd_wrench_t *f_ext, unsigned flags, rtd_real_t *tau) \
     {                                                                                              \
         (void)m;                                                                                   \
-        inverse_dynamics(&(constant), ws, q, qd, qdd, f_ext, flags, tau);                          \
+        KERNEL_WS(w, ws);                                                                          \
+        inverse_dynamics(&(constant), w, q, qd, qdd, f_ext, flags, tau);                           \
     }                                                                                              \
     KERNEL void sym##_gravity(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *g) \
     {                                                                                              \
         (void)m;                                                                                   \
-        gravity_torques(&(constant), ws, q, g);                                                    \
+        KERNEL_WS(w, ws);                                                                          \
+        gravity_torques(&(constant), w, q, g);                                                     \
     }                                                                                              \
     KERNEL void sym##_bias(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd, \
                            unsigned flags, rtd_real_t *h)                                          \
     {                                                                                              \
         (void)m;                                                                                   \
-        bias_forces(&(constant), ws, q, qd, flags, h);                                             \
+        KERNEL_WS(w, ws);                                                                          \
+        bias_forces(&(constant), w, q, qd, flags, h);                                              \
     }                                                                                              \
     KERNEL void sym##_crba(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *M) \
     {                                                                                              \
         (void)m;                                                                                   \
-        mass_matrix(&(constant), ws, q, M);                                                        \
+        KERNEL_WS(w, ws);                                                                          \
+        mass_matrix(&(constant), w, q, M);                                                         \
     }                                                                                              \
     KERNEL void sym##_fd(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd, \
                          const rtd_real_t *tau, const rtd_wrench_t *f_ext, unsigned flags, rtd_real_t *qdd) \
     {                                                                                              \
         (void)m;                                                                                   \
-        forward_dynamics(&(constant), ws, q, qd, tau, f_ext, flags, qdd);                          \
+        KERNEL_WS(w, ws);                                                                          \
+        forward_dynamics(&(constant), w, q, qd, tau, f_ext, flags, qdd);                           \
     }                                                                                              \
     KERNEL void sym##_fk(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, rtd_pose_t *tool) \
     {                                                                                              \
         (void)m;                                                                                   \
-        link_poses(&(constant), ws, q, tool);                                                      \
+        KERNEL_WS(w, ws);                                                                          \
+        link_poses(&(constant), w, q, tool);                                                       \
     }                                                                                              \
     const rtd_kernels_t sym = { &(table), sym##_rnea, sym##_gravity, sym##_bias, sym##_crba, sym##_fd, sym##_fk }
 #endif
