@@ -79,7 +79,7 @@ endef
 
 # A table generated with kernels (rtd-urdf2c --kernels, rtd/kernels.h) includes src/core/dynamics.c
 # and is compiled as dynamics.o is.
-KERNEL_CFLAGS = $(filter-out -fstack-usage -fcallgraph-info%,$(CORE_CFLAGS)) -O3 -Isrc/core
+KERNEL_CFLAGS = $(CORE_CFLAGS) -O3 -Isrc/core
 include $(sort $(wildcard mk/*.mk))
 
 all: $(ALL_TARGETS)
@@ -123,16 +123,20 @@ check-core: $(LIB)
 
 # No heap: the core's objects may reference only these external symbols.
 CORE_ALLOWED_SYMS := sin cos sincos sqrt sinf cosf sincosf sqrtf memcpy memset
-check-heap: $(LIB)
+# UR5's reference table carries kernels (the core compiled for it, rtd/kernels.h): checked with it.
+KERNEL_REF_OBJ = build/models/ur5/$(VARIANT)/rtd_model_ur5.o
+check-heap: $(LIB) $(KERNEL_REF_OBJ)
 	@$(PYTHON) tools/check-core-symbols $(LIB) $(CORE_ALLOWED_SYMS)
+	@$(PYTHON) tools/check-core-symbols $(KERNEL_REF_OBJ)+$(LIB) $(CORE_ALLOWED_SYMS)
 
 # No recursion, direct or indirect, from gcc's call graph of every core file.
-check-recursion: $(LIB)
-	@$(PYTHON) tools/check-callgraph --no-recursion $(CORE_OBJ:.o=.ci)
+# The entry points call a table's kernels through its pointer: resolved to the kernels of UR5's table.
+check-recursion: $(LIB) $(KERNEL_REF_OBJ)
+	@$(PYTHON) tools/check-callgraph --no-recursion $(CORE_OBJ:.o=.ci) --kernels $(KERNEL_REF_OBJ:.o=.ci)
 
 # ... and the workspace bytes for models of n = 6, 7, 29 (and 64) links (tools/ws-bytes).
-stack: $(LIB) $(B)/tools/ws-bytes
-	@$(PYTHON) tools/check-callgraph --stack $(CORE_OBJ:.o=.ci)
+stack: $(LIB) $(B)/tools/ws-bytes $(KERNEL_REF_OBJ)
+	@$(PYTHON) tools/check-callgraph --stack $(CORE_OBJ:.o=.ci) --kernels $(KERNEL_REF_OBJ:.o=.ci)
 	@$(B)/tools/ws-bytes
 
 $(B)/tools/ws-bytes: tools/ws-bytes/ws-bytes.c $(LIB)
