@@ -59,17 +59,6 @@ static void crba_d(const rtd_model_t *m, rtd_ws_t *ws, const double *q, double *
     to_double(M, rM, m->n * m->n);
 }
 
-/* A random wrench on every link, of the size of a payload (tens of N, a few N m). */
-static void random_wrenches(int n, rtd_wrench_t *w)
-{
-    for (int i = 0; i < n; i++) {
-        w[i].f = rtd_v3(rtd_from_double(rtd_test_uniform(-20, 20)), rtd_from_double(rtd_test_uniform(-20, 20)),
-                        rtd_from_double(rtd_test_uniform(-20, 20)));
-        w[i].n = rtd_v3(rtd_from_double(rtd_test_uniform(-3, 3)), rtd_from_double(rtd_test_uniform(-3, 3)),
-                        rtd_from_double(rtd_test_uniform(-3, 3)));
-    }
-}
-
 static void test_identities_rnea_is_mass_matrix_plus_bias(void **state)
 {
     (void)state;
@@ -83,7 +72,7 @@ static void test_identities_rnea_is_mass_matrix_plus_bias(void **state)
             state_t s;
             random_state(m, &s);
             rtd_wrench_t w[NMAX];
-            random_wrenches(n, w);
+            dyn_random_wrenches(n, 20, 3, w); /* payload-sized: tens of N, a few N m */
             double M[NMAX * NMAX];
             crba_d(m, &ws, s.q, M);
             for (int variant = 0; variant < 2; variant++) {
@@ -119,7 +108,7 @@ static void test_identities_forward_dynamics_inverts_rnea(void **state)
             state_t s;
             random_state(m, &s);
             rtd_wrench_t w[NMAX];
-            random_wrenches(n, w);
+            dyn_random_wrenches(n, 20, 3, w); /* payload-sized: tens of N, a few N m */
             for (int variant = 0; variant < 3; variant++) {
                 const unsigned flags = variant ? RTD_DYN_FRICTION : 0;
                 const rtd_wrench_t *f_ext = variant == 2 ? w : NULL;

@@ -81,15 +81,6 @@ static void test_tables_have_kernels(void **state)
     }
 }
 
-static void random_wrenches(const int n, rtd_wrench_t *w)
-{
-    for (int i = 0; i < n; i++) {
-        w[i].f = rtd_v3(rtd_from_double(rtd_test_uniform(-5, 5)), rtd_from_double(rtd_test_uniform(-5, 5)),
-                        rtd_from_double(rtd_test_uniform(-5, 5)));
-        w[i].n = rtd_v3(rtd_from_double(rtd_test_uniform(-1, 1)), rtd_from_double(rtd_test_uniform(-1, 1)),
-                        rtd_from_double(rtd_test_uniform(-1, 1)));
-    }
-}
 
 static void test_kernels_are_the_general_code(void **state)
 {
@@ -112,7 +103,7 @@ static void test_kernels_are_the_general_code(void **state)
             for (int i = 0; i < n; i++) {
                 tau[i] = rtd_from_double(rtd_test_uniform(-10, 10));
             }
-            random_wrenches(n, w);
+            dyn_random_wrenches(n, 5, 1, w);
             for (int v = 0; v < 16; v++) { /* qd, qdd, wrenches, friction: on or off */
                 const rtd_real_t *vqd = v & 1 ? qd : NULL, *vqdd = v & 2 ? qdd : NULL;
                 const rtd_wrench_t *vw = v & 4 ? w : NULL;

@@ -54,6 +54,17 @@ static inline void dyn_each_state(const int n_states, dyn_state_fn one_state, vo
 void dyn_random_both(const rtd_model_t *m, double qdd_max, double *q, double *qd, double *qdd, rtd_real_t *rq,
                      rtd_real_t *rqd, rtd_real_t *rqdd);
 
+/* A random wrench on every link: forces within +-f_max, moments within +-n_max. */
+static inline void dyn_random_wrenches(const int n, const double f_max, const double n_max, rtd_wrench_t *w)
+{
+    for (int i = 0; i < n; i++) {
+        w[i].f = rtd_v3(rtd_from_double(rtd_test_uniform(-f_max, f_max)), rtd_from_double(rtd_test_uniform(-f_max, f_max)),
+                        rtd_from_double(rtd_test_uniform(-f_max, f_max)));
+        w[i].n = rtd_v3(rtd_from_double(rtd_test_uniform(-n_max, n_max)), rtd_from_double(rtd_test_uniform(-n_max, n_max)),
+                        rtd_from_double(rtd_test_uniform(-n_max, n_max)));
+    }
+}
+
 /* The worst of |a - ref| / max(1, |ref|) over a test. */
 typedef struct {
     const char *what;
