@@ -78,8 +78,12 @@ define venv_recipe
 endef
 
 # A table generated with kernels (rtd-urdf2c --kernels, rtd/kernels.h) includes src/core/dynamics.c
-# and is compiled as dynamics.o is.
-KERNEL_CFLAGS = $(CORE_CFLAGS) -O3 -Isrc/core
+# and is compiled as dynamics.o is, at -O3 (-O1 under the sanitizers, which check results, not
+# speed). The fixed-point host build compiles such tables alone (RTD_TABLE_ONLY), as the
+# Cortex-M builds do: with every Q16.16 operation inlined into the unrolled code, UR5's kernels
+# are 390-510 KB of text and took gcc a minute or more a table (tests/test_kernels.c showed them
+# bit-identical to the general code once; the floating builds test them on every run).
+KERNEL_CFLAGS = $(CORE_CFLAGS) $(if $(filter 1,$(SAN)),-O1,-O3) -Isrc/core $(if $(filter q16,$(SCALAR)),-DRTD_TABLE_ONLY)
 include $(sort $(wildcard mk/*.mk))
 
 all: $(ALL_TARGETS)

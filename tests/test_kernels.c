@@ -8,8 +8,8 @@
  * general rotations and axes with a slide, and a chain of slides (mk/unit.mk generates them,
  * with armature and friction). The general code itself is checked against the oracles
  * elsewhere (test_random_trees, test-urdf against Pinocchio); here: that the kernels are it.
- *
- * rtd-test: q16
+ * Floating scalars only: the fixed-point host build compiles tables alone (Makefile,
+ * KERNEL_CFLAGS; its kernels gave the same bits as the general code when built once).
  */
 #include <math.h>
 #include <stdio.h>
@@ -31,9 +31,8 @@ static const rtd_model_t *const tables[] = { &rtd_model_ur5, &rtd_model_k_featur
 #define N_TABLES (int)(sizeof tables / sizeof tables[0])
 
 /* Relative to the output's largest entry: the kernels drop zero products and contract other
- * multiply-adds than the general code, so their rounding differs. Fixed point: the same
- * operations but for exact zeros, so the same bits (below one LSB, 1.5e-5). */
-static const double tol = TOLQ(1e-12, 1e-5, 1e-6);
+ * multiply-adds than the general code, so their rounding differs. */
+static const double tol = TOL(1e-12, 1e-5);
 
 static double worst;
 
