@@ -31,14 +31,18 @@ test-unit: $(UNIT_BIN)
 	@tools/run-tests $(VARIANT) $(UNIT_BIN)
 
 # tests/test_kernels.c: tables generated with kernels (rtd-urdf2c --kernels) from files of the
-# URDF corpus, and UR5's (mk/urdf.mk), against the general code on copies of them.
+# URDF corpus and xArm7's (example-robot-data: joint frames turned 1.5708 about x, not a signed
+# permutation), and UR5's (mk/urdf.mk), against the general code on copies of them. The
+# generator and the robots folder are defined by later fragments ($$: read when needed).
 KT_DIR := build/kernels-test
-KT_URDFS := feature_tree feature_axes feature_prismatic
+KT_URDFS := feature_tree feature_axes feature_prismatic xarm7
+KT_OPTS_xarm7 :=
 KT_OPTS_feature_tree := --tip left_hand --armature torso=0.1,a_right_elbow=0.02
 KT_OPTS_feature_axes := --armature j2=0.05
 KT_OPTS_feature_prismatic := --tip link3
 KT_OBJS := $(KT_URDFS:%=$(B)/obj/$(KT_DIR)/rtd_model_k_%.o)
-$(KT_DIR)/rtd_model_k_%.c: tests/urdf/%.urdf $(URDF2C) mk/unit.mk
+KT_SOURCE = $(if $(filter xarm7,$(1)),build/robots/xarm_description/urdf/xarm7.urdf,tests/urdf/$(1).urdf)
+$(KT_DIR)/rtd_model_k_%.c: $$(call KT_SOURCE,$$*) $$(URDF2C) mk/unit.mk | $$(if $$(filter xarm7,$$*),build/robots)
 	@mkdir -p $(@D)
 	@echo '  URDF2C  $< -> $@ (kernels)'
 	$(Q)$(URDF2C) $< --name k_$* --kernels $(KT_OPTS_$*) -o $@

@@ -4,9 +4,10 @@
  * as a copy (not the table the kernels were compiled for, so the general code runs). Both must
  * agree on every output of rtd_rnea (every combination of qd, qdd and external wrenches, with
  * and without friction), rtd_gravity, rtd_bias, rtd_crba, rtd_fd and rtd_fk (every link frame).
- * The tables: UR5 (a chain of signed-permutation frames), and from tests/urdf a tree, a file of
- * general rotations and axes with a slide, and a chain of slides (mk/unit.mk generates them,
- * with armature and friction). The general code itself is checked against the oracles
+ * The tables: UR5 (a chain of signed-permutation frames), xArm7 (frames turned 1.5708 about x:
+ * the kernels' rotation about x), and from tests/urdf a tree, a file of general rotations and
+ * axes with a slide, and a chain of slides (mk/unit.mk generates them, with armature and
+ * friction). The general code itself is checked against the oracles
  * elsewhere (test_random_trees, test-urdf against Pinocchio); here: that the kernels are it.
  * Floating scalars only: the fixed-point host build compiles tables alone (Makefile,
  * KERNEL_CFLAGS; its kernels gave the same bits as the general code when built once).
@@ -21,13 +22,14 @@
 #include "rtd_model_k_feature_axes.h"
 #include "rtd_model_k_feature_prismatic.h"
 #include "rtd_model_k_feature_tree.h"
+#include "rtd_model_k_xarm7.h"
 #include "rtd_model_ur5.h"
 
 #define NMAX 8
 #define N_STATES 40
 
 static const rtd_model_t *const tables[] = { &rtd_model_ur5, &rtd_model_k_feature_tree, &rtd_model_k_feature_axes,
-                                             &rtd_model_k_feature_prismatic };
+                                             &rtd_model_k_feature_prismatic, &rtd_model_k_xarm7 };
 #define N_TABLES (int)(sizeof tables / sizeof tables[0])
 
 /* Relative to the output's largest entry: the kernels drop zero products and contract other

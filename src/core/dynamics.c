@@ -528,6 +528,38 @@ static rtd_sym3_t rz_rotate(const rtd_real_t c, const rtd_real_t s, const rtd_sy
     return Y;
 }
 
+/* Rx X Rx^T, Rx = [1 0 0; 0 c -s; 0 s c] (c, s of its angle): the (y, z) block turns by the
+ * double angle, as in rz_rotate. */
+static rtd_sym3_t rx_rotate(const rtd_real_t c, const rtd_real_t s, const rtd_sym3_t *X)
+{
+    const rtd_real_t c2 = rtd_mdiff(c, c, s, s), s2 = rtd_mul(c, rtd_add(s, s));
+    const rtd_real_t mean = rtd_mul(RTD_K(0.5), rtd_add(X->yy, X->zz));
+    const rtd_real_t half_diff = rtd_mul(RTD_K(0.5), rtd_sub(X->yy, X->zz));
+    const rtd_real_t u = rtd_mdiff(c2, half_diff, s2, X->yz);
+    rtd_sym3_t Y;
+    Y.xx = X->xx;
+    Y.yy = rtd_add(mean, u);
+    Y.zz = rtd_sub(mean, u);
+    Y.yz = rtd_madd(s2, half_diff, rtd_mul(c2, X->yz));
+    Y.xy = rtd_mdiff(c, X->xy, s, X->xz);
+    Y.xz = rtd_madd(s, X->xy, rtd_mul(c, X->xz));
+    return Y;
+}
+
+/* E is a rotation about x (its first row and column those of the identity). Asked in kernels
+ * only, where the table answers it at compile time: there, for an E that is no permutation, the
+ * double-angle form takes 10 products where E's matrix takes 22 (xArm7's joint frames, 1.5708
+ * about x); a permutation's matrix costs nothing once its zeros and ones are known. */
+#if defined(RTD_DYN_KERNELS)
+static int e_is_rx(const rtd_mat3_t *E)
+{
+    return rtd_is_zero(rtd_sub(E->m[0][0], rtd_one())) && rtd_is_zero(E->m[0][1]) && rtd_is_zero(E->m[0][2]) &&
+           rtd_is_zero(E->m[1][0]) && rtd_is_zero(E->m[2][0]);
+}
+#else
+#define e_is_rx(E) 0
+#endif
+
 /* E X E^T. With CRBA_E_BY_MATRIX by E's matrix (45 fused multiply-adds: measured faster on the
  * host than any way of picking entries, 156 against 193-240 ns for the UR5 mass matrix); else,
  * for a permutation, entry (r_k, r_l) is s_k s_l X[k][l], written through a small array. */
@@ -535,6 +567,9 @@ static rtd_sym3_t e_rotate(const rtd_link_t *L, const rtd_sym3_t *X)
 {
     const unsigned P = PERM_OF(L);
     if (CRBA_E_BY_MATRIX || !P) {
+        if (!L->perm && e_is_rx(&L->E)) { /* a permutation costs nothing by its matrix here */
+            return rx_rotate(L->E.m[1][1], L->E.m[2][1], X);
+        }
         return rtd_s3_rotate(&L->E, X);
     }
     const rtd_real_t in[3][3] = { { X->xx, X->xy, X->xz }, { X->xy, X->yy, X->yz }, { X->xz, X->yz, X->zz } };
