@@ -824,69 +824,49 @@ static inline rtd_real_t potential_energy(const rtd_model_t *model, rtd_ws_t *ws
 /* ------------------------------------------------------------------ entry points */
 
 /* A table that carries kernels compiled for it (rtd/kernels.h) is computed by them, any other
- * table (a copy of one included) by the algorithms above. */
+ * table (a copy of one included) by the algorithms above: CALL(kernel, algorithm, arguments
+ * after the model). */
+#define CALL(kernel, algorithm, ...)                                                               \
+    do {                                                                                           \
+        const rtd_kernels_t *const k_ = rtd_kernels_of(model);                                     \
+        if (k_) {                                                                                  \
+            k_->kernel(model, __VA_ARGS__);                                                        \
+        } else {                                                                                   \
+            algorithm(model, __VA_ARGS__);                                                         \
+        }                                                                                          \
+    } while (0)
 
 void rtd_rnea(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
               const rtd_real_t *qdd, const rtd_wrench_t *f_ext, const unsigned flags, rtd_real_t *tau)
 {
-    const rtd_kernels_t *const k = rtd_kernels_of(model);
-    if (k) {
-        k->rnea(model, ws, q, qd, qdd, f_ext, flags, tau);
-    } else {
-        inverse_dynamics(model, ws, q, qd, qdd, f_ext, flags, tau);
-    }
+    CALL(rnea, inverse_dynamics, ws, q, qd, qdd, f_ext, flags, tau);
 }
 
 void rtd_gravity(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *g)
 {
-    const rtd_kernels_t *const k = rtd_kernels_of(model);
-    if (k) {
-        k->gravity(model, ws, q, g);
-    } else {
-        gravity_torques(model, ws, q, g);
-    }
+    CALL(gravity, gravity_torques, ws, q, g);
 }
 
 void rtd_bias(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
               const unsigned flags, rtd_real_t *h)
 {
-    const rtd_kernels_t *const k = rtd_kernels_of(model);
-    if (k) {
-        k->bias(model, ws, q, qd, flags, h);
-    } else {
-        bias_forces(model, ws, q, qd, flags, h);
-    }
+    CALL(bias, bias_forces, ws, q, qd, flags, h);
 }
 
 void rtd_crba(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *M)
 {
-    const rtd_kernels_t *const k = rtd_kernels_of(model);
-    if (k) {
-        k->crba(model, ws, q, M);
-    } else {
-        mass_matrix(model, ws, q, M);
-    }
+    CALL(crba, mass_matrix, ws, q, M);
 }
 
 void rtd_fd(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
             const rtd_real_t *tau, const rtd_wrench_t *f_ext, const unsigned flags, rtd_real_t *qdd)
 {
-    const rtd_kernels_t *const k = rtd_kernels_of(model);
-    if (k) {
-        k->fd(model, ws, q, qd, tau, f_ext, flags, qdd);
-    } else {
-        forward_dynamics(model, ws, q, qd, tau, f_ext, flags, qdd);
-    }
+    CALL(fd, forward_dynamics, ws, q, qd, tau, f_ext, flags, qdd);
 }
 
 void rtd_fk(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_pose_t *tool)
 {
-    const rtd_kernels_t *const k = rtd_kernels_of(model);
-    if (k) {
-        k->fk(model, ws, q, tool);
-    } else {
-        link_poses(model, ws, q, tool);
-    }
+    CALL(fk, link_poses, ws, q, tool);
 }
 
 void rtd_friction(const rtd_model_t *model, const rtd_real_t *qd, rtd_real_t *tau_f) { friction(model, qd, tau_f); }
