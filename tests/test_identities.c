@@ -127,8 +127,11 @@ static void test_identities_forward_dynamics_null_arguments(void **state)
 {
     (void)state;
     /* the NULL and zero paths are specialised apart (rtd_rnea), so they round apart: in f32 with
-     * fused multiply-adds by up to about 10 ulp of a torque of order 1 */
-    dyn_err_t e = { "FD(q,NULL,tau) vs FD(q,0,tau); RNEA NULLs vs zeros", TOL(1e-14, 4e-6), 0 };
+     * fused multiply-adds by up to about 10 ulp of a torque of order 1, and forward dynamics
+     * multiplies that by M^-1 (seeds 100-400: up to 7.6e-6 on qdd of order 1, which failed a
+     * 4e-6 bound in 12 of 301 runs) */
+    dyn_err_t e_fd = { "FD(q,NULL,tau) vs FD(q,0,tau)", TOL(1e-14, 4e-5), 0 };
+    dyn_err_t e = { "RNEA NULLs vs zeros", TOL(1e-14, 4e-6), 0 };
     const rtd_model_t *m = &rtd_model_arm5;
     const int n = m->n;
     RTD_WS_DEFINE(ws, NMAX);
@@ -140,7 +143,7 @@ static void test_identities_forward_dynamics_null_arguments(void **state)
         memset(w0, 0, sizeof w0);
         rtd_fd(m, &ws, s.rq, NULL, s.rqdd, NULL, RTD_DYN_FRICTION, a);
         rtd_fd(m, &ws, s.rq, zero, s.rqdd, w0, RTD_DYN_FRICTION, b);
-        for (int i = 0; i < n; i++) DYN_CHECK(&e, rtd_to_double(a[i]), rtd_to_double(b[i]));
+        for (int i = 0; i < n; i++) DYN_CHECK(&e_fd, rtd_to_double(a[i]), rtd_to_double(b[i]));
         rtd_rnea(m, &ws, s.rq, s.rqd, NULL, NULL, 0, a);
         rtd_rnea(m, &ws, s.rq, s.rqd, zero, w0, 0, b);
         for (int i = 0; i < n; i++) DYN_CHECK(&e, rtd_to_double(a[i]), rtd_to_double(b[i]));
@@ -148,6 +151,7 @@ static void test_identities_forward_dynamics_null_arguments(void **state)
         rtd_rnea(m, &ws, s.rq, zero, s.rqdd, NULL, RTD_DYN_FRICTION, b);
         for (int i = 0; i < n; i++) DYN_CHECK(&e, rtd_to_double(a[i]), rtd_to_double(b[i]));
     }
+    dyn_report(&e_fd);
     dyn_report(&e);
 }
 
