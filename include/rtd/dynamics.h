@@ -70,7 +70,8 @@ typedef struct {
 typedef struct {
     int cap;                    /* links the storage holds (>= model->n of every call) */
     rtd_mat3_t *W;              /* skew(omega_dot) + skew(omega)^2 (rtd_rnea) */
-    rtd_vec3_t *p;              /* link origin in parent coordinates */
+    rtd_vec3_t *p;              /* unused: the passes take each link origin from the table
+                                 * (kept so the layout and rtd_ws_bytes stay as they were) */
     rtd_vec3_t *omega;          /* angular velocity, link coordinates */
     rtd_vec3_t *omega_dot;      /* angular acceleration */
     rtd_vec3_t *v_dot;          /* linear acceleration of the link origin, gravity included

@@ -456,6 +456,15 @@ static inline void inverse_dynamics(const rtd_model_t *model, rtd_ws_t *ws, cons
     rnea_trig_done(model, ws, q, qd, qdd, f_ext, flags, tau);
 }
 
+/* Fold composite body i into its parent j: its mass, and its first moment turned into the
+ * parent's coordinates (Rh = R h_i') and taken about the parent's origin (+ m_i' p_i). The
+ * composite bodies of gravity and of the mass matrix. */
+static HOT_INLINE void fold_mass(rtd_ws_t *ws, const int i, const int j, const rtd_vec3_t Rh, const rtd_vec3_t p)
+{
+    ws->hc[j] = rtd_v3_add(ws->hc[j], rtd_v3_axpy(Rh, ws->mc[i], p));
+    ws->mc[j] = rtd_add(ws->mc[j], ws->mc[i]);
+}
+
 /*
  * g(q) by composite bodies. At rest the RNEA's forces are gravity's alone: every link's upward
  * acceleration a is the base's turned into its coordinates, so the force and moment that joint
@@ -482,9 +491,7 @@ static inline void gravity_torques(const rtd_model_t *model, rtd_ws_t *ws, const
         g[i] = L->type == RTD_JOINT_REVOLUTE ? rtd_mdiff(h.x, a.y, h.y, a.x) : rtd_mul(ws->mc[i], a.z);
         const int j = L->parent;
         if (j >= 0) { /* fold subtree i into its parent: h_j' += R h_i' + m_i' p_i */
-            const rtd_vec3_t Rh = to_parent(L, ws->cos_q[i], ws->sin_q[i], h);
-            ws->hc[j] = rtd_v3_add(ws->hc[j], rtd_v3_axpy(Rh, ws->mc[i], joint_origin(L, q[i])));
-            ws->mc[j] = rtd_add(ws->mc[j], ws->mc[i]);
+            fold_mass(ws, i, j, to_parent(L, ws->cos_q[i], ws->sin_q[i], h), joint_origin(L, q[i]));
         }
     }
 }
@@ -624,8 +631,7 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
             const rtd_sym3_t I_shift = sym_cross(p, rtd_v3_axpy(Rh, rtd_mul(RTD_K(0.5), ws->mc[i]), p));
             const rtd_sym3_t I_i = rtd_s3_add(&I_rot, &I_shift);
             ws->Ic[j0] = rtd_s3_add(&ws->Ic[j0], &I_i);
-            ws->hc[j0] = rtd_v3_add(ws->hc[j0], rtd_v3_axpy(Rh, ws->mc[i], p));
-            ws->mc[j0] = rtd_add(ws->mc[j0], ws->mc[i]);
+            fold_mass(ws, i, j0, Rh, p);
         }
         /* Momentum of the composite body i for a unit rate of joint i: (linear F_f, angular F_n). */
         const rtd_vec3_t h = ws->hc[i];
@@ -905,18 +911,20 @@ rtd_real_t rtd_potential_energy(const rtd_model_t *model, rtd_ws_t *ws, const rt
  * A kernel's workspace: the arrays of one call's intermediate results in a local workspace of the
  * table's size (RTD_DYN_KERNELS_N, from the table's file), which the unrolled code keeps in
  * registers instead of memory. The caller's ws keeps what the API promises there: the link
- * frames of rtd_fk (X0) and aux, which no algorithm touches.
+ * frames of rtd_fk (X0) and aux, which no algorithm touches. p is left NULL: no pass reads it.
  */
 #define KERNEL_WS(w, ws)                                                                           \
     rtd_mat3_t w##_W[RTD_DYN_KERNELS_N];                                                           \
-    rtd_vec3_t w##_p[RTD_DYN_KERNELS_N], w##_omega[RTD_DYN_KERNELS_N], w##_omega_dot[RTD_DYN_KERNELS_N]; \
+    rtd_vec3_t w##_omega[RTD_DYN_KERNELS_N], w##_omega_dot[RTD_DYN_KERNELS_N];                     \
     rtd_vec3_t w##_v_dot[RTD_DYN_KERNELS_N], w##_f[RTD_DYN_KERNELS_N], w##_n[RTD_DYN_KERNELS_N];   \
     rtd_vec3_t w##_hc[RTD_DYN_KERNELS_N];                                                          \
     rtd_sym3_t w##_Ic[RTD_DYN_KERNELS_N];                                                          \
     rtd_real_t w##_mc[RTD_DYN_KERNELS_N], w##_M[RTD_DYN_KERNELS_N * RTD_DYN_KERNELS_N];            \
     rtd_real_t w##_tmp[RTD_DYN_KERNELS_N], w##_cos_q[RTD_DYN_KERNELS_N], w##_sin_q[RTD_DYN_KERNELS_N]; \
-    rtd_ws_t w##_ws = { RTD_DYN_KERNELS_N, w##_W, w##_p, w##_omega, w##_omega_dot, w##_v_dot, w##_f, w##_n, \
-                        w##_mc, w##_hc, w##_Ic, (ws)->X0, w##_M, w##_tmp, (ws)->aux, w##_cos_q, w##_sin_q }; \
+    rtd_ws_t w##_ws = { .cap = RTD_DYN_KERNELS_N, .W = w##_W, .omega = w##_omega, .omega_dot = w##_omega_dot, \
+                        .v_dot = w##_v_dot, .f = w##_f, .n = w##_n, .mc = w##_mc, .hc = w##_hc, .Ic = w##_Ic, \
+                        .X0 = (ws)->X0, .M = w##_M, .tmp = w##_tmp, .aux = (ws)->aux, .cos_q = w##_cos_q, \
+                        .sin_q = w##_sin_q };                                                      \
     rtd_ws_t *const w = &w##_ws
 
 /*
