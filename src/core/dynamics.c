@@ -301,14 +301,18 @@ static HOT_INLINE rtd_vec3_t euler_moment(const rtd_mat3_t *W, const rtd_sym3_t 
 }
 
 /*
- * In fixed point the Euler equation is taken at the centre of mass, the lecture's form: J about
- * the origin holds m c c^T, large beside the inertia about the centre, and vect(W J - (W J)^T)
- * subtracts nearly equal products, each rounded to 2^-16. Measured (`make accuracy`, worst
- * torque error in LSB of the MIT field, Q16.16): 0.0762 against 0.0233 on the double pendulum,
- * 0.0654 against 0.0348 on the 2-link arm, for 6 more multiplications a link. Floating point
- * keeps the origin form, whose rounding is relative.
+ * In fixed point and single precision the Newton-Euler equations are taken at the centre of
+ * mass, the lecture's form: J about the origin holds m c c^T, large beside the inertia about
+ * the centre, and vect(W J - (W J)^T) subtracts nearly equal products. Measured (`make
+ * accuracy`), Q16.16 worst torque error in LSB of the MIT field: 0.0762 against 0.0233 on the
+ * double pendulum, 0.0654 against 0.0348 on the 2-link arm, for 6 more multiplications a link;
+ * f32 torque RMS up to 20 % larger about the origin (double pendulum joint 2), for 66 more
+ * instructions on the Cortex-M4F (UR5 RNEA 2,782 -> 2,848). At rest the moment is c x (m a)
+ * too: in fixed point h = m c is as coarse as c but multiplies a alone, not m a, which costs
+ * light links (double pendulum, 0.3 kg: gravity error 5x). Double precision keeps the origin
+ * form and its folded constants.
  */
-#if defined(RTD_SCALAR_Q16)
+#if defined(RTD_SCALAR_Q16) || defined(RTD_SCALAR_F32)
 #define EULER_AT_COM 1
 #else
 #define EULER_AT_COM 0
@@ -381,7 +385,7 @@ static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const r
 
         /* Newton and Euler equations about the origin. */
         rtd_vec3_t f_i = rtd_v3_scale(v_dot, L->mass);
-        rtd_vec3_t n_i = rtd_v3_cross(L->h, v_dot);
+        rtd_vec3_t n_i = EULER_AT_COM ? rtd_v3_cross(L->com, f_i) : rtd_v3_cross(L->h, v_dot);
         if (moving) {
             ws->omega[i] = omega;
             ws->omega_dot[i] = omega_dot;
@@ -472,11 +476,25 @@ static HOT_INLINE void fold_mass(rtd_ws_t *ws, const int i, const int j, const r
  * m_i' and h_i' the subtree's mass and first moment about link i's origin (the same sums as the
  * mass matrix's composite bodies). tau_i = (h_i' x a_i) . e_z, or m_i' a_i . e_z for a slide:
  * one rotation a link forward, one back, against the RNEA's three.
+ *
+ * Fixed point takes the RNEA at rest instead, the moments at the centres of mass (EULER_AT_COM):
+ * the subtree's first moment h' is as coarse as a lever arm but multiplies a alone, and
+ * the torque inherits its absolute rounding times 9.81 (Q16.16, double pendulum: gravity's
+ * RMS error 6.9e-5 N m against 1.4e-5).
  */
+#if defined(RTD_SCALAR_Q16)
+#define GRAVITY_BY_RNEA 1
+#else
+#define GRAVITY_BY_RNEA 0
+#endif
 static inline void gravity_torques(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *g)
 {
     const int n = model->n;
     joint_trig(model, ws, q);
+    if (GRAVITY_BY_RNEA) {
+        rnea_trig_done(model, ws, q, 0, 0, 0, 0, g);
+        return;
+    }
     UNROLL for (int i = 0; i < n; i++) { /* a_i (in ws->v_dot), and the subtree sums' start */
         const rtd_link_t *L = &model->links[i];
         const int j = L->parent;
