@@ -307,7 +307,7 @@ static HOT_INLINE rtd_vec3_t euler_moment(const rtd_mat3_t *W, const rtd_sym3_t 
  * accuracy`), Q16.16 worst torque error in LSB of the MIT field: 0.0762 against 0.0233 on the
  * double pendulum, 0.0654 against 0.0348 on the 2-link arm, for 6 more multiplications a link;
  * f32 torque RMS up to 20 % larger about the origin (double pendulum joint 2), for 66 more
- * instructions on the Cortex-M4F (UR5 RNEA 2,782 -> 2,848). At rest the moment is c x (m a)
+ * instructions on the Cortex-M4F (UR5 RNEA 2,782 -> 2,854). At rest the moment is c x (m a)
  * too: in fixed point h = m c is as coarse as c but multiplies a alone, not m a, which costs
  * light links (double pendulum, 0.3 kg: gravity error 5x). Double precision keeps the origin
  * form and its folded constants.
