@@ -86,14 +86,22 @@ static inline rtd_vec3_t rtd_m3_tmul_v(const rtd_mat3_t *R, rtd_vec3_t v)
                   rtd_madd(R->m[2][1], v.z, rtd_madd(R->m[1][1], v.y, rtd_mul(R->m[0][1], v.x))),
                   rtd_madd(R->m[2][2], v.z, rtd_madd(R->m[1][2], v.y, rtd_mul(R->m[0][2], v.x))));
 }
+/* Row r of A B. The 3x3 products are written out, not looped: gcc -O3 vectorised the loop of
+ * three rows as two lanes and a remainder, which hid the table's zeros from the kernels and made
+ * their kinematics slower than the general code (`make bench-compare`, kernels' fk against
+ * Pinocchio's: xArm7 0.43 -> 0.15, Panda 0.28 -> 0.14, UR5 0.21 -> 0.11-0.14). */
+static inline void rtd_m3_mul_row_(const rtd_real_t a[3], const rtd_mat3_t *B, rtd_real_t c[3])
+{
+    c[0] = rtd_madd(a[2], B->m[2][0], rtd_madd(a[1], B->m[1][0], rtd_mul(a[0], B->m[0][0])));
+    c[1] = rtd_madd(a[2], B->m[2][1], rtd_madd(a[1], B->m[1][1], rtd_mul(a[0], B->m[0][1])));
+    c[2] = rtd_madd(a[2], B->m[2][2], rtd_madd(a[1], B->m[1][2], rtd_mul(a[0], B->m[0][2])));
+}
 static inline rtd_mat3_t rtd_m3_mul(const rtd_mat3_t *A, const rtd_mat3_t *B)
 {
     rtd_mat3_t C;
-    for (int r = 0; r < 3; r++) {
-        for (int c = 0; c < 3; c++) {
-            C.m[r][c] = rtd_madd(A->m[r][2], B->m[2][c], rtd_madd(A->m[r][1], B->m[1][c], rtd_mul(A->m[r][0], B->m[0][c])));
-        }
-    }
+    rtd_m3_mul_row_(A->m[0], B, C.m[0]);
+    rtd_m3_mul_row_(A->m[1], B, C.m[1]);
+    rtd_m3_mul_row_(A->m[2], B, C.m[2]);
     return C;
 }
 static inline rtd_mat3_t rtd_m3_transpose(const rtd_mat3_t *A)
@@ -122,11 +130,15 @@ static inline rtd_vec3_t rtd_m3_col(const rtd_mat3_t *R, int c) { return rtd_v3(
 static inline rtd_mat3_t rtd_m3_mul_rz(const rtd_mat3_t *A, rtd_real_t c, rtd_real_t s)
 {
     rtd_mat3_t C;
-    for (int r = 0; r < 3; r++) {
-        C.m[r][0] = rtd_madd(A->m[r][1], s, rtd_mul(A->m[r][0], c));
-        C.m[r][1] = rtd_mdiff(A->m[r][1], c, A->m[r][0], s);
-        C.m[r][2] = A->m[r][2];
-    }
+    C.m[0][0] = rtd_madd(A->m[0][1], s, rtd_mul(A->m[0][0], c));
+    C.m[0][1] = rtd_mdiff(A->m[0][1], c, A->m[0][0], s);
+    C.m[0][2] = A->m[0][2];
+    C.m[1][0] = rtd_madd(A->m[1][1], s, rtd_mul(A->m[1][0], c));
+    C.m[1][1] = rtd_mdiff(A->m[1][1], c, A->m[1][0], s);
+    C.m[1][2] = A->m[1][2];
+    C.m[2][0] = rtd_madd(A->m[2][1], s, rtd_mul(A->m[2][0], c));
+    C.m[2][1] = rtd_mdiff(A->m[2][1], c, A->m[2][0], s);
+    C.m[2][2] = A->m[2][2];
     return C;
 }
 /* Rz(theta) v */
