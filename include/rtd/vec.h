@@ -191,11 +191,11 @@ static inline rtd_sym3_t rtd_s3_steiner(rtd_real_t m, rtd_vec3_t r)
 /* R I R^T: a tensor given in frame b, expressed in frame a (R = aRb). */
 static inline rtd_sym3_t rtd_s3_rotate(const rtd_mat3_t *R, const rtd_sym3_t *I)
 {
-    rtd_vec3_t c[3];
+    /* I R^T by columns, written out (not looped: see rtd_m3_mul) */
+    const rtd_vec3_t c[3] = { rtd_s3_mul_v(I, rtd_v3(R->m[0][0], R->m[0][1], R->m[0][2])),
+                              rtd_s3_mul_v(I, rtd_v3(R->m[1][0], R->m[1][1], R->m[1][2])),
+                              rtd_s3_mul_v(I, rtd_v3(R->m[2][0], R->m[2][1], R->m[2][2])) };
     rtd_sym3_t J;
-    for (int k = 0; k < 3; k++) {
-        c[k] = rtd_s3_mul_v(I, rtd_v3(R->m[k][0], R->m[k][1], R->m[k][2])); /* I R^T column k */
-    }
     J.xx = rtd_v3_dot(rtd_v3(R->m[0][0], R->m[0][1], R->m[0][2]), c[0]);
     J.yy = rtd_v3_dot(rtd_v3(R->m[1][0], R->m[1][1], R->m[1][2]), c[1]);
     J.zz = rtd_v3_dot(rtd_v3(R->m[2][0], R->m[2][1], R->m[2][2]), c[2]);
