@@ -614,10 +614,12 @@ static rtd_sym3_t e_rotate(const rtd_link_t *L, const rtd_sym3_t *X)
     return Y;
 }
 
-/* Composite inertias and the ancestor entries of M (lower triangle: M[i][j], j ancestor of i),
- * RBDA table 6.2 written with 3-vectors, on joint sines and cosines already in ws. Other
- * entries are left untouched. */
-static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *restrict M)
+/* Composite inertias and the ancestor entries of M (M[i][j], j ancestor of i, and with
+ * `upper_too` M[j][i] as well: a second store instead of a copying pass), RBDA table 6.2
+ * written with 3-vectors, on joint sines and cosines already in ws. Other entries are left
+ * untouched. */
+static void crba_entries(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, const int upper_too,
+                         rtd_real_t *restrict M)
 {
     const int n = model->n;
     UNROLL for (int i = 0; i < n; i++) {
@@ -669,24 +671,34 @@ static void crba_lower(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t 
             F_f = to_parent_m(Lj, c, s, F_f);
             F_n = rtd_v3_add(to_parent_m(Lj, c, s, F_n), rtd_v3_cross(joint_origin(Lj, q[j]), F_f));
             M[i * n + k] = model->links[k].type == RTD_JOINT_REVOLUTE ? F_n.z : F_f.z;
+            if (upper_too) {
+                M[k * n + i] = M[i * n + k];
+            }
             j = k;
         }
     }
 }
 
+/* Each link's parent the one before it: every pair of joints is on one path to the base. */
+static int is_chain(const rtd_model_t *model)
+{
+    int chain = 1;
+    UNROLL for (int i = 0; i < model->n; i++) {
+        chain &= model->links[i].parent == i - 1;
+    }
+    return chain;
+}
+
 static inline void mass_matrix(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q, rtd_real_t *restrict M)
 {
     const int n = model->n;
-    UNROLL for (int k = 0; k < n * n; k++) {
-        M[k] = rtd_zero();
-    }
-    joint_trig(model, ws, q);
-    crba_lower(model, ws, q, M);
-    UNROLL for (int i = 0; i < n; i++) {
-        UNROLL for (int j = 0; j < i; j++) {
-            M[j * n + i] = M[i * n + j];
+    if (!is_chain(model)) { /* the entries of joints on different branches are zeros */
+        UNROLL for (int k = 0; k < n * n; k++) {
+            M[k] = rtd_zero();
         }
     }
+    joint_trig(model, ws, q);
+    crba_entries(model, ws, q, 1, M);
 }
 
 /* ------------------------------------------------------------------ forward dynamics */
@@ -705,7 +717,7 @@ static inline void forward_dynamics(const rtd_model_t *model, rtd_ws_t *ws, cons
     UNROLL for (int i = 0; i < n; i++) {
         qdd[i] = rtd_sub(tau[i], qdd[i]);
     }
-    crba_lower(model, ws, q, H);
+    crba_entries(model, ws, q, 0, H);
 
     /* H = L^T D L in place (RBDA table 6.3): L in the strict lower ancestor entries, D on the
      * diagonal. Only ancestor entries are read or written, so fill-in stays within the tree.
