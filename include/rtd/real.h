@@ -123,12 +123,22 @@ static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c)
     }
     rtd_sincos_kernel(a, s, c);
 }
-/* rtd_sincos of n angles: one loop without branches the compiler can vectorise, then libm for
- * any angle outside the kernel's range. */
+/* rtd_sincos of n angles: loops without branches the compiler can vectorise, then libm for
+ * any angle outside the kernel's range. Above four angles, the whole groups of four and then
+ * the last four again, overlapping (the same results stored twice): every loop's count is a
+ * multiple of AVX2's four lanes, so none has a remainder run at two lanes and one (seven
+ * joints' sines and cosines took 290 instructions, a fifth of the Panda's mass matrix;
+ * `make bench-compare`, kernels: Panda crba 0.271 -> 0.253, gravity 0.061 -> 0.049). */
 static inline void rtd_sincos_n(const rtd_real_t *restrict a, rtd_real_t *restrict s, rtd_real_t *restrict c, int n)
 {
-    for (int i = 0; i < n; i++) {
+    const int whole = n > 4 ? n - n % 4 : n;
+    for (int i = 0; i < whole; i++) {
         rtd_sincos_kernel(a[i], &s[i], &c[i]);
+    }
+    if (n > 4 && n % 4) {
+        for (int i = n - 4; i < n; i++) {
+            rtd_sincos_kernel(a[i], &s[i], &c[i]);
+        }
     }
     for (int i = 0; i < n; i++) {
         if (!(a[i] > -1e6 && a[i] < 1e6)) {
