@@ -83,7 +83,13 @@ endef
 # Cortex-M builds do: with every Q16.16 operation inlined into the unrolled code, UR5's kernels
 # are 390-510 KB of text and took gcc a minute or more a table (tests/test_kernels.c showed them
 # bit-identical to the general code once; the floating builds test them on every run).
-KERNEL_CFLAGS = $(CORE_CFLAGS) $(if $(filter 1,$(SAN)),-O1,-O3) -Isrc/core $(if $(filter q16,$(SCALAR)),-DRTD_TABLE_ONLY)
+# KERNEL_ZERO_FLAGS let gcc fold x * 0 and x + 0 for the table's zeros that it learns only
+# after unrolling (RTD_KNOWN_ZERO_ in rtd/real.h is decided before): Panda's mass matrix 1,210 ->
+# 760 instructions. They assume finite values: kernels are specified for finite inputs only
+# (rtd/kernels.h).
+KERNEL_CFLAGS = $(CORE_CFLAGS) $(if $(filter 1,$(SAN)),-O1,-O3) -Isrc/core $(if $(filter q16,$(SCALAR)),-DRTD_TABLE_ONLY) \
+  $(if $(filter f64 f32,$(SCALAR)),$(KERNEL_ZERO_FLAGS))
+KERNEL_ZERO_FLAGS := -fno-signed-zeros -ffinite-math-only
 include $(sort $(wildcard mk/*.mk))
 
 all: $(ALL_TARGETS)

@@ -43,6 +43,9 @@
  * with one, as a generator of straight-line code omits a term its table makes zero (IEEE
  * rules keep x * 0 when x could be infinite or NaN, and x + 0 for the sign of a zero; a table's
  * zero entries are structure, not measurements). Fixed point folds its integer zeros anyway.
+ * gcc decides __builtin_constant_p before it has unrolled every loop, so zeros carried from one
+ * unrolled step to the next escape this test; the kernels' flags (KERNEL_ZERO_FLAGS in the
+ * Makefile) catch those, and this test remains for the counting scalar and other compilers.
  */
 #if defined(RTD_DYN_KERNELS) && defined(__GNUC__)
 #define RTD_KNOWN_ZERO_(x) (__builtin_constant_p((x) == 0) && (x) == 0)
