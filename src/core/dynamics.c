@@ -536,18 +536,23 @@ static rtd_sym3_t sym_cross(const rtd_vec3_t a, const rtd_vec3_t b)
     return S;
 }
 
-/* Rz X Rz^T in 13 multiplications: the 2x2 block turns by the double angle. */
+/*
+ * Rz X Rz^T: the 2x2 block turns by the double angle (c2, s2 of 2q). Written around the sum and
+ * twice the turned half difference, u2 = c2 (xx - yy) - 2 s2 xy, each rounded once and halved
+ * last: in floating point the same bits as halving first (halving is exact there), in fixed
+ * point one rounding fewer per entry (Q16.16 mass matrix RMS error, `make accuracy`: arm5 1.82e-5
+ * -> 1.75e-5, UR5 1.26e-5 -> 1.14e-5). 14 products.
+ */
 static rtd_sym3_t rz_rotate(const rtd_real_t c, const rtd_real_t s, const rtd_sym3_t *X)
 {
     const rtd_real_t c2 = rtd_mdiff(c, c, s, s), s2 = rtd_mul(c, rtd_add(s, s));
-    const rtd_real_t mean = rtd_mul(RTD_K(0.5), rtd_add(X->xx, X->yy));
-    const rtd_real_t half_diff = rtd_mul(RTD_K(0.5), rtd_sub(X->xx, X->yy));
-    const rtd_real_t u = rtd_mdiff(c2, half_diff, s2, X->xy);
+    const rtd_real_t sum = rtd_add(X->xx, X->yy), diff = rtd_sub(X->xx, X->yy);
+    const rtd_real_t u2 = rtd_mdiff(c2, diff, rtd_add(s2, s2), X->xy);
     rtd_sym3_t Y;
-    Y.xx = rtd_add(mean, u);
-    Y.yy = rtd_sub(mean, u);
+    Y.xx = rtd_mul(RTD_K(0.5), rtd_add(sum, u2));
+    Y.yy = rtd_mul(RTD_K(0.5), rtd_sub(sum, u2));
     Y.zz = X->zz;
-    Y.xy = rtd_madd(s2, half_diff, rtd_mul(c2, X->xy));
+    Y.xy = rtd_madd(rtd_mul(RTD_K(0.5), s2), diff, rtd_mul(c2, X->xy));
     Y.xz = rtd_mdiff(c, X->xz, s, X->yz);
     Y.yz = rtd_madd(s, X->xz, rtd_mul(c, X->yz));
     return Y;
@@ -558,14 +563,13 @@ static rtd_sym3_t rz_rotate(const rtd_real_t c, const rtd_real_t s, const rtd_sy
 static rtd_sym3_t rx_rotate(const rtd_real_t c, const rtd_real_t s, const rtd_sym3_t *X)
 {
     const rtd_real_t c2 = rtd_mdiff(c, c, s, s), s2 = rtd_mul(c, rtd_add(s, s));
-    const rtd_real_t mean = rtd_mul(RTD_K(0.5), rtd_add(X->yy, X->zz));
-    const rtd_real_t half_diff = rtd_mul(RTD_K(0.5), rtd_sub(X->yy, X->zz));
-    const rtd_real_t u = rtd_mdiff(c2, half_diff, s2, X->yz);
+    const rtd_real_t sum = rtd_add(X->yy, X->zz), diff = rtd_sub(X->yy, X->zz);
+    const rtd_real_t u2 = rtd_mdiff(c2, diff, rtd_add(s2, s2), X->yz);
     rtd_sym3_t Y;
     Y.xx = X->xx;
-    Y.yy = rtd_add(mean, u);
-    Y.zz = rtd_sub(mean, u);
-    Y.yz = rtd_madd(s2, half_diff, rtd_mul(c2, X->yz));
+    Y.yy = rtd_mul(RTD_K(0.5), rtd_add(sum, u2));
+    Y.zz = rtd_mul(RTD_K(0.5), rtd_sub(sum, u2));
+    Y.yz = rtd_madd(rtd_mul(RTD_K(0.5), s2), diff, rtd_mul(c2, X->yz));
     Y.xy = rtd_mdiff(c, X->xy, s, X->xz);
     Y.xz = rtd_madd(s, X->xy, rtd_mul(c, X->xz));
     return Y;
