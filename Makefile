@@ -84,8 +84,8 @@ endef
 # are 390-510 KB of text and took gcc a minute or more a table (tests/test_kernels.c showed them
 # bit-identical to the general code once; the floating builds test them on every run).
 # KERNEL_ZERO_FLAGS let gcc fold x * 0 and x + 0 for the table's zeros that it learns only
-# after unrolling (RTD_KNOWN_ZERO_ in rtd/real.h is decided before): Panda's mass matrix 1,210 ->
-# 760 instructions. They assume finite values: kernels are specified for finite inputs only
+# after unrolling (RTD_KNOWN_ZERO_ in rtd/real.h is decided before): Panda's mass matrix 1,275 ->
+# 758 instructions. They assume finite values: kernels are specified for finite inputs only
 # (rtd/kernels.h).
 KERNEL_CFLAGS = $(CORE_CFLAGS) $(if $(filter 1,$(SAN)),-O1,-O3) -Isrc/core $(if $(filter q16,$(SCALAR)),-DRTD_TABLE_ONLY) \
   $(if $(filter f64 f32,$(SCALAR)),$(KERNEL_ZERO_FLAGS))

@@ -19,11 +19,11 @@ EVAL_CFLAGS = -std=gnu11 $(OPT) -Wall -Wextra -Werror $(SCALAR_DEF) -Iinclude
 
 .PHONY: accuracy accuracy-bins golden
 .SECONDEXPANSION:
-$(B)/accuracy/eval-%: tools/accuracy/eval.c $(LIB) $$(call model_field,$$*,4)
+$(B)/accuracy/eval-%: tools/accuracy/eval.c $(LIB) $$(call table_obj,$$(call model_field,$$*,4))
 	@mkdir -p $(dir $@)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(EVAL_CFLAGS) $(BENCH_EXTRA_CFLAGS_$*) -DEVAL_MODEL=$(call model_field,$*,2) \
-	  '-DEVAL_HEADER="$(call model_field,$*,3)"' $(filter %.c,$^) $(LIB) -o $@ $(LDLIBS)
+	  '-DEVAL_HEADER="$(call model_field,$*,3)"' $(filter %.c %.o,$^) $(LIB) -o $@ $(LDLIBS)
 
 accuracy-bins: $$(foreach n,$$(model_names),$(B)/accuracy/eval-$$(n))
 

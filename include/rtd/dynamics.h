@@ -16,7 +16,8 @@
  * O(n d^2) for fd, d the depth of the tree.
  * Thread safety: reentrant; one workspace per concurrent caller.
  * Failure: none on a validated model and finite input. Non-finite input gives non-finite output
- * (the caller checks, see the control layer).
+ * in the general code; a table with kernels (rtd/kernels.h) specifies its results for finite
+ * inputs only, so the caller checks its inputs first (see the control layer).
  */
 #ifndef RTD_DYNAMICS_H
 #define RTD_DYNAMICS_H

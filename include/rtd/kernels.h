@@ -10,10 +10,11 @@
  * zero are dropped, so a zero may change sign, and an input that meets only zeros no longer
  * reaches the result: at rest, a NaN in UR5's base angle gives NaN torques in the general code
  * and finite ones here (gravity does not depend on that angle). The results are specified for
- * finite inputs only: the host compiles kernels with -fno-signed-zeros -ffinite-math-only (the
- * Makefile's KERNEL_ZERO_FLAGS, so that gcc drops the zero products that appear once loops are
- * unrolled), and a NaN or an infinity in any input may then give any output, not necessarily a
- * NaN. The controller checks its feedback and setpoints before using them.
+ * finite inputs whose intermediate values stay finite (no overflow): the host compiles kernels
+ * with -fno-signed-zeros -ffinite-math-only (the Makefile's KERNEL_ZERO_FLAGS, so that gcc drops
+ * the zero products that appear once loops are unrolled), and a NaN or an infinity in any input
+ * may then give any output, not necessarily a NaN. The controller checks its feedback, its
+ * setpoints and the computed-torque law's reference acceleration before using them.
  *
  * A copy of such a table, or a table edited at run time, is not the one the kernels were
  * compiled for: rtd_kernels_of() returns NULL for it and the general code runs. Memory: none.

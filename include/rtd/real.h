@@ -69,7 +69,18 @@ static inline rtd_real_t rtd_div(rtd_real_t a, rtd_real_t b) { return a / b; }
 static inline rtd_real_t rtd_neg(rtd_real_t a) { return -a; }
 static inline int rtd_lt(rtd_real_t a, rtd_real_t b) { return a < b; }
 static inline int rtd_le(rtd_real_t a, rtd_real_t b) { return a <= b; }
+#if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+/* Under -ffinite-math-only (a table's kernels, KERNEL_ZERO_FLAGS) the compiler may fold isfinite()
+ * to 1 (and clang warns of it): the exponent's bits decide instead. */
+static inline int rtd_isfinite(rtd_real_t a)
+{
+    uint64_t b;
+    memcpy(&b, &a, sizeof b);
+    return (b & 0x7ff0000000000000u) != 0x7ff0000000000000u;
+}
+#else
 static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a); }
+#endif
 static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return sqrt(a); }
 /*
  * sin and cos together, without libm: Cody-Waite reduction by pi/2 in three parts, then the
@@ -78,7 +89,8 @@ static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return sqrt(a); }
  * applied without a branch (a swap and two sign flips on the bits): with random joint angles a
  * switch on it mispredicted most of the time. About six times faster than glibc's sincos,
  * which dominated the RNEA. Accurate for |a| < 1e6 rad; beyond that (a joint wound up a
- * hundred thousand turns) it falls back to libm, as it does for NaN and infinities.
+ * hundred thousand turns) it falls back to libm, as it does for NaN and infinities (except in
+ * a table's kernels, whose flags let the compiler assume finite values: rtd/kernels.h).
  */
 static inline uint64_t rtd_f64_bits(const double x)
 {
@@ -128,8 +140,9 @@ static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c)
 }
 /* rtd_sincos of n angles: loops without branches the compiler can vectorise, then libm for
  * any angle outside the kernel's range. Above four angles, the whole groups of four and then
- * the last four again, overlapping (the same results stored twice): every loop's count is a
- * multiple of AVX2's four lanes, so none has a remainder run at two lanes and one (seven
+ * the last four again, overlapping (the same results stored twice): for more than four angles
+ * every loop's count is a multiple of AVX2's four lanes, so none has a remainder run at two
+ * lanes and one (seven
  * joints' sines and cosines took 290 instructions, a fifth of the Panda's mass matrix;
  * `make bench-compare`, kernels: Panda crba 0.271 -> 0.253, gravity 0.061 -> 0.049). */
 static inline void rtd_sincos_n(const rtd_real_t *restrict a, rtd_real_t *restrict s, rtd_real_t *restrict c, int n)
@@ -175,7 +188,17 @@ static inline rtd_real_t rtd_div(rtd_real_t a, rtd_real_t b) { return a / b; }
 static inline rtd_real_t rtd_neg(rtd_real_t a) { return -a; }
 static inline int rtd_lt(rtd_real_t a, rtd_real_t b) { return a < b; }
 static inline int rtd_le(rtd_real_t a, rtd_real_t b) { return a <= b; }
+#if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+/* as for double: the exponent's bits, not isfinite(), under -ffinite-math-only */
+static inline int rtd_isfinite(rtd_real_t a)
+{
+    uint32_t b;
+    memcpy(&b, &a, sizeof b);
+    return (b & 0x7f800000u) != 0x7f800000u;
+}
+#else
 static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a); }
+#endif
 static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return sqrtf(a); }
 /*
  * sin and cos together: Cody-Waite reduction by pi/2 in three parts (8 and 11 significant bits,

@@ -537,11 +537,11 @@ static rtd_sym3_t sym_cross(const rtd_vec3_t a, const rtd_vec3_t b)
 }
 
 /*
- * Rz X Rz^T: the 2x2 block turns by the double angle (c2, s2 of 2q). Written around the sum and
- * twice the turned half difference, u2 = c2 (xx - yy) - 2 s2 xy, each rounded once and halved
- * last: in floating point the same bits as halving first (halving is exact there), in fixed
- * point one rounding fewer per entry (Q16.16 mass matrix RMS error, `make accuracy`: arm5 1.82e-5
- * -> 1.75e-5, UR5 1.26e-5 -> 1.14e-5). 14 products.
+ * Rz X Rz^T: the 2x2 block turns by the double angle (c2, s2 of 2q). Written around the sum,
+ * twice the turned half difference u2 = c2 (xx - yy) - 2 s2 xy and twice the new xy, each
+ * rounded once and halved last: in floating point the same bits as halving first (halving is
+ * exact there), in fixed point one rounding fewer per entry (Q16.16 mass matrix RMS error, `make
+ * accuracy`: arm5 1.82e-5 -> 1.76e-5, UR5 1.26e-5 -> 1.15e-5). 14 products.
  */
 static rtd_sym3_t rz_rotate(const rtd_real_t c, const rtd_real_t s, const rtd_sym3_t *X)
 {
@@ -552,7 +552,7 @@ static rtd_sym3_t rz_rotate(const rtd_real_t c, const rtd_real_t s, const rtd_sy
     Y.xx = rtd_mul(RTD_K(0.5), rtd_add(sum, u2));
     Y.yy = rtd_mul(RTD_K(0.5), rtd_sub(sum, u2));
     Y.zz = X->zz;
-    Y.xy = rtd_madd(rtd_mul(RTD_K(0.5), s2), diff, rtd_mul(c2, X->xy));
+    Y.xy = rtd_mul(RTD_K(0.5), rtd_madd(s2, diff, rtd_mul(rtd_add(c2, c2), X->xy)));
     Y.xz = rtd_mdiff(c, X->xz, s, X->yz);
     Y.yz = rtd_madd(s, X->xz, rtd_mul(c, X->yz));
     return Y;
@@ -569,7 +569,7 @@ static rtd_sym3_t rx_rotate(const rtd_real_t c, const rtd_real_t s, const rtd_sy
     Y.xx = X->xx;
     Y.yy = rtd_mul(RTD_K(0.5), rtd_add(sum, u2));
     Y.zz = rtd_mul(RTD_K(0.5), rtd_sub(sum, u2));
-    Y.yz = rtd_madd(rtd_mul(RTD_K(0.5), s2), diff, rtd_mul(c2, X->yz));
+    Y.yz = rtd_mul(RTD_K(0.5), rtd_madd(s2, diff, rtd_mul(rtd_add(c2, c2), X->yz)));
     Y.xy = rtd_mdiff(c, X->xy, s, X->xz);
     Y.xz = rtd_madd(s, X->xy, rtd_mul(c, X->xz));
     return Y;

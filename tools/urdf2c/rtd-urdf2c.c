@@ -427,8 +427,9 @@ static void emit_source(text_t *t, const rtd_urdf_t *u, const args_t *A, const c
         cm(rtd_urdf_robot(u)));
     if (A->kernels) {
         put(t, "/* With the core's dynamics compiled for this table alone (rtd/kernels.h): build it with the\n"
-               " * core's src/core on the include path (for dynamics.c) and -O2 or more, or with\n"
-               " * -DRTD_TABLE_ONLY for the table alone (the general code then computes it). */\n"
+               " * core's src/core on the include path (for dynamics.c), -O2 or more and, for the full\n"
+               " * speed, -fno-signed-zeros -ffinite-math-only (results then specified for finite values\n"
+               " * only), or with -DRTD_TABLE_ONLY for the table alone (the general code then computes it). */\n"
                "#if !defined(RTD_TABLE_ONLY)\n#define RTD_DYN_KERNELS 1\n#define RTD_DYN_KERNELS_N %d /* its links */\n#endif\n",
             m->n);
     }
