@@ -362,6 +362,12 @@ static void test_supervisor_names(void **state)
     }
     assert_string_equal(rtd_sup_fault_name(0), "none");
     assert_string_equal(rtd_sup_fault_name(3), "?");
+    /* the list (RTD_FAULT_LIST) is every bit: one name each, none beyond it, the disabling ones in it */
+    assert_int_equal(RTD_FAULT__ALL, (1u << 14) - 1u);
+    assert_int_equal(RTD_FAULT__DISABLING & ~RTD_FAULT__ALL, 0u);
+    for (unsigned k = 14; k < 32; k++) {
+        assert_string_equal(rtd_sup_fault_name(1u << k), "?");
+    }
 }
 
 int main(void)

@@ -50,6 +50,28 @@ typedef enum {
 #define RTD_FAULT_OVERRUN      0x0800u /* [21] overrun_stop overrunning periods in a row: stop */
 #define RTD_FAULT_STOP_REQ     0x1000u /* an operator's stop request: stop */
 #define RTD_FAULT_DISABLE_REQ  0x2000u /* an operator's disable request: disable */
+/*
+ * Every fault once, with its short name: the one list that rtd_sup_fault_name, RTD_FAULT__ALL and
+ * tools/rtd-plot (which reads this header) take their names and bits from. A new fault gets its
+ * bit above and its line here; tests/test_supervisor.c checks that the list covers the bits.
+ */
+#define RTD_FAULT_LIST(X)                                                                          \
+    X(RTD_FAULT_MISSING, "missing")                                                                \
+    X(RTD_FAULT_SILENT, "silent")                                                                  \
+    X(RTD_FAULT_NONFINITE, "nonfinite")                                                            \
+    X(RTD_FAULT_POSITION, "position")                                                              \
+    X(RTD_FAULT_VELOCITY, "velocity")                                                              \
+    X(RTD_FAULT_DRIVE, "drive")                                                                    \
+    X(RTD_FAULT_OVERTEMP, "overtemp")                                                              \
+    X(RTD_FAULT_TX, "tx")                                                                          \
+    X(RTD_FAULT_TX_LONG, "tx_long")                                                                \
+    X(RTD_FAULT_LINK_DOWN, "link_down")                                                            \
+    X(RTD_FAULT_BUS_OFF, "bus_off")                                                                \
+    X(RTD_FAULT_OVERRUN, "overrun")                                                                \
+    X(RTD_FAULT_STOP_REQ, "stop_request")                                                          \
+    X(RTD_FAULT_DISABLE_REQ, "disable_request")
+#define RTD_FAULT_OR_(bit, name) | (bit)
+#define RTD_FAULT__ALL (0u RTD_FAULT_LIST(RTD_FAULT_OR_)) /* every bit of the list */
 #define RTD_FAULT__DISABLING   (RTD_FAULT_SILENT | RTD_FAULT_TX_LONG | RTD_FAULT_LINK_DOWN | \
                                 RTD_FAULT_BUS_OFF | RTD_FAULT_DISABLE_REQ)
 

@@ -156,20 +156,10 @@ const char *rtd_sup_fault_name(const uint32_t fault)
 {
     switch (fault) {
     case 0: return "none";
-    case RTD_FAULT_MISSING: return "missing";
-    case RTD_FAULT_SILENT: return "silent";
-    case RTD_FAULT_NONFINITE: return "nonfinite";
-    case RTD_FAULT_POSITION: return "position";
-    case RTD_FAULT_VELOCITY: return "velocity";
-    case RTD_FAULT_DRIVE: return "drive";
-    case RTD_FAULT_OVERTEMP: return "overtemp";
-    case RTD_FAULT_TX: return "tx";
-    case RTD_FAULT_TX_LONG: return "tx_long";
-    case RTD_FAULT_LINK_DOWN: return "link_down";
-    case RTD_FAULT_BUS_OFF: return "bus_off";
-    case RTD_FAULT_OVERRUN: return "overrun";
-    case RTD_FAULT_STOP_REQ: return "stop_request";
-    case RTD_FAULT_DISABLE_REQ: return "disable_request";
+#define RTD_FAULT_CASE_(bit, name)                                                                 \
+    case bit: return name;
+        RTD_FAULT_LIST(RTD_FAULT_CASE_)
+#undef RTD_FAULT_CASE_
     default: return "?";
     }
 }
