@@ -8,41 +8,10 @@ const char *rtd_err_str(const int err)
 {
     switch (err) {
     case RTD_OK: return "ok";
-    case RTD_E_ARG: return "invalid argument";
-    case RTD_E_TOO_MANY_LINKS: return "link count is zero, above RTD_MODEL_MAX_N or above what the workspace holds";
-    case RTD_E_PARENT: return "parent index is not below the link's own index";
-    case RTD_E_JOINT_TYPE: return "joint type is neither revolute nor prismatic";
-    case RTD_E_MASS: return "mass is negative";
-    case RTD_E_INERTIA: return "inertia tensor is not positive semi-definite";
-    case RTD_E_TRIANGLE: return "principal moments of inertia violate the triangle inequality";
-    case RTD_E_LIMITS: return "limits out of order (need q_min <= q_soft_min <= q_soft_max <= q_max, qd_max >= 0, tau_max >= 0)";
-    case RTD_E_ROTATION: return "fixed rotation is not orthonormal with determinant +1";
-    case RTD_E_TOOL: return "tool frame is fixed to a link that does not exist";
-    case RTD_E_NOT_FINITE: return "a parameter is not finite";
-    case RTD_E_FRICTION: return "armature, damping or Coulomb friction is negative, or coulomb_v is not positive";
-    case RTD_E_MASSLESS: return "a joint moves no mass, inertia or armature (singular mass matrix)";
-    case RTD_E_URDF: return "the URDF file cannot be read as a robot";
-    case RTD_E_DERIVED: return "derived constants (h = m com, J, perm) disagree with mass, com, inertia or E: regenerate the table, or call rtd_link_derive";
-    case RTD_E_CAN_CONFIG: return "invalid CAN joint configuration (ids, bus, reply length, sign or ranges)";
-    case RTD_E_CAN_BUS_LOAD: return "a CAN bus would be loaded above its configured limit";
-    case RTD_E_CAN_NO_CAN: return "the kernel has no CAN support (AF_CAN socket not supported)";
-    case RTD_E_CAN_NO_IFACE: return "no such CAN interface";
-    case RTD_E_CAN_DOWN: return "the CAN interface is down (ENETDOWN)";
-    case RTD_E_CAN_TX_FULL: return "CAN transmit queue full (ENOBUFS): no drive acknowledges? frame dropped";
-    case RTD_E_CAN_AGAIN: return "CAN socket would block (EAGAIN): frame dropped";
-    case RTD_E_CAN_PERM: return "not permitted to open or configure the CAN socket";
-    case RTD_E_CAN_FRAME: return "the kernel refused the CAN frame (EINVAL)";
-    case RTD_E_CAN_FILTER: return "more CAN receive ids than the filter holds";
-    case RTD_E_CAN_RESOURCE: return "out of descriptors or kernel memory for a CAN socket";
-    case RTD_E_CAN_IO: return "CAN socket I/O error";
-    case RTD_E_LCM_DECODE: return "LCM message does not decode (truncated or malformed)";
-    case RTD_E_LCM_FINGERPRINT: return "LCM message of another type or type version (fingerprint mismatch)";
-    case RTD_E_LCM_SIZE: return "LCM message with a wrong joint or waypoint count, or trailing bytes";
-    case RTD_E_LCM_MODE: return "LCM mode command with an unknown mode";
-    case RTD_E_LCM_INIT: return "LCM could not be opened or subscribed (URL, multicast route?)";
-    case RTD_E_LCM_THREAD: return "a thread for LCM could not be started";
-    case RTD_E_LCM_PUBLISH: return "LCM publish or send failed: message dropped";
-    case RTD_E_LCM_STALE: return "LCM message not newer than the last accepted one (replayed, duplicated, out of order)";
+#define RTD_ERR_CASE_(name, value, text)                                                           \
+    case name: return text;
+        RTD_ERR_LIST(RTD_ERR_CASE_)
+#undef RTD_ERR_CASE_
     default: return "unknown error";
     }
 }
