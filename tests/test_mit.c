@@ -455,7 +455,7 @@ static void test_mit_reply_decodes_reference_layout(void **state)
     assert_int_equal(r.v_raw, v);
     assert_int_equal(r.t_raw, t);
     assert_int_equal(r.has_status, 1);
-    assert_int_equal(r.temp_degc, 47);
+    assert_int_equal(r.temp_c, 47);
     assert_int_equal(r.error_code, 2);
     assert_int_equal(r.timestamp_ns, 1234567);
     const double tol = TOLQ(1e-12, 1e-5, 2e-5);
@@ -477,7 +477,7 @@ static void test_mit_reply_decodes_reference_layout(void **state)
     assert_int_equal(rtd_mit_decode_reply(j, NJ, &g, &r, &d), 3);
     assert_int_equal(r.has_status, 0);
     assert_int_equal(r.error_code, 0);
-    assert_int_equal(r.temp_degc, 0);
+    assert_int_equal(r.temp_c, 0);
     assert_int_equal(r.p_raw, 0x8000);
     assert_int_equal(r.v_raw, 0x800);
     assert_int_equal(r.t_raw, 0x800);
@@ -496,7 +496,7 @@ static void test_mit_reply_decodes_reference_layout(void **state)
         assert_near(rtd_to_double(r.q), q, 25.0 / 65535 * (1 + TOLQ(1e-9, 0.1, 1.0)));
         assert_near(rtd_to_double(r.qd), qd, rtd_to_double(R->v_max) * 2 / 4095 * (1 + TOLQ(1e-9, 0.1, 0.1)));
         assert_near(rtd_to_double(r.tau), tau, rtd_to_double(R->t_max) * 2 / 4095 * (1 + TOLQ(1e-9, 0.1, 0.1)));
-        assert_int_equal(r.temp_degc, j[ji].reply_len == 8 ? 33 : 0);
+        assert_int_equal(r.temp_c, j[ji].reply_len == 8 ? 33 : 0);
     }
 }
 

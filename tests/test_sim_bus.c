@@ -229,7 +229,7 @@ static void test_sim_bus_drive_error_and_over_temperature(void **state)
     for (int k = 1; k <= 10; k++) gravity_round(k * 1e-3, r, got, NULL);
     assert_int_equal(r[1].error_code, RTD_MIT_DRIVE_OVER_CURRENT);
     assert_int_equal(r[0].error_code, RTD_MIT_DRIVE_OVER_TEMPERATURE);
-    assert_true(r[0].temp_degc >= 99);
+    assert_true(r[0].temp_c >= 99);
     assert_near(sim.drive[0].tau, 0, 0); /* a faulted drive applies nothing */
 }
 

@@ -125,9 +125,9 @@ typedef struct {
 /* A decoded reply, joint side. */
 typedef struct {
     int16_t joint;        /* index into the joint table */
-    uint8_t has_status;   /* 1 for 8-byte replies: temp_degc and error_code are valid */
+    uint8_t has_status;   /* 1 for 8-byte replies: temp_c and error_code are valid */
     uint8_t error_code;   /* RTD_MIT_DRIVE_* (0 none) */
-    int16_t temp_degc;    /* drive temperature, degrees Celsius (byte 6, as sent) */
+    int16_t temp_c;    /* drive temperature, degrees Celsius (byte 6, as sent) */
     uint16_t p_raw;       /* the position field as sent: input of rtd_mit_unwrap() */
     uint16_t v_raw, t_raw;
     rtd_real_t q;         /* position, rad, wrapped at the drive's +-p range (see rtd_mit_unwrap) */
@@ -233,7 +233,7 @@ void rtd_mit_pack_special(const rtd_mit_joint_t *j, rtd_mit_special_t which, rtd
  * drive's range by the field's 16-bit overflow, as the firmware does), qd, tau; temperature and
  * error code are sent when j->reply_len is 8. */
 void rtd_mit_pack_reply(const rtd_mit_joint_t *j, rtd_real_t q, rtd_real_t qd, rtd_real_t tau,
-                        int16_t temp_degc, uint8_t error_code, rtd_can_frame_t *out);
+                        int16_t temp_c, uint8_t error_code, rtd_can_frame_t *out);
 
 /* ----------------------------------------------------------------------- decode (hot path) */
 

@@ -297,7 +297,7 @@ void rtd_mit_pack_special(const rtd_mit_joint_t *const j, const rtd_mit_special_
 }
 
 void rtd_mit_pack_reply(const rtd_mit_joint_t *const j, const rtd_real_t q, const rtd_real_t qd,
-                        const rtd_real_t tau, const int16_t temp_degc, const uint8_t error_code,
+                        const rtd_real_t tau, const int16_t temp_c, const uint8_t error_code,
                         rtd_can_frame_t *const out)
 {
     const rtd_mit_range_t *const r = &j->range;
@@ -322,7 +322,7 @@ void rtd_mit_pack_reply(const rtd_mit_joint_t *const j, const rtd_real_t q, cons
     w = put(w, rtd_mit_quantise(apply_sign(j->sign, qd), r->v_min, r->v_max, REP_v_BITS, NULL), REP_v_SHIFT, REP_v_BITS);
     w = put(w, rtd_mit_quantise(apply_sign(j->sign, tau), r->t_min, r->t_max, REP_t_BITS, NULL), REP_t_SHIFT, REP_t_BITS);
     if (j->reply_len == RTD_MIT_REPLY_LEN_LONG) {
-        w = put(w, (uint32_t)(uint16_t)temp_degc, REP_temp_SHIFT, REP_temp_BITS);
+        w = put(w, (uint32_t)(uint16_t)temp_c, REP_temp_SHIFT, REP_temp_BITS);
         w = put(w, error_code, REP_err_SHIFT, REP_err_BITS);
     }
     out->id = j->reply_id;
@@ -398,7 +398,7 @@ int rtd_mit_decode_reply(const rtd_mit_joint_t *const joints, const int n, const
     out->qd = apply_sign(j->sign, rtd_mit_dequantise(out->v_raw, r->v_min, r->v_max, REP_v_BITS));
     out->tau = apply_sign(j->sign, rtd_mit_dequantise(out->t_raw, r->t_min, r->t_max, REP_t_BITS));
     out->has_status = f->len == RTD_MIT_REPLY_LEN_LONG;
-    out->temp_degc = out->has_status ? (int16_t)get(w, REP_temp_SHIFT, REP_temp_BITS) : 0;
+    out->temp_c = out->has_status ? (int16_t)get(w, REP_temp_SHIFT, REP_temp_BITS) : 0;
     out->error_code = out->has_status ? (uint8_t)get(w, REP_err_SHIFT, REP_err_BITS) : 0;
     out->timestamp_ns = f->timestamp_ns;
     COUNT(diag, rx_ok);

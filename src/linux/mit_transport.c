@@ -51,7 +51,7 @@ int rtd_mit_transport_take(rtd_mit_transport_t *t, const rtd_can_frame_t *f, rtd
     fb[j].qd = r.qd;
     fb[j].tau = r.tau;
     fb[j].has_temp = r.has_status;
-    fb[j].temp_c = rtd_from_double((double)r.temp_degc);
+    fb[j].temp_c = rtd_from_double((double)r.temp_c);
     fb[j].err = r.has_status ? r.error_code : 0;
     fb[j].rx_ns = r.timestamp_ns ? r.timestamp_ns : now_ns;
     fb[j].seq++;

@@ -156,7 +156,7 @@ static void test_vcan_commands_and_replies_through_two_sockets(void **state)
             assert_true(ji >= 0);
             seen |= 1 << ji;
             assert_near(rtd_to_double(r.q), rtd_to_double(want[ji].q), 2 * 25.0 / 65535);
-            assert_int_equal(r.temp_degc, j[ji].reply_len == 8 ? 30 + ji : 0);
+            assert_int_equal(r.temp_c, j[ji].reply_len == 8 ? 30 + ji : 0);
         }
         assert_int_equal(seen, 0xF);
         assert_int_equal(d.rx_ok, NJ);
@@ -573,7 +573,7 @@ static void test_vcan_candump_log_of_a_run(void **state)
                     "\"decoded\": {\"drive_id\": %u, \"p\": %.17g, \"v\": %.17g, \"t\": %.17g",
                     IFACES[g.bus], g.id, h, j[i].can_id & 0xFFu, rtd_to_double(rep.q), rtd_to_double(rep.qd),
                     rtd_to_double(rep.tau));
-            if (rep.has_status) fprintf(e, ", \"temperature_degc\": %d, \"error_code\": %u", rep.temp_degc, rep.error_code);
+            if (rep.has_status) fprintf(e, ", \"temperature_degc\": %d, \"error_code\": %u", rep.temp_c, rep.error_code);
             fprintf(e, "}}\n");
             frames++;
         }
