@@ -127,7 +127,7 @@ typedef struct {
     int16_t joint;        /* index into the joint table */
     uint8_t has_status;   /* 1 for 8-byte replies: temp_c and error_code are valid */
     uint8_t error_code;   /* RTD_MIT_DRIVE_* (0 none) */
-    int16_t temp_c;    /* drive temperature, degrees Celsius (byte 6, as sent) */
+    int16_t temp_c;       /* drive temperature, degrees Celsius (byte 6, as sent) */
     uint16_t p_raw;       /* the position field as sent: input of rtd_mit_unwrap() */
     uint16_t v_raw, t_raw;
     rtd_real_t q;         /* position, rad, wrapped at the drive's +-p range (see rtd_mit_unwrap) */
