@@ -32,6 +32,24 @@ static void make_joints(rtd_mit_joint_t j[NJ])
     j[3].q_zero = rtd_from_double(-2.0);
 }
 
+/* The named initialisers (RTD_MIT_RANGE_<NAME>) hold the numbers of the one list of drive models
+ * (RTD_MIT_MODELS, which the configuration parser and tools/rtd-dbc read), and the default model
+ * is one of them. */
+static void test_mit_named_ranges_are_the_models_list(void **state)
+{
+    (void)state;
+    int has_default = 0;
+#define CHECK_MODEL(NAME, p, v, t, kp, kd)                                                         \
+    {                                                                                              \
+        const rtd_mit_range_t r = RTD_MIT_RANGE_##NAME, want = RTD_MIT_RANGE_SYM(p, v, t, kp, kd);   \
+        assert_memory_equal(&r, &want, sizeof r);                                                  \
+        has_default |= strcmp(#NAME, RTD_MIT_MODEL_DEFAULT) == 0;                                  \
+    }
+    RTD_MIT_MODELS(CHECK_MODEL)
+#undef CHECK_MODEL
+    assert_true(has_default);
+}
+
 static uint32_t rnd_u(uint32_t n) /* 0..n-1 */
 {
     const uint32_t u = (uint32_t)rtd_test_uniform(0.0, (double)n);
@@ -812,6 +830,7 @@ int main(void)
 {
     rtd_test_seed();
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_mit_named_ranges_are_the_models_list),
         cmocka_unit_test(test_mit_zero_command_packs_to_reference_bytes),
         cmocka_unit_test(test_mit_layout_matches_reference_byte_table),
         cmocka_unit_test(test_mit_rounding_rule_is_firmware_truncation),

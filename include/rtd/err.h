@@ -55,7 +55,8 @@
     X(RTD_E_LCM_MODE, -53, "LCM mode command with an unknown mode") \
     X(RTD_E_LCM_INIT, -54, "LCM could not be opened or subscribed (URL, multicast route?)") \
     X(RTD_E_LCM_THREAD, -55, "a thread for LCM could not be started") \
-    X(RTD_E_LCM_PUBLISH, -56, "LCM publish or send failed: message dropped")
+    X(RTD_E_LCM_PUBLISH, -56, "LCM publish or send failed: message dropped") \
+    X(RTD_E_LCM_STALE, -57, "LCM message not newer than the last accepted one (replayed, duplicated, out of order)")
 
 typedef enum {
     RTD_OK = 0,

@@ -78,8 +78,11 @@
     X(AK80_9, 12.5, 50.0, 18.0, 500.0, 5.0)   \
     X(AK10_9, 12.5, 50.0, 65.0, 500.0, 5.0)   \
     X(AK80_64, 12.5, 8.0, 144.0, 500.0, 5.0)
+/* The model a configuration gets when it names none. */
+#define RTD_MIT_MODEL_DEFAULT "AK80_9"
 
-/* Initialiser of an rtd_mit_range_t from a model of RTD_MIT_MODELS, e.g. RTD_MIT_RANGE_AK80_9. */
+/* Initialiser of an rtd_mit_range_t from a model of RTD_MIT_MODELS, e.g. RTD_MIT_RANGE_AK80_9 (the
+ * named ones must hold the list's numbers: tests/test_mit.c compares them). */
 #define RTD_MIT_RANGE_SYM(p, v, t, kp, kd) \
     { RTD_C(-(p)), RTD_C(p), RTD_C(-(v)), RTD_C(v), RTD_C(-(t)), RTD_C(t), RTD_C(0.0), RTD_C(kp), RTD_C(0.0), RTD_C(kd) }
 #define RTD_MIT_RANGE_AK80_9 RTD_MIT_RANGE_SYM(12.5, 50.0, 18.0, 500.0, 5.0)

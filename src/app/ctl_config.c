@@ -17,6 +17,8 @@ typedef struct {
 } keydef_t;
 
 /* Every key: the single description of the format, printed by --help-config. */
+/* " NAME" for each drive model of rtd/mit.h, for the key's help text */
+#define DRIVE_NAME(NAME, p, v, t, kp, kd) " " #NAME
 static const keydef_t KEYS[] = {
     { S_TOP, "model", "", "(model or urdf)", "the robot: one of the tables compiled into the program (rtd-ctl --help lists them)" },
     { S_TOP, "urdf", "", "(model or urdf)", "the robot: a URDF file read at start-up, relative to this file's folder unless absolute; [joint NAME] sections name its joints" },
@@ -48,7 +50,7 @@ static const keydef_t KEYS[] = {
     { S_JOINT, "can_id", "", "(required)", "the drive's CAN id, 1..0x7FF (decimal or 0x hex)" },
     { S_JOINT, "reply_id", "", "0", "the id the drive replies with (the host's id)" },
     { S_JOINT, "reply_len", "bytes", "8", "6 (Katz firmware) or 8 (CubeMars: temperature and error code)" },
-    { S_JOINT, "drive", "", "AK80_9", "drive model for the ranges: AK80_9 | AK10_9 | AK80_64 (override with the keys below)" },
+    { S_JOINT, "drive", "", RTD_MIT_MODEL_DEFAULT, "drive model for the ranges, one of" RTD_MIT_MODELS(DRIVE_NAME) " (override with the keys below)" },
     { S_JOINT, "p_max", "rad", "drive", "position range of the drive's fields, +-p_max" },
     { S_JOINT, "v_max", "rad/s", "drive", "velocity range, +-v_max" },
     { S_JOINT, "t_max", "N m", "drive", "torque range, +-t_max" },
@@ -668,19 +670,31 @@ static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
             return fail(P, P->joint_line[j], req[k], "missing in [joint %s]", jn);
         }
     }
-    /* drive ranges */
-    double pm = 12.5, vm = 50, tm = 18, kpm = 500, kdm = 5;
-    if ((e = find(P, S_JOINT, j, "drive"))) {
-#define DRIVE_CASE(NAME, p, vv, t, kp, kd) \
-    else if (strcmp(e->val, #NAME) == 0) { pm = p; vm = vv; tm = t; kpm = kp; kdm = kd; }
-        if (0) {
-        }
-        RTD_MIT_MODELS(DRIVE_CASE)
-        else {
-            return fail(P, e->line, KEY(e), "unknown drive '%s' (known: AK80_9, AK10_9, AK80_64)", e->val);
-        }
-#undef DRIVE_CASE
+    /* drive ranges: the model's (rtd/mit.h's list), then any key below */
+    static const struct {
+        const char *name;
+        double p, v, t, kp, kd;
+    } drives[] = {
+#define DRIVE_ROW(NAME, p, vv, t, kp, kd) { #NAME, p, vv, t, kp, kd },
+        RTD_MIT_MODELS(DRIVE_ROW)
+#undef DRIVE_ROW
+    };
+    const int n_drives = (int)(sizeof drives / sizeof drives[0]);
+    e = find(P, S_JOINT, j, "drive");
+    const char *const model = e ? e->val : RTD_MIT_MODEL_DEFAULT;
+    int drive = 0;
+    while (drive < n_drives && strcmp(model, drives[drive].name) != 0) {
+        drive++;
     }
+    if (drive == n_drives) {
+        char known[128] = "";
+        for (int k = 0; k < n_drives; k++) {
+            snprintf(known + strlen(known), sizeof known - strlen(known), "%s%s", k ? ", " : "", drives[k].name);
+        }
+        return fail(P, e ? e->line : P->joint_line[j], "drive", "unknown drive '%s' (known: %s)", model, known);
+    }
+    double pm = drives[drive].p, vm = drives[drive].v, tm = drives[drive].t, kpm = drives[drive].kp,
+           kdm = drives[drive].kd;
     static const char *const rk[] = { "p_max", "v_max", "t_max", "kp_max", "kd_max" };
     double *rv[] = { &pm, &vm, &tm, &kpm, &kdm };
     for (int k = 0; k < 5; k++) {
