@@ -337,8 +337,10 @@ static void test_mit_carry_makes_the_mean_torque_exact(void **state)
             sum_carry += drive_law(&J, &f, q, qd) - tau;
             const double cy = rtd_to_double(carry);
             /* f32: the carry is a difference of terms up to several hundred N m, each rounded to
-             * 24 bits (and fused differently where the build contracts a*b + c): a few ulp of them */
-            const double mag = fabs(kp * (q - q0)) + fabs(kd * qd) + fabs(tau) + 1.0;
+             * 24 bits (and fused differently where the build contracts a*b + c), and of the torque
+             * field's decoded value, rounded at the field's range (t_max): a few ulp of them. (Without
+             * the range, seed 1797555876 failed: carry -5.2e-6 on an AK80-64, t_max 144.) */
+            const double mag = fabs(kp * (q - q0)) + fabs(kd * qd) + fabs(tau) + rtd_to_double(r->t_max) + 1.0;
             (void)mag; /* read by the f32 bounds only */
             const double below = TOLQ(1e-9, 1e-6 * mag, 1e-3);
             assert_true(cy >= -below && cy <= lsb * (1 + TOLQ(1e-9, 1e-4, 1e-2)) + TOLQ(0, 1e-6 * mag, 0));
