@@ -90,6 +90,9 @@ endef
 KERNEL_CFLAGS = $(CORE_CFLAGS) $(if $(filter 1,$(SAN)),-O1,-O3) -Isrc/core $(if $(filter q16,$(SCALAR)),-DRTD_TABLE_ONLY) \
   $(if $(filter f64 f32,$(SCALAR)),$(KERNEL_ZERO_FLAGS))
 KERNEL_ZERO_FLAGS := -fno-signed-zeros -ffinite-math-only
+# A generated table's object in this variant (its .c's folder/VARIANT/), compiled as programs link
+# it (mk/urdf.mk: with kernels, KERNEL_CFLAGS); the bench and accuracy programs link it too.
+table_obj = $(if $(1),$(dir $(1))$(VARIANT)/$(notdir $(1:.c=.o)))
 include $(sort $(wildcard mk/*.mk))
 
 all: $(ALL_TARGETS)

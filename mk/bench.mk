@@ -5,9 +5,6 @@ BENCH_MODELS += arm5:rtd_model_arm5:rtd/models.h: lecture_2link:rtd_model_lectur
 BENCH_CFLAGS := -std=gnu11 $(OPT) -Wall -Wextra -Werror $(SCALAR_DEF) -Iinclude
 
 bench_field = $(word $(2),$(subst :, ,$(1)))
-# A generated table's object in this variant, compiled as programs link it (mk/urdf.mk: with
-# kernels, KERNEL_CFLAGS), so that the bench times what rtd-ctl and the simulator run.
-table_obj = $(if $(1),$(dir $(1))$(VARIANT)/$(notdir $(1:.c=.o)))
 define bench_rule
 $(B)/bench/bench-$(call bench_field,$(1),1): tools/bench/bench.c $(LIB) $(call table_obj,$(call bench_field,$(1),4))
 	@mkdir -p $$(dir $$@)

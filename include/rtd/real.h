@@ -69,18 +69,6 @@ static inline rtd_real_t rtd_div(rtd_real_t a, rtd_real_t b) { return a / b; }
 static inline rtd_real_t rtd_neg(rtd_real_t a) { return -a; }
 static inline int rtd_lt(rtd_real_t a, rtd_real_t b) { return a < b; }
 static inline int rtd_le(rtd_real_t a, rtd_real_t b) { return a <= b; }
-#if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
-/* Under -ffinite-math-only (a table's kernels, KERNEL_ZERO_FLAGS) the compiler may fold isfinite()
- * to 1 (and clang warns of it): the exponent's bits decide instead. */
-static inline int rtd_isfinite(rtd_real_t a)
-{
-    uint64_t b;
-    memcpy(&b, &a, sizeof b);
-    return (b & 0x7ff0000000000000u) != 0x7ff0000000000000u;
-}
-#else
-static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a); }
-#endif
 static inline rtd_real_t rtd_sqrt(rtd_real_t a) { return sqrt(a); }
 /*
  * sin and cos together, without libm: Cody-Waite reduction by pi/2 in three parts, then the
@@ -104,6 +92,16 @@ static inline double rtd_f64_from_bits(const uint64_t b)
     memcpy(&x, &b, sizeof x);
     return x;
 }
+#if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+/* Under -ffinite-math-only (a table's kernels, KERNEL_ZERO_FLAGS) the compiler may fold isfinite()
+ * to 1 (and clang warns of it): the exponent's bits decide instead. */
+static inline int rtd_isfinite(rtd_real_t a)
+{
+    return (rtd_f64_bits(a) & 0x7ff0000000000000u) != 0x7ff0000000000000u;
+}
+#else
+static inline int rtd_isfinite(rtd_real_t a) { return isfinite(a); }
+#endif
 /* The branch-free part, for |a| < 1e6. */
 static inline void rtd_sincos_kernel(const double a, double *s, double *c)
 {
@@ -142,9 +140,9 @@ static inline void rtd_sincos(rtd_real_t a, rtd_real_t *s, rtd_real_t *c)
  * any angle outside the kernel's range. Above four angles, the whole groups of four and then
  * the last four again, overlapping (the same results stored twice): for more than four angles
  * every loop's count is a multiple of AVX2's four lanes, so none has a remainder run at two
- * lanes and one (seven
- * joints' sines and cosines took 290 instructions, a fifth of the Panda's mass matrix;
- * `make bench-compare`, kernels: Panda crba 0.271 -> 0.253, gravity 0.061 -> 0.049). */
+ * lanes and one (seven joints' sines and cosines took 290 instructions, a fifth of the Panda's
+ * mass matrix; `make bench-compare`, kernels: Panda crba 0.271 -> 0.253, gravity 0.061 ->
+ * 0.049). */
 static inline void rtd_sincos_n(const rtd_real_t *restrict a, rtd_real_t *restrict s, rtd_real_t *restrict c, int n)
 {
     const int whole = n > 4 ? n - n % 4 : n;

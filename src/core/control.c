@@ -180,13 +180,11 @@ void rtd_ctl_law_ct(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, con
                     const rtd_real_t *kd, const unsigned dyn_flags, rtd_real_t *tau)
 {
     rtd_real_t *const qdd_ref = ws->aux; /* no algorithm touches it (rtd/dynamics.h) */
-    for (int j = 0; j < m->n; j++) {
-        qdd_ref[j] = rtd_madd(kp[j], rtd_sub(q_d[j], q[j]), rtd_madd(kd[j], rtd_sub(qd_d[j], qd[j]), qdd_d[j]));
-    }
     /* A reference that overflowed (kp e beyond the scalar's range) is handed on as the torque:
      * the dynamics of a table with kernels are specified for finite inputs only (rtd/kernels.h)
      * and need not return a non-finite result, which the step's check (row 11) looks for. */
     for (int j = 0; j < m->n; j++) {
+        qdd_ref[j] = rtd_madd(kp[j], rtd_sub(q_d[j], q[j]), rtd_madd(kd[j], rtd_sub(qd_d[j], qd[j]), qdd_d[j]));
         if (!rtd_isfinite(qdd_ref[j])) {
             for (int k = 0; k < m->n; k++) {
                 tau[k] = qdd_ref[j];
