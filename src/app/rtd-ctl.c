@@ -7,6 +7,7 @@
  */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <getopt.h>
 #include <math.h>
 #include <poll.h>
 #include <pthread.h>
@@ -29,7 +30,7 @@
 static const char USAGE[] =
     "usage: rtd-ctl --config FILE [--check] [--duration S] [--rate HZ] [--waypoint \"Q1 .. Qn\"]... [--no-rt]\n"
     "               [--transport can|lcm] [--lcm] [--lcm-decim N] [--lcm-url URL] [--lcm-joint-url URL]\n"
-    "               [--lcm-rx-budget N]\n"
+    "               [--lcm-rx-budget N] [--lockstep [--clock NAME] [--watchdog S]] [--record FILE]\n"
     "       rtd-ctl --help | --help-config\n"
     "\n"
     "The control loop of rtdyn: reads every drive's reply, judges it, runs the supervisor, the\n"
@@ -562,13 +563,11 @@ static void print_thread_sched(const char *what, const int asked, const int got,
         printf("  %s: SCHED_OTHER (below the loop, which has no SCHED_FIFO)\n", what);
 }
 
-static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const rtd_ctl_config_t *c, const hook_t *h)
+/* The host and the clock the loop ran on. */
+static void print_host(const rtd_rt_report_t *rt, const rtd_ctl_config_t *c)
 {
-    const rtd_loop_stats_t *s = &L->st;
-    const rtd_ctl_diag_t *d = &L->ctl->diag;
     int vcan = 1;
     for (int b = 0; b < c->n_bus; b++) vcan = vcan && strncmp(c->bus[b], "vcan", 4) == 0;
-    printf("\nrtd-ctl timing report\n");
     printf("  kernel %s; preemption %s\n", rt->kernel, rt->preempt);
     if (rt->fifo_priority) {
         printf("  scheduling SCHED_FIFO priority %d\n", rt->fifo_priority);
@@ -586,6 +585,11 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
     if (rt->cpu >= 0) printf("  pinned to CPU %d\n", rt->cpu);
     printf("  running on %s%s\n", g_use_lcm_transport ? "the LCM joint transport (no CAN bus)" : vcan ? "vcan" : "CAN interfaces",
            in_vm() ? ", in a virtual machine" : "");
+}
+
+/* The loop's timing: latencies, compute, jitter, overruns, what else took the loop's CPU. */
+static void print_timing(const rtd_loop_stats_t *s, const rtd_ctl_config_t *c)
+{
     const double run_s = (double)(s->last_ns - s->first_ns) * 1e-9;
     printf("  run %.3f s, %llu periods of %.0f us\n", run_s, (unsigned long long)s->periods, 1e6 / c->rate_hz);
     printf("  %-22s %9s %9s %9s %9s %9s   (us)\n", "", "min", "p50", "p99", "p99.9", "max");
@@ -599,16 +603,20 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
     printf("  loop thread: involuntary context switches %ld, voluntary %ld, major page faults %ld\n",
            g_ru_run[1].ru_nivcsw - g_ru_run[0].ru_nivcsw, g_ru_run[1].ru_nvcsw - g_ru_run[0].ru_nvcsw,
            g_ru_run[1].ru_majflt - g_ru_run[0].ru_majflt);
+}
+
+/* The supervisor: its state, the faults as they latched, its periods per state. */
+static void print_supervisor(const rtd_sup_t *sup, const hook_t *h)
+{
     /* first_fault holds every bit raised in the period that left RUN (or INIT): name each */
     char first[160] = "none";
     size_t used = 0;
-    for (uint32_t b = 1; b && L->ctl->sup.first_fault; b <<= 1) {
-        if ((L->ctl->sup.first_fault & b) && used < sizeof first) {
+    for (uint32_t b = 1; b && sup->first_fault; b <<= 1) {
+        if ((sup->first_fault & b) && used < sizeof first) {
             used += (size_t)snprintf(first + used, sizeof first - used, "%s%s", used ? "+" : "", rtd_sup_fault_name(b));
         }
     }
-    printf("\nsupervisor: %s, faults latched 0x%04x (first: %s)\n", rtd_sup_state_name(L->ctl->sup.state),
-           L->ctl->sup.faults, first);
+    printf("\nsupervisor: %s, faults latched 0x%04x (first: %s)\n", rtd_sup_state_name(sup->state), sup->faults, first);
     print_latches(h);
     printf("  periods per state:");
     for (int ph = 0; ph < 2; ph++) {
@@ -618,6 +626,11 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
                (unsigned long long)n[RTD_SUP_SOFT_STOP], (unsigned long long)n[RTD_SUP_DISABLED]);
     }
     printf("\n");
+}
+
+/* The controller's counters: joints judged bad, commands limited, trajectories, the transmit side. */
+static void print_ctl_diag(const rtd_ctl_diag_t *d, const rtd_loop_stats_t *s, const rtd_ctl_config_t *c)
+{
     printf("  periods with a joint missing %u, held %u; good in the last %u periods: %u\n", d->miss_periods,
            d->hold_periods, d->window, d->good_last100);
     for (int j = 0; j < c->model->n; j++) {
@@ -632,32 +645,41 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
     printf("  trajectories accepted %u, rejected %u; transmit refused %u periods (%llu frames), link down %u, bus-off %u, "
            "error-passive %u, overrunning periods %u\n", d->traj_accepted, d->traj_rejected, d->tx_refused,
            (unsigned long long)s->tx_refused, d->link_down, d->bus_off, d->error_passive, d->overruns);
-    if (g_use_lcm_transport) {
-        const rtd_lcm_joint_diag_t *j = &g_ltr.j.diag;
-        printf("  LCM joint transport: states received %u, rejected %u, stale %u (resynced %u), overwritten before "
-               "read %u; datagrams read %u (other channels %u, fragments %u, not LCM %u, read errors %u), at most %d "
-               "per period: budget reached %u times, kernel drops %u; commands sent %u, failed %u\n", j->rx_msgs,
-               j->rx_bad, j->rx_stale, j->rx_resync, j->rx_overwritten, j->rx_read, j->rx_other, j->rx_fragment,
-               j->rx_junk, j->rx_error, g_ltr.j.rx_budget, j->rx_budget_hit, j->rx_kernel_drops, j->tx_msgs,
-               j->tx_fail);
-    }
-    if (g_lcm_on) {
-        printf("  LCM monitor: %u snapshots pushed, %u published, %u dropped (oldest), %u publish failures\n",
-               rtd_ring_pushed(&g_mon.ring), atomic_load(&g_mon.published), rtd_ring_dropped(&g_mon.ring),
-               atomic_load(&g_mon.publish_failed));
-        print_thread_sched("LCM monitor thread", g_mon.cfg.priority, g_mon.sched_priority, g_mon.sched_errno);
-        print_thread_sched("LCM command thread", g_cmdin.cfg.priority, g_cmdin.sched_priority, g_cmdin.sched_errno);
-        printf("  LCM commands: %u received, %u accepted, %u ring full; rejected: decode %u, fingerprint %u, size %u, "
-               "non-finite %u, limits %u, mode %u; last error: %s; other datagrams %u\n", atomic_load(&g_cmdin.diag.received),
-               atomic_load(&g_cmdin.diag.accepted), atomic_load(&g_cmdin.diag.ring_full),
-               atomic_load(&g_cmdin.diag.rej_decode), atomic_load(&g_cmdin.diag.rej_fingerprint),
-               atomic_load(&g_cmdin.diag.rej_size), atomic_load(&g_cmdin.diag.rej_nonfinite),
-               atomic_load(&g_cmdin.diag.rej_limits), atomic_load(&g_cmdin.diag.rej_mode),
-               atomic_load(&g_cmdin.diag.last_err) ? rtd_err_str(atomic_load(&g_cmdin.diag.last_err)) : "none",
-               atomic_load(&g_cmdin.diag.other));
-    }
-    if (g_use_lcm_transport)
-        return;
+}
+
+/* The LCM joint transport's counters. */
+static void print_lcm_joint_diag(void)
+{
+    const rtd_lcm_joint_diag_t *j = &g_ltr.j.diag;
+    printf("  LCM joint transport: states received %u, rejected %u, stale %u (resynced %u), overwritten before "
+           "read %u; datagrams read %u (other channels %u, fragments %u, not LCM %u, read errors %u), at most %d "
+           "per period: budget reached %u times, kernel drops %u; commands sent %u, failed %u\n", j->rx_msgs,
+           j->rx_bad, j->rx_stale, j->rx_resync, j->rx_overwritten, j->rx_read, j->rx_other, j->rx_fragment,
+           j->rx_junk, j->rx_error, g_ltr.j.rx_budget, j->rx_budget_hit, j->rx_kernel_drops, j->tx_msgs,
+           j->tx_fail);
+}
+
+/* The LCM monitor's and command receiver's counters and threads. */
+static void print_lcm_diag(void)
+{
+    printf("  LCM monitor: %u snapshots pushed, %u published, %u dropped (oldest), %u publish failures\n",
+           rtd_ring_pushed(&g_mon.ring), atomic_load(&g_mon.published), rtd_ring_dropped(&g_mon.ring),
+           atomic_load(&g_mon.publish_failed));
+    print_thread_sched("LCM monitor thread", g_mon.cfg.priority, g_mon.sched_priority, g_mon.sched_errno);
+    print_thread_sched("LCM command thread", g_cmdin.cfg.priority, g_cmdin.sched_priority, g_cmdin.sched_errno);
+    const rtd_err_t last = atomic_load(&g_cmdin.diag.last_err);
+    printf("  LCM commands: %u received, %u accepted, %u ring full; rejected: decode %u, fingerprint %u, size %u, "
+           "non-finite %u, limits %u, mode %u; last error: %s; other datagrams %u\n", atomic_load(&g_cmdin.diag.received),
+           atomic_load(&g_cmdin.diag.accepted), atomic_load(&g_cmdin.diag.ring_full),
+           atomic_load(&g_cmdin.diag.rej_decode), atomic_load(&g_cmdin.diag.rej_fingerprint),
+           atomic_load(&g_cmdin.diag.rej_size), atomic_load(&g_cmdin.diag.rej_nonfinite),
+           atomic_load(&g_cmdin.diag.rej_limits), atomic_load(&g_cmdin.diag.rej_mode), last ? rtd_err_str(last) : "none",
+           atomic_load(&g_cmdin.diag.other));
+}
+
+/* The MIT transport's frame counters. */
+static void print_frame_diag(void)
+{
     const rtd_mit_diag_t *m = &g_tr.diag;
     printf("  frames: replies accepted %u; rejected: error %u, rtr %u, extended %u, foreign id %u, unknown drive %u, "
            "bad length %u; commands clamped %u, non-finite %u; receive budget reached %u\n", m->rx_ok, m->rx_error_frame,
@@ -665,165 +687,242 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
            g_tr.rx_budget_hit);
 }
 
-int main(int argc, char **argv)
+static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const rtd_ctl_config_t *c, const hook_t *h)
 {
-    const char *path = NULL;
-    const char *record_path = NULL;
-    int check = 0, no_rt = 0, use_lcm = 0;
-    long lcm_decim = 10;
-    const char *lcm_url = NULL, *lcm_joint_url = NULL;
-    long lcm_rx_budget = 0;
-    double duration = -1;
-    long rate = 0;
-    const char *wp_arg[RTD_TRAJ_MAX_WP + 1];
-    int n_wp_arg = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            fputs(USAGE, stdout);
-            printf("\nmodels linked into this program:");
-            for (int k = 0; k < rtd_ctl_n_models; k++) printf(" %s", rtd_ctl_models[k].name);
-            printf(" (model = NAME)\nany other robot: urdf = FILE, read at start-up (with lock = J[=V],... and tip = LINK)\n");
+    printf("\nrtd-ctl timing report\n");
+    print_host(rt, c);
+    print_timing(&L->st, c);
+    print_supervisor(&L->ctl->sup, h);
+    print_ctl_diag(&L->ctl->diag, &L->st, c);
+    if (g_use_lcm_transport) print_lcm_joint_diag();
+    if (g_lcm_on) print_lcm_diag();
+    if (!g_use_lcm_transport) print_frame_diag();
+}
+
+/* ---------------------------------------------------------------- the command line */
+
+typedef struct {
+    const char *path, *record_path;
+    int check, no_rt, use_lcm;
+    long lcm_decim, lcm_rx_budget, rate;
+    const char *lcm_url, *lcm_joint_url;
+    double duration;
+    const char *wp_arg[RTD_TRAJ_MAX_WP];
+    int n_wp_arg;
+} opts_t;
+
+/* Returned by the start-up steps below when the program goes on (anything else: the exit status). */
+#define GO_ON (-1)
+
+static void print_help(void)
+{
+    fputs(USAGE, stdout);
+    printf("\nmodels linked into this program:");
+    for (int k = 0; k < rtd_ctl_n_models; k++) printf(" %s", rtd_ctl_models[k].name);
+    printf(" (model = NAME)\nany other robot: urdf = FILE, read at start-up (with lock = J[=V],... and tip = LINK)\n");
+}
+
+/* A number option: the whole of arg, within [lo, hi] (an integer when integer is set); else a
+ * message "rtd-ctl: OPT: 'ARG' WHAT" and 0. */
+static int opt_number(const char *opt, const char *arg, const double lo, const double hi, const int integer,
+                      const char *what, double *out)
+{
+    char *end;
+    const double v = integer ? (double)strtol(arg, &end, 10) : strtod(arg, &end);
+    if (end == arg || *end || !(v >= lo && v <= hi)) {
+        fprintf(stderr, "rtd-ctl: %s: '%s' %s\n", opt, arg, what);
+        return 0;
+    }
+    *out = v;
+    return 1;
+}
+
+enum {
+    OPT_HELP = 'h', OPT_CONFIG = 256, OPT_CHECK, OPT_DURATION, OPT_RATE, OPT_WAYPOINT, OPT_NO_RT, OPT_HELP_CONFIG,
+    OPT_LOCKSTEP, OPT_CLOCK, OPT_WATCHDOG, OPT_RECORD, OPT_TRANSPORT, OPT_LCM, OPT_LCM_DECIM, OPT_LCM_URL,
+    OPT_LCM_JOINT_URL, OPT_LCM_RX_BUDGET, OPT_INJECT
+};
+static const struct option LONG_OPTS[] = {
+    { "help", no_argument, NULL, OPT_HELP },
+    { "help-config", no_argument, NULL, OPT_HELP_CONFIG },
+    { "config", required_argument, NULL, OPT_CONFIG },
+    { "check", no_argument, NULL, OPT_CHECK },
+    { "duration", required_argument, NULL, OPT_DURATION },
+    { "rate", required_argument, NULL, OPT_RATE },
+    { "waypoint", required_argument, NULL, OPT_WAYPOINT },
+    { "no-rt", no_argument, NULL, OPT_NO_RT },
+    { "lockstep", no_argument, NULL, OPT_LOCKSTEP },
+    { "clock", required_argument, NULL, OPT_CLOCK },
+    { "watchdog", required_argument, NULL, OPT_WATCHDOG },
+    { "record", required_argument, NULL, OPT_RECORD },
+    { "transport", required_argument, NULL, OPT_TRANSPORT },
+    { "lcm", no_argument, NULL, OPT_LCM },
+    { "lcm-decim", required_argument, NULL, OPT_LCM_DECIM },
+    { "lcm-url", required_argument, NULL, OPT_LCM_URL },
+    { "lcm-joint-url", required_argument, NULL, OPT_LCM_JOINT_URL },
+    { "lcm-rx-budget", required_argument, NULL, OPT_LCM_RX_BUDGET },
+#ifdef RTD_CTL_FAULT_INJECTION
+    { "inject", required_argument, NULL, OPT_INJECT },
+#endif
+    { NULL, 0, NULL, 0 },
+};
+
+/* One option with its argument: 1, or 0 after its message. */
+static int take_option(const int c, const char *arg, opts_t *o)
+{
+    double v = 0;
+    switch (c) {
+    case OPT_CONFIG: o->path = arg; return 1;
+    case OPT_CHECK: o->check = 1; return 1;
+    case OPT_NO_RT: o->no_rt = 1; return 1;
+    case OPT_RECORD: o->record_path = arg; return 1;
+    case OPT_LOCKSTEP: g_ls.on = 1; return 1;
+    case OPT_CLOCK: g_ls.clock = arg; return 1;
+    case OPT_LCM: o->use_lcm = 1; return 1;
+    case OPT_LCM_URL: o->lcm_url = arg; return 1;
+    case OPT_LCM_JOINT_URL: o->lcm_joint_url = arg; return 1;
+    case OPT_WAYPOINT:
+        if (o->n_wp_arg >= RTD_TRAJ_MAX_WP) {
+            fprintf(stderr, "rtd-ctl: --waypoint: more than %d waypoints\n", RTD_TRAJ_MAX_WP);
             return 0;
-        } else if (!strcmp(a, "--help-config")) {
+        }
+        o->wp_arg[o->n_wp_arg++] = arg;
+        return 1;
+    case OPT_TRANSPORT:
+        if (!strcmp(arg, "lcm") || !strcmp(arg, "can")) {
+            g_use_lcm_transport = !strcmp(arg, "lcm");
+            return 1;
+        }
+        fprintf(stderr, "rtd-ctl: --transport: '%s' is neither can nor lcm\n", arg);
+        return 0;
+    case OPT_WATCHDOG:
+        return opt_number("--watchdog", arg, 0.1, 3600, 0, "is not a number of seconds (0.1..3600)", &g_ls.watchdog_s);
+    case OPT_DURATION:
+        return opt_number("--duration", arg, 0, 1e12, 0, "is not a number of seconds >= 0", &o->duration);
+    case OPT_RATE:
+        if (!opt_number("--rate", arg, 1, 100000, 1, "is not a rate in Hz (1..100000)", &v)) return 0;
+        o->rate = (long)v;
+        return 1;
+    case OPT_LCM_DECIM:
+        if (!opt_number("--lcm-decim", arg, 1, 1000000, 1, "is not a count of periods (1..1000000)", &v)) return 0;
+        o->lcm_decim = (long)v;
+        return 1;
+    case OPT_LCM_RX_BUDGET:
+        if (!opt_number("--lcm-rx-budget", arg, 1, 10000, 1, "is not a count of datagrams (1..10000)", &v)) return 0;
+        o->lcm_rx_budget = (long)v;
+        return 1;
+#ifdef RTD_CTL_FAULT_INJECTION
+    case OPT_INJECT:
+        if (fi_parse(arg) == 0) return 1;
+        fprintf(stderr, "rtd-ctl: --inject: '%s' is not nan@P (P >= 2) or overrun@P[xK] (P, K >= 1); at most %d\n", arg,
+                FI_MAX);
+        return 0;
+#endif
+    default:
+        return 0;
+    }
+}
+
+/* The command line into o: GO_ON, or the exit status (0 after --help, 2 after a message). */
+static int parse_options(const int argc, char **argv, opts_t *o)
+{
+    memset(o, 0, sizeof *o);
+    o->lcm_decim = 10;
+    o->duration = -1;
+    opterr = 0; /* the messages are ours */
+    int c;
+    while ((c = getopt_long(argc, argv, "+:h", LONG_OPTS, NULL)) != -1) {
+        if (c == OPT_HELP) {
+            print_help();
+            return 0;
+        }
+        if (c == OPT_HELP_CONFIG) {
             printf("rtd-ctl configuration: 'key = value' lines, '# comments', sections [supervisor], [joint NAME],\n"
                    "[trajectory]. Every key:\n");
             rtd_ctl_config_help(stdout);
             return 0;
-        } else if (!strcmp(a, "--config") && i + 1 < argc) {
-            path = argv[++i];
-        } else if (!strcmp(a, "--waypoint") && i + 1 < argc) {
-            if (n_wp_arg >= RTD_TRAJ_MAX_WP) {
-                fprintf(stderr, "rtd-ctl: --waypoint: more than %d waypoints\n", RTD_TRAJ_MAX_WP);
-                return 2;
-            }
-            wp_arg[n_wp_arg++] = argv[++i];
-        } else if (!strcmp(a, "--check")) {
-            check = 1;
-#ifdef RTD_CTL_FAULT_INJECTION
-        } else if (!strcmp(a, "--inject") && i + 1 < argc) {
-            if (fi_parse(argv[++i])) {
-                fprintf(stderr, "rtd-ctl: --inject: '%s' is not nan@P (P >= 2) or overrun@P[xK] (P, K >= 1); at most %d\n",
-                        argv[i], FI_MAX);
-                return 2;
-            }
-#endif
-        } else if (!strcmp(a, "--lockstep")) {
-            g_ls.on = 1;
-            if (i + 1 < argc && argv[i + 1][0] >= '0' && argv[i + 1][0] <= '9') {
-                fprintf(stderr, "rtd-ctl: --lockstep takes no deadline ('%s'): a period begins when the simulator's "
-                        "clock says so; --watchdog S ends a run whose simulator stopped answering\n", argv[i + 1]);
-                return 2;
-            }
-        } else if (!strcmp(a, "--clock") && i + 1 < argc) {
-            g_ls.clock = argv[++i];
-        } else if (!strcmp(a, "--watchdog") && i + 1 < argc) {
-            char *end;
-            g_ls.watchdog_s = strtod(argv[++i], &end);
-            if (*end || !(g_ls.watchdog_s >= 0.1 && g_ls.watchdog_s <= 3600)) {
-                fprintf(stderr, "rtd-ctl: --watchdog: '%s' is not a number of seconds (0.1..3600)\n", argv[i]);
-                return 2;
-            }
-        } else if (!strcmp(a, "--record") && i + 1 < argc) {
-            record_path = argv[++i];
-        } else if (!strcmp(a, "--no-rt")) {
-            no_rt = 1;
-        } else if (!strcmp(a, "--duration") && i + 1 < argc) {
-            char *end;
-            duration = strtod(argv[++i], &end);
-            if (*end || !(duration >= 0)) {
-                fprintf(stderr, "rtd-ctl: --duration: '%s' is not a number of seconds >= 0\n", argv[i]);
-                return 2;
-            }
-        } else if (!strcmp(a, "--rate") && i + 1 < argc) {
-            char *end;
-            rate = strtol(argv[++i], &end, 10);
-            if (*end || rate < 1 || rate > 100000) {
-                fprintf(stderr, "rtd-ctl: --rate: '%s' is not a rate in Hz (1..100000)\n", argv[i]);
-                return 2;
-            }
-        } else if (!strcmp(a, "--transport") && i + 1 < argc) {
-            const char *t = argv[++i];
-            if (!strcmp(t, "lcm")) {
-                g_use_lcm_transport = 1;
-            } else if (strcmp(t, "can")) {
-                fprintf(stderr, "rtd-ctl: --transport: '%s' is neither can nor lcm\n", t);
-                return 2;
-            }
-        } else if (!strcmp(a, "--lcm")) {
-            use_lcm = 1;
-        } else if (!strcmp(a, "--lcm-decim") && i + 1 < argc) {
-            char *end;
-            lcm_decim = strtol(argv[++i], &end, 10);
-            if (*end || lcm_decim < 1 || lcm_decim > 1000000) {
-                fprintf(stderr, "rtd-ctl: --lcm-decim: '%s' is not a count of periods (1..1000000)\n", argv[i]);
-                return 2;
-            }
-        } else if (!strcmp(a, "--lcm-url") && i + 1 < argc) {
-            lcm_url = argv[++i];
-        } else if (!strcmp(a, "--lcm-joint-url") && i + 1 < argc) {
-            lcm_joint_url = argv[++i];
-        } else if (!strcmp(a, "--lcm-rx-budget") && i + 1 < argc) {
-            char *end;
-            lcm_rx_budget = strtol(argv[++i], &end, 10);
-            if (*end || lcm_rx_budget < 1 || lcm_rx_budget > 10000) {
-                fprintf(stderr, "rtd-ctl: --lcm-rx-budget: '%s' is not a count of datagrams (1..10000)\n", argv[i]);
-                return 2;
-            }
-        } else {
-            fprintf(stderr, "rtd-ctl: unknown or incomplete option '%s'\n%s", a, USAGE);
+        }
+        if (c == '?' || c == ':') {
+            char shortopt[3] = { '-', (char)optopt, '\0' };
+            const char *bad = optopt > 0 && optopt < 256 ? shortopt : argv[optind - 1];
+            fprintf(stderr, "rtd-ctl: unknown or incomplete option '%s' (rtd-ctl --help lists every option)\n", bad);
             return 2;
         }
+        if (!take_option(c, optarg, o)) return 2;
     }
-    if (!path) {
+    if (optind < argc && g_ls.on && argv[optind][0] >= '0' && argv[optind][0] <= '9') {
+        fprintf(stderr, "rtd-ctl: --lockstep takes no deadline ('%s'): a period begins when the simulator's clock says "
+                "so; --watchdog S ends a run whose simulator stopped answering\n", argv[optind]);
+        return 2;
+    }
+    if (optind < argc) {
+        fprintf(stderr, "rtd-ctl: unexpected argument '%s': every option is --NAME [VALUE] (rtd-ctl --help)\n", argv[optind]);
+        return 2;
+    }
+    if (!o->path) {
         fprintf(stderr, "rtd-ctl: --config FILE is required\n%s", USAGE);
         return 2;
     }
+    return GO_ON;
+}
+
+/* ---------------------------------------------------------------- start-up */
+
+/* --waypoint w (0-based) into the configuration's row w: 1, or 0 after its message. */
+static int parse_waypoint(const int w, const char *s)
+{
+    const int n = g_cfg.model->n;
+    for (int j = 0; j < n; j++) {
+        char *end;
+        const double d = strtod(s, &end);
+        const rtd_ctl_joint_t *J = &g_cfg.params.joint[j];
+        if (end == s || !(d == d) || d > 1e300 || d < -1e300) {
+            fprintf(stderr, "rtd-ctl: --waypoint %d: %d numbers for the %d joints of model '%s'\n", w + 1, j, n,
+                    g_cfg.model->name);
+            return 0;
+        }
+        if (d < rtd_to_double(J->q_soft_min) || d > rtd_to_double(J->q_soft_max)) {
+            fprintf(stderr, "rtd-ctl: --waypoint %d: value %d (%g, joint %s) is outside its soft limits [%g, %g]\n", w + 1,
+                    j + 1, d, g_cfg.model->links[j].name, rtd_to_double(J->q_soft_min), rtd_to_double(J->q_soft_max));
+            return 0;
+        }
+        g_cfg.wp[w * n + j] = rtd_from_double(d);
+        s = end;
+    }
+    while (*s == ' ' || *s == '\t') s++;
+    if (*s) {
+        fprintf(stderr, "rtd-ctl: --waypoint %d: more than %d numbers (model '%s')\n", w + 1, n, g_cfg.model->name);
+        return 0;
+    }
+    return 1;
+}
+
+/* The configuration file, then what the command line overrides in it: GO_ON or 2. */
+static int load_config(const opts_t *o)
+{
     char err[1500];
-    if (rtd_ctl_config_load(path, rtd_ctl_models, rtd_ctl_n_models, &g_cfg, err, sizeof err)) {
+    if (rtd_ctl_config_load(o->path, rtd_ctl_models, rtd_ctl_n_models, &g_cfg, err, sizeof err)) {
         fprintf(stderr, "rtd-ctl: %s\n", err);
         return 2;
     }
     for (int k = 0; k < g_cfg.n_warning && k < RTD_CTL_MAX_WARN; k++) fprintf(stderr, "rtd-ctl: warning: %s\n", g_cfg.warning[k]);
     if (g_cfg.n_warning > RTD_CTL_MAX_WARN) fprintf(stderr, "rtd-ctl: warning: and %d more\n", g_cfg.n_warning - RTD_CTL_MAX_WARN);
-    if (rate) {
-        g_cfg.rate_hz = (int)rate;
-        g_cfg.params.period = rtd_from_double(1.0 / (double)rate);
+    if (o->rate) {
+        g_cfg.rate_hz = (int)o->rate;
+        g_cfg.params.period = rtd_from_double(1.0 / (double)o->rate);
     }
-    if (duration >= 0) g_cfg.duration_s = duration;
-    if (n_wp_arg) {
-        const int n = g_cfg.model->n;
-        for (int w = 0; w < n_wp_arg; w++) {
-            const char *s = wp_arg[w];
-            for (int j = 0; j < n; j++) {
-                char *end;
-                const double d = strtod(s, &end);
-                const rtd_ctl_joint_t *J = &g_cfg.params.joint[j];
-                if (end == s || !(d == d) || d > 1e300 || d < -1e300) {
-                    fprintf(stderr, "rtd-ctl: --waypoint %d: %d numbers for the %d joints of model '%s'\n", w + 1, j, n,
-                            g_cfg.model->name);
-                    return 2;
-                }
-                if (d < rtd_to_double(J->q_soft_min) || d > rtd_to_double(J->q_soft_max)) {
-                    fprintf(stderr, "rtd-ctl: --waypoint %d: value %d (%g, joint %s) is outside its soft limits [%g, %g]\n",
-                            w + 1, j + 1, d, g_cfg.model->links[j].name, rtd_to_double(J->q_soft_min),
-                            rtd_to_double(J->q_soft_max));
-                    return 2;
-                }
-                g_cfg.wp[w * n + j] = rtd_from_double(d);
-                s = end;
-            }
-            while (*s == ' ' || *s == '\t') s++;
-            if (*s) {
-                fprintf(stderr, "rtd-ctl: --waypoint %d: more than %d numbers (model '%s')\n", w + 1, n, g_cfg.model->name);
-                return 2;
-            }
-        }
-        g_cfg.n_wp = n_wp_arg;
+    if (o->duration >= 0) g_cfg.duration_s = o->duration;
+    for (int w = 0; w < o->n_wp_arg; w++) {
+        if (!parse_waypoint(w, o->wp_arg[w])) return 2;
     }
-    print_plan(&g_cfg, path);
+    if (o->n_wp_arg) g_cfg.n_wp = o->n_wp_arg;
+    return GO_ON;
+}
+
+/* The controller from the configuration (rtd-ctl-fi: on a copy of the model it may spoil). */
+static int init_controller(const char *path)
+{
 #ifdef RTD_CTL_FAULT_INJECTION
-    /* a copy of the model whose parameters --inject may spoil */
     g_fi_model = *g_cfg.model;
     memcpy(g_fi_links, g_cfg.model->links, sizeof(rtd_link_t) * g_cfg.model->n);
     g_fi_model.links = g_fi_links;
@@ -834,108 +933,102 @@ int main(int argc, char **argv)
         fprintf(stderr, "rtd-ctl: %s: the parameters do not pass rtd_ctl_params_check\n", path);
         return 2;
     }
-    if (check) {
-        printf("rtd-ctl: %s: configuration ok\n", path);
-        return 0;
-    }
+    return GO_ON;
+}
 
-    /* SIGINT and SIGTERM stay blocked in every thread started from here on (LCM's among them)
-     * and are unblocked in this one, the loop's, when it starts: a signal always lands here. */
-    sigset_t stop_sigs, old_sigs;
-    sigemptyset(&stop_sigs);
-    sigaddset(&stop_sigs, SIGINT);
-    sigaddset(&stop_sigs, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &stop_sigs, &old_sigs);
-
+/* The joint transport (the configured buses, or LCM): GO_ON with *tr open, or 3. */
+static int open_transport(const opts_t *o, rtd_transport_t *tr)
+{
     memcpy(g_tr.joints, g_cfg.joints, sizeof g_cfg.joints);
     g_tr.n = g_cfg.model->n;
     for (int b = 0; b < g_cfg.n_bus; b++) g_tr.ifnames[b] = g_cfg.bus[b];
     g_tr.n_bus = g_cfg.n_bus;
     g_tr.debias = g_cfg.debias;
     g_ltr.n = g_cfg.model->n;
-    g_ltr.url = lcm_joint_url ? lcm_joint_url : lcm_url;
-    g_ltr.rx_budget = (int)lcm_rx_budget;
-    const rtd_transport_t tr = g_use_lcm_transport ? rtd_lcm_transport(&g_ltr) : rtd_mit_transport(&g_tr);
-    const rtd_err_t oe = tr.ops->open(tr.self);
-    if (oe != RTD_OK && g_use_lcm_transport) {
-        fprintf(stderr, "rtd-ctl: cannot open the LCM joint transport at %s: %s\n", lcm_url ? lcm_url : "the default URL",
+    g_ltr.url = o->lcm_joint_url ? o->lcm_joint_url : o->lcm_url;
+    g_ltr.rx_budget = (int)o->lcm_rx_budget;
+    *tr = g_use_lcm_transport ? rtd_lcm_transport(&g_ltr) : rtd_mit_transport(&g_tr);
+    const rtd_err_t oe = tr->ops->open(tr->self);
+    if (oe == RTD_OK) return GO_ON;
+    if (g_use_lcm_transport) {
+        fprintf(stderr, "rtd-ctl: cannot open the LCM joint transport at %s: %s\n",
+                o->lcm_url ? o->lcm_url : "the default URL", rtd_err_str(oe));
+    } else {
+        const int fb = g_tr.can.failed_bus, named = fb >= 0 && fb < g_cfg.n_bus;
+        fprintf(stderr, "rtd-ctl: cannot open %s%s: %s\n", named ? "bus " : "the buses", named ? g_cfg.bus[fb] : "",
                 rtd_err_str(oe));
+    }
+    return 3;
+}
+
+/* --lockstep: the simulator's clock channel: GO_ON, or RTD_LS_EXIT_PEER. */
+static int connect_lockstep(void)
+{
+    if (!g_ls.on) return GO_ON;
+    if (!g_ls.clock) g_ls.clock = RTD_LS_DEFAULT_CLOCK;
+    char lerr[300];
+    g_ls.fd = rtd_ls_connect(g_ls.clock, g_ls.watchdog_s, lerr, sizeof lerr);
+    if (g_ls.fd < 0) {
+        fprintf(stderr, "rtd-ctl: --lockstep: %s\n", lerr);
+        return RTD_LS_EXIT_PEER;
+    }
+    printf("rtd-ctl: lockstep on clock %s (watchdog %g s)\n", g_ls.clock, g_ls.watchdog_s);
+    return GO_ON;
+}
+
+/* --record: the buffer, written to before the first period (calloc touches nothing): GO_ON or 2. */
+static int reserve_record(hook_t *h)
+{
+    h->rec_cap = 120u * (uint64_t)g_cfg.rate_hz;
+    h->rec = calloc(h->rec_cap, sizeof *h->rec);
+    if (!h->rec) {
+        fprintf(stderr, "rtd-ctl: --record: no memory for %llu periods\n", (unsigned long long)h->rec_cap);
+        return 2;
+    }
+    memset(h->rec, 0, h->rec_cap * sizeof *h->rec);
+    return GO_ON;
+}
+
+/* --lcm: the monitor and the command receiver, their threads started: GO_ON, or 3. */
+static int open_lcm(const opts_t *o, const rtd_rt_report_t *rt, hook_t *h)
+{
+    /* The loop waits on neither thread, so both run below everything it does wait on: the
+     * kernel's network and IRQ threads (50 on PREEMPT_RT) and its peer (the simulator at 45
+     * in tools/soak and tools/lcm-demo --rt). SCHED_OTHER when the loop has no SCHED_FIFO. */
+    const int aux_priority = rt->fifo_priority > 60 ? rt->fifo_priority - 60 : rt->fifo_priority > 1 ? 1 : 0;
+    const rtd_lcm_mon_cfg_t mc = { .url = o->lcm_url, .decim = (uint32_t)o->lcm_decim, .priority = aux_priority };
+    rtd_lcm_cmdin_cfg_t cc = { .url = o->lcm_url, .priority = aux_priority };
+    cc.lim.n = g_cfg.model->n;
+    for (int j = 0; j < g_cfg.model->n && j < RTD_LCM_MAX_JOINTS; j++) { /* more: cmdin_open refuses */
+        cc.lim.q_min[j] = rtd_to_double(g_cfg.params.joint[j].q_soft_min);
+        cc.lim.q_max[j] = rtd_to_double(g_cfg.params.joint[j].q_soft_max);
+    }
+    rtd_err_t le = rtd_lcm_mon_open(&g_mon, &mc);
+    if (le == RTD_OK) le = rtd_lcm_cmdin_open(&g_cmdin, &cc);
+    if (le == RTD_OK) le = rtd_lcm_mon_start(&g_mon);
+    if (le == RTD_OK) le = rtd_lcm_cmdin_start(&g_cmdin);
+    if (le != RTD_OK) {
+        fprintf(stderr, "rtd-ctl: --lcm: %s\n", rtd_err_str(le));
         return 3;
     }
-    if (oe != RTD_OK) {
-        const int fb = g_tr.can.failed_bus;
-        fprintf(stderr, "rtd-ctl: cannot open %s%s: %s\n", fb >= 0 && fb < g_cfg.n_bus ? "bus " : "the buses",
-                fb >= 0 && fb < g_cfg.n_bus ? g_cfg.bus[fb] : "", rtd_err_str(oe));
-        return 3;
+    if (!g_use_lcm_transport) { /* the buses' worst-case load from the plan (not measured) */
+        rtd_mit_load_cfg_t lc = { g_cfg.bitrate, (uint32_t)g_cfg.rate_hz, (uint32_t)g_cfg.load_warn_pct * 10000u,
+                                  (uint32_t)g_cfg.load_max_pct * 10000u };
+        rtd_mit_bus_load_t load[RTD_CAN_MAX_BUSES];
+        (void)!rtd_mit_bus_load(g_cfg.joints, g_cfg.model->n, &lc, load);
+        h->snap.n_bus = (int8_t)(g_cfg.n_bus < 4 ? g_cfg.n_bus : 4);
+        for (int b = 0; b < h->snap.n_bus; b++) h->snap.bus_load[b] = load[b].load_ppm / 1e6;
     }
+    h->lcm = 1;
+    g_lcm_on = 1;
+    printf("rtd-ctl: LCM monitor on %s every %ld periods; commands on %s, %s, %s\n", RTD_LCM_CH_STATUS, o->lcm_decim,
+           RTD_LCM_CH_TRAJECTORY, RTD_LCM_CH_SETPOINT, RTD_LCM_CH_MODE);
+    return GO_ON;
+}
 
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    if (g_ls.on) {
-        if (!g_ls.clock) g_ls.clock = RTD_LS_DEFAULT_CLOCK;
-        char lerr[300];
-        g_ls.fd = rtd_ls_connect(g_ls.clock, g_ls.watchdog_s, lerr, sizeof lerr);
-        if (g_ls.fd < 0) {
-            fprintf(stderr, "rtd-ctl: --lockstep: %s\n", lerr);
-            tr.ops->close(tr.self);
-            return RTD_LS_EXIT_PEER;
-        }
-        printf("rtd-ctl: lockstep on clock %s (watchdog %g s)\n", g_ls.clock, g_ls.watchdog_s);
-    }
-
-    rtd_rt_report_t rt;
-    rtd_rt_setup(no_rt ? 0 : g_cfg.priority, no_rt ? -1 : g_cfg.cpu, 256 * 1024, &rt);
-    if (no_rt) rt.want_fifo = 0;
-
-    static hook_t h;
-    h.cfg = &g_cfg;
-    if (record_path) {
-        h.rec_cap = 120u * (uint64_t)g_cfg.rate_hz;
-        h.rec = calloc(h.rec_cap, sizeof *h.rec); /* calloc touches nothing: write every page */
-        if (!h.rec) {
-            fprintf(stderr, "rtd-ctl: --record: no memory for %llu periods\n", (unsigned long long)h.rec_cap);
-            return 2;
-        }
-        memset(h.rec, 0, h.rec_cap * sizeof *h.rec);
-    }
-    h.loop = &g_loop;
-    if (use_lcm) {
-        /* The loop waits on neither thread, so both run below everything it does wait on: the
-         * kernel's network and IRQ threads (50 on PREEMPT_RT) and its peer (the simulator at 45
-         * in tools/soak and tools/lcm-demo --rt). SCHED_OTHER when the loop has no SCHED_FIFO. */
-        const int aux_priority = rt.fifo_priority > 60 ? rt.fifo_priority - 60 : rt.fifo_priority > 1 ? 1 : 0;
-        const rtd_lcm_mon_cfg_t mc = { .url = lcm_url, .decim = (uint32_t)lcm_decim, .priority = aux_priority };
-        rtd_lcm_cmdin_cfg_t cc = { .url = lcm_url, .priority = aux_priority };
-        cc.lim.n = g_cfg.model->n;
-        for (int j = 0; j < g_cfg.model->n && j < RTD_LCM_MAX_JOINTS; j++) { /* more: cmdin_open refuses */
-            cc.lim.q_min[j] = rtd_to_double(g_cfg.params.joint[j].q_soft_min);
-            cc.lim.q_max[j] = rtd_to_double(g_cfg.params.joint[j].q_soft_max);
-        }
-        rtd_err_t le = rtd_lcm_mon_open(&g_mon, &mc);
-        if (le == RTD_OK) le = rtd_lcm_cmdin_open(&g_cmdin, &cc);
-        if (le == RTD_OK) le = rtd_lcm_mon_start(&g_mon);
-        if (le == RTD_OK) le = rtd_lcm_cmdin_start(&g_cmdin);
-        if (le != RTD_OK) {
-            fprintf(stderr, "rtd-ctl: --lcm: %s\n", rtd_err_str(le));
-            tr.ops->close(tr.self);
-            return 3;
-        }
-        if (!g_use_lcm_transport) { /* the buses' worst-case load from the plan (not measured) */
-            rtd_mit_load_cfg_t lc = { g_cfg.bitrate, (uint32_t)g_cfg.rate_hz, (uint32_t)g_cfg.load_warn_pct * 10000u,
-                                      (uint32_t)g_cfg.load_max_pct * 10000u };
-            rtd_mit_bus_load_t load[RTD_CAN_MAX_BUSES];
-            (void)!rtd_mit_bus_load(g_cfg.joints, g_cfg.model->n, &lc, load);
-            h.snap.n_bus = (int8_t)(g_cfg.n_bus < 4 ? g_cfg.n_bus : 4);
-            for (int b = 0; b < h.snap.n_bus; b++) h.snap.bus_load[b] = load[b].load_ppm / 1e6;
-        }
-        h.lcm = 1;
-        g_lcm_on = 1;
-        printf("rtd-ctl: LCM monitor on %s every %ld periods; commands on %s, %s, %s\n", RTD_LCM_CH_STATUS, lcm_decim,
-               RTD_LCM_CH_TRAJECTORY, RTD_LCM_CH_SETPOINT, RTD_LCM_CH_MODE);
-    }
+/* The loop on the transport, on the system's clock or the simulator's (--lockstep). */
+static void setup_loop(const rtd_transport_t tr, hook_t *h)
+{
     g_loop.ctl = &g_ctl;
     g_loop.tr = tr;
     g_loop.clk = rtd_clock_sys;
@@ -950,26 +1043,89 @@ int main(int argc, char **argv)
     g_loop.period_ns = 1000000000LL / g_cfg.rate_hz;
     g_loop.stop = g_ls.on ? &g_stop_boundary : &g_stop;
     g_loop.hook = hook;
-    g_loop.hook_ctx = &h;
+    g_loop.hook_ctx = h;
     rtd_loop_prepare(&g_loop);
     g_ls.t0_ns = g_loop.t0_ns; /* virtual time counts from the first release */
+}
+
+/* The run until duration_s or a signal (unblocked here, in the loop's thread), then the
+ * shutdown: a controlled stop for stop_ms, then exit motor mode everywhere. */
+static void run(hook_t *h, const sigset_t *old_sigs)
+{
     const uint64_t max = g_cfg.duration_s > 0 ? (uint64_t)(g_cfg.duration_s * g_cfg.rate_hz + 0.5) : 0;
     (void)getrusage(RUSAGE_THREAD, &g_ru_run[0]);
-    pthread_sigmask(SIG_SETMASK, &old_sigs, NULL);
+    pthread_sigmask(SIG_SETMASK, old_sigs, NULL);
     rtd_loop_run(&g_loop, max);
     (void)getrusage(RUSAGE_THREAD, &g_ru_run[1]);
 
-    /* shutdown: controlled stop, then exit motor mode everywhere */
     g_loop.stop = NULL;
-    h.shutdown = 1;
+    h->shutdown = 1;
     const uint64_t stop_periods = (uint64_t)g_cfg.stop_ms * (uint64_t)g_cfg.rate_hz / 1000u + 1u;
     rtd_loop_run(&g_loop, g_loop.st.periods + stop_periods);
-    h.shutdown = 2;
+    h->shutdown = 2;
     rtd_loop_run(&g_loop, g_loop.st.periods + 10);
     if (g_ls.on) { /* one last exchange: the simulator applies the last period's frames */
         if (!g_ls.failed) ls_exchange(&g_ls, g_loop.release_ns);
         close(g_ls.fd);
     }
+}
+
+/* The run's exit status: the lockstep's end, a fault latched, or 0. */
+static int exit_status(void)
+{
+    if (g_ls.failed) {
+        fprintf(stderr, "rtd-ctl: %s\n", g_ls.why);
+        return RTD_LS_EXIT_PEER;
+    }
+    const uint32_t shutdown_bits = RTD_FAULT_STOP_REQ | RTD_FAULT_DISABLE_REQ;
+    return (g_ctl.sup.faults & ~shutdown_bits) ? 1 : 0;
+}
+
+int main(int argc, char **argv)
+{
+    static opts_t o;
+    static hook_t h;
+    int r = parse_options(argc, argv, &o);
+    if (r == GO_ON) r = load_config(&o);
+    if (r != GO_ON) return r;
+    print_plan(&g_cfg, o.path);
+    if ((r = init_controller(o.path)) != GO_ON) return r;
+    if (o.check) {
+        printf("rtd-ctl: %s: configuration ok\n", o.path);
+        return 0;
+    }
+
+    /* SIGINT and SIGTERM stay blocked in every thread started from here on (LCM's among them)
+     * and are unblocked in this one, the loop's, when it starts: a signal always lands here. */
+    sigset_t stop_sigs, old_sigs;
+    sigemptyset(&stop_sigs);
+    sigaddset(&stop_sigs, SIGINT);
+    sigaddset(&stop_sigs, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stop_sigs, &old_sigs);
+    rtd_transport_t tr;
+    if ((r = open_transport(&o, &tr)) != GO_ON) return r;
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    rtd_rt_report_t rt;
+    r = connect_lockstep();
+    if (r == GO_ON) {
+        rtd_rt_setup(o.no_rt ? 0 : g_cfg.priority, o.no_rt ? -1 : g_cfg.cpu, 256 * 1024, &rt);
+        if (o.no_rt) rt.want_fifo = 0;
+        h.cfg = &g_cfg;
+        h.loop = &g_loop;
+        if (o.record_path) r = reserve_record(&h);
+    }
+    if (r == GO_ON && o.use_lcm) r = open_lcm(&o, &rt, &h);
+    if (r != GO_ON) {
+        tr.ops->close(tr.self);
+        return r;
+    }
+    setup_loop(tr, &h);
+    run(&h, &old_sigs);
     tr.ops->close(tr.self);
     if (h.lcm) {
         h.lcm = 0;
@@ -978,13 +1134,8 @@ int main(int argc, char **argv)
     }
 
     print_report(&rt, &g_loop, &g_cfg, &h);
-    if (record_path && write_record(&h, record_path, g_cfg.model->n, g_cfg.rate_hz)) {
-        fprintf(stderr, "rtd-ctl: --record %s: %s\n", record_path, strerror(errno));
+    if (o.record_path && write_record(&h, o.record_path, g_cfg.model->n, g_cfg.rate_hz)) {
+        fprintf(stderr, "rtd-ctl: --record %s: %s\n", o.record_path, strerror(errno));
     }
-    const uint32_t shutdown_bits = RTD_FAULT_STOP_REQ | RTD_FAULT_DISABLE_REQ;
-    if (g_ls.failed) {
-        fprintf(stderr, "rtd-ctl: %s\n", g_ls.why);
-        return RTD_LS_EXIT_PEER;
-    }
-    return (g_ctl.sup.faults & ~shutdown_bits) ? 1 : 0;
+    return exit_status();
 }
