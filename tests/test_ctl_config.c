@@ -179,6 +179,23 @@ static void test_ctl_config_unknown_and_repeated_keys(void **state)
     if (parse(variant(17, "kp = 1", NULL)) != 0) fail_msg("a kp in another joint: %s", ERR);
 }
 
+/* --help-config's defaults are the ones a file gets: the table states each once, and the
+ * defaults set in code (rtd_ctl_params_default, the parser's) agree with it. */
+static void test_ctl_config_help_states_the_defaults(void **state)
+{
+    (void)state;
+    static const char minimal[] = "model = arm5\n"
+                                  "[joint base_yaw]\nbus = vcan0\ncan_id = 1\nt_max = 500\n[joint shoulder]\nbus = vcan2\ncan_id = 2\nt_max = 500\n"
+                                  "[joint slide]\nbus = vcan1\ncan_id = 3\nt_max = 500\n[joint wrist]\nbus = vcan1\ncan_id = 4\nt_max = 500\n"
+                                  "[joint aux]\nbus = vcan1\ncan_id = 5\nt_max = 500\n";
+    if (parse(minimal) != 0) fail_msg("%s", ERR);
+    char msg[300];
+    if (rtd_ctl_config_defaults_differ(&CFG, msg, sizeof msg) != 0) fail_msg("%s", msg);
+    CFG.params.sup.miss_stop++; /* and a default that differs is found */
+    assert_int_equal(rtd_ctl_config_defaults_differ(&CFG, msg, sizeof msg), -1);
+    assert_non_null(strstr(msg, "key 'miss_stop'"));
+}
+
 static void test_ctl_config_bad_values(void **state)
 {
     (void)state;
@@ -502,6 +519,7 @@ int main(void)
         cmocka_unit_test(test_ctl_config_good_file_is_applied),
         cmocka_unit_test(test_ctl_config_syntax_errors_name_line),
         cmocka_unit_test(test_ctl_config_unknown_and_repeated_keys),
+        cmocka_unit_test(test_ctl_config_help_states_the_defaults),
         cmocka_unit_test(test_ctl_config_bad_values),
         cmocka_unit_test(test_ctl_config_model_and_joints),
         cmocka_unit_test(test_ctl_config_waypoints),

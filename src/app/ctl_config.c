@@ -4,6 +4,7 @@
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -11,68 +12,125 @@
 
 typedef enum { S_TOP, S_SUP, S_JOINT, S_TRAJ } sec_t;
 
+/* How a key's value is read. */
+typedef enum {
+    V_FIRST,  /* model, urdf, lock, tip: read by the first pass (find_robot) */
+    V_INT,    /* an integer (decimal or 0x hex) in lo..hi */
+    V_NUM,    /* a finite number >= lo (> lo when lo_open), <= hi */
+    V_BOOL,   /* yes/no, true/false, 1/0 */
+    V_CHOICE, /* one of choices[]: its index */
+    V_TEXT,   /* bus: an interface name (apply_bus) */
+    V_DRIVE,  /* drive: a name of rtd/mit.h's list (drive_ranges) */
+    V_LIST    /* waypoint: a value per joint (apply_traj) */
+} vtype_t;
+
+/* Where a value goes: the configuration, its controller parameters, the supervisor's numbers,
+ * the joint's controller parameters or its MIT drive (the section's joint), the joint's home;
+ * NOWHERE: a value another step uses (the drive's ranges, read by drive_ranges). */
+typedef enum { NOWHERE, CFG, PARAMS, SUP, JOINT, MIT, HOME } at_t;
+/* ... and as what */
+typedef enum { AS_NONE, AS_INT, AS_U8, AS_I8, AS_U16, AS_U32, AS_REAL, AS_DOUBLE, AS_FLAG } as_t;
+
 typedef struct {
     sec_t sec;
     const char *key, *unit, *def, *help;
+    vtype_t type;
+    double lo, hi;
+    int lo_open;
+    const char *(*refuse)(long v);     /* V_INT: why a value inside lo..hi is refused, or NULL */
+    const char *const *choices;        /* V_CHOICE, NULL-terminated */
+    at_t at;
+    size_t off;                        /* offsetof the field in its struct */
+    as_t as;
+    unsigned flag;                     /* AS_FLAG: the bit a yes sets */
 } keydef_t;
 
-/* Every key: the single description of the format, printed by --help-config. */
+static const char *reply_len_gap(const long v)
+{
+    return v == 7 ? "replies have 6 or 8 bytes" : NULL;
+}
+static const char *sign_gap(const long v)
+{
+    return v == 0 ? "the sign is 1 or -1" : NULL;
+}
+static const char *const LAWS[] = { "gravity", "pd", "computed_torque", "mit", NULL }; /* rtd_law_t's order */
+
+#define INF HUGE_VAL
+#define FIRST(key, def, help) { S_TOP, key, "", def, help, V_FIRST, 0, 0, 0, NULL, NULL, NOWHERE, 0, AS_NONE, 0 }
+#define INT(sec, key, unit, def, lo, hi, at, type, field, as, help) \
+    { sec, key, unit, def, help, V_INT, lo, hi, 0, NULL, NULL, at, offsetof(type, field), as, 0 }
+#define NUM(sec, key, unit, def, lo, open, hi, at, type, field, as, help) \
+    { sec, key, unit, def, help, V_NUM, lo, hi, open, NULL, NULL, at, offsetof(type, field), as, 0 }
+#define RANGE(key, unit, help) { S_JOINT, key, unit, "drive", help, V_NUM, 0, INF, 1, NULL, NULL, NOWHERE, 0, AS_NONE, 0 }
 /* " NAME" for each drive model of rtd/mit.h, for the key's help text */
 #define DRIVE_NAME(NAME, p, v, t, kp, kd) " " #NAME
+
+/* Every key: the single description of the format (section, name, unit, default, meaning, how
+ * it is read and checked, where it goes), printed by --help-config and applied by apply_key.
+ * The defaults are set by rtd_ctl_params_default and parse(); test_ctl_config checks them
+ * against this table's (rtd_ctl_config_defaults_differ). */
 static const keydef_t KEYS[] = {
-    { S_TOP, "model", "", "(model or urdf)", "the robot: one of the tables compiled into the program (rtd-ctl --help lists them)" },
-    { S_TOP, "urdf", "", "(model or urdf)", "the robot: a URDF file read at start-up, relative to this file's folder unless absolute; [joint NAME] sections name its joints" },
-    { S_TOP, "lock", "", "none", "urdf: joints held fixed, J[=V],... (V rad or m, default 0), e.g. a gripper's fingers" },
-    { S_TOP, "tip", "", "last link", "urdf: the link that carries the tool frame" },
-    { S_TOP, "rate_hz", "Hz", "1000", "control rate; the period is 1/rate" },
-    { S_TOP, "controller", "", "computed_torque", "gravity (g - kd qd) | pd (g + kp e + kd de) | computed_torque | mit (kp, kd on the drive, t_ff = ID of the desired state)" },
-    { S_TOP, "friction", "", "no", "yes: include the model's friction in computed_torque and mit" },
-    { S_TOP, "debias", "", "yes", "undo the wire's truncation bias: carry each command's torque truncation into the next frame, read each reply field at the centre of its code" },
-    { S_TOP, "priority", "", "80", "SCHED_FIFO priority 1..99 asked for; 0 keeps the normal policy" },
-    { S_TOP, "cpu", "", "-1", "pin the loop's thread to this CPU; -1: no pinning" },
-    { S_TOP, "duration_s", "s", "0", "stop after this long; 0: run until SIGINT or SIGTERM" },
-    { S_TOP, "stop_ms", "ms", "200", "at exit: controlled stop for this long, then exit motor mode on every drive" },
-    { S_TOP, "bitrate", "bit/s", "1000000", "nominal bit rate of every bus (for the bus-load check)" },
-    { S_TOP, "bus_load_warn", "%", "70", "warn when a bus's worst-case load (every frame fully bit-stuffed) is above this" },
-    { S_TOP, "bus_load_max", "%", "90", "refuse a configuration whose worst-case load on a bus is above this" },
-    { S_SUP, "miss_stop", "periods", "3", "missing replies in a row that stop (fewer are held: row 1-2)" },
-    { S_SUP, "miss_disable", "periods", "20", "missing replies in a row that disable (row 3)" },
-    { S_SUP, "fresh_needed", "periods", "10", "fresh periods from every joint before motor mode (rows 23, 25)" },
-    { S_SUP, "txfail_stop", "periods", "3", "refused transmits in a row that stop (row 18)" },
-    { S_SUP, "txfail_disable", "periods", "20", "refused transmits in a row that disable (row 18)" },
-    { S_SUP, "overrun_stop", "periods", "3", "overrunning periods in a row that stop (row 21)" },
-    { S_SUP, "overrun_ratio", "", "1.5", "a period whose true dt is at least this many T overran" },
-    { S_SUP, "ramp_s", "s", "1", "ramp from gravity compensation to the controller after start" },
-    { S_SUP, "jump_factor", "", "2", "a position jump above jump_factor qd_max dt is implausible (row 8)" },
-    { S_SUP, "pos_margin", "rad (m)", "0.05", "beyond a position limit by more: controlled stop (row 14)" },
-    { S_SUP, "vel_stop_ratio", "", "1.25", "faster than this many qd_max: controlled stop (row 15)" },
-    { S_JOINT, "bus", "", "(required)", "the joint's CAN interface, e.g. can0" },
-    { S_JOINT, "can_id", "", "(required)", "the drive's CAN id, 1..0x7FF (decimal or 0x hex)" },
-    { S_JOINT, "reply_id", "", "0", "the id the drive replies with (the host's id)" },
-    { S_JOINT, "reply_len", "bytes", "8", "6 (Katz firmware) or 8 (CubeMars: temperature and error code)" },
-    { S_JOINT, "drive", "", RTD_MIT_MODEL_DEFAULT, "drive model for the ranges, one of" RTD_MIT_MODELS(DRIVE_NAME) " (override with the keys below)" },
-    { S_JOINT, "p_max", "rad", "drive", "position range of the drive's fields, +-p_max" },
-    { S_JOINT, "v_max", "rad/s", "drive", "velocity range, +-v_max" },
-    { S_JOINT, "t_max", "N m", "drive", "torque range, +-t_max" },
-    { S_JOINT, "kp_max", "N m/rad", "drive", "kp range, 0..kp_max" },
-    { S_JOINT, "kd_max", "N m s/rad", "drive", "kd range, 0..kd_max" },
-    { S_JOINT, "sign", "", "1", "1, or -1 where the drive's axis is inverted" },
-    { S_JOINT, "zero", "rad", "0", "joint position at which the drive reports 0" },
-    { S_JOINT, "kp", "law", "100", "position gain: N m/rad (pd, mit) or 1/s^2 (computed_torque)" },
-    { S_JOINT, "kd", "law", "20", "velocity gain: N m s/rad (gravity, pd, mit) or 1/s (computed_torque)" },
-    { S_JOINT, "stop_kd", "N m s/rad", "1", "the drive's damping during a controlled stop" },
-    { S_JOINT, "tau_max", "N m", "model", "torque limit (row 12); at most t_max" },
-    { S_JOINT, "tau_step", "N m/period", "1", "torque rate limit (row 13)" },
-    { S_JOINT, "q_min", "rad (m)", "model", "lower position limit (row 14)" },
-    { S_JOINT, "q_max", "rad (m)", "model", "upper position limit (row 14)" },
-    { S_JOINT, "qd_max", "rad/s (m/s)", "model", "velocity limit (row 15)" },
-    { S_JOINT, "temp_warn", "degC", "70", "derating of tau_max starts (row 16)" },
-    { S_JOINT, "temp_max", "degC", "85", "over temperature: controlled stop; the derating reaches derate_min" },
-    { S_JOINT, "derate_min", "", "0.3", "fraction of tau_max left at temp_max" },
-    { S_JOINT, "traj_vel", "rad/s (m/s)", "qd_max/2", "trajectory speed limit" },
-    { S_JOINT, "traj_acc", "rad/s^2", "2 qd_max", "trajectory acceleration limit" },
-    { S_JOINT, "home", "rad (m)", "0", "home pose: rtd-sim and rtd-sim-lcm start the arm there (--q0 overrides); inside q_min..q_max" },
-    { S_TRAJ, "waypoint", "rad (m)", "", "one waypoint, a value per joint in the model's order; repeat for more (up to 16)" },
+    FIRST("model", "(model or urdf)", "the robot: one of the tables compiled into the program (rtd-ctl --help lists them)"),
+    FIRST("urdf", "(model or urdf)", "the robot: a URDF file read at start-up, relative to this file's folder unless absolute; [joint NAME] sections name its joints"),
+    FIRST("lock", "none", "urdf: joints held fixed, J[=V],... (V rad or m, default 0), e.g. a gripper's fingers"),
+    FIRST("tip", "last link", "urdf: the link that carries the tool frame"),
+    INT(S_TOP, "rate_hz", "Hz", "1000", 1, 100000, CFG, rtd_ctl_config_t, rate_hz, AS_INT, "control rate; the period is 1/rate"),
+    { S_TOP, "controller", "", "computed_torque", "gravity (g - kd qd) | pd (g + kp e + kd de) | computed_torque | mit (kp, kd on the drive, t_ff = ID of the desired state)",
+      V_CHOICE, 0, 0, 0, NULL, LAWS, PARAMS, offsetof(rtd_ctl_params_t, law), AS_INT, 0 },
+    { S_TOP, "friction", "", "no", "yes: include the model's friction in computed_torque and mit",
+      V_BOOL, 0, 0, 0, NULL, NULL, PARAMS, offsetof(rtd_ctl_params_t, dyn_flags), AS_FLAG, RTD_DYN_FRICTION },
+    { S_TOP, "debias", "", "yes", "undo the wire's truncation bias: carry each command's torque truncation into the next frame, read each reply field at the centre of its code",
+      V_BOOL, 0, 0, 0, NULL, NULL, CFG, offsetof(rtd_ctl_config_t, debias), AS_INT, 0 },
+    INT(S_TOP, "priority", "", "80", 0, 99, CFG, rtd_ctl_config_t, priority, AS_INT, "SCHED_FIFO priority 1..99 asked for; 0 keeps the normal policy"),
+    INT(S_TOP, "cpu", "", "-1", -1, 1023, CFG, rtd_ctl_config_t, cpu, AS_INT, "pin the loop's thread to this CPU; -1: no pinning"),
+    NUM(S_TOP, "duration_s", "s", "0", 0, 0, INF, CFG, rtd_ctl_config_t, duration_s, AS_DOUBLE, "stop after this long; 0: run until SIGINT or SIGTERM"),
+    INT(S_TOP, "stop_ms", "ms", "200", 0, 60000, CFG, rtd_ctl_config_t, stop_ms, AS_INT, "at exit: controlled stop for this long, then exit motor mode on every drive"),
+    INT(S_TOP, "bitrate", "bit/s", "1000000", 10000, 8000000, CFG, rtd_ctl_config_t, bitrate, AS_U32, "nominal bit rate of every bus (for the bus-load check)"),
+    INT(S_TOP, "bus_load_warn", "%", "70", 1, 100, CFG, rtd_ctl_config_t, load_warn_pct, AS_INT, "warn when a bus's worst-case load (every frame fully bit-stuffed) is above this"),
+    INT(S_TOP, "bus_load_max", "%", "90", 1, 100, CFG, rtd_ctl_config_t, load_max_pct, AS_INT, "refuse a configuration whose worst-case load on a bus is above this"),
+    INT(S_SUP, "miss_stop", "periods", "3", 1, 60000, SUP, rtd_sup_params_t, miss_stop, AS_U16, "missing replies in a row that stop (fewer are held: row 1-2)"),
+    INT(S_SUP, "miss_disable", "periods", "20", 1, 60000, SUP, rtd_sup_params_t, miss_disable, AS_U16, "missing replies in a row that disable (row 3)"),
+    INT(S_SUP, "fresh_needed", "periods", "10", 1, 60000, SUP, rtd_sup_params_t, fresh_needed, AS_U16, "fresh periods from every joint before motor mode (rows 23, 25)"),
+    INT(S_SUP, "txfail_stop", "periods", "3", 1, 60000, SUP, rtd_sup_params_t, txfail_stop, AS_U16, "refused transmits in a row that stop (row 18)"),
+    INT(S_SUP, "txfail_disable", "periods", "20", 1, 60000, SUP, rtd_sup_params_t, txfail_disable, AS_U16, "refused transmits in a row that disable (row 18)"),
+    INT(S_SUP, "overrun_stop", "periods", "3", 1, 60000, SUP, rtd_sup_params_t, overrun_stop, AS_U16, "overrunning periods in a row that stop (row 21)"),
+    NUM(S_SUP, "overrun_ratio", "", "1.5", 1, 1, INF, PARAMS, rtd_ctl_params_t, overrun_ratio, AS_REAL, "a period whose true dt is at least this many T overran"),
+    NUM(S_SUP, "ramp_s", "s", "1", 0, 0, INF, SUP, rtd_sup_params_t, ramp_s, AS_REAL, "ramp from gravity compensation to the controller after start"),
+    NUM(S_SUP, "jump_factor", "", "2", 0, 1, INF, PARAMS, rtd_ctl_params_t, jump_factor, AS_REAL, "a position jump above jump_factor qd_max dt is implausible (row 8)"),
+    NUM(S_SUP, "pos_margin", "rad (m)", "0.05", 0, 0, INF, PARAMS, rtd_ctl_params_t, pos_margin, AS_REAL, "beyond a position limit by more: controlled stop (row 14)"),
+    NUM(S_SUP, "vel_stop_ratio", "", "1.25", 1, 0, INF, PARAMS, rtd_ctl_params_t, vel_stop_ratio, AS_REAL, "faster than this many qd_max: controlled stop (row 15)"),
+    { S_JOINT, "bus", "", "(required)", "the joint's CAN interface, e.g. can0", V_TEXT, 0, 0, 0, NULL, NULL, NOWHERE, 0, AS_NONE, 0 },
+    INT(S_JOINT, "can_id", "", "(required)", 1, 0x7FF, MIT, rtd_mit_joint_t, can_id, AS_U16, "the drive's CAN id, 1..0x7FF (decimal or 0x hex)"),
+    INT(S_JOINT, "reply_id", "", "0", 0, 0x7FF, MIT, rtd_mit_joint_t, reply_id, AS_U16, "the id the drive replies with (the host's id)"),
+    { S_JOINT, "reply_len", "bytes", "8", "6 (Katz firmware) or 8 (CubeMars: temperature and error code)",
+      V_INT, 6, 8, 0, reply_len_gap, NULL, MIT, offsetof(rtd_mit_joint_t, reply_len), AS_U8, 0 },
+    { S_JOINT, "drive", "", RTD_MIT_MODEL_DEFAULT, "drive model for the ranges, one of" RTD_MIT_MODELS(DRIVE_NAME) " (override with the keys below)",
+      V_DRIVE, 0, 0, 0, NULL, NULL, NOWHERE, 0, AS_NONE, 0 },
+    RANGE("p_max", "rad", "position range of the drive's fields, +-p_max"),
+    RANGE("v_max", "rad/s", "velocity range, +-v_max"),
+    RANGE("t_max", "N m", "torque range, +-t_max"),
+    RANGE("kp_max", "N m/rad", "kp range, 0..kp_max"),
+    RANGE("kd_max", "N m s/rad", "kd range, 0..kd_max"),
+    { S_JOINT, "sign", "", "1", "1, or -1 where the drive's axis is inverted",
+      V_INT, -1, 1, 0, sign_gap, NULL, MIT, offsetof(rtd_mit_joint_t, sign), AS_I8, 0 },
+    NUM(S_JOINT, "zero", "rad", "0", -INF, 0, INF, MIT, rtd_mit_joint_t, q_zero, AS_REAL, "joint position at which the drive reports 0"),
+    NUM(S_JOINT, "kp", "law", "100", 0, 0, INF, JOINT, rtd_ctl_joint_t, kp, AS_REAL, "position gain: N m/rad (pd, mit) or 1/s^2 (computed_torque)"),
+    NUM(S_JOINT, "kd", "law", "20", 0, 0, INF, JOINT, rtd_ctl_joint_t, kd, AS_REAL, "velocity gain: N m s/rad (gravity, pd, mit) or 1/s (computed_torque)"),
+    NUM(S_JOINT, "stop_kd", "N m s/rad", "1", 0, 0, INF, JOINT, rtd_ctl_joint_t, stop_kd, AS_REAL, "the drive's damping during a controlled stop"),
+    NUM(S_JOINT, "tau_max", "N m", "model", 0, 1, INF, JOINT, rtd_ctl_joint_t, lim.tau_max, AS_REAL, "torque limit (row 12); at most t_max"),
+    NUM(S_JOINT, "tau_step", "N m/period", "1", 0, 1, INF, JOINT, rtd_ctl_joint_t, lim.step_max, AS_REAL, "torque rate limit (row 13)"),
+    NUM(S_JOINT, "q_min", "rad (m)", "model", -INF, 0, INF, JOINT, rtd_ctl_joint_t, lim.q_min, AS_REAL, "lower position limit (row 14)"),
+    NUM(S_JOINT, "q_max", "rad (m)", "model", -INF, 0, INF, JOINT, rtd_ctl_joint_t, lim.q_max, AS_REAL, "upper position limit (row 14)"),
+    NUM(S_JOINT, "qd_max", "rad/s (m/s)", "model", 0, 1, INF, JOINT, rtd_ctl_joint_t, lim.qd_max, AS_REAL, "velocity limit (row 15)"),
+    NUM(S_JOINT, "temp_warn", "degC", "70", -INF, 0, INF, JOINT, rtd_ctl_joint_t, lim.temp_warn_c, AS_REAL, "derating of tau_max starts (row 16)"),
+    NUM(S_JOINT, "temp_max", "degC", "85", -INF, 0, INF, JOINT, rtd_ctl_joint_t, lim.temp_max_c, AS_REAL, "over temperature: controlled stop; the derating reaches derate_min"),
+    NUM(S_JOINT, "derate_min", "", "0.3", 0, 0, 1, JOINT, rtd_ctl_joint_t, lim.derate_min, AS_REAL, "fraction of tau_max left at temp_max"),
+    NUM(S_JOINT, "traj_vel", "rad/s (m/s)", "qd_max/2", 0, 1, INF, JOINT, rtd_ctl_joint_t, traj_qd_max, AS_REAL, "trajectory speed limit"),
+    NUM(S_JOINT, "traj_acc", "rad/s^2", "2 qd_max", 0, 1, INF, JOINT, rtd_ctl_joint_t, traj_qdd_max, AS_REAL, "trajectory acceleration limit"),
+    { S_JOINT, "home", "rad (m)", "0", "home pose: rtd-sim and rtd-sim-lcm start the arm there (--q0 overrides); inside q_min..q_max",
+      V_NUM, -INF, INF, 0, NULL, NULL, HOME, 0, AS_DOUBLE, 0 },
+    { S_TRAJ, "waypoint", "rad (m)", "", "one waypoint, a value per joint in the model's order; repeat for more (up to 16)",
+      V_LIST, 0, 0, 0, NULL, NULL, NOWHERE, 0, AS_NONE, 0 },
 };
 #define N_KEYS ((int)(sizeof KEYS / sizeof KEYS[0]))
 
@@ -430,123 +488,113 @@ static int read_lines(parse_t *P, const char *text, const rtd_model_t *m)
 
 /* ------------------------------------------------------------------ pass 2: the values */
 
-static int num(parse_t *P, const entry_t *e, double *out)
+#define KEY(e) (KEYS[(e)->key].key)
+#define IS(e, name) (strcmp(KEY(e), name) == 0)
+#define R(x) rtd_from_double(x)
+
+static int read_int(parse_t *P, const entry_t *e, const keydef_t *k, double *out)
+{
+    char *end;
+    errno = 0;
+    const long v = strtol(e->val, &end, 0);
+    if (end == e->val || *trim(end) || errno == ERANGE) return fail(P, e->line, k->key, "not an integer: '%s'", e->val);
+    if (v < (long)k->lo || v > (long)k->hi) {
+        return fail(P, e->line, k->key, "%ld is out of range %ld..%ld", v, (long)k->lo, (long)k->hi);
+    }
+    const char *why = k->refuse ? k->refuse(v) : NULL;
+    if (why) return fail(P, e->line, k->key, "%ld: %s", v, why);
+    *out = (double)v;
+    return 0;
+}
+
+static int read_num(parse_t *P, const entry_t *e, const keydef_t *k, double *out)
 {
     char *end;
     errno = 0;
     const double d = strtod(e->val, &end);
     if (end == e->val || *trim(end) || errno == ERANGE || !isfinite(d)) {
-        return fail(P, e->line, KEYS[e->key].key, "not a finite number: '%s'", e->val);
+        return fail(P, e->line, k->key, "not a finite number: '%s'", e->val);
     }
+    if (k->hi < INF && !(d >= k->lo && d <= k->hi)) return fail(P, e->line, k->key, "%s must be in %g..%g", e->val, k->lo, k->hi);
+    if (k->lo_open && !(d > k->lo)) return fail(P, e->line, k->key, "%s must be above %g", e->val, k->lo);
+    if (!(d >= k->lo)) return fail(P, e->line, k->key, "%s must be >= %g", e->val, k->lo);
     *out = d;
     return 0;
 }
 
-static int integer(parse_t *P, const entry_t *e, long lo, long hi, long *out)
+static int read_bool(parse_t *P, const entry_t *e, const keydef_t *k, double *out)
 {
-    char *end;
-    errno = 0;
-    const long v = strtol(e->val, &end, 0);
-    if (end == e->val || *trim(end) || errno == ERANGE) {
-        return fail(P, e->line, KEYS[e->key].key, "not an integer: '%s'", e->val);
+    static const char *const yes[] = { "yes", "true", "1" }, *const no[] = { "no", "false", "0" };
+    for (int i = 0; i < 3; i++) {
+        if (!strcmp(e->val, yes[i]) || !strcmp(e->val, no[i])) {
+            *out = !strcmp(e->val, yes[i]);
+            return 0;
+        }
     }
-    if (v < lo || v > hi) {
-        return fail(P, e->line, KEYS[e->key].key, "%ld is out of range %ld..%ld", v, lo, hi);
-    }
-    *out = v;
-    return 0;
+    return fail(P, e->line, k->key, "expected yes or no, got '%s'", e->val);
 }
 
-static int yesno(parse_t *P, const entry_t *e, int *out)
+static int read_choice(parse_t *P, const entry_t *e, const keydef_t *k, double *out)
 {
-    if (!strcmp(e->val, "yes") || !strcmp(e->val, "true") || !strcmp(e->val, "1")) {
-        *out = 1;
-    } else if (!strcmp(e->val, "no") || !strcmp(e->val, "false") || !strcmp(e->val, "0")) {
-        *out = 0;
-    } else {
-        return fail(P, e->line, KEYS[e->key].key, "expected yes or no, got '%s'", e->val);
+    char list[256] = "";
+    int n = 0;
+    while (k->choices[n]) n++;
+    for (int i = 0; i < n; i++) {
+        if (!strcmp(e->val, k->choices[i])) {
+            *out = i;
+            return 0;
+        }
+        snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", i == 0 ? "" : i == n - 1 ? " or " : ", ",
+                 k->choices[i]);
     }
-    return 0;
+    return fail(P, e->line, k->key, "expected %s, got '%s'", list, e->val);
 }
 
-#define KEY(e) (KEYS[(e)->key].key)
-#define IS(e, name) (strcmp(KEY(e), name) == 0)
-#define R(x) rtd_from_double(x)
-
-static int apply_top(parse_t *P, const entry_t *e, rtd_ctl_config_t *c)
+/* A number, integer, yes/no or choice key's value, read and checked as the table says. */
+static int read_value(parse_t *P, const entry_t *e, double *out)
 {
-    double d;
-    long v;
-    int b = 0;
-    if (IS(e, "model") || IS(e, "urdf") || IS(e, "lock") || IS(e, "tip")) return 0; /* the first pass's */
-    if (IS(e, "rate_hz")) {
-        if (integer(P, e, 1, 100000, &v)) return -1;
-        c->rate_hz = (int)v;
-    } else if (IS(e, "controller")) {
-        static const char *const names[] = { "gravity", "pd", "computed_torque", "mit" };
-        int k = 0;
-        while (k < 4 && strcmp(e->val, names[k])) k++;
-        if (k == 4) return fail(P, e->line, KEY(e), "expected gravity, pd, computed_torque or mit, got '%s'", e->val);
-        c->params.law = (rtd_law_t)k;
-    } else if (IS(e, "friction")) {
-        if (yesno(P, e, &b)) return -1;
-        c->params.dyn_flags = b ? RTD_DYN_FRICTION : 0;
-    } else if (IS(e, "debias")) {
-        if (yesno(P, e, &b)) return -1;
-        c->debias = b;
-    } else if (IS(e, "priority")) {
-        if (integer(P, e, 0, 99, &v)) return -1;
-        c->priority = (int)v;
-    } else if (IS(e, "cpu")) {
-        if (integer(P, e, -1, 1023, &v)) return -1;
-        c->cpu = (int)v;
-    } else if (IS(e, "duration_s")) {
-        if (num(P, e, &d)) return -1;
-        if (!(d >= 0)) return fail(P, e->line, KEY(e), "%s must be >= 0", e->val);
-        c->duration_s = d;
-    } else if (IS(e, "stop_ms")) {
-        if (integer(P, e, 0, 60000, &v)) return -1;
-        c->stop_ms = (int)v;
-    } else if (IS(e, "bitrate")) {
-        if (integer(P, e, 10000, 8000000, &v)) return -1;
-        c->bitrate = (uint32_t)v;
-    } else if (IS(e, "bus_load_warn") || IS(e, "bus_load_max")) {
-        if (integer(P, e, 1, 100, &v)) return -1;
-        if (IS(e, "bus_load_warn")) c->load_warn_pct = (int)v;
-        else c->load_max_pct = (int)v;
+    const keydef_t *k = &KEYS[e->key];
+    switch (k->type) {
+    case V_INT: return read_int(P, e, k, out);
+    case V_NUM: return read_num(P, e, k, out);
+    case V_BOOL: return read_bool(P, e, k, out);
+    case V_CHOICE: return read_choice(P, e, k, out);
+    default: return 0;
     }
-    return 0;
 }
 
-static int apply_sup(parse_t *P, const entry_t *e, rtd_ctl_config_t *c)
+/* The field a key's value goes to (joint j for the joint's keys), or NULL. */
+static void *key_field(const keydef_t *k, rtd_ctl_config_t *c, const int j)
 {
-    rtd_sup_params_t *s = &c->params.sup;
-    long v;
-    double d;
-    uint16_t *u = IS(e, "miss_stop") ? &s->miss_stop : IS(e, "miss_disable") ? &s->miss_disable
-                  : IS(e, "fresh_needed") ? &s->fresh_needed : IS(e, "txfail_stop") ? &s->txfail_stop
-                  : IS(e, "txfail_disable") ? &s->txfail_disable : IS(e, "overrun_stop") ? &s->overrun_stop : NULL;
-    if (u) {
-        if (integer(P, e, 1, 60000, &v)) return -1;
-        *u = (uint16_t)v;
-        return 0;
+    switch (k->at) {
+    case CFG: return (char *)c + k->off;
+    case PARAMS: return (char *)&c->params + k->off;
+    case SUP: return (char *)&c->params.sup + k->off;
+    case JOINT: return (char *)&c->params.joint[j] + k->off;
+    case MIT: return (char *)&c->joints[j] + k->off;
+    case HOME: return &c->home[j];
+    default: return NULL;
     }
-    if (num(P, e, &d)) return -1;
-    if (IS(e, "overrun_ratio")) {
-        if (!(d > 1)) return fail(P, e->line, KEY(e), "%s must be above 1", e->val);
-        c->params.overrun_ratio = R(d);
-    } else if (IS(e, "ramp_s")) {
-        if (!(d >= 0)) return fail(P, e->line, KEY(e), "%s must be >= 0", e->val);
-        s->ramp_s = R(d);
-    } else if (IS(e, "jump_factor")) {
-        if (!(d > 0)) return fail(P, e->line, KEY(e), "%s must be above 0", e->val);
-        c->params.jump_factor = R(d);
-    } else if (IS(e, "pos_margin")) {
-        if (!(d >= 0)) return fail(P, e->line, KEY(e), "%s must be >= 0", e->val);
-        c->params.pos_margin = R(d);
-    } else if (IS(e, "vel_stop_ratio")) {
-        if (!(d >= 1)) return fail(P, e->line, KEY(e), "%s must be >= 1", e->val);
-        c->params.vel_stop_ratio = R(d);
+}
+
+/* Read a key's value and store it where the table says. */
+static int apply_key(parse_t *P, const entry_t *e, rtd_ctl_config_t *c)
+{
+    const keydef_t *k = &KEYS[e->key];
+    void *f = key_field(k, c, e->joint);
+    double d = 0;
+    if (!f) return 0; /* another step's (NOWHERE) */
+    if (read_value(P, e, &d)) return -1;
+    switch (k->as) {
+    case AS_INT: *(int *)f = (int)d; break;
+    case AS_U8: *(uint8_t *)f = (uint8_t)d; break;
+    case AS_I8: *(int8_t *)f = (int8_t)d; break;
+    case AS_U16: *(uint16_t *)f = (uint16_t)d; break;
+    case AS_U32: *(uint32_t *)f = (uint32_t)d; break;
+    case AS_REAL: *(rtd_real_t *)f = R(d); break;
+    case AS_DOUBLE: *(double *)f = d; break;
+    case AS_FLAG: *(unsigned *)f = d != 0 ? *(unsigned *)f | k->flag : *(unsigned *)f & ~k->flag; break;
+    default: break;
     }
     return 0;
 }
@@ -652,40 +700,26 @@ static int home_inside(parse_t *P, const int j, const rtd_ctl_config_t *c)
                 "add 'home = V' to [joint %s]", lo, hi, jn, jn);
 }
 
-/* One joint: drive first (the ranges bound other keys), then the rest. */
-static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
+/* The drive's ranges: its model's (rtd/mit.h's list), then the joint's range keys. */
+typedef struct {
+    double p, v, t, kp, kd;
+} drive_ranges_t;
+
+static int drive_ranges(parse_t *P, const int j, drive_ranges_t *r)
 {
-    const char *jn = c->model->links[j].name;
-    rtd_mit_joint_t *mj = &c->joints[j];
-    rtd_ctl_joint_t *J = &c->params.joint[j];
-    double d;
-    long v;
-    if (!P->joint_line[j]) {
-        return fail(P, 0, NULL, "no section [joint %s]: every joint of %s needs its bus and CAN id", jn, robot_name(P));
-    }
-    const entry_t *e;
-    static const char *const req[] = { "bus", "can_id" };
-    for (int k = 0; k < 2; k++) {
-        if (!find(P, S_JOINT, j, req[k])) {
-            return fail(P, P->joint_line[j], req[k], "missing in [joint %s]", jn);
-        }
-    }
-    /* drive ranges: the model's (rtd/mit.h's list), then any key below */
     static const struct {
         const char *name;
-        double p, v, t, kp, kd;
+        drive_ranges_t r;
     } drives[] = {
-#define DRIVE_ROW(NAME, p, vv, t, kp, kd) { #NAME, p, vv, t, kp, kd },
+#define DRIVE_ROW(NAME, p, vv, t, kp, kd) { #NAME, { p, vv, t, kp, kd } },
         RTD_MIT_MODELS(DRIVE_ROW)
 #undef DRIVE_ROW
     };
     const int n_drives = (int)(sizeof drives / sizeof drives[0]);
-    e = find(P, S_JOINT, j, "drive");
+    const entry_t *e = find(P, S_JOINT, j, "drive");
     const char *const model = e ? e->val : RTD_MIT_MODEL_DEFAULT;
     int drive = 0;
-    while (drive < n_drives && strcmp(model, drives[drive].name) != 0) {
-        drive++;
-    }
+    while (drive < n_drives && strcmp(model, drives[drive].name) != 0) drive++;
     if (drive == n_drives) {
         char known[128] = "";
         for (int k = 0; k < n_drives; k++) {
@@ -693,127 +727,112 @@ static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
         }
         return fail(P, e ? e->line : P->joint_line[j], "drive", "unknown drive '%s' (known: %s)", model, known);
     }
-    double pm = drives[drive].p, vm = drives[drive].v, tm = drives[drive].t, kpm = drives[drive].kp,
-           kdm = drives[drive].kd;
+    *r = drives[drive].r;
     static const char *const rk[] = { "p_max", "v_max", "t_max", "kp_max", "kd_max" };
-    double *rv[] = { &pm, &vm, &tm, &kpm, &kdm };
+    double *rv[] = { &r->p, &r->v, &r->t, &r->kp, &r->kd };
     for (int k = 0; k < 5; k++) {
-        if ((e = find(P, S_JOINT, j, rk[k]))) {
-            if (num(P, e, rv[k])) return -1;
-            if (!(*rv[k] > 0)) return fail(P, e->line, rk[k], "%s must be above 0", e->val);
-        }
+        if ((e = find(P, S_JOINT, j, rk[k])) && read_value(P, e, rv[k])) return -1;
     }
-    mj->range.p_min = R(-pm), mj->range.p_max = R(pm);
-    mj->range.v_min = R(-vm), mj->range.v_max = R(vm);
-    mj->range.t_min = R(-tm), mj->range.t_max = R(tm);
-    mj->range.kp_min = R(0), mj->range.kp_max = R(kpm);
-    mj->range.kd_min = R(0), mj->range.kd_max = R(kdm);
-    mj->reply_id = 0;
-    mj->reply_len = 8;
-    mj->sign = 1;
-    mj->q_zero = R(0);
-    for (int i = 0; i < P->n; i++) {
-        e = &P->e[i];
-        if (e->sec != S_JOINT || e->joint != j) continue;
-        if (IS(e, "bus")) {
-            if (strlen(e->val) >= RTD_CAN_IFNAME_MAX) {
-                return fail(P, e->line, KEY(e), "interface name longer than %d characters", RTD_CAN_IFNAME_MAX - 1);
-            }
-            const int b = bus_index(c, e->val);
-            if (b < 0) return fail(P, e->line, KEY(e), "more than %d buses", RTD_CAN_MAX_BUSES);
-            mj->bus = (uint8_t)b;
-        } else if (IS(e, "can_id")) {
-            if (integer(P, e, 1, 0x7FF, &v)) return -1;
-            mj->can_id = (uint16_t)v;
-        } else if (IS(e, "reply_id")) {
-            if (integer(P, e, 0, 0x7FF, &v)) return -1;
-            mj->reply_id = (uint16_t)v;
-        } else if (IS(e, "reply_len")) {
-            if (integer(P, e, 6, 8, &v)) return -1;
-            if (v == 7) return fail(P, e->line, KEY(e), "7: replies have 6 or 8 bytes");
-            mj->reply_len = (uint8_t)v;
-        } else if (IS(e, "sign")) {
-            if (integer(P, e, -1, 1, &v)) return -1;
-            if (v == 0) return fail(P, e->line, KEY(e), "0: the sign is 1 or -1");
-            mj->sign = (int8_t)v;
-        } else if (IS(e, "zero")) {
-            if (num(P, e, &d)) return -1;
-            mj->q_zero = R(d);
-        } else if (IS(e, "kp") || IS(e, "kd") || IS(e, "stop_kd")) {
-            if (num(P, e, &d)) return -1;
-            if (!(d >= 0)) return fail(P, e->line, KEY(e), "%s must be >= 0", e->val);
-            if (IS(e, "kp")) J->kp = R(d);
-            else if (IS(e, "kd")) J->kd = R(d);
-            else J->stop_kd = R(d);
-        } else if (IS(e, "tau_max") || IS(e, "tau_step") || IS(e, "qd_max") || IS(e, "traj_vel") || IS(e, "traj_acc")) {
-            if (num(P, e, &d)) return -1;
-            if (!(d > 0)) return fail(P, e->line, KEY(e), "%s must be above 0", e->val);
-            if (IS(e, "tau_max")) J->lim.tau_max = R(d);
-            else if (IS(e, "tau_step")) J->lim.step_max = R(d);
-            else if (IS(e, "qd_max")) J->lim.qd_max = R(d);
-            else if (IS(e, "traj_vel")) J->traj_qd_max = R(d);
-            else J->traj_qdd_max = R(d);
-        } else if (IS(e, "q_min") || IS(e, "q_max") || IS(e, "temp_warn") || IS(e, "temp_max")) {
-            if (num(P, e, &d)) return -1;
-            if (IS(e, "q_min")) J->lim.q_min = R(d);
-            else if (IS(e, "q_max")) J->lim.q_max = R(d);
-            else if (IS(e, "temp_warn")) J->lim.temp_warn_c = R(d);
-            else J->lim.temp_max_c = R(d);
-        } else if (IS(e, "derate_min")) {
-            if (num(P, e, &d)) return -1;
-            if (!(d >= 0 && d <= 1)) return fail(P, e->line, KEY(e), "%s must be in 0..1", e->val);
-            J->lim.derate_min = R(d);
-        } else if (IS(e, "home")) {
-            if (num(P, e, &d)) return -1;
-            c->home[j] = d;
-        }
+    return 0;
+}
+
+/* `bus = NAME`: the joint's bus, by its index in the configuration's list of buses. */
+static int apply_bus(parse_t *P, const entry_t *e, rtd_ctl_config_t *c)
+{
+    if (strlen(e->val) >= RTD_CAN_IFNAME_MAX) {
+        return fail(P, e->line, KEY(e), "interface name longer than %d characters", RTD_CAN_IFNAME_MAX - 1);
     }
-    if (given_unknown_limits(P, j, c, tm)) return -1;
-    /* limits that depend on each other, named by the key that breaks them */
-    const entry_t *et;
-    if (rtd_to_double(J->lim.tau_max) > tm + 1e-9) {
-        et = find(P, S_JOINT, j, "tau_max");
-        return fail(P, et ? et->line : P->joint_line[j], "tau_max", "%g N m%s is above the drive's t_max %g N m",
-                    rtd_to_double(J->lim.tau_max), et ? "" : " (the model's limit)", tm);
+    const int b = bus_index(c, e->val);
+    if (b < 0) return fail(P, e->line, KEY(e), "more than %d buses", RTD_CAN_MAX_BUSES);
+    c->joints[e->joint].bus = (uint8_t)b;
+    return 0;
+}
+
+/* The joint's section, with the keys every joint must have. */
+static int joint_section(parse_t *P, const int j, const rtd_ctl_config_t *c)
+{
+    const char *jn = c->model->links[j].name;
+    if (!P->joint_line[j]) {
+        return fail(P, 0, NULL, "no section [joint %s]: every joint of %s needs its bus and CAN id", jn, robot_name(P));
     }
-    if (rtd_to_double(J->stop_kd) > kdm) {
-        et = find(P, S_JOINT, j, "stop_kd");
-        return fail(P, et ? et->line : P->joint_line[j], "stop_kd", "%g is above the drive's kd_max %g", rtd_to_double(J->stop_kd), kdm);
+    static const char *const req[] = { "bus", "can_id" };
+    for (int k = 0; k < 2; k++) {
+        if (!find(P, S_JOINT, j, req[k])) return fail(P, P->joint_line[j], req[k], "missing in [joint %s]", jn);
     }
-    if (c->params.law == RTD_LAW_MIT && (rtd_to_double(J->kp) > kpm || rtd_to_double(J->kd) > kdm)) {
-        et = find(P, S_JOINT, j, rtd_to_double(J->kp) > kpm ? "kp" : "kd");
-        return fail(P, et ? et->line : P->joint_line[j], rtd_to_double(J->kp) > kpm ? "kp" : "kd",
-                    "with controller = mit the gains run on the drive: at most kp_max %g, kd_max %g", kpm, kdm);
+    return 0;
+}
+
+/* A failure named by the joint's key (its line if given, else the section's). */
+static int fail_joint_key(parse_t *P, const int j, const char *key, const char *fmt, ...)
+{
+    const entry_t *e = find(P, S_JOINT, j, key);
+    char msg[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    return fail(P, e ? e->line : P->joint_line[j], key, "%s", msg);
+}
+
+/* Limits and gains within what the drive's fields carry. */
+static int within_drive(parse_t *P, const int j, const rtd_ctl_config_t *c, const drive_ranges_t *r)
+{
+    const rtd_ctl_joint_t *J = &c->params.joint[j];
+    if (rtd_to_double(J->lim.tau_max) > r->t + 1e-9) {
+        return fail_joint_key(P, j, "tau_max", "%g N m%s is above the drive's t_max %g N m", rtd_to_double(J->lim.tau_max),
+                              find(P, S_JOINT, j, "tau_max") ? "" : " (the model's limit)", r->t);
     }
-    /* A continuous joint: no position limit, unless the file gives both (then they are enforced);
-     * its waypoints and home stay within what the drive's position field can carry. */
-    const int continuous = (c->model->links[j].flags & RTD_LINK_CONTINUOUS) != 0;
-    if (continuous && find(P, S_JOINT, j, "q_min") && find(P, S_JOINT, j, "q_max")) {
+    if (rtd_to_double(J->stop_kd) > r->kd) {
+        return fail_joint_key(P, j, "stop_kd", "%g is above the drive's kd_max %g", rtd_to_double(J->stop_kd), r->kd);
+    }
+    if (c->params.law == RTD_LAW_MIT && (rtd_to_double(J->kp) > r->kp || rtd_to_double(J->kd) > r->kd)) {
+        return fail_joint_key(P, j, rtd_to_double(J->kp) > r->kp ? "kp" : "kd",
+                              "with controller = mit the gains run on the drive: at most kp_max %g, kd_max %g", r->kp, r->kd);
+    }
+    return 0;
+}
+
+/* A continuous joint: no position limit, unless the file gives both (then they are enforced);
+ * its waypoints and home stay within what the drive's position field can carry. */
+static void continuous_limits(const parse_t *P, const int j, rtd_ctl_config_t *c, const double p_max)
+{
+    rtd_ctl_joint_t *J = &c->params.joint[j];
+    if (!(c->model->links[j].flags & RTD_LINK_CONTINUOUS)) return;
+    if (find(P, S_JOINT, j, "q_min") && find(P, S_JOINT, j, "q_max")) {
         J->lim.has_q_limits = 1;
-    } else if (continuous) {
-        const double z = rtd_to_double(mj->q_zero);
-        J->lim.has_q_limits = 0;
-        J->lim.q_min = J->q_soft_min = R(z - pm);
-        J->lim.q_max = J->q_soft_max = R(z + pm);
+        return;
     }
+    const double z = rtd_to_double(c->joints[j].q_zero);
+    J->lim.has_q_limits = 0;
+    J->lim.q_min = J->q_soft_min = R(z - p_max);
+    J->lim.q_max = J->q_soft_max = R(z + p_max);
+}
+
+/* Limits that depend on each other, named by the key that breaks them. */
+static int limits_in_order(parse_t *P, const int j, const rtd_ctl_config_t *c, const drive_ranges_t *r)
+{
+    const rtd_ctl_joint_t *J = &c->params.joint[j];
     if (!(rtd_to_double(J->lim.q_min) < rtd_to_double(J->lim.q_max))) {
-        et = find(P, S_JOINT, j, "q_max");
-        return fail(P, et ? et->line : P->joint_line[j], "q_max", "q_min %g is not below q_max %g", rtd_to_double(J->lim.q_min),
-                    rtd_to_double(J->lim.q_max));
+        return fail_joint_key(P, j, "q_max", "q_min %g is not below q_max %g", rtd_to_double(J->lim.q_min),
+                              rtd_to_double(J->lim.q_max));
     }
     if (home_inside(P, j, c)) return -1;
     warn_wider(P, j, c);
     if (!(rtd_to_double(J->lim.temp_warn_c) < rtd_to_double(J->lim.temp_max_c))) {
-        et = find(P, S_JOINT, j, "temp_max");
-        return fail(P, et ? et->line : P->joint_line[j], "temp_max", "temp_warn %g is not below temp_max %g",
-                    rtd_to_double(J->lim.temp_warn_c), rtd_to_double(J->lim.temp_max_c));
+        return fail_joint_key(P, j, "temp_max", "temp_warn %g is not below temp_max %g", rtd_to_double(J->lim.temp_warn_c),
+                              rtd_to_double(J->lim.temp_max_c));
     }
-    if (rtd_to_double(J->traj_qd_max) > rtd_to_double(J->lim.qd_max) || rtd_to_double(J->traj_qd_max) > vm) {
-        et = find(P, S_JOINT, j, "traj_vel");
-        return fail(P, et ? et->line : P->joint_line[j], "traj_vel", "%g is above qd_max %g or the drive's v_max %g",
-                    rtd_to_double(J->traj_qd_max), rtd_to_double(J->lim.qd_max), vm);
+    if (rtd_to_double(J->traj_qd_max) > rtd_to_double(J->lim.qd_max) || rtd_to_double(J->traj_qd_max) > r->v) {
+        return fail_joint_key(P, j, "traj_vel", "%g is above qd_max %g or the drive's v_max %g", rtd_to_double(J->traj_qd_max),
+                              rtd_to_double(J->lim.qd_max), r->v);
     }
-    /* the soft limits follow the hard ones when those were changed */
+    return 0;
+}
+
+/* What follows from the limits in force and the drive's ranges: the soft limits (inside the
+ * hard ones when those were changed), the plausible feedback, the position resolution. */
+static void derived_limits(rtd_ctl_joint_t *J, const drive_ranges_t *r)
+{
     J->q_soft_min = R(fmax(rtd_to_double(J->q_soft_min), rtd_to_double(J->lim.q_min)));
     J->q_soft_max = R(fmin(rtd_to_double(J->q_soft_max), rtd_to_double(J->lim.q_max)));
     if (!(rtd_to_double(J->q_soft_min) < rtd_to_double(J->q_soft_max))) {
@@ -824,10 +843,35 @@ static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
         J->plaus_q_min = rtd_sub(J->lim.q_min, R(0.5));
         J->plaus_q_max = rtd_add(J->lim.q_max, R(0.5));
     }
-    /* plausible feedback: the drive's ranges */
-    J->plaus_qd_max = R(vm * 1.001);
-    J->plaus_tau_max = R(tm * 1.001);
-    J->q_res = R(2 * pm / 65535.0);
+    J->plaus_qd_max = R(r->v * 1.001);
+    J->plaus_tau_max = R(r->t * 1.001);
+    J->q_res = R(2 * r->p / 65535.0);
+}
+
+/* One joint: its section, the drive (its ranges bound other keys), its keys, then the checks. */
+static int apply_joint(parse_t *P, const int j, rtd_ctl_config_t *c)
+{
+    rtd_mit_joint_t *mj = &c->joints[j];
+    drive_ranges_t r;
+    if (joint_section(P, j, c) || drive_ranges(P, j, &r)) return -1;
+    mj->range.p_min = R(-r.p), mj->range.p_max = R(r.p);
+    mj->range.v_min = R(-r.v), mj->range.v_max = R(r.v);
+    mj->range.t_min = R(-r.t), mj->range.t_max = R(r.t);
+    mj->range.kp_min = R(0), mj->range.kp_max = R(r.kp);
+    mj->range.kd_min = R(0), mj->range.kd_max = R(r.kd);
+    mj->reply_id = 0;
+    mj->reply_len = 8;
+    mj->sign = 1;
+    mj->q_zero = R(0);
+    for (int i = 0; i < P->n; i++) {
+        const entry_t *e = &P->e[i];
+        if (e->sec != S_JOINT || e->joint != j) continue;
+        if (KEYS[e->key].type == V_TEXT ? apply_bus(P, e, c) : apply_key(P, e, c)) return -1;
+    }
+    if (given_unknown_limits(P, j, c, r.t) || within_drive(P, j, c, &r)) return -1;
+    continuous_limits(P, j, c, r.p);
+    if (limits_in_order(P, j, c, &r)) return -1;
+    derived_limits(&c->params.joint[j], &r);
     return 0;
 }
 
@@ -861,6 +905,57 @@ static int apply_traj(parse_t *P, rtd_ctl_config_t *c)
     return 0;
 }
 
+/* The value a key's field holds, as a number. */
+static double field_value(const keydef_t *k, const void *f)
+{
+    switch (k->as) {
+    case AS_INT: return *(const int *)f;
+    case AS_U8: return *(const uint8_t *)f;
+    case AS_I8: return *(const int8_t *)f;
+    case AS_U16: return *(const uint16_t *)f;
+    case AS_U32: return *(const uint32_t *)f;
+    case AS_REAL: return rtd_to_double(*(const rtd_real_t *)f);
+    case AS_DOUBLE: return *(const double *)f;
+    case AS_FLAG: return (*(const unsigned *)f & k->flag) != 0;
+    default: return NAN;
+    }
+}
+
+/* A key's default as the table states it, as a number; 0 when it states none (model, drive, ...). */
+static int table_default(const keydef_t *k, double *out)
+{
+    char *end;
+    if (k->type == V_BOOL) {
+        *out = !strcmp(k->def, "yes");
+        return !strcmp(k->def, "yes") || !strcmp(k->def, "no");
+    }
+    for (int i = 0; k->type == V_CHOICE && k->choices[i]; i++) {
+        if (!strcmp(k->def, k->choices[i])) {
+            *out = i;
+            return 1;
+        }
+    }
+    *out = strtod(k->def, &end);
+    return k->type != V_CHOICE && end != k->def && *end == '\0';
+}
+
+int rtd_ctl_config_defaults_differ(rtd_ctl_config_t *cfg, char *msg, const size_t len)
+{
+    for (int i = 0; i < N_KEYS; i++) {
+        const keydef_t *k = &KEYS[i];
+        const void *f = key_field(k, cfg, 0);
+        double def;
+        if (!f || !table_default(k, &def)) continue;
+        const double v = field_value(k, f);
+        if (!(fabs(v - def) <= 1e-4 * fmax(1.0, fabs(def)))) {
+            snprintf(msg, len, "key '%s': --help-config says the default is %s, a file without the key gets %g", k->key,
+                     k->def, v);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 void rtd_ctl_config_free(rtd_ctl_config_t *cfg)
 {
     rtd_urdf_free(cfg->urdf);
@@ -890,7 +985,7 @@ static int parse(const char *path, const char *text, const rtd_ctl_model_entry_t
     if (read_lines(&P, text, cfg->model)) return -1;
     for (int i = 0; i < P.n; i++) {
         const entry_t *e = &P.e[i];
-        if ((e->sec == S_TOP && apply_top(&P, e, cfg)) || (e->sec == S_SUP && apply_sup(&P, e, cfg))) return -1;
+        if ((e->sec == S_TOP || e->sec == S_SUP) && apply_key(&P, e, cfg)) return -1;
     }
     cfg->params.period = R(1.0 / cfg->rate_hz);
     for (int j = 0; j < cfg->model->n; j++) {

@@ -84,6 +84,11 @@ void rtd_ctl_config_free(rtd_ctl_config_t *cfg);
 int rtd_ctl_config_load(const char *path, const rtd_ctl_model_entry_t *models, int n_models, rtd_ctl_config_t *cfg,
                         char *err, size_t errlen);
 
+/* For the tests: every key's default as rtd_ctl_config_help prints it, against the value cfg (a
+ * parse of a file that gives no optional key; joint keys: the first joint's) holds. 0, or -1 with
+ * the first key that differs named in msg. */
+int rtd_ctl_config_defaults_differ(rtd_ctl_config_t *cfg, char *msg, size_t len);
+
 /* Print every key with its section, unit, default and meaning. */
 void rtd_ctl_config_help(void *file);
 
