@@ -317,56 +317,67 @@ static int load_urdf(parse_t *P, const char *file, const int lock_line, const in
     return 0;
 }
 
+/* The top keys that name the robot, found before any other line is read. */
+typedef struct {
+    char name[MAX_VAL], file[MAX_VAL], tip[MAX_VAL];
+    int model_line, urdf_line, lock_line, tip_line;
+} robot_keys_t;
+
+/* `model`, `urdf`, `lock` (into P->lock_buf) and `tip`: each value, and one robot named. */
+static int robot_keys(parse_t *P, const char *text, robot_keys_t *r, const char *list)
+{
+    static const char *const what[] = { "model", "urdf", "lock", "tip" };
+    char *const vals[] = { r->name, r->file, P->lock_buf, r->tip };
+    int *const lines[] = { &r->model_line, &r->urdf_line, &r->lock_line, &r->tip_line };
+    for (int k = 0; k < 4; k++) {
+        *lines[k] = scan_top(text, what[k], vals[k], MAX_VAL);
+        if (*lines[k] < 0) return fail(P, -*lines[k], what[k], "value longer than %d characters", MAX_VAL - 1);
+    }
+    if (r->model_line && r->urdf_line) {
+        const int model_last = r->model_line > r->urdf_line;
+        return fail(P, model_last ? r->model_line : r->urdf_line, model_last ? "model" : "urdf",
+                    "the robot is named twice, 'model = %s' (line %d) and 'urdf = %s' (line %d): give one of them", r->name,
+                    r->model_line, r->file, r->urdf_line);
+    }
+    if (!r->model_line && !r->urdf_line) {
+        return fail(P, 0, "model", "missing: name the robot at the top of the file, 'urdf = FILE' or 'model = NAME' (a "
+                    "compiled-in table; linked into this program: %s)", list[0] ? list : "none");
+    }
+    for (int k = 0; k < 4; k++) {
+        if (*lines[k] && !vals[k][0]) return fail(P, *lines[k], what[k], "no value");
+    }
+    if (r->model_line && (r->lock_line || r->tip_line)) {
+        return fail(P, r->lock_line ? r->lock_line : r->tip_line, r->lock_line ? "lock" : "tip",
+                    "applies to 'urdf = FILE' only: model '%s' is a compiled-in table", r->name);
+    }
+    return 0;
+}
+
 /* The robot first (joint sections need it to name their joints): `model = NAME`, a compiled-in
  * table, or `urdf = FILE`, loaded now. */
 static int find_robot(parse_t *P, const char *text, const rtd_ctl_model_entry_t *models, const int n_models)
 {
     rtd_ctl_config_t *c = P->cfg;
-    char name[MAX_VAL], file[MAX_VAL], tip[MAX_VAL];
-    char *const lock = P->lock_buf;
-    const int model_line = scan_top(text, "model", name, sizeof name);
-    const int urdf_line = scan_top(text, "urdf", file, sizeof file);
-    const int lock_line = scan_top(text, "lock", lock, sizeof P->lock_buf);
-    const int tip_line = scan_top(text, "tip", tip, sizeof tip);
-    static const char *const what[] = { "model", "urdf", "lock", "tip" };
-    const int lines[] = { model_line, urdf_line, lock_line, tip_line };
-    for (int k = 0; k < 4; k++) {
-        if (lines[k] < 0) return fail(P, -lines[k], what[k], "value longer than %d characters", MAX_VAL - 1);
-    }
+    static robot_keys_t r; /* 1.5 KB: off the stack, as the entries are */
+    memset(&r, 0, sizeof r);
     char list[512] = "";
     for (int k = 0; k < n_models; k++) {
         const size_t used = strlen(list);
         snprintf(list + used, sizeof list - used, "%s%s", k ? ", " : "", models[k].name);
     }
-    if (model_line && urdf_line) {
-        return fail(P, model_line > urdf_line ? model_line : urdf_line, model_line > urdf_line ? "model" : "urdf",
-                    "the robot is named twice, 'model = %s' (line %d) and 'urdf = %s' (line %d): give one of them", name,
-                    model_line, file, urdf_line);
-    }
-    if (!model_line && !urdf_line) {
-        return fail(P, 0, "model", "missing: name the robot at the top of the file, 'urdf = FILE' or 'model = NAME' (a "
-                    "compiled-in table; linked into this program: %s)", list[0] ? list : "none");
-    }
-    const char *const vals[] = { name, file, lock, tip };
-    for (int k = 0; k < 4; k++) {
-        if (lines[k] && !vals[k][0]) return fail(P, lines[k], what[k], "no value");
-    }
-    if (model_line && (lock_line || tip_line)) {
-        return fail(P, lock_line ? lock_line : tip_line, lock_line ? "lock" : "tip",
-                    "applies to 'urdf = FILE' only: model '%s' is a compiled-in table", name);
-    }
-    if (urdf_line) {
-        P->urdf_line = urdf_line;
-        if (load_urdf(P, file, lock_line, tip_line, tip)) return -1;
+    if (robot_keys(P, text, &r, list)) return -1;
+    if (r.urdf_line) {
+        P->urdf_line = r.urdf_line;
+        if (load_urdf(P, r.file, r.lock_line, r.tip_line, r.tip)) return -1;
     } else {
         for (int k = 0; k < n_models && !c->model; k++) {
-            if (strcmp(models[k].name, name) == 0) c->model = models[k].model;
+            if (strcmp(models[k].name, r.name) == 0) c->model = models[k].model;
         }
-        if (!c->model) return fail(P, model_line, "model", "unknown model '%s' (linked into this program: %s)", name, list);
+        if (!c->model) return fail(P, r.model_line, "model", "unknown model '%s' (linked into this program: %s)", r.name, list);
     }
     const int cap = (int)(sizeof c->joints / sizeof c->joints[0]);
     if (c->model->n > cap) {
-        return fail(P, urdf_line ? urdf_line : model_line, urdf_line ? "urdf" : "model",
+        return fail(P, r.urdf_line ? r.urdf_line : r.model_line, r.urdf_line ? "urdf" : "model",
                     "%d moving joints: this build drives at most %d (lock the others)", c->model->n, cap);
     }
     return 0;
@@ -380,6 +391,100 @@ static const char *robot_name(const parse_t *P)
     return buf;
 }
 
+/* Printable ASCII and tabs only (a NUL, a control character or UTF-8 is refused, with its code). */
+static int plain_text(parse_t *P, const int line, const char *buf, const size_t len)
+{
+    for (size_t k = 0; k < len; k++) {
+        if (buf[k] == 0 || (!isprint((unsigned char)buf[k]) && buf[k] != '\t' && buf[k] != '\r')) {
+            return fail(P, line, NULL, "a control character or a byte outside ASCII (code %u)", (unsigned char)buf[k]);
+        }
+    }
+    return 0;
+}
+
+/* `[joint NAME]`: the model's joint, once. */
+static int joint_header(parse_t *P, const int line, const char *jn, const rtd_model_t *m, int *joint)
+{
+    *joint = model_joint(m, jn);
+    if (*joint < 0) {
+        char list[512];
+        joint_list(m, list, sizeof list);
+        for (int k = 0; k < P->n_locks; k++) {
+            if (strcmp(P->locks[k].joint, jn) == 0) {
+                return fail(P, line, NULL, "section [joint %s]: the joint is locked (key 'lock'): only moving joints have a "
+                            "section (%s)", jn, list);
+            }
+        }
+        return fail(P, line, NULL, "section [joint %s]: %s has no joint '%s' (its joints: %s)", jn, robot_name(P), jn, list);
+    }
+    if (P->joint_line[*joint]) {
+        return fail(P, line, NULL, "section [joint %s] repeated (first on line %d)", jn, P->joint_line[*joint]);
+    }
+    P->joint_line[*joint] = line;
+    return 0;
+}
+
+/* A section header (t starts with '['): the section, and its joint for [joint NAME]. */
+static int section_header(parse_t *P, const int line, char *t, const rtd_model_t *m, sec_t *sec, int *joint)
+{
+    char *close = strchr(t, ']');
+    if (!close || *trim(close + 1)) return fail(P, line, NULL, "a section header is '[name]' alone on its line");
+    *close = 0;
+    char *name = trim(t + 1);
+    if (strcmp(name, "supervisor") == 0) {
+        *sec = S_SUP;
+    } else if (strcmp(name, "trajectory") == 0) {
+        *sec = S_TRAJ;
+    } else if (strncmp(name, "joint", 5) == 0 && isspace((unsigned char)name[5])) {
+        if (joint_header(P, line, trim(name + 5), m, joint)) return -1;
+        *sec = S_JOINT;
+    } else {
+        return fail(P, line, NULL, "unknown section [%s] (sections: [supervisor], [joint NAME], [trajectory])", name);
+    }
+    return 0;
+}
+
+/* A key that is not in this section: where it belongs, if anywhere. */
+static int misplaced_key(parse_t *P, const int line, const char *key, const sec_t sec)
+{
+    int other = -1;
+    for (int s = S_TOP; s <= S_TRAJ && other < 0; s++) {
+        if (find_key((sec_t)s, key) >= 0) other = s;
+    }
+    if (other < 0) return fail(P, line, key, "unknown key (rtd-ctl --help-config lists every key)");
+    return fail(P, line, key, "unknown in %s%s%s; it belongs %s%s%s", sec == S_TOP ? "the top of the file" : "[",
+                sec == S_TOP ? "" : SEC_NAME[sec], sec == S_TOP ? "" : "]", other == S_TOP ? "at the top of the file" : "in [",
+                other == S_TOP ? "" : SEC_NAME[other], other == S_TOP ? "" : "]");
+}
+
+/* A `key = value` line of section sec (joint: its joint) into the entries. */
+static int key_line(parse_t *P, const int line, char *t, const sec_t sec, const int joint)
+{
+    char *eq = strchr(t, '=');
+    if (!eq) return fail(P, line, NULL, "expected 'key = value' or '[section]', got '%s'", t);
+    *eq = 0;
+    char *key = trim(t), *val = trim(eq + 1);
+    if (!*key) return fail(P, line, NULL, "a key is missing before '='");
+    const int k = find_key(sec, key);
+    if (k < 0) return misplaced_key(P, line, key, sec);
+    if (!*val) return fail(P, line, key, "no value");
+    for (int i = 0; i < P->n && KEYS[k].type != V_LIST; i++) {
+        if (P->e[i].key == k && P->e[i].sec == sec && (sec != S_JOINT || P->e[i].joint == joint)) {
+            return fail(P, line, key, "given twice (first on line %d)", P->e[i].line);
+        }
+    }
+    if (P->n >= MAX_ENTRIES) return fail(P, line, key, "more than %d settings", MAX_ENTRIES);
+    entry_t *e = &P->e[P->n++];
+    e->line = line;
+    e->sec = sec;
+    e->joint = sec == S_JOINT ? joint : -1;
+    e->key = k;
+    if (strlen(val) >= sizeof e->val) return fail(P, line, key, "value longer than %zu characters", sizeof e->val - 1);
+    snprintf(e->val, sizeof e->val, "%s", val);
+    return 0;
+}
+
+/* Pass 1: every line into the entries, by section; the first bad line is the error. */
 static int read_lines(parse_t *P, const char *text, const rtd_model_t *m)
 {
     int line = 0;
@@ -390,98 +495,13 @@ static int read_lines(parse_t *P, const char *text, const rtd_model_t *m)
         line++;
         char buf[MAX_VAL + 128];
         const long n = next_line(&s, buf, sizeof buf);
-        if (n < 0) {
-            return fail(P, line, NULL, "line longer than %zu characters", sizeof buf - 1);
-        }
-        const size_t len = (size_t)n;
-        for (size_t k = 0; k < len; k++) {
-            if (buf[k] == 0 || (!isprint((unsigned char)buf[k]) && buf[k] != '\t' && buf[k] != '\r')) {
-                return fail(P, line, NULL, "a control character or a byte outside ASCII (code %u)", (unsigned char)buf[k]);
-            }
-        }
+        if (n < 0) return fail(P, line, NULL, "line longer than %zu characters", sizeof buf - 1);
+        if (plain_text(P, line, buf, (size_t)n)) return -1;
         char *hash = strchr(buf, '#');
         if (hash) *hash = 0;
         char *t = trim(buf);
         if (!*t) continue;
-        if (*t == '[') {
-            char *close = strchr(t, ']');
-            if (!close || *trim(close + 1)) {
-                return fail(P, line, NULL, "a section header is '[name]' alone on its line");
-            }
-            *close = 0;
-            char *name = trim(t + 1);
-            if (strcmp(name, "supervisor") == 0) {
-                sec = S_SUP;
-            } else if (strcmp(name, "trajectory") == 0) {
-                sec = S_TRAJ;
-            } else if (strncmp(name, "joint", 5) == 0 && isspace((unsigned char)name[5])) {
-                char *jn = trim(name + 5);
-                joint = model_joint(m, jn);
-                if (joint < 0) {
-                    char list[512];
-                    joint_list(m, list, sizeof list);
-                    for (int k = 0; k < P->n_locks; k++) {
-                        if (strcmp(P->locks[k].joint, jn) == 0) {
-                            return fail(P, line, NULL, "section [joint %s]: the joint is locked (key 'lock'): only moving "
-                                        "joints have a section (%s)", jn, list);
-                        }
-                    }
-                    return fail(P, line, NULL, "section [joint %s]: %s has no joint '%s' (its joints: %s)", jn,
-                                robot_name(P), jn, list);
-                }
-                if (P->joint_line[joint]) {
-                    return fail(P, line, NULL, "section [joint %s] repeated (first on line %d)", jn, P->joint_line[joint]);
-                }
-                P->joint_line[joint] = line;
-                sec = S_JOINT;
-            } else {
-                return fail(P, line, NULL, "unknown section [%s] (sections: [supervisor], [joint NAME], [trajectory])", name);
-            }
-            continue;
-        }
-        char *eq = strchr(t, '=');
-        if (!eq) {
-            return fail(P, line, NULL, "expected 'key = value' or '[section]', got '%s'", t);
-        }
-        *eq = 0;
-        char *key = trim(t), *val = trim(eq + 1);
-        if (!*key) {
-            return fail(P, line, NULL, "a key is missing before '='");
-        }
-        const int k = find_key(sec, key);
-        if (k < 0) {
-            const int other = find_key(S_TOP, key) >= 0 ? S_TOP : find_key(S_SUP, key) >= 0 ? S_SUP
-                              : find_key(S_JOINT, key) >= 0 ? S_JOINT : find_key(S_TRAJ, key) >= 0 ? S_TRAJ : -1;
-            if (other >= 0) {
-                return fail(P, line, key, "unknown in %s%s%s; it belongs %s%s%s", sec == S_TOP ? "the top of the file" : "[",
-                            sec == S_TOP ? "" : SEC_NAME[sec], sec == S_TOP ? "" : "]",
-                            other == S_TOP ? "at the top of the file" : "in [", other == S_TOP ? "" : SEC_NAME[other],
-                            other == S_TOP ? "" : "]");
-            }
-            return fail(P, line, key, "unknown key (rtd-ctl --help-config lists every key)");
-        }
-        if (!*val) {
-            return fail(P, line, key, "no value");
-        }
-        if (strcmp(key, "waypoint") != 0) {
-            for (int i = 0; i < P->n; i++) {
-                if (P->e[i].key == k && P->e[i].sec == sec && (sec != S_JOINT || P->e[i].joint == joint)) {
-                    return fail(P, line, key, "given twice (first on line %d)", P->e[i].line);
-                }
-            }
-        }
-        if (P->n >= MAX_ENTRIES) {
-            return fail(P, line, key, "more than %d settings", MAX_ENTRIES);
-        }
-        entry_t *e = &P->e[P->n++];
-        e->line = line;
-        e->sec = sec;
-        e->joint = sec == S_JOINT ? joint : -1;
-        e->key = k;
-        if (strlen(val) >= sizeof e->val) {
-            return fail(P, line, key, "value longer than %zu characters", sizeof e->val - 1);
-        }
-        snprintf(e->val, sizeof e->val, "%s", val);
+        if (*t == '[' ? section_header(P, line, t, m, &sec, &joint) : key_line(P, line, t, sec, joint)) return -1;
     }
     return 0;
 }
@@ -962,6 +982,63 @@ void rtd_ctl_config_free(rtd_ctl_config_t *cfg)
     memset(cfg, 0, sizeof *cfg);
 }
 
+/* The defaults of what rtd_ctl_params_default does not set (--help-config states them too). */
+static void loop_defaults(rtd_ctl_config_t *cfg)
+{
+    cfg->rate_hz = 1000;
+    cfg->priority = 80;
+    cfg->cpu = -1;
+    cfg->stop_ms = 200;
+    cfg->bitrate = 1000000;
+    cfg->load_warn_pct = 70;
+    cfg->debias = 1;
+    cfg->load_max_pct = 90;
+}
+
+/* The supervisor's numbers in order: each disabling count at least its stopping one. */
+static int sup_in_order(parse_t *P, const rtd_sup_params_t *s)
+{
+    const entry_t *e;
+    if (s->miss_disable < s->miss_stop) {
+        e = find(P, S_SUP, -1, "miss_disable");
+        return fail(P, e ? e->line : 0, "miss_disable", "%d is below miss_stop %d", s->miss_disable, s->miss_stop);
+    }
+    if (s->txfail_disable < s->txfail_stop) {
+        e = find(P, S_SUP, -1, "txfail_disable");
+        return fail(P, e ? e->line : 0, "txfail_disable", "%d is below txfail_stop %d", s->txfail_disable, s->txfail_stop);
+    }
+    return 0;
+}
+
+/* The whole: the controller's own check, the CAN ids, the buses' worst-case load. */
+static int whole_is_valid(parse_t *P, const rtd_ctl_config_t *cfg)
+{
+    const char *what;
+    int joint, bad;
+    if (rtd_ctl_params_check(&cfg->params, cfg->model, &what, &joint) != RTD_OK) {
+        return fail(P, joint >= 0 ? P->joint_line[joint] : 0, what, "invalid%s%s", joint >= 0 ? " in [joint " : "",
+                    joint >= 0 ? cfg->model->links[joint].name : "");
+    }
+    if (rtd_mit_config_check(cfg->joints, cfg->model->n, &bad) != RTD_OK) {
+        const entry_t *e = bad >= 0 ? find(P, S_JOINT, bad, "can_id") : NULL;
+        return fail(P, e ? e->line : 0, "can_id", "the CAN ids clash: two joints on one bus with the same can_id, or a can_id "
+                    "equal to a reply_id%s%s", bad >= 0 ? " (joint " : "", bad >= 0 ? cfg->model->links[bad].name : "");
+    }
+    rtd_mit_load_cfg_t lc = { cfg->bitrate, (uint32_t)cfg->rate_hz, (uint32_t)cfg->load_warn_pct * 10000u,
+                              (uint32_t)cfg->load_max_pct * 10000u };
+    rtd_mit_bus_load_t load[RTD_CAN_MAX_BUSES];
+    if (rtd_mit_bus_load(cfg->joints, cfg->model->n, &lc, load) == RTD_OK) return 0;
+    for (int b = 0; b < cfg->n_bus; b++) {
+        if (load[b].over) {
+            return fail(P, 0, "bus", "bus %s would carry %.1f %% of %u bit/s at %d Hz in the worst case (%u joints; "
+                        "bus_load_max %d %%): spread the joints over more buses or lower rate_hz", cfg->bus[b],
+                        load[b].load_ppm / 1e4, cfg->bitrate, cfg->rate_hz, load[b].joints, cfg->load_max_pct);
+        }
+    }
+    return 0;
+}
+
+/* The robot, the lines, then the values: the top and [supervisor], each joint, the trajectory. */
 static int parse(const char *path, const char *text, const rtd_ctl_model_entry_t *models, const int n_models,
                  rtd_ctl_config_t *cfg, char *err, const size_t errlen)
 {
@@ -974,14 +1051,7 @@ static int parse(const char *path, const char *text, const rtd_ctl_model_entry_t
         return fail(&P, 0, "model", "model '%s' fails its check at link %d", cfg->model->name, bad);
     }
     rtd_ctl_params_default(&cfg->params, cfg->model);
-    cfg->rate_hz = 1000;
-    cfg->priority = 80;
-    cfg->cpu = -1;
-    cfg->stop_ms = 200;
-    cfg->bitrate = 1000000;
-    cfg->load_warn_pct = 70;
-    cfg->debias = 1;
-    cfg->load_max_pct = 90;
+    loop_defaults(cfg);
     if (read_lines(&P, text, cfg->model)) return -1;
     for (int i = 0; i < P.n; i++) {
         const entry_t *e = &P.e[i];
@@ -991,40 +1061,8 @@ static int parse(const char *path, const char *text, const rtd_ctl_model_entry_t
     for (int j = 0; j < cfg->model->n; j++) {
         if (apply_joint(&P, j, cfg)) return -1;
     }
-    if (apply_traj(&P, cfg)) return -1;
-    const rtd_sup_params_t *s = &cfg->params.sup;
-    if (s->miss_disable < s->miss_stop) {
-        const entry_t *e = find(&P, S_SUP, -1, "miss_disable");
-        return fail(&P, e ? e->line : 0, "miss_disable", "%d is below miss_stop %d", s->miss_disable, s->miss_stop);
-    }
-    if (s->txfail_disable < s->txfail_stop) {
-        const entry_t *e = find(&P, S_SUP, -1, "txfail_disable");
-        return fail(&P, e ? e->line : 0, "txfail_disable", "%d is below txfail_stop %d", s->txfail_disable, s->txfail_stop);
-    }
-    const char *what;
-    int joint;
-    if (rtd_ctl_params_check(&cfg->params, cfg->model, &what, &joint) != RTD_OK) {
-        return fail(&P, joint >= 0 ? P.joint_line[joint] : 0, what, "invalid%s%s", joint >= 0 ? " in [joint " : "",
-                    joint >= 0 ? cfg->model->links[joint].name : "");
-    }
-    if (rtd_mit_config_check(cfg->joints, cfg->model->n, &bad) != RTD_OK) {
-        const entry_t *e = bad >= 0 ? find(&P, S_JOINT, bad, "can_id") : NULL;
-        return fail(&P, e ? e->line : 0, "can_id", "the CAN ids clash: two joints on one bus with the same can_id, or a can_id "
-                    "equal to a reply_id%s%s", bad >= 0 ? " (joint " : "", bad >= 0 ? cfg->model->links[bad].name : "");
-    }
-    rtd_mit_load_cfg_t lc = { cfg->bitrate, (uint32_t)cfg->rate_hz, (uint32_t)cfg->load_warn_pct * 10000u,
-                              (uint32_t)cfg->load_max_pct * 10000u };
-    rtd_mit_bus_load_t load[RTD_CAN_MAX_BUSES];
-    if (rtd_mit_bus_load(cfg->joints, cfg->model->n, &lc, load) != RTD_OK) {
-        for (int b = 0; b < cfg->n_bus; b++) {
-            if (load[b].over) {
-                return fail(&P, 0, "bus", "bus %s would carry %.1f %% of %u bit/s at %d Hz in the worst case (%u joints; "
-                            "bus_load_max %d %%): spread the joints over more buses or lower rate_hz", cfg->bus[b],
-                            load[b].load_ppm / 1e4, cfg->bitrate, cfg->rate_hz, load[b].joints, cfg->load_max_pct);
-            }
-        }
-    }
-    return 0;
+    if (apply_traj(&P, cfg) || sup_in_order(&P, &cfg->params.sup)) return -1;
+    return whole_is_valid(&P, cfg);
 }
 
 int rtd_ctl_config_parse(const char *path, const char *text, const rtd_ctl_model_entry_t *models, const int n_models,
