@@ -1,23 +1,18 @@
-# rtdyn - one non-recursive Makefile; module fragments live in mk/*.mk.
+# rtdyn - one non-recursive Makefile; each part of the project has its fragment in mk/*.mk,
+# read in the order of FRAGMENTS below (each uses only what is defined before it).
 #
-#   make                  build the core library and programs (build/<variant>/)
-#   make test             build and run every test (installs what it lacks)
-#   make SCALAR=f32       the same sources with float (f64 default; struct for the operator check)
-#   make CC=clang         the same with clang
-#   make test SAN=1       the tests under AddressSanitizer and UndefinedBehaviorSanitizer
-#   make bench            ns per call of each algorithm (a report, no thresholds)
-#   make stack            worst stack bytes per core function (from -fstack-usage), workspace bytes
-#   make V=1 ...          show every command
-#   make SCALAR=q16       fixed point Q16.16; QFRAC=20 for Q12.20 (into build/q16-f20/)
-#   make accuracy         f32 and fixed-point torque errors against f64 (a report)
-#   make mcu              Cortex-M4F and Cortex-M0 builds: sizes, stack, instruction counts
-#
-# Variants build into separate folders, so f64, f32, clang and sanitizer builds never mix.
+# `make help` lists every target with its line of help (the `## ` comment on its rule) and the
+# variables that pick a build. Variants build into separate folders (build/<variant>/), so f64,
+# f32, fixed-point, clang and sanitizer builds never mix.
 
+##var SCALAR=f64|f32|q16|struct  the scalar: double (default), float, fixed point Q16.16, or the struct that rejects raw operators
 SCALAR ?= f64
+##var SAN=1                       AddressSanitizer and UndefinedBehaviorSanitizer (build/<variant>-san/)
 SAN ?= 0
+##var CC=clang                    another compiler (build/<variant>-clang/)
 CC := $(if $(filter default,$(origin CC)),gcc,$(CC))
 PYTHON ?= python3
+##var V=1                         show every command
 Q := $(if $(V),,@)
 
 ifeq ($(filter $(SCALAR),f64 f32 struct q16),)
@@ -26,7 +21,7 @@ endif
 
 CC_NAME := $(notdir $(firstword $(CC)))
 IS_CLANG := $(if $(findstring clang,$(CC_NAME)),1,)
-# QFRAC: fractional bits of the fixed-point scalar (16 = Q16.16, the default; e.g. 20 = Q12.20).
+##var QFRAC=20                    SCALAR=q16's fractional bits (16 default: Q16.16; 20: Q12.20, build/q16-f20/)
 QFRAC ?= 16
 QFRAC_TAG := $(if $(and $(filter q16,$(SCALAR)),$(filter-out 16,$(QFRAC))),-f$(QFRAC),)
 VARIANT := $(SCALAR)$(QFRAC_TAG)$(if $(IS_CLANG),-clang,)$(if $(filter 1,$(SAN)),-san,)
@@ -57,7 +52,15 @@ LDLIBS := -lm
 
 CORE_SRC := $(wildcard src/core/*.c) $(wildcard src/models/*.c)
 CORE_OBJ := $(CORE_SRC:%.c=$(B)/obj/%.o)
-LIB := $(B)/librtd.a
+
+# The libraries, by layer; every fragment may name any of them. The core (portable C, no heap,
+# no OS) is librtd.a; the rest are hosted.
+LIB := $(B)/librtd.a                # src/core, src/models: dynamics, control, supervisor, MIT codec
+URDF_LIB := $(B)/librtd-urdf.a      # src/urdf: the URDF reader (stdio, malloc, expat)  mk/urdf.mk
+CAN_LIB := $(B)/librtd-can.a        # src/linux/can.c: SocketCAN                       mk/can.mk
+CTL_HOST_LIB := $(B)/librtd-ctl.a   # the configuration, the loop, the MIT transport   mk/ctl.mk
+LCM_LIB := $(B)/librtd-lcm.a        # LCM: monitor, commands, joint transport          mk/lcm.mk
+SIM_LIB := $(B)/libsim.a            # sim/: plant, drives, fault injection             mk/sim.mk
 
 .PHONY: all lib test test-unit check-core check-struct check-heap check-recursion stack bench deps clean help
 .DEFAULT_GOAL := all
@@ -66,11 +69,25 @@ LIB := $(B)/librtd.a
 # Fragments add programs to ALL_TARGETS and test steps to TEST_STEPS.
 ALL_TARGETS := $(LIB)
 TEST_STEPS :=
-# A git-ignored Python virtual environment with pinned packages, as the recipe of its stamp file:
-#   STAMP:
+
+# The recipe of an object, $(call compile,FLAGS[,NOTE]): $< into $@, with its dependency file.
+define compile
+	@mkdir -p $(@D)
+	@echo '  CC      $<$(if $(2), ($(2)))'
+	$(Q)$(CC) $(1) -MMD -MP -c $< -o $@
+endef
+# The recipe of a static library: $^ into $@.
+define archive
+	@mkdir -p $(@D)
+	@rm -f $@
+	@echo '  AR      $@'
+	$(Q)ar rcs $@ $^
+endef
+# A git-ignored Python virtual environment with pinned packages, as the recipe of its stamp file
+# (python3-venv comes with deps):
+#   STAMP: | deps
 #   	$(call venv_recipe,FOLDER,PACKAGES)
 define venv_recipe
-	@tools/ensure-deps venv
 	@echo '  VENV    $(1): $(2)'
 	$(Q)rm -rf $(1) && $(PYTHON) -m venv $(1)
 	$(Q)$(1)/bin/pip install --quiet --disable-pip-version-check $(2)
@@ -93,15 +110,20 @@ KERNEL_ZERO_FLAGS := -fno-signed-zeros -ffinite-math-only
 # A generated table's object in this variant (its .c's folder/VARIANT/), compiled as programs link
 # it (mk/urdf.mk: with kernels, KERNEL_CFLAGS); the bench and accuracy programs link it too.
 table_obj = $(if $(1),$(dir $(1))$(VARIANT)/$(notdir $(1:.c=.o)))
-include $(sort $(wildcard mk/*.mk))
+# The fragments, each after what it uses: the bench's model list (which URDF models join), the
+# URDF reader and its models, CAN, the controller, the simulator, LCM, the unit tests, the closed
+# loop, the demo, then the reports.
+FRAGMENTS := bench urdf can ctl sim lcm unit hil demo accuracy mcu quantcheck compare bench-compare bench-loop
+include $(FRAGMENTS:%=mk/%.mk)
+ifneq ($(sort $(FRAGMENTS:%=mk/%.mk)),$(sort $(wildcard mk/*.mk)))
+$(error FRAGMENTS does not list every mk/*.mk: $(filter-out $(FRAGMENTS:%=mk/%.mk),$(wildcard mk/*.mk)))
+endif
 
-all: $(ALL_TARGETS)
-lib: $(LIB)
+all: $(ALL_TARGETS) ## the core library and every program (build/<variant>/)
+lib: $(LIB) ## the core library alone
 
 $(B)/obj/%.o: %.c
-	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(CORE_CFLAGS) $(SAN_FLAGS) -MMD -MP -c $< -o $@
+	$(call compile,$(CORE_CFLAGS) $(SAN_FLAGS))
 
 # Set-up code computes the table's derived constants (rtd_link_derive) in a fixed order, so a
 # generated table (rtd-urdf2c, mk/urdf.mk, built without contraction) and the same file loaded at
@@ -110,16 +132,14 @@ $(B)/obj/src/core/model.o: CORE_CFLAGS += -ffp-contract=off
 $(B)/obj/src/core/dynamics.o: CORE_CFLAGS += -O3
 
 $(LIB): $(CORE_OBJ)
-	@rm -f $@
-	@echo '  AR      $@'
-	$(Q)ar rcs $@ $^
+	$(archive)
 
 -include $(CORE_OBJ:.o=.d)
 
 # ---------------------------------------------------------------- checks of the core
 # The struct scalar: any raw arithmetic operator on a real fails to compile.
-check-struct:
-	@$(MAKE) --no-print-directory SCALAR=struct CC=$(CC) build/struct/.syntax-ok
+check-struct: ## the core compiles with a struct scalar: no raw arithmetic operator on a real
+	@$(SUBMAKE) SCALAR=struct CC=$(CC) build/struct/.syntax-ok
 build/struct/.syntax-ok: $(CORE_SRC) $(wildcard include/rtd/*.h) tests/struct/raw_operator.c
 	@mkdir -p $(dir $@)
 	@for f in $(CORE_SRC); do $(CC) $(filter-out -fstack-usage -fcallgraph-info%,$(CORE_CFLAGS)) -fsyntax-only $$f || exit 1; done
@@ -129,54 +149,63 @@ build/struct/.syntax-ok: $(CORE_SRC) $(wildcard include/rtd/*.h) tests/struct/ra
 	@touch $@
 
 # Both compilers build the core with -Werror.
-check-core: $(LIB)
-	@tools/ensure-deps clang
-	@$(MAKE) --no-print-directory CC=clang SCALAR=$(SCALAR) lib
+check-core: deps $(LIB) ## gcc and clang build the core with -Werror
+	@$(SUBMAKE) CC=clang SCALAR=$(SCALAR) lib
 	@echo "check-core: gcc and clang build the core with $(WARN)"
 
 # No heap: the core's objects may reference only these external symbols.
 CORE_ALLOWED_SYMS := sin cos sincos sqrt sinf cosf sincosf sqrtf memcpy memset
 # UR5's reference table carries kernels (the core compiled for it, rtd/kernels.h): checked with it.
 KERNEL_REF_OBJ = build/models/ur5/$(VARIANT)/rtd_model_ur5.o
-check-heap: $(LIB) $(KERNEL_REF_OBJ)
+check-heap: $(LIB) $(KERNEL_REF_OBJ) ## the core's objects reference no heap and no OS
 	@$(PYTHON) tools/check-core-symbols $(LIB) $(CORE_ALLOWED_SYMS)
 	@$(PYTHON) tools/check-core-symbols $(KERNEL_REF_OBJ)+$(LIB) $(CORE_ALLOWED_SYMS)
 
 # No recursion, direct or indirect, from gcc's call graph of every core file.
 # The entry points call a table's kernels through its pointer: resolved to the kernels of UR5's table.
-check-recursion: $(LIB) $(KERNEL_REF_OBJ)
+check-recursion: $(LIB) $(KERNEL_REF_OBJ) ## no recursion in the core (gcc's call graph)
 	@$(PYTHON) tools/check-callgraph --no-recursion $(CORE_OBJ:.o=.ci) --kernels $(KERNEL_REF_OBJ:.o=.ci)
 
 # ... and the workspace bytes for models of n = 6, 7, 29 (and 64) links (tools/ws-bytes).
-stack: $(LIB) $(B)/tools/ws-bytes $(KERNEL_REF_OBJ)
+stack: $(LIB) $(B)/tools/ws-bytes $(KERNEL_REF_OBJ) ## worst stack bytes per core function, workspace bytes
 	@$(PYTHON) tools/check-callgraph --stack $(CORE_OBJ:.o=.ci) --kernels $(KERNEL_REF_OBJ:.o=.ci)
 	@$(B)/tools/ws-bytes
 
 $(B)/tools/ws-bytes: tools/ws-bytes/ws-bytes.c $(LIB)
 	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
+	@echo '  LD      $@'
 	$(Q)$(CC) $(APP_CFLAGS) $< $(LIB) -o $@ $(LDLIBS)
 
-deps:
-	@tools/ensure-deps cmocka
+# ---------------------------------------------------------------- what the project needs
+# Every Debian package a build or test step uses, installed in one place (tools/ensure-deps: what
+# is present is only probed; apt-get's package lists are refreshed when older than a day). make
+# test and make demo call it once; so do the targets below that need one of them. The Python
+# tools' packages live in git-ignored virtual environments (venv_recipe), pinned.
+DEPS := cmocka clang expat lcm glib pkg-config venv iproute2 can-utils arm-gcc qemu-arm java javac lcm-java jchart2d
+deps: ## install the Debian packages every step needs (what is missing only)
+	@$(if $(RTD_DEPS_DONE),:,tools/ensure-deps $(DEPS))
 
 # ---------------------------------------------------------------- the test command
 # One command for everything: the core checks, the unit tests in every scalar and under the
-# sanitizers, then each fragment's steps.
-test: deps
+# sanitizers, then each fragment's steps (TEST_STEPS). Each step writes its counts into
+# build/test-results/, which tools/test-summary adds up; the first step that fails stops it.
+SUBMAKE = RTD_DEPS_DONE=1 $(MAKE) --no-print-directory
+TEST_CORE := check-struct "SCALAR=f64 check-core check-heap check-recursion stack" "SCALAR=f64 test-unit" \
+  "SCALAR=f32 test-unit" "SCALAR=q16 check-core check-heap check-recursion test-unit" "SCALAR=q16 SAN=1 test-unit" \
+  "SCALAR=f64 SAN=1 test-unit"
+test: deps ## build and run every test (the README's test command)
 	@rm -rf build/test-results
-	@$(MAKE) --no-print-directory check-struct
-	@$(MAKE) --no-print-directory SCALAR=f64 check-core check-heap check-recursion stack
-	@$(MAKE) --no-print-directory SCALAR=f64 test-unit
-	@$(MAKE) --no-print-directory SCALAR=f32 test-unit
-	@$(MAKE) --no-print-directory SCALAR=q16 check-core check-heap check-recursion test-unit
-	@$(MAKE) --no-print-directory SCALAR=q16 SAN=1 test-unit
-	@$(MAKE) --no-print-directory SCALAR=f64 SAN=1 test-unit
-	$(if $(TEST_STEPS),@$(MAKE) --no-print-directory SCALAR=f64 $(TEST_STEPS))
+	@for step in $(TEST_CORE) "SCALAR=f64 $(TEST_STEPS)"; do $(SUBMAKE) $$step || exit 1; done
 	@$(PYTHON) tools/test-summary build/test-results
-	
-clean:
-	rm -rf build
 
-help:
-	@sed -n '2,15p' Makefile
+help: ## this list
+	@echo 'usage: make [TARGET...] [VARIABLE=VALUE...]'
+	@echo; echo 'targets:'
+	@sed -n 's/^\([a-zA-Z0-9_.-]*\):.*## \(.*\)/\1\t\2/p' Makefile $(FRAGMENTS:%=mk/%.mk) | \
+	  awk -F'\t' '!seen[$$1]++ { printf "  %-18s %s\n", $$1, $$2 }'
+	@echo; echo 'variables:'
+	@sed -n 's/^##var \([^ ]*\) *\(.*\)/\1\t\2/p' Makefile $(FRAGMENTS:%=mk/%.mk) | \
+	  awk -F'\t' '{ printf "  %-32s %s\n", $$1, $$2 }'
+
+clean: ## remove build/
+	rm -rf build

@@ -3,8 +3,7 @@
 # unit test and the Cortex-M test images check against (tests/support/golden.h).
 #
 # Models: every entry of BENCH_MODELS (mk/bench.mk), NAME:SYMBOL:HEADER:SOURCE, so a model
-# generated from URDF that adds itself there is measured and tested here too. Those entries may
-# be added by fragments read after this one, hence the deferred lookups and .SECONDEXPANSION.
+# generated from URDF that adds itself there (mk/urdf.mk) is measured and tested here too.
 
 ACC_STATES ?= 10000
 ACC_SEED ?= 1
@@ -18,17 +17,22 @@ model_sources = $(foreach n,$(model_names),$(call model_field,$(n),4))
 EVAL_CFLAGS = -std=gnu11 $(OPT) -Wall -Wextra -Werror $(SCALAR_DEF) -Iinclude
 
 .PHONY: accuracy accuracy-bins golden
-.SECONDEXPANSION:
-$(B)/accuracy/eval-%: tools/accuracy/eval.c $(LIB) $$(call table_obj,$$(call model_field,$$*,4))
-	@mkdir -p $(dir $@)
-	@echo '  LD      $@'
-	$(Q)$(CC) $(EVAL_CFLAGS) $(BENCH_EXTRA_CFLAGS_$*) -DEVAL_MODEL=$(call model_field,$*,2) \
-	  '-DEVAL_HEADER="$(call model_field,$*,3)"' $(filter %.c %.o,$^) $(LIB) -o $@ $(LDLIBS)
+# Per model: its evaluator, and its table compiled alone for the golden library.
+define accuracy_rules
+$(B)/accuracy/eval-$(1): tools/accuracy/eval.c $(LIB) $(call table_obj,$(call model_field,$(1),4))
+	@mkdir -p $$(@D)
+	@echo '  LD      $$@'
+	$(Q)$(CC) $(EVAL_CFLAGS) $(BENCH_EXTRA_CFLAGS_$(1)) -DEVAL_MODEL=$(call model_field,$(1),2) \
+	  '-DEVAL_HEADER="$(call model_field,$(1),3)"' $$(filter %.c %.o,$$^) $(LIB) -o $$@ $(LDLIBS)
+$(B)/golden/model-$(1).o: $(call model_field,$(1),4)
+	$$(call compile,$(CORE_CFLAGS) $(BENCH_EXTRA_CFLAGS_$(1)))
+endef
+$(foreach n,$(model_names),$(eval $(call accuracy_rules,$(n))))
 
-accuracy-bins: $$(foreach n,$$(model_names),$(B)/accuracy/eval-$$(n))
+accuracy-bins: $(foreach n,$(model_names),$(B)/accuracy/eval-$(n))
 
 acc_spec = $(1)=build/f64/accuracy/eval-$(1),f32:build/f32/accuracy/eval-$(1),q16:build/q16/accuracy/eval-$(1),q12.20:build/q16-f20/accuracy/eval-$(1)
-accuracy:
+accuracy: ## f32 and fixed-point torque errors against f64 (a report)
 	@$(MAKE) --no-print-directory SCALAR=f64 SAN=0 QFRAC=16 CC=gcc accuracy-bins
 	@$(MAKE) --no-print-directory SCALAR=f32 SAN=0 QFRAC=16 CC=gcc accuracy-bins
 	@$(MAKE) --no-print-directory SCALAR=q16 SAN=0 QFRAC=16 CC=gcc accuracy-bins
@@ -37,7 +41,7 @@ accuracy:
 
 # The golden vectors come from the f64 build, whatever the variant that asks for them.
 golden: $(GOLDEN_C)
-$(GOLDEN_C): tools/accuracy/report tools/accuracy/eval.c $(CORE_SRC) $(wildcard include/rtd/*.h) $$(model_sources)
+$(GOLDEN_C): tools/accuracy/report tools/accuracy/eval.c $(CORE_SRC) $(wildcard include/rtd/*.h) $(model_sources)
 	@$(MAKE) --no-print-directory SCALAR=f64 SAN=0 QFRAC=16 CC=gcc accuracy-bins
 	@mkdir -p $(dir $@)
 	@echo '  GEN     $@'
@@ -47,16 +51,9 @@ $(GOLDEN_C): tools/accuracy/report tools/accuracy/eval.c $(CORE_SRC) $(wildcard 
 # The golden vectors and the tables of generated models, in this variant's scalar.
 GOLDEN_LIB := $(B)/golden/libgolden.a
 $(B)/golden/golden.o: $(GOLDEN_C)
-	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(APP_CFLAGS) -Itests/support $(foreach n,$(model_names),$(BENCH_EXTRA_CFLAGS_$(n))) -c $< -o $@
-$(B)/golden/model-%.o: $$(call model_field,$$*,4)
-	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(CORE_CFLAGS) $(BENCH_EXTRA_CFLAGS_$*) -c $< -o $@
-$(GOLDEN_LIB): $(B)/golden/golden.o $$(foreach n,$$(model_names),$$(if $$(call model_field,$$(n),4),$(B)/golden/model-$$(n).o))
-	@rm -f $@
-	$(Q)ar rcs $@ $^
+	$(call compile,$(APP_CFLAGS) -Itests/support $(foreach n,$(model_names),$(BENCH_EXTRA_CFLAGS_$(n))))
+$(GOLDEN_LIB): $(B)/golden/golden.o $(foreach n,$(model_names),$(if $(call model_field,$(n),4),$(B)/golden/model-$(n).o))
+	$(archive)
 
 # The fixed-point build's golden test links them.
 $(B)/tests/test_q16_golden: $(GOLDEN_LIB)

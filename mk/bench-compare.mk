@@ -42,46 +42,40 @@ BC_MODELS := $(foreach r,$(BC_ROBOTS),$(BC_DIR)/$(call bc_field,$(r),1).pinmodel
 BC_URDFS := $(foreach r,$(BC_ROBOTS),build/robots/$(call bc_field,$(r),2))
 BC_KERNEL_OBJS := $(foreach r,$(BC_ROBOTS),$(B)/bench-compare/rtd_model_bc_$(call bc_field,$(r),1).o)
 
-# Fragments read later define URDF_*, ERD_*: deferred here (= and $$ in prerequisites).
-.SECONDEXPANSION:
 .PHONY: bench-compare
-$(BC_VENV_OK):
+$(BC_VENV_OK): | deps
 	$(call venv_recipe,$(BC_VENV),$(BC_PIP_PKGS))
 $(BC_URDFS): | build/robots
 
-$(BC_PIN_OBJ): tools/bench-compare/bench-compare.cpp tools/bench-compare/rtd-side.h | $(BC_VENV_OK) $$(URDF_VENV_OK)
+$(BC_PIN_OBJ): tools/bench-compare/bench-compare.cpp tools/bench-compare/rtd-side.h | $(BC_VENV_OK) $(URDF_VENV_OK)
 	@mkdir -p $(@D)
 	@echo '  CXX     $< (Pinocchio header-only: minutes, once)'
 	$(Q)t0=$$(date +%s); $(BC_CXX) $(BC_CXXFLAGS) -c $< -o $@.tmp && mv -f $@.tmp $@ && \
 	  echo "$$(( $$(date +%s) - t0 )) s to compile the Pinocchio side ($(BC_CXX) $$(date -u +%F))" > $(BC_DIR)/build-time && \
 	  echo "  bench-compare: $$(cat $(BC_DIR)/build-time)"
 $(BC_RTD_OBJ): tools/bench-compare/rtd-side.c tools/bench-compare/rtd-side.h
-	@mkdir -p $(@D)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(APP_CFLAGS) "-DRTDB_COMPILED=$(foreach r,$(BC_ROBOTS),X($(call bc_field,$(r),1)))" -MMD -MP -c $< -o $@
+	$(call compile,$(APP_CFLAGS) "-DRTDB_COMPILED=$(foreach r,$(BC_ROBOTS),X($(call bc_field,$(r),1)))")
 -include $(BC_RTD_OBJ:.o=.d)
-$(BC_BIN): $(BC_PIN_OBJ) $(BC_RTD_OBJ) $(BC_KERNEL_OBJS) $$(URDF_LIB) $(LIB)
+$(BC_BIN): $(BC_PIN_OBJ) $(BC_RTD_OBJ) $(BC_KERNEL_OBJS) $(URDF_LIB) $(LIB)
 	@echo '  LD      $@'
 	$(Q)$(BC_CXX) $^ -o $@ $(URDF_LDLIBS) $(LDLIBS)
 
 # Each robot once more as a table generated with kernels (rtd/kernels.h), from the same file with
 # the same tip and locks: rtd_model_bc_NAME, the "ratio-kernels" lines.
 define bc_kernel_rule
-$(BC_DIR)/kernels/rtd_model_bc_$(call bc_field,$(1),1).c: build/robots/$(call bc_field,$(1),2) $$$$(URDF2C) mk/bench-compare.mk
+$(BC_DIR)/kernels/rtd_model_bc_$(call bc_field,$(1),1).c: build/robots/$(call bc_field,$(1),2) $(URDF2C) mk/bench-compare.mk
 	@mkdir -p $$(@D)
 	@echo '  URDF2C  $$< -> $$@ (kernels)'
 	$(Q)$$(URDF2C) $$< --name bc_$(call bc_field,$(1),1) --kernels -o $$@ $(if $(filter-out -,$(call bc_field,$(1),3)),--tip $(call bc_field,$(1),3)) $(if $(filter-out -,$(call bc_field,$(1),4)),--lock $(call bc_field,$(1),4))
 $(B)/bench-compare/rtd_model_bc_$(call bc_field,$(1),1).o: $(BC_DIR)/kernels/rtd_model_bc_$(call bc_field,$(1),1).c
-	@mkdir -p $$(@D)
-	@echo '  CC      $$< (kernels)'
-	$(Q)$$(CC) $$(KERNEL_CFLAGS) -MMD -MP -c $$< -o $$@
+	$$(call compile,$$(KERNEL_CFLAGS),kernels)
 endef
 $(foreach r,$(BC_ROBOTS),$(eval $(call bc_kernel_rule,$(r))))
 -include $(BC_KERNEL_OBJS:.o=.d)
 
 # Pinocchio's model of each file (its URDF reader, its buildReducedModel for the locks).
 define bc_model_rule
-$(BC_DIR)/$(call bc_field,$(1),1).pinmodel: build/robots/$(call bc_field,$(1),2) tools/bench-compare/pin-export.py mk/bench-compare.mk | $$$$(URDF_VENV_OK)
+$(BC_DIR)/$(call bc_field,$(1),1).pinmodel: build/robots/$(call bc_field,$(1),2) tools/bench-compare/pin-export.py mk/bench-compare.mk | $(URDF_VENV_OK)
 	@mkdir -p $$(@D)
 	@echo '  PINEXP  $$@'
 	$(Q)$$(URDF_VENV_PY) tools/bench-compare/pin-export.py $$< $$@ $(if $(filter-out -,$(call bc_field,$(1),4)),--lock $(call bc_field,$(1),4))
@@ -89,13 +83,13 @@ endef
 $(foreach r,$(BC_ROBOTS),$(eval $(call bc_model_rule,$(r))))
 
 ifeq ($(SCALAR)$(SAN),f640)
-bench-compare: $(BC_BIN) $(BC_MODELS) | build/robots
+bench-compare: $(BC_BIN) $(BC_MODELS) | build/robots ## rtdyn against Pinocchio, same files and states (a report)
 	@uname -srm; grep -m1 'model name' /proc/cpuinfo || true; echo "load: $$(cat /proc/loadavg)"
 	@echo "rtdyn: $(CC) $$($(CC) --version | head -n 1 | sed 's/^[^ ]* //'), $(APP_CFLAGS) (rtd-side.c), librtd.a as make builds it"
 	@echo "pinocchio: $(BC_CXX) $$($(BC_CXX) --version | head -n 1 | sed 's/^[^ ]* //'), -O3 -march=native -DNDEBUG; $$(cat $(BC_DIR)/build-time 2>/dev/null)"
 	$(Q)$(BC_BIN) --rounds $(BENCH_COMPARE_ROUNDS) $(foreach r,$(BC_ROBOTS),$(call bc_field,$(r),1) \
 	  build/robots/$(call bc_field,$(r),2) $(call bc_field,$(r),3) $(call bc_field,$(r),4) $(BC_DIR)/$(call bc_field,$(r),1).pinmodel)
 else
-bench-compare:
+bench-compare: ## rtdyn against Pinocchio, same files and states (a report)
 	$(Q)$(MAKE) --no-print-directory SCALAR=f64 SAN=0 QFRAC=16 bench-compare
 endif

@@ -13,17 +13,16 @@
 #                     (BENCH_LOOP_ARGS, e.g. '--short 3 --confirm 10' for a quick run)
 
 SIM_BENCH := $(B)/bench/bench-sim
-.SECONDEXPANSION:
-$(SIM_BENCH): tools/bench-sim/bench-sim.c $(B)/obj/sim/sim_config.o $$(SIM_LIB) $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $$(CTL_HOST_LIB) $$(CTL_URDF_LIB) $$(CAN_LIB) $(LIB)
+$(SIM_BENCH): tools/bench-sim/bench-sim.c $(B)/obj/sim/sim_config.o $(SIM_LIB) $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CTL_URDF_LIB) $(CAN_LIB) $(LIB)
 	@mkdir -p $(dir $@)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(APP_CFLAGS) -I. -Isrc/app $(filter %.c %.o %.a,$^) -o $@ $(CTL_URDF_LDLIBS) $(LDLIBS)
 
 .PHONY: bench-sim bench-loop
-bench-sim: $(SIM_BENCH) | build/robots
+bench-sim: $(SIM_BENCH) | build/robots ## rtd-sim's real-time factor for UR5 (a report)
 	@echo "command: $(SIM_BENCH) $(BENCH_SIM_ARGS)"
 	@$(SIM_BENCH) $(BENCH_SIM_ARGS)
 
-bench-loop: bench-sim $$(CTL_BIN) $$(SIM_BIN) $$(SIM_LCM)
+bench-loop: bench-sim $(CTL_BIN) $(SIM_BIN) $(SIM_LCM) | deps ## the highest rate rtd-ctl holds, over vcan and LCM (a report)
 	@echo "command: B=$(B) tools/bench-loop/bench-loop $(BENCH_LOOP_ARGS)"
 	@B=$(B) tools/bench-loop/bench-loop $(BENCH_LOOP_ARGS)

@@ -29,9 +29,9 @@ $(foreach m,$(BENCH_MODELS),$(eval $(call opcount_rule,$(m))))
 OPCOUNT_BINS = $(foreach m,$(BENCH_MODELS),$(B)/bench/opcount-$(call bench_field,$(m),1))
 
 .PHONY: bench opcount
-opcount: $(OPCOUNT_BINS)
+opcount: $(OPCOUNT_BINS) ## operations per call of each algorithm (exact)
 	@for b in $(OPCOUNT_BINS); do $$b || exit 1; done
-bench: $(BENCH_BINS) $(OPCOUNT_BINS)
+bench: $(BENCH_BINS) $(OPCOUNT_BINS) ## ns per call of every core algorithm (a report)
 	@uname -srm; grep -m1 'model name' /proc/cpuinfo || true; $(CC) --version | head -n 1
 	@echo "flags: $(BENCH_CFLAGS)"
 	@for b in $(BENCH_BINS); do $$b $(BENCH_ROUNDS) || exit 1; done

@@ -12,7 +12,6 @@
 #                    where; RTD_BENCH_STRACE=1 adds a run under strace -c -f
 
 CAN_OBJ := $(B)/obj/src/linux/can.o
-CAN_LIB := $(B)/librtd-can.a
 CAN_TEST_BIN := $(patsubst tests/can/%.c,$(B)/tests/can/%,$(wildcard tests/can/test_*.c))
 VCAN_TEST_BIN := $(patsubst tests/vcan/%.c,$(B)/tests/vcan/%,$(wildcard tests/vcan/test_*.c))
 CAN_VENV := build/venv-can
@@ -24,14 +23,10 @@ CAN_EXAMPLE_JOINTS := --joint 1:AK80_9:0:8 --joint 2:AK80_9:0:8 --joint 3:AK80_9
 ALL_TARGETS += $(CAN_LIB)
 
 $(CAN_OBJ): src/linux/can.c
-	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(APP_CFLAGS) -Wconversion -MMD -MP -c $< -o $@
+	$(call compile,$(APP_CFLAGS) -Wconversion)
 
 $(CAN_LIB): $(CAN_OBJ)
-	@rm -f $@
-	@echo '  AR      $@'
-	$(Q)ar rcs $@ $^
+	$(archive)
 
 -include $(CAN_OBJ:.o=.d)
 
@@ -48,7 +43,7 @@ $(B)/tests/vcan/%: $(B)/obj/tests/vcan/%.o $(CAN_SUPPORT_OBJ) $(CAN_LIB) $(LIB)
 
 -include $(patsubst $(B)/tests/%,$(B)/obj/tests/%.d,$(CAN_TEST_BIN) $(VCAN_TEST_BIN))
 
-$(CAN_VENV)/.ok:
+$(CAN_VENV)/.ok: | deps
 	$(call venv_recipe,$(CAN_VENV),cantools==$(CANTOOLS_VERSION))
 
 build/can/mit-example.dbc: tools/rtd-dbc include/rtd/mit.h
@@ -56,21 +51,21 @@ build/can/mit-example.dbc: tools/rtd-dbc include/rtd/mit.h
 	$(PYTHON) tools/rtd-dbc $(CAN_EXAMPLE_JOINTS) -o $@
 
 .PHONY: dbc test-can bench-can
-dbc: build/can/mit-example.dbc
+dbc: build/can/mit-example.dbc ## the DBC of an example joint table (build/can/mit-example.dbc)
 
 CAN_BENCH := $(B)/bench/bench-can
-$(CAN_BENCH): tools/bench-can/bench-can.c $$(CTL_HOST_LIB) $(CAN_LIB) $(LIB)
+$(CAN_BENCH): tools/bench-can/bench-can.c $(CTL_HOST_LIB) $(CAN_LIB) $(LIB)
 	@mkdir -p $(dir $@)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(APP_CFLAGS) $< $(CTL_HOST_LIB) $(CAN_LIB) $(LIB) -o $@ $(LDLIBS)
 
-bench-can: $(CAN_BENCH)
+bench-can: $(CAN_BENCH) ## system calls and frame costs on vcan (a report)
 	@$(if $(filter 1,$(RTD_BENCH_STRACE)),tools/ensure-deps strace)
 	@tools/vcan-run --exec tools/bench-can/inside.sh $(CAN_BENCH) $(BENCH_CAN_ARGS)
 
 # Host seam tests, then the vcan tests (both plain and under the sanitizers) (namespace or VM), then the DBC checks of the vcan
 # run's candump log. Each part writes its counts into build/test-results/.
-test-can: $(CAN_TEST_BIN) $(VCAN_TEST_BIN) $(CAN_VENV)/.ok build/can/mit-example.dbc
+test-can: $(CAN_TEST_BIN) $(VCAN_TEST_BIN) $(CAN_VENV)/.ok build/can/mit-example.dbc ## the SocketCAN transport on the host and on vcan, the DBC
 	@status=0; \
 	tools/run-tests can $(CAN_TEST_BIN) || status=1; \
 	$(MAKE) --no-print-directory SAN=1 $(CAN_TEST_BIN:build/$(VARIANT)/%=build/$(VARIANT)-san/%) && \

@@ -18,12 +18,12 @@ STATES ?= 200
 compare-dyn:
 	$(Q)$(MAKE) --no-print-directory SCALAR=f64 SAN=0 CC=$(CC) $(COMPARE_DYN)
 
-compare: build/venv-pin/.installed compare-dyn
+compare: build/venv-pin/.installed compare-dyn ## a robot against Pinocchio: URDF=FILE [LOCK= TIP= STATES=]
 	$(if $(URDF),,@echo "usage: make compare URDF=FILE [LOCK=J[=V],...] [TIP=LINK] [STATES=N]" >&2; exit 2)
 	$(Q)$(URDF_VENV_PY) tools/rtd-compare --dyn $(COMPARE_DYN) --states $(STATES) \
 	  $(if $(LOCK),--lock '$(LOCK)') $(if $(TIP),--tip '$(TIP)') '$(URDF)'
 
-compare-all: build/venv-pin/.installed compare-dyn
+compare-all: build/venv-pin/.installed compare-dyn ## every robot of example-robot-data against Pinocchio
 	@mkdir -p build/compare
 	$(Q)$(URDF_VENV_PY) tools/rtd-survey --dyn $(COMPARE_DYN) --states $(if $(filter command line,$(origin STATES)),$(STATES),50) \
 	  --out build/compare/example-robot-data.md $(ERD_ROBOTS)

@@ -20,24 +20,19 @@
 
 CTL_HOST_SRC := src/app/ctl_config.c src/linux/loop.c src/linux/mit_transport.c src/linux/lockstep.c
 CTL_HOST_OBJ := $(CTL_HOST_SRC:%.c=$(B)/obj/%.o)
-CTL_HOST_LIB := $(B)/librtd-ctl.a
 CTL_BIN := $(B)/rtd-ctl
 CTL_URDF_LIB = $(URDF_LIB)
 CTL_URDF_LDLIBS = $(URDF_LDLIBS)
 
 $(CTL_HOST_OBJ): $(B)/obj/%.o: %.c
-	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(APP_CFLAGS) -Isrc/app -MMD -MP -c $< -o $@
+	$(call compile,$(APP_CFLAGS) -Isrc/app)
 -include $(CTL_HOST_OBJ:.o=.d)
 
 $(CTL_HOST_LIB): $(CTL_HOST_OBJ)
-	@rm -f $@
-	@echo '  AR      $@'
-	$(Q)ar rcs $@ $^
+	$(archive)
 
-# The table of linked models, from BENCH_MODELS (NAME:SYMBOL:HEADER:SOURCE); URDF models are
-# added by mk/urdf.mk, read after this file, hence the second expansion below.
+# The table of linked models, from BENCH_MODELS (NAME:SYMBOL:HEADER:SOURCE: mk/bench.mk's and
+# mk/urdf.mk's).
 ctl_mfield = $(word $(2),$(subst :, ,$(1)))
 CTL_MODEL_OBJS = $(foreach m,$(BENCH_MODELS),$(if $(call ctl_mfield,$(m),4),build/models/$(call ctl_mfield,$(m),1)/$(VARIANT)/rtd_model_$(call ctl_mfield,$(m),1).o))
 CTL_MODEL_CFLAGS = $(foreach m,$(BENCH_MODELS),$(BENCH_EXTRA_CFLAGS_$(call ctl_mfield,$(m),1)))
@@ -56,10 +51,8 @@ build/%/ctl/models.c: build/%/ctl/models.list
 	  for m in $(BENCH_MODELS); do echo "    { \"$$(echo $$m | cut -d: -f1)\", &$$(echo $$m | cut -d: -f2) },"; done; \
 	  echo '};'; echo 'const int rtd_ctl_n_models = (int)(sizeof rtd_ctl_models / sizeof rtd_ctl_models[0]);'; } > $@
 
-.SECONDEXPANSION:
-$(B)/ctl/models.o: $(B)/ctl/models.c $$(foreach m,$$(BENCH_MODELS),$$(call ctl_mfield,$$(m),4))
-	@echo '  CC      $<'
-	$(Q)$(CC) $(APP_CFLAGS) -Isrc/app $(CTL_MODEL_CFLAGS) -c $< -o $@
+$(B)/ctl/models.o: $(B)/ctl/models.c $(foreach m,$(BENCH_MODELS),$(call ctl_mfield,$(m),4))
+	$(call compile,$(APP_CFLAGS) -Isrc/app $(CTL_MODEL_CFLAGS))
 
 # rtd-ctl-fi: the same program with --inject (faults that no input can cause, rows 11 and 21),
 # for the closed-loop tests only; it is built, never installed or used by make demo.
@@ -68,19 +61,19 @@ CTL_FI_BIN := $(B)/rtd-ctl-fi
 # so no earlier build leaves them disagreeing.
 ALL_TARGETS += $(CTL_BIN) $(CTL_FI_BIN)
 # rtd-ctl also speaks LCM (mk/lcm.mk: monitor, commands, the LCM joint transport).
-$(CTL_BIN) $(CTL_FI_BIN): src/app/rtd-ctl.c $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $$(CTL_URDF_LIB) $(B)/librtd-lcm.a $(CAN_LIB) $(LIB)
+$(CTL_BIN) $(CTL_FI_BIN): src/app/rtd-ctl.c $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CTL_URDF_LIB) $(LCM_LIB) $(CAN_LIB) $(LIB)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(APP_CFLAGS) $(if $(filter $(CTL_FI_BIN),$@),-DRTD_CTL_FAULT_INJECTION) -Isrc/app -Ibuild/lcm/c $< $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) \
-	    $(CTL_URDF_LIB) $(B)/librtd-lcm.a $(CAN_LIB) $(LIB) -o $@ -llcm -pthread $(CTL_URDF_LDLIBS) $(LDLIBS)
+	    $(CTL_URDF_LIB) $(LCM_LIB) $(CAN_LIB) $(LIB) -o $@ -llcm -pthread $(CTL_URDF_LDLIBS) $(LDLIBS)
 
 .PHONY: rtd-ctl
-rtd-ctl: $(CTL_BIN)
+rtd-ctl: $(CTL_BIN) ## the control loop alone
 
 # Unit tests of the host part link it (unit.mk puts these before librtd.a).
 # tests/test_sim_ctl.c: the step in closed loop with the simulator (sim/, linked by mk/sim.mk)
 # through the MIT codec on both sides.
 $(B)/tests/test_ctl_config $(B)/tests/test_ctl_loop $(B)/tests/test_sim_ctl $(B)/tests/test_lockstep: $(CTL_HOST_LIB) $(CAN_LIB)
-$(B)/tests/test_ctl_config: $(CTL_HOST_LIB) $$(CTL_URDF_LIB)
+$(B)/tests/test_ctl_config: $(CTL_HOST_LIB) $(CTL_URDF_LIB)
 $(B)/tests/test_ctl_config: LDLIBS += $(CTL_URDF_LDLIBS)
 $(B)/obj/tests/test_ctl_config.o $(B)/obj/tests/test_ctl_loop.o: TEST_CFLAGS += -Isrc/app
 
@@ -90,7 +83,7 @@ $(B)/obj/tests/test_ctl_config.o $(B)/obj/tests/test_ctl_loop.o: TEST_CFLAGS += 
 # them, not `all`) and a user's `make rtd-ctl` find the shipped Panda's file.
 ALL_TARGETS += build/robots
 $(CTL_BIN) $(SIM_LCM): | build/robots
-build/robots: | $$(URDF_VENV_OK)
+build/robots: | $(URDF_VENV_OK)
 	@echo '  LN      $@ -> $(ERD_ROBOTS)'
 	$(Q)ln -sfn $(patsubst build/%,%,$(ERD_ROBOTS)) $@
 
@@ -101,7 +94,7 @@ COV_OTHER := src/core/dynamics.c src/core/model.c src/core/inertia.c src/core/mi
 COV_TESTS := $(wildcard $(patsubst %,tests/test_%.c,supervisor ctl limits traj tstats))
 
 .PHONY: coverage
-coverage: deps
+coverage: deps ## branch coverage of the control files by the unit tests (gcov)
 	@rm -rf $(COV_DIR) && mkdir -p $(COV_DIR)/obj
 	@for f in $(COV_FILES); do \
 	  $(CC) -std=gnu11 -O0 -g --coverage -DRTD_SCALAR_F64=1 -Iinclude -c $$f -o $(COV_DIR)/obj/$$(basename $$f .c).o || exit 1; \
@@ -127,14 +120,14 @@ BENCH_CTL_ROBOTS := panda:panda_description/urdf/panda.urdf:panda_hand:panda_fin
   xarm7:xarm_description/urdf/xarm7.urdf:-:-
 BENCH_CTL_URDF_ARGS = $(foreach r,$(BENCH_CTL_ROBOTS),--urdf $(call ctl_mfield,$(r),1):build/robots/$(call ctl_mfield,$(r),2):$(call ctl_mfield,$(r),3):$(call ctl_mfield,$(r),4))
 CTL_BENCH := $(B)/bench/bench-ctl
-$(CTL_BENCH): tools/bench-ctl/bench-ctl.c $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $$(CTL_URDF_LIB) $(CAN_LIB) $(LIB)
+$(CTL_BENCH): tools/bench-ctl/bench-ctl.c $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CTL_URDF_LIB) $(CAN_LIB) $(LIB)
 	@mkdir -p $(dir $@)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(APP_CFLAGS) -Isrc/app $< $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CTL_URDF_LIB) $(CAN_LIB) $(LIB) -o $@ \
 	    $(CTL_URDF_LDLIBS) $(LDLIBS)
 
 .PHONY: bench-ctl
-bench-ctl: $(CTL_BENCH) | build/robots
+bench-ctl: $(CTL_BENCH) | build/robots ## compute time per control period, each law and model (a report)
 	@uname -srm; grep -m1 'model name' /proc/cpuinfo || true; $(CC) --version | head -n 1
 	@echo "flags: $(APP_CFLAGS)"
 	@echo "command: $(CTL_BENCH) $(BENCH_CTL_URDF_ARGS) $(BENCH_CTL_ARGS)"
@@ -142,6 +135,6 @@ bench-ctl: $(CTL_BENCH) | build/robots
 
 # ---------------------------------------------------------------- the program from outside
 .PHONY: test-ctl-cli
-test-ctl-cli: $(CTL_BIN)
+test-ctl-cli: $(CTL_BIN) ## rtd-ctl from the outside: help, configurations, bad input
 	@tools/test-ctl-cli $(CTL_BIN)
 TEST_STEPS += test-ctl-cli

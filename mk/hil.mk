@@ -9,10 +9,8 @@ HIL_OBJ := $(HIL_SRC:%.c=$(B)/obj/%.o)
 HIL_BIN := $(B)/tests/hil/test_hil
 HIL_SUPPORT_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(wildcard tests/support/*.c))
 
-$(B)/obj/tests/hil/%.o: tests/hil/%.c
-	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(APP_CFLAGS) -Itests/support -MMD -MP -c $< -o $@
+$(B)/obj/tests/hil/%.o: tests/hil/%.c | deps
+	$(call compile,$(APP_CFLAGS) -Itests/support)
 -include $(HIL_OBJ:.o=.d)
 
 $(HIL_BIN): $(HIL_OBJ) $(HIL_SUPPORT_OBJ) $(LIB)
@@ -22,13 +20,5 @@ $(HIL_BIN): $(HIL_OBJ) $(HIL_SUPPORT_OBJ) $(LIB)
 
 .PHONY: test-hil
 TEST_STEPS += test-hil
-test-hil: $(HIL_BIN) $$(SIM_BIN) $(CTL_BIN) $(CTL_FI_BIN) $$(LCM_SEND)
+test-hil: $(HIL_BIN) $(SIM_BIN) $(CTL_BIN) $(CTL_FI_BIN) $(LCM_SEND) | deps ## the closed-loop tests: rtd-ctl drives rtd-sim over vcan
 	@RTD_BIN=$(B) tools/vcan-run $(HIL_BIN)
-
-# ---------------------------------------------------------------- the main job
-# make demo: builds what is missing, runs tools/rtd-demo (see its header), plots with the
-# matplotlib venv of mk/lcm.mk.
-.PHONY: demo
-demo: deps $$(SIM_BIN) $(CTL_BIN) $$(LCM_VENV)/.ok $$(SIM_LCM) $$(LCM_GEN)/python/.ok
-	@tools/ensure-deps can-utils iproute2
-	@tools/rtd-demo --python $(LCM_VENV)/bin/python $(DEMO_ARGS)

@@ -14,7 +14,6 @@ LCM_TYPES := $(sort $(wildcard lcm/*.lcm))
 LCM_C_NAMES := $(patsubst lcm/%.lcm,rtd_%,$(LCM_TYPES))
 LCM_C_OBJ := $(LCM_C_NAMES:%=$(B)/obj/lcmgen/%.o)
 LCM_OBJ := $(B)/obj/src/linux/lcmio.o $(B)/obj/src/linux/lcm_transport.o $(B)/obj/src/linux/lcm_udpm.o
-LCM_LIB := $(B)/librtd-lcm.a
 LCM_CFLAGS := $(APP_CFLAGS) -I$(LCM_GEN)/c -I.
 LCM_LDLIBS := -llcm -pthread
 LCM_TEST_SRC := $(wildcard tests/lcm/test_*.c)
@@ -31,15 +30,13 @@ LCM_SEND := $(B)/rtd-lcm-send
 
 ALL_TARGETS += $(LCM_LIB) $(SIM_LCM) $(LCM_SEND)
 
-$(LCM_GEN)/c/.ok: $(LCM_TYPES)
-	@tools/ensure-deps lcm glib pkg-config
+$(LCM_GEN)/c/.ok: $(LCM_TYPES) | deps
 	@rm -rf $(LCM_GEN)/c && mkdir -p $(LCM_GEN)/c
 	@echo '  LCMGEN  $(LCM_GEN)/c'
 	$(Q)lcm-gen -c --c-cpath $(LCM_GEN)/c --c-hpath $(LCM_GEN)/c $(LCM_TYPES)
 	@touch $@
 
-$(LCM_GEN)/python/.ok: $(LCM_TYPES)
-	@tools/ensure-deps lcm
+$(LCM_GEN)/python/.ok: $(LCM_TYPES) | deps
 	@rm -rf $(LCM_GEN)/python && mkdir -p $(LCM_GEN)/python
 	$(Q)lcm-gen -p --ppath $(LCM_GEN)/python $(LCM_TYPES)
 	@touch $@
@@ -50,26 +47,20 @@ $(B)/obj/lcmgen/%.o: $(LCM_GEN)/c/.ok
 	$(Q)$(CC) $(LCM_CFLAGS) -Wno-unused-parameter -c $(LCM_GEN)/c/$*.c -o $@
 
 $(LCM_OBJ): $(B)/obj/%.o: %.c $(LCM_GEN)/c/.ok
-	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(LCM_CFLAGS) -MMD -MP -c $< -o $@
+	$(call compile,$(LCM_CFLAGS))
 
 $(LCM_LIB): $(LCM_OBJ) $(LCM_C_OBJ)
-	@rm -f $@
-	@echo '  AR      $@'
-	$(Q)ar rcs $@ $^
+	$(archive)
 
 -include $(LCM_OBJ:.o=.d)
 
 # The simulator's LCM front end (sim/lcm/, outside sim.mk's wildcard: it needs the LCM types).
 $(B)/obj/sim/lcm/%.o: sim/lcm/%.c $(LCM_GEN)/c/.ok
-	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(LCM_CFLAGS) -MMD -MP -c $< -o $@
+	$(call compile,$(LCM_CFLAGS))
 
 # (--config reads the controller's file with rtd-sim's reader: every model rtd-ctl links, or a URDF.)
-$(SIM_LCM): $(B)/obj/sim/lcm/rtd-sim-lcm.o $(SIM_LCM_OBJ) $(B)/obj/sim/sim_config.o $(LCM_LIB) $(B)/libsim.a \
-            $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $$(CTL_HOST_LIB) $$(CTL_URDF_LIB) $$(CAN_LIB) $(LIB)
+$(SIM_LCM): $(B)/obj/sim/lcm/rtd-sim-lcm.o $(SIM_LCM_OBJ) $(B)/obj/sim/sim_config.o $(LCM_LIB) $(SIM_LIB) \
+            $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CTL_URDF_LIB) $(CAN_LIB) $(LIB)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ $(LCM_LDLIBS) $(CTL_URDF_LDLIBS) $(LDLIBS)
 
@@ -83,12 +74,10 @@ $(LCM_SEND): src/app/rtd-lcm-send.c $(LCM_LIB) $(LIB) $(LCM_GEN)/c/.ok
 # (lcm-gen 1.3.1 leaves a parameter unused in every type's array cleanup: the only warning off.)
 
 # tests/lcm/: the stem is shorter than unit.mk's, so these rules win there.
-$(B)/obj/tests/lcm/%.o: tests/lcm/%.c $(LCM_GEN)/c/.ok
-	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(LCM_CFLAGS) -Itests/support -MMD -MP -c $< -o $@
+$(B)/obj/tests/lcm/%.o: tests/lcm/%.c $(LCM_GEN)/c/.ok | deps
+	$(call compile,$(LCM_CFLAGS) -Itests/support)
 
-$(B)/tests/lcm/%: $(B)/obj/tests/lcm/%.o $(LCM_SUPPORT_OBJ) $(SIM_LCM_OBJ) $(LCM_LIB) $(B)/libsim.a $(LIB)
+$(B)/tests/lcm/%: $(B)/obj/tests/lcm/%.o $(LCM_SUPPORT_OBJ) $(SIM_LCM_OBJ) $(LCM_LIB) $(SIM_LIB) $(LIB)
 	@mkdir -p $(dir $@)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ -lcmocka $(LCM_LDLIBS) $(LDLIBS)
@@ -97,8 +86,7 @@ $(B)/tests/lcm/%: $(B)/obj/tests/lcm/%.o $(LCM_SUPPORT_OBJ) $(SIM_LCM_OBJ) $(LCM
 
 # Java types for lcm-spy (Debian's lcm-spy script fixes its own class path and passes
 # -Xincgc, which Java 17 refuses: `make lcm-spy` starts lcm.spy.Spy itself).
-$(LCM_JAR): $(LCM_TYPES) tools/lcm-java/RtdLogDecode.java
-	@tools/ensure-deps lcm lcm-java javac jchart2d
+$(LCM_JAR): $(LCM_TYPES) tools/lcm-java/RtdLogDecode.java | deps
 	@rm -rf $(LCM_GEN)/java && mkdir -p $(LCM_GEN)/java/src $(LCM_GEN)/java/classes
 	$(Q)lcm-gen -j --jpath $(LCM_GEN)/java/src $(LCM_TYPES)
 	$(Q)javac -nowarn -cp /usr/share/java/lcm.jar -d $(LCM_GEN)/java/classes $(LCM_GEN)/java/src/rtd/*.java
@@ -106,15 +94,14 @@ $(LCM_JAR): $(LCM_TYPES) tools/lcm-java/RtdLogDecode.java
 	$(Q)jar cf $@ -C $(LCM_GEN)/java/classes .
 	@echo '  JAR     $@'
 
-$(LCM_VENV)/.ok:
+$(LCM_VENV)/.ok: | deps
 	$(call venv_recipe,$(LCM_VENV),matplotlib==$(MATPLOTLIB_VERSION))
 
 .PHONY: test-lcm lcm-spy lcm-jar lcm-plot
-lcm-jar: $(LCM_JAR)
-lcm-spy: $(LCM_JAR)
-	@tools/ensure-deps java jchart2d
+lcm-jar: $(LCM_JAR) ## the Java types for lcm-spy (build/lcm/rtd-lcm-types.jar)
+lcm-spy: $(LCM_JAR) ## lcm-spy with the project's types (LCM_SPY_ARGS=...)
 	java -Djava.net.preferIPv4Stack=true -cp $(LCM_JAR):$(LCM_JAVA_CP) lcm.spy.Spy $(LCM_SPY_ARGS)
-lcm-plot: $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok
+lcm-plot: $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok ## PNG plots of a recorded run: LOG=run.lcmlog [OUT=dir]
 	@test -n "$(LOG)" || { echo "usage: make lcm-plot LOG=file.lcmlog [OUT=dir]"; exit 2; }
 	$(LCM_VENV)/bin/python tools/rtd-plot $(if $(OUT),-o $(OUT)) $(LOG)
 
@@ -123,8 +110,7 @@ lcm-plot: $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok
 # then rtd-ctl --transport lcm --lcm and rtd-sim-lcm run in closed loop as programs
 # (tools/test-lcm-programs, about 5 s); last, the test programs again under ASan and UBSan (the
 # mutation test's exact-size copies make any read past a message an error there).
-test-lcm: $(LCM_TEST_BIN) $(LCM_JAR) $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok $(B)/rtd-ctl $(SIM_LCM) $(LCM_SEND)
-	@tools/ensure-deps iproute2 lcm
+test-lcm: $(LCM_TEST_BIN) $(LCM_JAR) $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok $(B)/rtd-ctl $(SIM_LCM) $(LCM_SEND) | deps ## the LCM tests, in a network namespace of their own
 	@status=0; \
 	tools/lcm-netns tools/lcm-test-run $(LCM_JAR) $(LCM_VENV)/bin/python $(LCM_TEST_BIN) || status=1; \
 	tools/lcm-netns tools/test-lcm-programs $(B) $(LCM_VENV)/bin/python || status=1; \
@@ -140,12 +126,11 @@ TEST_STEPS += test-lcm
 #   make soak [SOAK_S=3600]
 SOAK_S ?= 3600
 .PHONY: soak
-soak: deps $(B)/rtd-ctl $(SIM_LCM) $(LCM_SEND)
+soak: deps $(B)/rtd-ctl $(SIM_LCM) $(LCM_SEND) ## a long run of the real-time loop and its timing report [SOAK_S=3600]
 	@B=$(B) tools/soak --duration $(SOAK_S)
 
 # A benchmark too: receive-to-send with and without a flood of joint states, and rtd-ctl's
 # memory under a flood of channel names (tools/lcm-flood-bench, in a namespace of its own).
 .PHONY: lcm-flood-bench
-lcm-flood-bench: $(B)/rtd-ctl $(SIM_LCM) $(LCM_SEND)
-	@tools/ensure-deps iproute2
+lcm-flood-bench: $(B)/rtd-ctl $(SIM_LCM) $(LCM_SEND) | deps ## rtd-ctl under floods on LCM (a report) [FLOOD_ARGS=...]
 	@tools/lcm-flood-bench --bin $(B) $(FLOOD_ARGS)

@@ -49,43 +49,39 @@ MCU_PLATFORM_SRC := src/mcu/startup.c src/mcu/semihost.c tests/support/golden_ch
 mcu_imgdeps = $(MCU_PLATFORM_SRC:%.c=build/mcu/$(1)/obj/%.o) build/mcu/$(1)/obj/golden.o build/mcu/$(1)/librtd.a \
               $(mcu_ld_$(call mcu_chip,$(1))) src/mcu/sections.ld
 define mcu_target
-build/mcu/$(1)/obj/%.o: %.c | mcu-deps
+build/mcu/$(1)/obj/%.o: %.c | deps
 	@mkdir -p $$(dir $$@)
 	@echo '  CC      $$< ($(1))'
 	$$(Q)$$(MCU_CC) $$(if $$(filter src/core/% src/models/% $$(model_sources),$$<),$$(call MCU_CORE_CFLAGS,$(1)),$$(call MCU_APP_CFLAGS,$(1)) \
 	  $$(if $$(filter src/mcu/startup.c,$$<),-fno-tree-loop-distribute-patterns)) -MMD -MP -c $$< -o $$@
-build/mcu/$(1)/obj/golden.o: $$(GOLDEN_C) | mcu-deps
+build/mcu/$(1)/obj/golden.o: $$(GOLDEN_C) | deps
 	@mkdir -p $$(dir $$@)
 	@echo '  CC      $$< ($(1))'
 	$$(Q)$$(MCU_CC) $$(call MCU_APP_CFLAGS,$(1)) -c $$< -o $$@
-build/mcu/$(1)/librtd.a: $$$$(patsubst %.c,build/mcu/$(1)/obj/%.o,$$$$(CORE_SRC) $$$$(model_sources))
+build/mcu/$(1)/librtd.a: $$(patsubst %.c,build/mcu/$(1)/obj/%.o,$$(CORE_SRC) $$(model_sources))
 	@rm -f $$@
 	$$(Q)$(MCU_PREFIX)ar rcs $$@ $$^
-build/mcu/$(1)/golden.elf: build/mcu/$(1)/obj/tests/mcu/golden_main.o $$$$(call mcu_imgdeps,$(1))
+build/mcu/$(1)/golden.elf: build/mcu/$(1)/obj/tests/mcu/golden_main.o $$(call mcu_imgdeps,$(1))
 	@echo '  LD      $$@'
 	$$(Q)$$(MCU_CC) $$(call MCU_LDFLAGS,$(1)) -Wl,-Map=$$(@:.elf=.map) $$(filter %.o %.a,$$^) $$(MCU_LDLIBS) -o $$@
-build/mcu/$(1)/measure.elf: build/mcu/$(1)/obj/tools/mcu/measure.o $$$$(call mcu_imgdeps,$(1))
+build/mcu/$(1)/measure.elf: build/mcu/$(1)/obj/tools/mcu/measure.o $$(call mcu_imgdeps,$(1))
 	@echo '  LD      $$@'
 	$$(Q)$$(MCU_CC) $$(call MCU_LDFLAGS,$(1)) -Wl,-Map=$$(@:.elf=.map) $$(filter %.o %.a,$$^) $$(MCU_LDLIBS) -o $$@
 -include $$(shell find build/mcu/$(1)/obj -name '*.d' 2>/dev/null)
 endef
-.SECONDEXPANSION:
 $(foreach t,$(MCU_TARGETS),$(eval $(call mcu_target,$(t))))
 
 MCU_GOLDEN_ELF := $(MCU_TARGETS:%=build/mcu/%/golden.elf)
 MCU_MEASURE_ELF := $(MCU_TARGETS:%=build/mcu/%/measure.elf)
 
-.PHONY: mcu mcu-deps mcu-test mcu-images
-mcu-deps:
-	@tools/ensure-deps arm-gcc qemu-arm
-
-mcu-images: $(MCU_GOLDEN_ELF) $(MCU_MEASURE_ELF)
+.PHONY: mcu mcu-test mcu-images
+mcu-images: $(MCU_GOLDEN_ELF) $(MCU_MEASURE_ELF) ## the Cortex-M test and measurement images
 
 # Floating point the core must not use, checked on its objects for each target.
 mcu-check-float: $(MCU_TARGETS:%=build/mcu/%/librtd.a)
 	@$(PYTHON) tools/mcu/check-float $(MCU_FLOAT_EXEMPT) $(foreach t,$(MCU_TARGETS),$(t)=build/mcu/$(t)/librtd.a)
 
-mcu-test: mcu-deps $(MCU_GOLDEN_ELF) $(MCU_TARGETS:%=build/mcu/%/librtd.a)
+mcu-test: $(MCU_GOLDEN_ELF) $(MCU_TARGETS:%=build/mcu/%/librtd.a) | deps ## the golden tests on the Cortex-M4F and M0 under QEMU
 	@mkdir -p build/test-results
 	@pass=0; fail=0; \
 	for t in $(MCU_TARGETS); do \
@@ -99,6 +95,6 @@ mcu-test: mcu-deps $(MCU_GOLDEN_ELF) $(MCU_TARGETS:%=build/mcu/%/librtd.a)
 	echo "$$pass $$fail" > build/test-results/mcu; [ $$fail = 0 ]
 TEST_STEPS += mcu-test
 
-mcu: mcu-deps mcu-images
+mcu: mcu-images | deps ## Cortex-M builds: sizes, stack, instruction counts under QEMU (a report)
 	@$(PYTHON) tools/mcu/report --timeout $(MCU_TIMEOUT) \
 	  $(foreach t,$(MCU_TARGETS),$(t):$(if $(filter m4f,$(call mcu_chip,$(t))),$(mcu_machine_m4f),$(mcu_machine_m0))) 

@@ -6,16 +6,13 @@
 #   build/f64/rtd-quantcheck [--frac F] --urdf FILE [--lock J[=V],...] [--tip LINK]
 #   build/f64/rtd-quantcheck [--frac F] --model NAME
 #
-# URDF_* and the URDF entries of BENCH_MODELS come from mk/urdf.mk, read after this file: the
-# prerequisites name them with a second expansion (enabled by mk/ctl.mk).
 QUANTCHECK := build/f64/rtd-quantcheck
 QUANTCHECK_SRC := tools/quantcheck/rtd-quantcheck.c src/urdf/urdf.c src/urdf/quant.c src/core/model.c \
   $(wildcard src/models/*.c) build/f64/ctl/models.c
 # The generated tables (field 4 of BENCH_MODELS; the hand-written ones are src/models/*.c).
 QUANTCHECK_GEN = $(foreach m,$(BENCH_MODELS),$(call ctl_mfield,$(m),4))
 
-$(QUANTCHECK): $(QUANTCHECK_SRC) $$(QUANTCHECK_GEN) $$(URDF_HDRS) include/rtd/models.h src/app/ctl_models.h src/app/ctl_config.h
-	@tools/ensure-deps expat
+$(QUANTCHECK): $(QUANTCHECK_SRC) $(QUANTCHECK_GEN) $(URDF_HDRS) include/rtd/models.h src/app/ctl_models.h src/app/ctl_config.h | deps
 	@mkdir -p $(@D)
 	@echo '  LD      $@'
 	$(Q)$(CC) -std=gnu11 -O2 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude -Isrc/app $(URDF_CFLAGS) \
@@ -25,11 +22,11 @@ ALL_TARGETS += $(QUANTCHECK)
 endif
 
 .PHONY: test-quantcheck
-test-quantcheck: $(QUANTCHECK) build/f64/rtd-urdf2c
+test-quantcheck: $(QUANTCHECK) build/f64/rtd-urdf2c ## the quantisation check on URDF files and tables
 	@mkdir -p build/test-results
 	@$(PYTHON) tests/quantcheck/run_tests.py build/test-results/quantcheck
 TEST_STEPS += test-quantcheck
 
 # The rule's unit test (tests/test_quant.c, part of test-unit) links it from the URDF library.
-$(B)/tests/test_quant: $$(URDF_LIB)
+$(B)/tests/test_quant: $(URDF_LIB)
 $(B)/tests/test_quant: LDLIBS += -lexpat

@@ -2,17 +2,12 @@
 SIM_SRC := $(wildcard sim/*.c)
 SIM_LIB_SRC := $(filter-out sim/main.c sim/sim_config.c,$(SIM_SRC))
 SIM_OBJ := $(SIM_LIB_SRC:%.c=$(B)/obj/%.o)
-SIM_LIB := $(B)/libsim.a
 
 $(B)/obj/sim/%.o: sim/%.c
-	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(APP_CFLAGS) -I. -MMD -MP -c $< -o $@
+	$(call compile,$(APP_CFLAGS) -I.)
 
 $(SIM_LIB): $(SIM_OBJ)
-	@rm -f $@
-	@echo '  AR      $@'
-	$(Q)ar rcs $@ $^
+	$(archive)
 
 -include $(SIM_SRC:%.c=$(B)/obj/%.d) # the program's two objects too
 
@@ -25,10 +20,9 @@ SIM_BIN := $(B)/rtd-sim
 $(SIM_BIN): | build/robots # mk/ctl.mk: the shipped configurations' URDF files
 ALL_TARGETS += $(SIM_BIN)
 $(B)/obj/sim/main.o $(B)/obj/sim/sim_config.o: APP_CFLAGS += -Isrc/app
-.SECONDEXPANSION:
-$(SIM_BIN): $(B)/obj/sim/main.o $(B)/obj/sim/sim_config.o $(SIM_LIB) $(B)/ctl/models.o $$(CTL_MODEL_OBJS) $$(CTL_HOST_LIB) $$(CTL_URDF_LIB) $$(CAN_LIB) $(LIB)
+$(SIM_BIN): $(B)/obj/sim/main.o $(B)/obj/sim/sim_config.o $(SIM_LIB) $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CTL_URDF_LIB) $(CAN_LIB) $(LIB)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ $(CTL_URDF_LDLIBS) $(LDLIBS)
 
 .PHONY: rtd-sim
-rtd-sim: $(SIM_BIN)
+rtd-sim: $(SIM_BIN) ## the simulator behind SocketCAN alone

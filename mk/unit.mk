@@ -14,10 +14,8 @@ SUPPORT_SRC := $(wildcard tests/support/*.c)
 SUPPORT_OBJ := $(SUPPORT_SRC:%.c=$(B)/obj/%.o)
 TEST_CFLAGS := $(APP_CFLAGS) -Itests/support -I.
 
-$(B)/obj/tests/%.o: tests/%.c
-	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(TEST_CFLAGS) -MMD -MP -c $< -o $@
+$(B)/obj/tests/%.o: tests/%.c | deps
+	$(call compile,$(TEST_CFLAGS))
 
 $(B)/tests/%: $(B)/obj/tests/%.o $(SUPPORT_OBJ) $(LIB)
 	@mkdir -p $(dir $@)
@@ -27,13 +25,12 @@ $(B)/tests/%: $(B)/obj/tests/%.o $(SUPPORT_OBJ) $(LIB)
 -include $(UNIT_SRC:tests/%.c=$(B)/obj/tests/%.d) $(SUPPORT_OBJ:.o=.d)
 
 .PHONY: test-unit
-test-unit: $(UNIT_BIN)
+test-unit: $(UNIT_BIN) ## the unit tests of this variant (SCALAR=, SAN=)
 	@tools/run-tests $(VARIANT) $(UNIT_BIN)
 
 # tests/test_kernels.c: tables generated with kernels (rtd-urdf2c --kernels) from files of the
 # URDF corpus and xArm7's (example-robot-data: joint frames turned 1.5708 about x, not a signed
-# permutation), and UR5's (mk/urdf.mk), against the general code on copies of them. The
-# generator and the robots folder are defined by later fragments ($$: read when needed).
+# permutation), and UR5's (mk/urdf.mk), against the general code on copies of them.
 KT_DIR := build/kernels-test
 KT_URDFS := feature_tree feature_axes feature_prismatic xarm7
 KT_OPTS_xarm7 :=
@@ -42,16 +39,17 @@ KT_OPTS_feature_axes := --armature j2=0.05
 KT_OPTS_feature_prismatic := --tip link3
 KT_OBJS := $(KT_URDFS:%=$(B)/obj/$(KT_DIR)/rtd_model_k_%.o)
 KT_SOURCE = $(if $(filter xarm7,$(1)),build/robots/xarm_description/urdf/xarm7.urdf,tests/urdf/$(1).urdf)
-$(KT_DIR)/rtd_model_k_%.c: $$(call KT_SOURCE,$$*) $$(URDF2C) mk/unit.mk | $$(if $$(filter xarm7,$$*),build/robots)
-	@mkdir -p $(@D)
-	@echo '  URDF2C  $< -> $@ (kernels)'
-	$(Q)$(URDF2C) $< --name k_$* --kernels $(KT_OPTS_$*) -o $@
+define kt_rule
+$(KT_DIR)/rtd_model_k_$(1).c: $(call KT_SOURCE,$(1)) $(URDF2C) mk/unit.mk | $(if $(filter xarm7,$(1)),build/robots)
+	@mkdir -p $$(@D)
+	@echo '  URDF2C  $$< -> $$@ (kernels)'
+	$(Q)$(URDF2C) $$< --name k_$(1) --kernels $(KT_OPTS_$(1)) -o $$@
+endef
+$(foreach u,$(KT_URDFS),$(eval $(call kt_rule,$(u))))
 $(KT_DIR)/rtd_model_k_%.h: $(KT_DIR)/rtd_model_k_%.c
 	@test -f $@
 $(B)/obj/$(KT_DIR)/%.o: $(KT_DIR)/%.c
-	@mkdir -p $(@D)
-	@echo '  CC      $< (kernels)'
-	$(Q)$(CC) $(KERNEL_CFLAGS) $(SAN_FLAGS) -MMD -MP -c $< -o $@
+	$(call compile,$(KERNEL_CFLAGS) $(SAN_FLAGS),kernels)
 -include $(KT_OBJS:.o=.d)
 $(B)/obj/tests/test_kernels.o: TEST_CFLAGS += -I$(KT_DIR) -Ibuild/models/ur5
 $(B)/obj/tests/test_kernels.o: $(KT_URDFS:%=$(KT_DIR)/rtd_model_k_%.h) build/models/ur5/rtd_model_ur5.h

@@ -10,6 +10,7 @@
 # model is also checked for what quantisation to Q(32-QFRAC).QFRAC loses (--q-frac $(QFRAC)).
 #
 #   make model URDF=path [NAME=name] [TIP=link] [LOCK=joint[=value],...] [KERNELS=1] [URDF2C_FLAGS=...]
+#   make test-urdf    the reference tests (a step of make test)
 #
 # KERNELS=1: the table carries the core's dynamics compiled for it (rtd-urdf2c --kernels,
 # rtd/kernels.h), two to four times faster than the general code on the same table.
@@ -34,28 +35,21 @@ URDF2C_SRC := tools/urdf2c/rtd-urdf2c.c $(URDF_SRC) src/core/model.c
 URDF_HDRS := include/rtd/urdf.h include/rtd/quant.h include/rtd/model.h include/rtd/real.h include/rtd/q16.h include/rtd/vec.h include/rtd/err.h
 # The reader computes in double in a fixed order (the tables must not depend on the compiler).
 URDF_CFLAGS := -ffp-contract=off
-URDF_LIB := $(B)/librtd-urdf.a
 URDF_LDLIBS := -lexpat
 RTD_DYN := $(B)/rtd-dyn
 
-$(URDF2C): $(URDF2C_SRC) $(URDF_HDRS)
-	@tools/ensure-deps expat
+$(URDF2C): $(URDF2C_SRC) $(URDF_HDRS) | deps
 	@mkdir -p $(@D)
 	@echo '  LD      $@'
 	$(Q)$(CC) -std=gnu11 -O2 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude $(URDF_CFLAGS) \
 	  $(URDF2C_SRC) -o $@.tmp$$$$ $(URDF_LDLIBS) -lm && mv -f $@.tmp$$$$ $@
 
 URDF_OBJ := $(URDF_SRC:%.c=$(B)/obj/%.o)
-$(URDF_OBJ): $(B)/obj/%.o: %.c
-	@tools/ensure-deps expat
-	@mkdir -p $(dir $@)
-	@echo '  CC      $<'
-	$(Q)$(CC) $(APP_CFLAGS) $(URDF_CFLAGS) -MMD -MP -c $< -o $@
+$(URDF_OBJ): $(B)/obj/%.o: %.c | deps
+	$(call compile,$(APP_CFLAGS) $(URDF_CFLAGS))
 -include $(URDF_OBJ:.o=.d)
 $(URDF_LIB): $(URDF_OBJ)
-	@rm -f $@
-	@echo '  AR      $@'
-	$(Q)ar rcs $@ $^
+	$(archive)
 $(RTD_DYN): src/app/rtd-dyn.c $(URDF_LIB) $(LIB)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(APP_CFLAGS) -DRTD_DYN_URDF $< $(URDF_LIB) $(LIB) -o $@ $(URDF_LDLIBS) $(LDLIBS)
@@ -68,8 +62,7 @@ $(B)/tests/test_urdf: LDLIBS += $(URDF_LDLIBS)
 # Under SAN=1 (f64) the generator is built once more with the sanitizers, for the mutation test.
 URDF2C_SAN := $(if $(and $(filter 1,$(SAN)),$(filter f64,$(SCALAR))),$(B)/rtd-urdf2c)
 ifneq ($(URDF2C_SAN),)
-$(URDF2C_SAN): $(URDF2C_SRC) $(URDF_HDRS)
-	@tools/ensure-deps expat
+$(URDF2C_SAN): $(URDF2C_SRC) $(URDF_HDRS) | deps
 	@mkdir -p $(@D)
 	@echo '  LD      $@'
 	$(Q)$(CC) -std=gnu11 -O1 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude $(URDF_CFLAGS) $(SAN_FLAGS) \
@@ -90,7 +83,7 @@ DP_URDF := $(ERD_ROBOTS)/double_pendulum_description/urdf/double_pendulum.urdf
 UR5_OPTS := --tip tool0 --kernels
 DP_OPTS := --tip link2
 
-$(URDF_VENV_OK):
+$(URDF_VENV_OK): | deps
 	$(call venv_recipe,$(URDF_VENV),$(URDF_PIP_PKGS))
 $(UR5_URDF) $(DP_URDF): | $(URDF_VENV_OK)
 
@@ -117,9 +110,7 @@ build/models/$(1)/$(VARIANT)/quantcheck.ok: $(2) $(URDF2C) build/models/$(1)/opt
 	@touch $$@
 build/models/$(1)/$(VARIANT)/rtd_model_$(1).o: build/models/$(1)/rtd_model_$(1).c build/models/$(1)/rtd_model_$(1).h \
   $(if $(filter q16,$(SCALAR)),build/models/$(1)/$(VARIANT)/quantcheck.ok)
-	@mkdir -p $$(@D)
-	@echo '  CC      $$<'
-	$(Q)$(CC) $(URDF_MODEL_CFLAGS) -c $$< -o $$@
+	$$(call compile,$(URDF_MODEL_CFLAGS))
 ifeq ($(SCALAR),struct)
 $(call urdf_dyn,$(1)): build/models/$(1)/rtd_model_$(1).c build/models/$(1)/rtd_model_$(1).h
 	@mkdir -p $$(@D)
@@ -150,10 +141,10 @@ $(error NAME='$(NAME)' must be a C identifier (letters, digits, _))
 endif
 MODEL_OPTS := $(if $(TIP),--tip $(TIP)) $(if $(LOCK),--lock $(LOCK)) $(if $(filter 1,$(KERNELS)),--kernels) $(URDF2C_FLAGS)
 $(eval $(call urdf_model_rules,$(NAME),$(URDF),MODEL_OPTS))
-model: $(call urdf_dyn,$(NAME))
+model: $(call urdf_dyn,$(NAME)) ## a table and its rtd-dyn from URDF=FILE [NAME= TIP= LOCK= KERNELS=1]
 	@echo "model: $(call urdf_dyn,$(NAME)) (symbol rtd_model_$(NAME) in build/models/$(NAME)/rtd_model_$(NAME).c)"
 else
-model:
+model: ## a table and its rtd-dyn from URDF=FILE [NAME= TIP= LOCK= KERNELS=1]
 	@echo "usage: make model URDF=path [NAME=name] [TIP=link] [LOCK=joint[=value],...] [KERNELS=1] [URDF2C_FLAGS=...]" >&2
 	@exit 2
 endif
@@ -181,10 +172,8 @@ BENCH_EXTRA_CFLAGS_double_pendulum := -Ibuild/models/double_pendulum
 ifneq ($(wildcard tools/bench/bench.c),)
 BENCH_MODELS += $(URDF_BENCH_MODELS)
 # mk/bench.mk is read before this file and has made its rules already: make ours the same way.
-ifdef bench_rule
 $(foreach m,$(URDF_BENCH_MODELS),$(eval $(call bench_rule,$(m))))
 $(foreach m,$(URDF_BENCH_MODELS),$(eval $(call opcount_rule,$(m))))
 bench: $(foreach m,$(URDF_BENCH_MODELS),$(B)/bench/bench-$(call bench_field,$(m),1))
 bench opcount: $(foreach m,$(URDF_BENCH_MODELS),$(B)/bench/opcount-$(call bench_field,$(m),1))
-endif
 endif
