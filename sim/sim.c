@@ -6,9 +6,32 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const fault_names[RTD_SIM_FAULT__COUNT] = {
-    "drop", "delay", "stale", "corrupt", "short", "rtr", "eff", "flood", "drive-error", "over-temp", "silent",
-    "restart", "jump", "bus-off",
+/* What a fault kind's `value` must be, beyond a finite number. */
+typedef enum { VALUE_ANY, VALUE_INDEX, VALUE_NOT_NEGATIVE } value_rule_t;
+
+/* The fault kinds in rtd_sim_fault_kind_t's order: the name, the default of `value`, and the
+ * rule `value` obeys (VALUE_INDEX: an integer 0..below - 1, `what` says of what). */
+static const struct {
+    const char *name;
+    double value;
+    value_rule_t rule;
+    int below;
+    const char *what;
+} fault_kinds[RTD_SIM_FAULT__COUNT] = {
+    [RTD_SIM_FAULT_DROP] = { "drop", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_DELAY] = { "delay", 0.005, VALUE_NOT_NEGATIVE, 0, NULL },
+    [RTD_SIM_FAULT_STALE] = { "stale", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_CORRUPT] = { "corrupt", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_SHORT] = { "short", 3, VALUE_INDEX, 6, "a length" },
+    [RTD_SIM_FAULT_RTR] = { "rtr", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_EFF] = { "eff", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_FLOOD] = { "flood", 20, VALUE_NOT_NEGATIVE, 0, NULL },
+    [RTD_SIM_FAULT_DRIVE_ERROR] = { "drive-error", RTD_MIT_DRIVE_OVER_CURRENT, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_OVER_TEMP] = { "over-temp", 120, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_SILENT] = { "silent", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_RESTART] = { "restart", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_JUMP] = { "jump", 0.5, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_BUS_OFF] = { "bus-off", 0, VALUE_INDEX, RTD_CAN_MAX_BUSES, "a bus index" },
 };
 
 static uint64_t next_u64(rtd_sim_t *s)
@@ -65,6 +88,93 @@ static int parse_double(const char *v, double *out)
     return 0;
 }
 
+/* The fault kind named word, or RTD_SIM_FAULT__COUNT when there is none. */
+static rtd_sim_fault_kind_t fault_kind(const char *word)
+{
+    for (int k = 0; k < RTD_SIM_FAULT__COUNT; k++) {
+        if (strcmp(word, fault_kinds[k].name) == 0) {
+            return (rtd_sim_fault_kind_t)k;
+        }
+    }
+    return RTD_SIM_FAULT__COUNT;
+}
+
+/* joint=J|all: the joint a fault targets, -1 for all of them. */
+static int parse_fault_joint(const char *val, int n_joints, rtd_sim_fault_t *f, char *err, size_t errlen)
+{
+    if (strcmp(val, "all") == 0) {
+        f->joint = -1;
+        return 0;
+    }
+    double x;
+    if (parse_double(val, &x) || x != floor(x) || x < 0 || x >= n_joints) {
+        snprintf(err, errlen, "joint=%s: not 'all' or a joint index 0..%d", val, n_joints - 1);
+        return -1;
+    }
+    f->joint = (int)x;
+    return 0;
+}
+
+/* One key=value word of a fault description into f (word is cut at its '='). */
+static int parse_fault_key(char *word, int n_joints, rtd_sim_fault_t *f, char *err, size_t errlen)
+{
+    char *eq = strchr(word, '=');
+    if (!eq) {
+        snprintf(err, errlen, "'%s': expected key=value (joint, from, to, p, value)", word);
+        return -1;
+    }
+    *eq = '\0';
+    const char *key = word, *val = eq + 1;
+    if (strcmp(key, "joint") == 0) {
+        return parse_fault_joint(val, n_joints, f, err, errlen);
+    }
+    /* The keys that take a number, and where each number goes. */
+    static const char *const number_keys[] = { "from", "to", "p", "value" };
+    double *const numbers[] = { &f->t0, &f->t1, &f->prob, &f->value };
+    for (size_t k = 0; k < sizeof number_keys / sizeof number_keys[0]; k++) {
+        if (strcmp(key, number_keys[k]) != 0) continue;
+        if (parse_double(val, numbers[k])) {
+            snprintf(err, errlen, "%s=%s: not a finite number", key, val);
+            return -1;
+        }
+        return 0;
+    }
+    snprintf(err, errlen, "unknown key '%s' (joint, from, to, p, value)", key);
+    return -1;
+}
+
+/* The kind's rule for its value (fault_kinds). */
+static int check_fault_value(const rtd_sim_fault_t *f, char *err, size_t errlen)
+{
+    const double v = f->value;
+    const value_rule_t rule = fault_kinds[f->kind].rule;
+    const int below = fault_kinds[f->kind].below;
+    if (rule == VALUE_INDEX && !(v >= 0 && v < below && v == floor(v))) {
+        snprintf(err, errlen, "%s: value=%g must be %s 0..%d", fault_kinds[f->kind].name, v, fault_kinds[f->kind].what,
+                 below - 1);
+        return -1;
+    }
+    if (rule == VALUE_NOT_NEGATIVE && !(v >= 0)) {
+        snprintf(err, errlen, "%s: value=%g must not be negative", fault_kinds[f->kind].name, v);
+        return -1;
+    }
+    return 0;
+}
+
+/* A whole fault's checks: the window, the probability, then the kind's value. */
+static int check_fault(const rtd_sim_fault_t *f, char *err, size_t errlen)
+{
+    if (!(f->t1 >= f->t0)) {
+        snprintf(err, errlen, "to=%g is before from=%g", f->t1, f->t0);
+        return -1;
+    }
+    if (!(f->prob >= 0 && f->prob <= 1)) {
+        snprintf(err, errlen, "p=%g: a probability is between 0 and 1", f->prob);
+        return -1;
+    }
+    return check_fault_value(f, err, errlen);
+}
+
 int rtd_sim_parse_fault(const char *text, int n_joints, rtd_sim_fault_t *f, char *err, size_t errlen)
 {
     char buf[256];
@@ -84,80 +194,19 @@ int rtd_sim_parse_fault(const char *text, int n_joints, rtd_sim_fault_t *f, char
         snprintf(err, errlen, "empty fault description");
         return -1;
     }
-    for (int k = 0; k < RTD_SIM_FAULT__COUNT; k++) {
-        if (strcmp(word, fault_names[k]) == 0) {
-            f->kind = (rtd_sim_fault_kind_t)k;
-        }
-    }
+    f->kind = fault_kind(word);
     if (f->kind == RTD_SIM_FAULT__COUNT) {
         snprintf(err, errlen, "unknown fault '%s' (drop delay stale corrupt short rtr eff flood drive-error "
                  "over-temp silent restart jump)", word);
         return -1;
     }
-    switch (f->kind) { /* defaults of the parameter */
-    case RTD_SIM_FAULT_SHORT: f->value = 3; break;
-    case RTD_SIM_FAULT_FLOOD: f->value = 20; break;
-    case RTD_SIM_FAULT_DRIVE_ERROR: f->value = RTD_MIT_DRIVE_OVER_CURRENT; break;
-    case RTD_SIM_FAULT_OVER_TEMP: f->value = 120; break;
-    case RTD_SIM_FAULT_DELAY: f->value = 0.005; break;
-    case RTD_SIM_FAULT_JUMP: f->value = 0.5; break;
-    default: break;
-    }
+    f->value = fault_kinds[f->kind].value; /* the default of the kind's parameter */
     while ((word = strtok_r(NULL, " \t", &save)) != NULL) {
-        char *eq = strchr(word, '=');
-        if (!eq) {
-            snprintf(err, errlen, "'%s': expected key=value (joint, from, to, p, value)", word);
-            return -1;
-        }
-        *eq = '\0';
-        const char *key = word, *val = eq + 1;
-        double x;
-        if (strcmp(key, "joint") == 0) {
-            if (strcmp(val, "all") == 0) {
-                f->joint = -1;
-                continue;
-            }
-            if (parse_double(val, &x) || x != floor(x) || x < 0 || x >= n_joints) {
-                snprintf(err, errlen, "joint=%s: not 'all' or a joint index 0..%d", val, n_joints - 1);
-                return -1;
-            }
-            f->joint = (int)x;
-        } else if (strcmp(key, "from") == 0 || strcmp(key, "to") == 0 || strcmp(key, "p") == 0 ||
-                   strcmp(key, "value") == 0) {
-            if (parse_double(val, &x)) {
-                snprintf(err, errlen, "%s=%s: not a finite number", key, val);
-                return -1;
-            }
-            if (key[0] == 'f') f->t0 = x;
-            else if (key[0] == 't') f->t1 = x;
-            else if (key[0] == 'p') f->prob = x;
-            else f->value = x;
-        } else {
-            snprintf(err, errlen, "unknown key '%s' (joint, from, to, p, value)", key);
+        if (parse_fault_key(word, n_joints, f, err, errlen)) {
             return -1;
         }
     }
-    if (!(f->t1 >= f->t0)) {
-        snprintf(err, errlen, "to=%g is before from=%g", f->t1, f->t0);
-        return -1;
-    }
-    if (!(f->prob >= 0 && f->prob <= 1)) {
-        snprintf(err, errlen, "p=%g: a probability is between 0 and 1", f->prob);
-        return -1;
-    }
-    if (f->kind == RTD_SIM_FAULT_BUS_OFF && !(f->value >= 0 && f->value < RTD_CAN_MAX_BUSES && f->value == floor(f->value))) {
-        snprintf(err, errlen, "bus-off: value=%g must be a bus index 0..%d", f->value, RTD_CAN_MAX_BUSES - 1);
-        return -1;
-    }
-    if (f->kind == RTD_SIM_FAULT_SHORT && !(f->value >= 0 && f->value < 6 && f->value == floor(f->value))) {
-        snprintf(err, errlen, "short: value=%g must be a length 0..5", f->value);
-        return -1;
-    }
-    if ((f->kind == RTD_SIM_FAULT_DELAY || f->kind == RTD_SIM_FAULT_FLOOD) && !(f->value >= 0)) {
-        snprintf(err, errlen, "%s: value=%g must not be negative", fault_names[f->kind], f->value);
-        return -1;
-    }
-    return 0;
+    return check_fault(f, err, errlen);
 }
 
 int rtd_sim_load_script(rtd_sim_t *s, const char *path, char *err, size_t errlen)
