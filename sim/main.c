@@ -81,13 +81,14 @@ static void usage(FILE *out)
             "  --help             this text\n");
 }
 
-static int parse_num(const char *opt, const char *v, double lo, double hi, double *out)
+/* The value v of option --name: a number in [lo, hi]. */
+static int parse_num(const char *name, const char *v, double lo, double hi, double *out)
 {
     char *end;
     errno = 0;
     const double x = strtod(v, &end);
     if (end == v || *end != '\0' || errno || !isfinite(x) || x < lo || x > hi) {
-        fprintf(stderr, "rtd-sim: %s '%s': expected a number in [%g, %g]\n", opt, v, lo, hi);
+        fprintf(stderr, "rtd-sim: --%s '%s': expected a number in [%g, %g]\n", name, v, lo, hi);
         return -1;
     }
     *out = x;
@@ -105,7 +106,7 @@ static int parse_list(const char *v, int n, double *out)
     int k = 0;
     char *save = NULL;
     for (char *w = strtok_r(buf, ",", &save); w; w = strtok_r(NULL, ",", &save)) {
-        if (k >= n || parse_num("--q0", w, -1e3, 1e3, &out[k])) {
+        if (k >= n || parse_num("q0", w, -1e3, 1e3, &out[k])) {
             if (k >= n) fprintf(stderr, "rtd-sim: --q0: more than %d values\n", n);
             return -1;
         }
@@ -254,135 +255,220 @@ static void exchange(double t)
     if (m > 0) rtd_can_send(&can, out, m, NULL);
 }
 
-int main(int argc, char **argv)
-{
-    enum { O_CONFIG = 1, O_LOCKSTEP, O_REALTIME, O_CLOCK, O_WATCHDOG, O_AT, O_COAST, O_PERIOD, O_SUBSTEP, O_INTEGRATOR, O_NOFRICTION, O_BRAKES, O_Q0, O_NOISE_Q,
-           O_NOISE_QD, O_FAULT, O_SCRIPT, O_LOG, O_STATE, O_TRACE, O_DURATION, O_SEED, O_PRIORITY, O_HELP };
-    static const struct option opts[] = {
-        { "config", required_argument, 0, O_CONFIG }, { "lockstep", no_argument, 0, O_LOCKSTEP },
-        { "realtime", no_argument, 0, O_REALTIME }, { "period", required_argument, 0, O_PERIOD },
-        { "clock", required_argument, 0, O_CLOCK }, { "watchdog", required_argument, 0, O_WATCHDOG },
-        { "at", required_argument, 0, O_AT }, { "coast", required_argument, 0, O_COAST },
-        { "substep", required_argument, 0, O_SUBSTEP }, { "integrator", required_argument, 0, O_INTEGRATOR },
-        { "no-friction", no_argument, 0, O_NOFRICTION },
-        { "brakes", no_argument, 0, O_BRAKES }, { "q0", required_argument, 0, O_Q0 },
-        { "noise-q", required_argument, 0, O_NOISE_Q }, { "noise-qd", required_argument, 0, O_NOISE_QD },
-        { "fault", required_argument, 0, O_FAULT }, { "script", required_argument, 0, O_SCRIPT },
-        { "log", required_argument, 0, O_LOG }, { "state", required_argument, 0, O_STATE },
-        { "trace", required_argument, 0, O_TRACE },
-        { "duration", required_argument, 0, O_DURATION }, { "seed", required_argument, 0, O_SEED },
-        { "priority", required_argument, 0, O_PRIORITY },
-        { "help", no_argument, 0, O_HELP }, { 0, 0, 0, 0 },
-    };
-    const char *config = NULL, *q0_text = NULL, *script = NULL, *log_path = NULL, *state_path = NULL, *trace_path = NULL;
+/* ---------------------------------------------------------------- the command line */
+/* What the command line asks for (usage()). */
+typedef struct {
+    const char *config, *q0_text, *script, *log_path, *state_path, *trace_path, *clock;
     const char *faults[RTD_SIM_MAX_FAULTS];
-    int n_faults = 0, lockstep = 0, brakes = 0, friction = 1, rk4 = 0;
-    const char *clock = RTD_LS_DEFAULT_CLOCK;
-    double watchdog = RTD_LS_DEFAULT_WATCHDOG_S, coast = 0;
-    double period = 0, substep = 1e-4, noise_q = 0, noise_qd = 0, duration = INFINITY, seed = 1, priority = 0;
+    int n_faults, lockstep, brakes, friction, rk4;
+    double watchdog, coast, period, substep, noise_q, noise_qd, duration, seed, priority;
+} options_t;
+
+/* What a step of main returns to say that the program goes on (else: its exit status). */
+enum { GO_ON = -1 };
+
+/* One option: its name (without the dashes) and where its value goes. */
+typedef struct {
+    const char *name;
+    enum { OPT_SET, OPT_TEXT, OPT_NUM, OPT_CALL, OPT_HELP } kind;
+    int *flag, set;        /* OPT_SET (no argument): *flag = set */
+    const char **text;     /* OPT_TEXT: the argument as it is */
+    double *num, lo, hi;   /* OPT_NUM: a number in [lo, hi] */
+    int (*call)(options_t *o, const char *v); /* OPT_CALL: 0, or -1 after a message */
+} opt_t;
+
+/* getopt_long's value of table entry k (above any character it returns itself). */
+#define OPT_VAL(k) (0x100 + (k))
+
+static int add_event(options_t *o, const char *v)
+{
+    (void)o;
+    return rtd_sim_event_parse(&events, "rtd-sim", v);
+}
+
+static int set_integrator(options_t *o, const char *v)
+{
+    if (strcmp(v, "euler") == 0) {
+        o->rk4 = 0;
+    } else if (strcmp(v, "rk4") == 0) {
+        o->rk4 = 1;
+    } else {
+        fprintf(stderr, "rtd-sim: --integrator '%s': expected euler or rk4\n", v);
+        return -1;
+    }
+    return 0;
+}
+
+/* A --fault is kept as text: it is parsed once the configuration gives the number of joints. */
+static int add_fault_text(options_t *o, const char *v)
+{
+    if (o->n_faults >= RTD_SIM_MAX_FAULTS) {
+        fprintf(stderr, "rtd-sim: more than %d --fault options\n", RTD_SIM_MAX_FAULTS);
+        return -1;
+    }
+    o->faults[o->n_faults++] = v;
+    return 0;
+}
+
+/* One option's value v into o; GO_ON, or the exit status. */
+static int take_option(const opt_t *op, options_t *o, const char *v)
+{
+    switch (op->kind) {
+    case OPT_SET: *op->flag = op->set; return GO_ON;
+    case OPT_TEXT: *op->text = v; return GO_ON;
+    case OPT_NUM: return parse_num(op->name, v, op->lo, op->hi, op->num) ? 2 : GO_ON;
+    case OPT_CALL: return op->call(o, v) ? 2 : GO_ON;
+    case OPT_HELP: usage(stdout); return 0;
+    }
+    return 2;
+}
+
+/* The command line into o, options in the order given; GO_ON, or the exit status (0 after
+ * --help, 2 for a bad command line). */
+static int parse_options(int argc, char **argv, options_t *o)
+{
+    *o = (options_t){ .clock = RTD_LS_DEFAULT_CLOCK, .friction = 1, .watchdog = RTD_LS_DEFAULT_WATCHDOG_S,
+                      .substep = 1e-4, .duration = INFINITY, .seed = 1 };
+    const opt_t table[] = {
+        { "config", OPT_TEXT, .text = &o->config },
+        { "lockstep", OPT_SET, .flag = &o->lockstep, .set = 1 },
+        { "realtime", OPT_SET, .flag = &o->lockstep, .set = 0 },
+        { "period", OPT_NUM, .num = &o->period, .lo = 1e-5, .hi = 1 },
+        { "clock", OPT_TEXT, .text = &o->clock },
+        { "watchdog", OPT_NUM, .num = &o->watchdog, .lo = 0.1, .hi = 3600 },
+        { "at", OPT_CALL, .call = add_event },
+        { "coast", OPT_NUM, .num = &o->coast, .lo = 0, .hi = 1e4 },
+        { "substep", OPT_NUM, .num = &o->substep, .lo = 1e-6, .hi = 1e-2 },
+        { "integrator", OPT_CALL, .call = set_integrator },
+        { "no-friction", OPT_SET, .flag = &o->friction, .set = 0 },
+        { "brakes", OPT_SET, .flag = &o->brakes, .set = 1 },
+        { "q0", OPT_TEXT, .text = &o->q0_text },
+        { "noise-q", OPT_NUM, .num = &o->noise_q, .lo = 0, .hi = 1 },
+        { "noise-qd", OPT_NUM, .num = &o->noise_qd, .lo = 0, .hi = 10 },
+        { "fault", OPT_CALL, .call = add_fault_text },
+        { "script", OPT_TEXT, .text = &o->script },
+        { "log", OPT_TEXT, .text = &o->log_path },
+        { "state", OPT_TEXT, .text = &o->state_path },
+        { "trace", OPT_TEXT, .text = &o->trace_path },
+        { "duration", OPT_NUM, .num = &o->duration, .lo = 0, .hi = 1e7 },
+        { "seed", OPT_NUM, .num = &o->seed, .lo = 0, .hi = 1e15 },
+        { "priority", OPT_NUM, .num = &o->priority, .lo = 1, .hi = 99 },
+        { .name = "help", .kind = OPT_HELP },
+    };
+    enum { N_OPTS = sizeof table / sizeof table[0] };
+    struct option longopts[N_OPTS + 1];
+    for (int k = 0; k < N_OPTS; k++) {
+        const int arg = table[k].kind == OPT_SET || table[k].kind == OPT_HELP ? no_argument : required_argument;
+        longopts[k] = (struct option){ table[k].name, arg, NULL, OPT_VAL(k) };
+    }
+    longopts[N_OPTS] = (struct option){ 0, 0, 0, 0 };
     int c;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-        switch (c) {
-        case O_CONFIG: config = optarg; break;
-        case O_LOCKSTEP: lockstep = 1; break;
-        case O_REALTIME: lockstep = 0; break;
-        case O_CLOCK: clock = optarg; break;
-        case O_WATCHDOG: if (parse_num("--watchdog", optarg, 0.1, 3600, &watchdog)) return 2; break;
-        case O_AT: if (rtd_sim_event_parse(&events, "rtd-sim", optarg)) return 2; break;
-        case O_COAST: if (parse_num("--coast", optarg, 0, 1e4, &coast)) return 2; break;
-        case O_PERIOD: if (parse_num("--period", optarg, 1e-5, 1, &period)) return 2; break;
-        case O_SUBSTEP: if (parse_num("--substep", optarg, 1e-6, 1e-2, &substep)) return 2; break;
-        case O_INTEGRATOR:
-            if (strcmp(optarg, "euler") == 0) rk4 = 0;
-            else if (strcmp(optarg, "rk4") == 0) rk4 = 1;
-            else {
-                fprintf(stderr, "rtd-sim: --integrator '%s': expected euler or rk4\n", optarg);
-                return 2;
-            }
-            break;
-        case O_NOFRICTION: friction = 0; break;
-        case O_BRAKES: brakes = 1; break;
-        case O_Q0: q0_text = optarg; break;
-        case O_NOISE_Q: if (parse_num("--noise-q", optarg, 0, 1, &noise_q)) return 2; break;
-        case O_NOISE_QD: if (parse_num("--noise-qd", optarg, 0, 10, &noise_qd)) return 2; break;
-        case O_FAULT:
-            if (n_faults >= RTD_SIM_MAX_FAULTS) {
-                fprintf(stderr, "rtd-sim: more than %d --fault options\n", RTD_SIM_MAX_FAULTS);
-                return 2;
-            }
-            faults[n_faults++] = optarg;
-            break;
-        case O_SCRIPT: script = optarg; break;
-        case O_LOG: log_path = optarg; break;
-        case O_STATE: state_path = optarg; break;
-        case O_TRACE: trace_path = optarg; break;
-        case O_DURATION: if (parse_num("--duration", optarg, 0, 1e7, &duration)) return 2; break;
-        case O_SEED: if (parse_num("--seed", optarg, 0, 1e15, &seed)) return 2; break;
-        case O_PRIORITY: if (parse_num("--priority", optarg, 1, 99, &priority)) return 2; break;
-        case O_HELP: usage(stdout); return 0;
-        default:
+    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+        if (c < OPT_VAL(0) || c >= OPT_VAL(N_OPTS)) {
             fprintf(stderr, "rtd-sim: unknown or incomplete option '%s' (see --help)\n", argv[optind - 1]);
             return 2;
         }
+        const int status = take_option(&table[c - OPT_VAL(0)], o, optarg);
+        if (status != GO_ON) return status;
     }
     if (optind < argc) {
         fprintf(stderr, "rtd-sim: unexpected argument '%s' (see --help)\n", argv[optind]);
         return 2;
     }
-    if (!config) {
+    if (!o->config) {
         fprintf(stderr, "rtd-sim: --config FILE is required (see --help)\n");
         return 2;
     }
+    return GO_ON;
+}
+
+/* ---------------------------------------------------------------- set-up */
+/* The start pose: the configuration's home pose, or --q0 (warned of outside the limits). */
+static int initial_pose(const options_t *o, double q0[RTD_MAX_JOINTS])
+{
+    memcpy(q0, cfg.q0, sizeof cfg.q0);
+    if (!o->q0_text) return 0;
+    if (parse_list(o->q0_text, cfg.model->n, q0)) return -1;
+    rtd_sim_warn_q0("rtd-sim", cfg.model, q0);
+    return 0;
+}
+
+/* The plant's and the drives' settings from the command line. */
+static void configure_sim(const options_t *o)
+{
+    sim.brakes = o->brakes;
+    sim.period = o->period > 0 ? o->period : cfg.period;
+    sim.plant.substep = o->substep;
+    sim.plant.integrator = o->rk4 ? RTD_SIM_RK4 : RTD_SIM_EULER;
+    sim.plant.friction = o->friction;
+    sim.noise_q = o->noise_q;
+    sim.noise_qd = o->noise_qd;
+}
+
+/* Every --fault, then the faults of the --script. */
+static int add_faults(const options_t *o)
+{
     char err[1500];
-    if (rtd_sim_config_load(config, &cfg, err, sizeof err)) {
+    for (int k = 0; k < o->n_faults; k++) {
+        rtd_sim_fault_t f;
+        if (rtd_sim_parse_fault(o->faults[k], cfg.model->n, &f, err, sizeof err) || rtd_sim_add_fault(&sim, &f)) {
+            fprintf(stderr, "rtd-sim: --fault '%s': %s\n", o->faults[k], err);
+            return -1;
+        }
+    }
+    if (o->script && rtd_sim_load_script(&sim, o->script, err, sizeof err)) {
+        fprintf(stderr, "rtd-sim: --script: %s\n", err);
+        return -1;
+    }
+    return 0;
+}
+
+/* The frame log and the state trace, those asked for. */
+static int open_outputs(const options_t *o)
+{
+    if (o->log_path && rtd_sim_open_log(&sim, o->log_path)) {
+        fprintf(stderr, "rtd-sim: --log %s: %s\n", o->log_path, strerror(errno));
+        return -1;
+    }
+    if (o->trace_path && rtd_sim_open_trace(&sim, o->trace_path)) {
+        fprintf(stderr, "rtd-sim: --trace %s: %s\n", o->trace_path, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+/* The configuration, then the simulator with its faults, log and trace; GO_ON, or the exit
+ * status. */
+static int set_up(const options_t *o)
+{
+    char err[1500];
+    if (rtd_sim_config_load(o->config, &cfg, err, sizeof err)) {
         fprintf(stderr, "rtd-sim: %s\n", err);
         return 2;
     }
-    const int n = cfg.model->n;
     double q0[RTD_MAX_JOINTS];
-    memcpy(q0, cfg.q0, sizeof q0);
-    if (q0_text && parse_list(q0_text, n, q0)) return 2;
-    if (q0_text) rtd_sim_warn_q0("rtd-sim", cfg.model, q0);
-
-    rtd_sim_init(&sim, cfg.model, cfg.joints, q0, (uint64_t)seed);
-    sim.lockstep = lockstep;
-    sim.clocked = lockstep;
-    if (events.n && !lockstep) {
+    if (initial_pose(o, q0)) return 2;
+    rtd_sim_init(&sim, cfg.model, cfg.joints, q0, (uint64_t)o->seed);
+    sim.lockstep = o->lockstep;
+    sim.clocked = o->lockstep;
+    if (events.n && !o->lockstep) {
         fprintf(stderr, "rtd-sim: --at needs --lockstep (events happen in simulated time)\n");
         return 2;
     }
-    sim.brakes = brakes;
-    sim.period = period > 0 ? period : cfg.period;
-    sim.plant.substep = substep;
-    sim.plant.integrator = rk4 ? RTD_SIM_RK4 : RTD_SIM_EULER;
-    sim.plant.friction = friction;
-    sim.noise_q = noise_q;
-    sim.noise_qd = noise_qd;
-    for (int k = 0; k < n_faults; k++) {
-        rtd_sim_fault_t f;
-        if (rtd_sim_parse_fault(faults[k], n, &f, err, sizeof err) || rtd_sim_add_fault(&sim, &f)) {
-            fprintf(stderr, "rtd-sim: --fault '%s': %s\n", faults[k], err);
-            return 2;
-        }
-    }
-    if (script && rtd_sim_load_script(&sim, script, err, sizeof err)) {
-        fprintf(stderr, "rtd-sim: --script: %s\n", err);
-        return 2;
-    }
-    if (log_path && rtd_sim_open_log(&sim, log_path)) {
-        fprintf(stderr, "rtd-sim: --log %s: %s\n", log_path, strerror(errno));
-        return 2;
-    }
-    if (trace_path && rtd_sim_open_trace(&sim, trace_path)) {
-        fprintf(stderr, "rtd-sim: --trace %s: %s\n", trace_path, strerror(errno));
-        return 2;
-    }
-    /* The drives' side of the bus: receive the commands (the drives' ids), send replies. */
+    configure_sim(o);
+    if (add_faults(o) || open_outputs(o)) return 2;
+    return GO_ON;
+}
+
+/* The drives' side of the bus: receive the commands (the drives' ids), send replies; GO_ON, or
+ * the exit status. */
+static int open_bus(void)
+{
     rtd_can_bus_cfg_t bus[RTD_CAN_MAX_BUSES];
     memset(bus, 0, sizeof bus);
     for (int b = 0; b < cfg.n_bus; b++) bus[b].ifname = cfg.ifname[b];
-    for (int j = 0; j < n; j++) {
+    for (int j = 0; j < cfg.model->n; j++) {
         rtd_can_bus_cfg_t *bc = &bus[cfg.joints[j].bus];
         bc->rx_ids[bc->n_rx_ids++] = cfg.joints[j].can_id;
     }
@@ -392,67 +478,110 @@ int main(int argc, char **argv)
                 can.failed_bus >= 0 ? cfg.ifname[can.failed_bus] : "?", rtd_err_str(e));
         return 1;
     }
-    if (priority > 0) {
-        const struct sched_param sp = { .sched_priority = (int)priority };
-        const int fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
-        const int locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-        fprintf(stderr, "rtd-sim: SCHED_FIFO %d %s, memory %s\n", (int)priority, fifo ? "obtained" : "refused",
-                locked ? "locked" : "not locked");
-    }
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
+    return GO_ON;
+}
+
+/* --priority: SCHED_FIFO and locked memory, when allowed (said either way). */
+static void take_priority(double priority)
+{
+    if (priority <= 0) return;
+    const struct sched_param sp = { .sched_priority = (int)priority };
+    const int fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+    const int locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+    fprintf(stderr, "rtd-sim: SCHED_FIFO %d %s, memory %s\n", (int)priority, fifo ? "obtained" : "refused",
+            locked ? "locked" : "not locked");
+}
+
+/* ---------------------------------------------------------------- the run */
+/* Lockstep: the clocked run (sim/events.h) with this program's parts; its exit status. */
+static int run_lockstep(const options_t *o)
+{
+    const rtd_sim_clocked_t run = { .prog = "rtd-sim", .clock = o->clock, .watchdog_s = o->watchdog,
+                                    .duration_s = o->duration, .coast_s = o->coast, .stop = &stop_requested,
+                                    .inputs = "let the frames its tick counts arrive", .events = &events,
+                                    .log = sim.log, .t = &sim.plant.t, .inputs_in = frames_in,
+                                    .wait_inputs = wait_frames, .advance = apply_frames, .reply = send_replies,
+                                    .coast_step = coast_round };
+    return rtd_sim_clocked_run(&run);
+}
+
+/* Real time: the plant on the wall clock, every command answered at once, until the duration
+ * is over or a signal arrives. */
+static void run_realtime(double duration)
+{
     struct pollfd pfd[RTD_CAN_MAX_BUSES];
     for (int b = 0; b < cfg.n_bus; b++) {
         pfd[b].fd = can.bus[b].fd;
         pfd[b].events = POLLIN;
     }
-    fprintf(stderr, "rtd-sim: %s, %d joints on %d bus(es), %s, period %.6f s, substep %.6f s (%s)\n",
-            cfg.model->name, n, cfg.n_bus, lockstep ? "lockstep" : "real time", sim.period, substep,
-            rk4 ? "rk4" : "semi-implicit euler");
     const double t_start = now_s();
-    int status = 0;
-    if (lockstep) {
-        const rtd_sim_clocked_t run = { .prog = "rtd-sim", .clock = clock, .watchdog_s = watchdog, .duration_s = duration,
-                                        .coast_s = coast, .stop = &stop_requested,
-                                        .inputs = "let the frames its tick counts arrive", .events = &events,
-                                        .log = sim.log, .t = &sim.plant.t, .inputs_in = frames_in,
-                                        .wait_inputs = wait_frames, .advance = apply_frames, .reply = send_replies,
-                                        .coast_step = coast_round };
-        status = rtd_sim_clocked_run(&run);
-    }
-    while (!lockstep && !stop_requested) {
-        {
-            const double t = now_s() - t_start;
-            if (t >= duration) break;
-            poll(pfd, (nfds_t)cfg.n_bus, 0);
-            rtd_sim_advance(&sim, t);
-            exchange(t);
-            if (sim.trace && t >= sim.trace_next) {
-                rtd_sim_trace(&sim);
-                sim.trace_next = t + sim.period;
-            }
-            struct timespec nap = { 0, 50000 };
-            nanosleep(&nap, NULL);
+    while (!stop_requested) {
+        const double t = now_s() - t_start;
+        if (t >= duration) break;
+        poll(pfd, (nfds_t)cfg.n_bus, 0);
+        rtd_sim_advance(&sim, t);
+        exchange(t);
+        if (sim.trace && t >= sim.trace_next) {
+            rtd_sim_trace(&sim);
+            sim.trace_next = t + sim.period;
         }
+        struct timespec nap = { 0, 50000 };
+        nanosleep(&nap, NULL);
     }
+}
+
+/* The run, lockstep or real time, after the banner; its exit status. */
+static int run(const options_t *o)
+{
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    fprintf(stderr, "rtd-sim: %s, %d joints on %d bus(es), %s, period %.6f s, substep %.6f s (%s)\n",
+            cfg.model->name, cfg.model->n, cfg.n_bus, o->lockstep ? "lockstep" : "real time", sim.period, o->substep,
+            o->rk4 ? "rk4" : "semi-implicit euler");
+    if (o->lockstep) return run_lockstep(o);
+    run_realtime(o->duration);
+    return 0;
+}
+
+/* ---------------------------------------------------------------- the end */
+/* The frame log and the buses closed, and what the run did, on stderr. */
+static void finish(void)
+{
     rtd_sim_close_log(&sim);
     rtd_can_close(&can);
     fprintf(stderr, "rtd-sim: stopped at t = %.3f s: %llu rounds, %llu frames in, %llu out, %u rejected\n",
             sim.plant.t, (unsigned long long)sim.rounds, (unsigned long long)sim.frames_in,
             (unsigned long long)sim.frames_out,
             sim.diag.rx_bad_len + sim.diag.rx_rtr + sim.diag.rx_eff + sim.diag.rx_foreign_id);
-    if (state_path) {
-        FILE *fp = fopen(state_path, "w");
-        if (!fp) {
-            fprintf(stderr, "rtd-sim: --state %s: %s\n", state_path, strerror(errno));
-            return 1;
-        }
-        fprintf(fp, "t %.9f\nq", sim.plant.t);
-        for (int j = 0; j < n; j++) fprintf(fp, " %.9g", sim.plant.q[j]);
-        fprintf(fp, "\nqd");
-        for (int j = 0; j < n; j++) fprintf(fp, " %.9g", sim.plant.qd[j]);
-        fprintf(fp, "\n");
-        fclose(fp);
+}
+
+/* --state: the final time and joint positions and velocities. */
+static int write_state(const char *path)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp) {
+        fprintf(stderr, "rtd-sim: --state %s: %s\n", path, strerror(errno));
+        return -1;
     }
+    fprintf(fp, "t %.9f\nq", sim.plant.t);
+    for (int j = 0; j < sim.n; j++) fprintf(fp, " %.9g", sim.plant.q[j]);
+    fprintf(fp, "\nqd");
+    for (int j = 0; j < sim.n; j++) fprintf(fp, " %.9g", sim.plant.qd[j]);
+    fprintf(fp, "\n");
+    fclose(fp);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    options_t o;
+    int status = parse_options(argc, argv, &o);
+    if (status == GO_ON) status = set_up(&o);
+    if (status == GO_ON) status = open_bus();
+    if (status != GO_ON) return status;
+    take_priority(o.priority);
+    status = run(&o);
+    finish();
+    if (o.state_path && write_state(o.state_path)) return 1;
     return status;
 }
