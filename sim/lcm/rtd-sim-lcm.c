@@ -4,6 +4,7 @@
  * --lockstep). The CAN simulator's plant and drives, without a bus.
  */
 #include <errno.h>
+#include <getopt.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -124,149 +125,287 @@ static int parse_double(const char *opt, const char *s, double *out)
     return 0;
 }
 
-int main(int argc, char **argv)
+/* ---------------------------------------------------------------- the command line */
+/* What the command line asks for (USAGE). */
+typedef struct {
+    const rtd_model_t *model;
+    double q0[RTD_MAX_JOINTS];
+    int have_q0;           /* q0 is the start pose (else: q = 0) */
+    double period_ms, duration, idle_exit, silent_from, silent_to, watchdog, coast;
+    const char *url, *log_path, *q0_text, *clock;
+    int lockstep;
+} options_t;
+
+/* What a step of main returns to say that the program goes on (else: its exit status). */
+enum { GO_ON = -1 };
+
+static rtd_sim_events_t events; /* --at */
+
+/* One option: its name (without the dashes) and where its value goes. */
+typedef struct {
+    const char *name;
+    enum { OPT_SET, OPT_TEXT, OPT_CALL, OPT_HELP } kind;
+    int *flag;             /* OPT_SET (no argument): *flag = 1 */
+    const char **text;     /* OPT_TEXT: the argument as it is */
+    int (*call)(options_t *o, const char *v); /* OPT_CALL: 0, or -1 after a message (or none) */
+} opt_t;
+
+/* getopt_long's value of table entry k (above any character it returns itself). */
+#define OPT_VAL(k) (0x100 + (k))
+
+static int opt_model(options_t *o, const char *v)
 {
-    const rtd_model_t *model = &rtd_model_arm5;
-    double q0[RTD_MAX_JOINTS] = { 0 };
-    int have_q0 = 0;
-    double period_ms = 1.0, duration = 0, idle_exit = 10, silent_from = 0, silent_to = 0;
-    const char *url = NULL, *log_path = NULL, *q0_text = NULL;
-    int lockstep = 0;
-    const char *clock = RTD_LS_DEFAULT_CLOCK;
-    double watchdog = RTD_LS_DEFAULT_WATCHDOG_S, coast = 0;
-    static rtd_sim_events_t events;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            fputs(USAGE, stdout);
-            return 0;
-        } else if (!strcmp(a, "--model") && v) {
-            i++;
-            if (!strcmp(v, "arm5"))
-                model = &rtd_model_arm5;
-            else if (!strcmp(v, "2link") || !strcmp(v, "lecture_2link"))
-                model = &rtd_model_lecture_2link;
-            else {
-                fprintf(stderr, "rtd-sim-lcm: --model: unknown model '%s' (arm5, 2link)\n", v);
-                return 2;
-            }
-        } else if (!strcmp(a, "--config") && v) {
-            static rtd_sim_config_t sc;
-            char err[1500];
-            if (rtd_sim_config_load(argv[++i], &sc, err, sizeof err)) {
-                fprintf(stderr, "rtd-sim-lcm: %s\n", err);
-                return 2;
-            }
-            model = sc.model;
-            period_ms = sc.period * 1e3;
-            for (int j = 0; j < model->n; j++)
-                q0[j] = sc.q0[j];
-            have_q0 = 1;
-        } else if (!strcmp(a, "--q0") && v) {
-            q0_text = argv[++i];
-        } else if (!strcmp(a, "--period-ms") && v) {
-            if (parse_double(a, argv[++i], &period_ms) || !(period_ms > 0 && period_ms <= 100)) {
-                fprintf(stderr, "rtd-sim-lcm: --period-ms must be in (0, 100]\n");
-                return 2;
-            }
-        } else if (!strcmp(a, "--duration") && v) {
-            if (parse_double(a, argv[++i], &duration) || duration < 0)
-                return 2;
-        } else if (!strcmp(a, "--idle-exit") && v) {
-            if (parse_double(a, argv[++i], &idle_exit) || idle_exit < 0)
-                return 2;
-        } else if (!strcmp(a, "--url") && v) {
-            url = argv[++i];
-        } else if (!strcmp(a, "--log") && v) {
-            log_path = argv[++i];
-        } else if (!strcmp(a, "--lockstep")) {
-            lockstep = 1;
-        } else if (!strcmp(a, "--clock") && v) {
-            clock = argv[++i];
-        } else if (!strcmp(a, "--watchdog") && v) {
-            if (parse_double(a, argv[++i], &watchdog) || !(watchdog >= 0.1 && watchdog <= 3600)) {
-                fprintf(stderr, "rtd-sim-lcm: --watchdog must be in [0.1, 3600] s\n");
-                return 2;
-            }
-        } else if (!strcmp(a, "--at") && v) {
-            if (rtd_sim_event_parse(&events, "rtd-sim-lcm", argv[++i]))
-                return 2;
-        } else if (!strcmp(a, "--coast") && v) {
-            if (parse_double(a, argv[++i], &coast) || !(coast >= 0 && coast <= 1e4)) {
-                fprintf(stderr, "rtd-sim-lcm: --coast must be in [0, 10000] s\n");
-                return 2;
-            }
-        } else if (!strcmp(a, "--silent") && v) {
-            i++;
-            if (sscanf(v, "%lf:%lf", &silent_from, &silent_to) != 2 || !(silent_from < silent_to)) {
-                fprintf(stderr, "rtd-sim-lcm: --silent: '%s' is not FROM:TO with FROM < TO (seconds)\n", v);
-                return 2;
-            }
-        } else {
-            fprintf(stderr, "rtd-sim-lcm: unknown or incomplete option '%s'\n%s", a, USAGE);
+    if (!strcmp(v, "arm5"))
+        o->model = &rtd_model_arm5;
+    else if (!strcmp(v, "2link") || !strcmp(v, "lecture_2link"))
+        o->model = &rtd_model_lecture_2link;
+    else {
+        fprintf(stderr, "rtd-sim-lcm: --model: unknown model '%s' (arm5, 2link)\n", v);
+        return -1;
+    }
+    return 0;
+}
+
+/* --config, read where it stands: the model, the period and the start pose; a later --model or
+ * --period-ms overrides its part, a later --config all of it (--q0, read after the options,
+ * overrides the pose wherever it stands). */
+static int opt_config(options_t *o, const char *v)
+{
+    static rtd_sim_config_t sc;
+    char err[1500];
+    if (rtd_sim_config_load(v, &sc, err, sizeof err)) {
+        fprintf(stderr, "rtd-sim-lcm: %s\n", err);
+        return -1;
+    }
+    o->model = sc.model;
+    o->period_ms = sc.period * 1e3;
+    for (int j = 0; j < o->model->n; j++)
+        o->q0[j] = sc.q0[j];
+    o->have_q0 = 1;
+    return 0;
+}
+
+static int opt_period_ms(options_t *o, const char *v)
+{
+    if (parse_double("--period-ms", v, &o->period_ms) || !(o->period_ms > 0 && o->period_ms <= 100)) {
+        fprintf(stderr, "rtd-sim-lcm: --period-ms must be in (0, 100]\n");
+        return -1;
+    }
+    return 0;
+}
+
+/* --duration and --idle-exit: a negative value is refused with no message of its own. */
+static int opt_duration(options_t *o, const char *v)
+{
+    return parse_double("--duration", v, &o->duration) || o->duration < 0 ? -1 : 0;
+}
+
+static int opt_idle_exit(options_t *o, const char *v)
+{
+    return parse_double("--idle-exit", v, &o->idle_exit) || o->idle_exit < 0 ? -1 : 0;
+}
+
+static int opt_watchdog(options_t *o, const char *v)
+{
+    if (parse_double("--watchdog", v, &o->watchdog) || !(o->watchdog >= 0.1 && o->watchdog <= 3600)) {
+        fprintf(stderr, "rtd-sim-lcm: --watchdog must be in [0.1, 3600] s\n");
+        return -1;
+    }
+    return 0;
+}
+
+static int opt_at(options_t *o, const char *v)
+{
+    (void)o;
+    return rtd_sim_event_parse(&events, "rtd-sim-lcm", v);
+}
+
+static int opt_coast(options_t *o, const char *v)
+{
+    if (parse_double("--coast", v, &o->coast) || !(o->coast >= 0 && o->coast <= 1e4)) {
+        fprintf(stderr, "rtd-sim-lcm: --coast must be in [0, 10000] s\n");
+        return -1;
+    }
+    return 0;
+}
+
+static int opt_silent(options_t *o, const char *v)
+{
+    if (sscanf(v, "%lf:%lf", &o->silent_from, &o->silent_to) != 2 || !(o->silent_from < o->silent_to)) {
+        fprintf(stderr, "rtd-sim-lcm: --silent: '%s' is not FROM:TO with FROM < TO (seconds)\n", v);
+        return -1;
+    }
+    return 0;
+}
+
+/* One option's value v into o; GO_ON, or the exit status. */
+static int take_option(const opt_t *op, options_t *o, const char *v)
+{
+    switch (op->kind) {
+    case OPT_SET: *op->flag = 1; return GO_ON;
+    case OPT_TEXT: *op->text = v; return GO_ON;
+    case OPT_CALL: return op->call(o, v) ? 2 : GO_ON;
+    case OPT_HELP: fputs(USAGE, stdout); return 0;
+    }
+    return 2;
+}
+
+/* The command line into o, options in the order given (a --config is read where it stands); no
+ * reordering: the first word that is not an option ends them, and is refused. GO_ON, or the exit
+ * status (0 after --help, 2 for a bad command line). */
+static int parse_options(int argc, char **argv, options_t *o)
+{
+    *o = (options_t){ .model = &rtd_model_arm5, .period_ms = 1.0, .idle_exit = 10, .clock = RTD_LS_DEFAULT_CLOCK,
+                      .watchdog = RTD_LS_DEFAULT_WATCHDOG_S };
+    const opt_t table[] = {
+        { .name = "help", .kind = OPT_HELP }, /* first: -h is its short form */
+        { "model", OPT_CALL, .call = opt_model },
+        { "config", OPT_CALL, .call = opt_config },
+        { "q0", OPT_TEXT, .text = &o->q0_text },
+        { "period-ms", OPT_CALL, .call = opt_period_ms },
+        { "duration", OPT_CALL, .call = opt_duration },
+        { "idle-exit", OPT_CALL, .call = opt_idle_exit },
+        { "url", OPT_TEXT, .text = &o->url },
+        { "log", OPT_TEXT, .text = &o->log_path },
+        { "lockstep", OPT_SET, .flag = &o->lockstep },
+        { "clock", OPT_TEXT, .text = &o->clock },
+        { "watchdog", OPT_CALL, .call = opt_watchdog },
+        { "at", OPT_CALL, .call = opt_at },
+        { "coast", OPT_CALL, .call = opt_coast },
+        { "silent", OPT_CALL, .call = opt_silent },
+    };
+    enum { N_OPTS = sizeof table / sizeof table[0] };
+    struct option longopts[N_OPTS + 1];
+    for (int k = 0; k < N_OPTS; k++) {
+        const int arg = table[k].kind == OPT_SET || table[k].kind == OPT_HELP ? no_argument : required_argument;
+        longopts[k] = (struct option){ table[k].name, arg, NULL, OPT_VAL(k) };
+    }
+    longopts[N_OPTS] = (struct option){ 0, 0, 0, 0 };
+    opterr = 0;
+    for (;;) {
+        const int at = optind; /* the word getopt_long reads (no reordering: "+") */
+        const int c = getopt_long(argc, argv, "+h", longopts, NULL);
+        if (c == -1)
+            break;
+        const int k = c == 'h' ? 0 : c - OPT_VAL(0);
+        if (k < 0 || k >= N_OPTS) {
+            fprintf(stderr, "rtd-sim-lcm: unknown or incomplete option '%s'\n%s", argv[at], USAGE);
             return 2;
         }
+        const int status = take_option(&table[k], o, optarg);
+        if (status != GO_ON)
+            return status;
     }
-    if (q0_text) {
-        const char *p = q0_text;
-        for (int j = 0; j < model->n; j++) {
-            char *end;
-            q0[j] = strtod(p, &end);
-            if (end == p || (j + 1 < model->n && *end != ',') || (j + 1 == model->n && *end)) {
-                fprintf(stderr, "rtd-sim-lcm: --q0: need %d comma-separated numbers for model %s, got '%s'\n",
-                        model->n, model->name, q0_text);
-                return 2;
-            }
-            p = end + 1;
+    if (optind < argc) {
+        fprintf(stderr, "rtd-sim-lcm: unexpected argument '%s' (see --help)\n", argv[optind]);
+        return 2;
+    }
+    return GO_ON;
+}
+
+/* --q0 for the model the options chose: its start pose (warned of outside the limits). */
+static int parse_q0(options_t *o)
+{
+    const rtd_model_t *model = o->model;
+    const char *p = o->q0_text;
+    for (int j = 0; j < model->n; j++) {
+        char *end;
+        o->q0[j] = strtod(p, &end);
+        if (end == p || (j + 1 < model->n && *end != ',') || (j + 1 == model->n && *end)) {
+            fprintf(stderr, "rtd-sim-lcm: --q0: need %d comma-separated numbers for model %s, got '%s'\n",
+                    model->n, model->name, o->q0_text);
+            return -1;
         }
-        have_q0 = 1;
-        rtd_sim_warn_q0("rtd-sim-lcm", model, q0);
+        p = end + 1;
     }
-    if (events.n && !lockstep) {
+    o->have_q0 = 1;
+    rtd_sim_warn_q0("rtd-sim-lcm", model, o->q0);
+    return 0;
+}
+
+/* What the options cannot say one at a time: --q0 for the model, --at with --lockstep. GO_ON,
+ * or the exit status. */
+static int check_options(options_t *o)
+{
+    if (o->q0_text && parse_q0(o))
+        return 2;
+    if (events.n && !o->lockstep) {
         fprintf(stderr, "rtd-sim-lcm: --at needs --lockstep (events happen in simulated time)\n");
         return 2;
     }
-    rtd_sim_lcm_init(&sim, model, have_q0 ? q0 : NULL, period_ms * 1e-3);
-    sim.silent_from = silent_from;
-    sim.silent_to = silent_to;
-    if (log_path) {
-        sim.log = fopen(log_path, "w");
+    return GO_ON;
+}
+
+/* ---------------------------------------------------------------- set-up */
+/* The plant and drives, the command log and the transport; GO_ON, or the exit status. */
+static int set_up(const options_t *o)
+{
+    rtd_sim_lcm_init(&sim, o->model, o->have_q0 ? o->q0 : NULL, o->period_ms * 1e-3);
+    sim.silent_from = o->silent_from;
+    sim.silent_to = o->silent_to;
+    if (o->log_path) {
+        sim.log = fopen(o->log_path, "w");
         if (!sim.log) {
-            fprintf(stderr, "rtd-sim-lcm: --log %s: %s\n", log_path, strerror(errno));
+            fprintf(stderr, "rtd-sim-lcm: --log %s: %s\n", o->log_path, strerror(errno));
             return 1;
         }
     }
-    const rtd_err_t e = rtd_lcm_joint_open(&tr, url, model->n, 1);
+    const rtd_err_t e = rtd_lcm_joint_open(&tr, o->url, o->model->n, 1);
     if (e != RTD_OK) {
         fprintf(stderr, "rtd-sim-lcm: %s\n", rtd_err_str(e));
         return 1;
     }
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
-    fprintf(stderr, "rtd-sim-lcm: model %s (%d joints), %s %.3f ms, LCM %s\n", model->name, model->n,
-            lockstep ? "lockstep clock, period" : "one period per command,", period_ms, url ? url : "default URL");
-    int status = 0;
-    if (lockstep) {
-        const rtd_sim_clocked_t run = { .prog = "rtd-sim-lcm", .clock = clock, .watchdog_s = watchdog,
-                                        .duration_s = duration > 0 ? duration : INFINITY, .coast_s = coast,
-                                        .stop = &stop, .inputs = "let the command datagrams its tick counts arrive",
-                                        .events = &events, .log = sim.log, .t = &sim.plant.t,
-                                        .inputs_in = commands_in, .wait_inputs = wait_commands,
-                                        .advance = apply_and_step, .reply = publish_state, .coast_step = coast_period };
-        status = rtd_sim_clocked_run(&run);
-    }
+    return GO_ON;
+}
+
+/* ---------------------------------------------------------------- the run */
+/* Lockstep: the clocked run (sim/events.h) with this program's parts; its exit status. */
+static int run_lockstep(const options_t *o)
+{
+    const rtd_sim_clocked_t run = { .prog = "rtd-sim-lcm", .clock = o->clock, .watchdog_s = o->watchdog,
+                                    .duration_s = o->duration > 0 ? o->duration : INFINITY, .coast_s = o->coast,
+                                    .stop = &stop, .inputs = "let the command datagrams its tick counts arrive",
+                                    .events = &events, .log = sim.log, .t = &sim.plant.t,
+                                    .inputs_in = commands_in, .wait_inputs = wait_commands,
+                                    .advance = apply_and_step, .reply = publish_state, .coast_step = coast_period };
+    return rtd_sim_clocked_run(&run);
+}
+
+/* One plant period per command (on_command), until the duration is over, no command came for
+ * --idle-exit s or a signal arrives. */
+static void run_per_command(const options_t *o)
+{
     last_cmd_ns = rtd_lcm_now_ns();
     tr.on_msg = on_command;
-    while (!lockstep && !stop) {
+    while (!stop) {
         rtd_lcm_joint_poll(&tr, 100);
-        if (duration > 0 && sim.plant.t >= duration)
+        if (o->duration > 0 && sim.plant.t >= o->duration)
             break;
-        if (idle_exit > 0 && rtd_lcm_now_ns() - last_cmd_ns > (int64_t)(idle_exit * 1e9)) {
-            fprintf(stderr, "rtd-sim-lcm: no command for %.1f s: exiting\n", idle_exit);
+        if (o->idle_exit > 0 && rtd_lcm_now_ns() - last_cmd_ns > (int64_t)(o->idle_exit * 1e9)) {
+            fprintf(stderr, "rtd-sim-lcm: no command for %.1f s: exiting\n", o->idle_exit);
             break;
         }
     }
+}
+
+/* The run after the banner; its exit status. */
+static int run(const options_t *o)
+{
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    fprintf(stderr, "rtd-sim-lcm: model %s (%d joints), %s %.3f ms, LCM %s\n", o->model->name, o->model->n,
+            o->lockstep ? "lockstep clock, period" : "one period per command,", o->period_ms,
+            o->url ? o->url : "default URL");
+    if (o->lockstep)
+        return run_lockstep(o);
+    run_per_command(o);
+    return 0;
+}
+
+/* ---------------------------------------------------------------- the end */
+/* What the run did, on stderr; the log and the transport closed. */
+static void finish(void)
+{
     fprintf(stderr,
             "rtd-sim-lcm: t = %.3f s, %llu commands, %llu replies, %llu silenced, %u rejected messages, %u stale "
             "(not newer than the last command: not applied)\n",
@@ -275,5 +414,19 @@ int main(int argc, char **argv)
     if (sim.log)
         fclose(sim.log);
     rtd_lcm_joint_close(&tr);
+}
+
+int main(int argc, char **argv)
+{
+    options_t o;
+    int status = parse_options(argc, argv, &o);
+    if (status == GO_ON)
+        status = check_options(&o);
+    if (status == GO_ON)
+        status = set_up(&o);
+    if (status != GO_ON)
+        return status;
+    status = run(&o);
+    finish();
     return status;
 }
