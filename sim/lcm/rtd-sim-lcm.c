@@ -30,6 +30,9 @@ static const char USAGE[] =
     "                    model = NAME), rate (the period) and home pose (each joint's 'home' key)\n"
     "  --model NAME      without --config: a compiled-in model, arm5 or 2link, from q = 0\n"
     "  --q0 Q1,Q2,...    initial joint positions, rad or m (default: the configuration's home pose)\n"
+    "  --period-ms MS    the plant's period, ms, in (0, 100] (default 1, or the configuration's rate)\n"
+    "  --url URL         the LCM URL, udpm:// (default: $LCM_DEFAULT_URL, else\n"
+    "                    " RTD_LCM_DEFAULT_URL ")\n"
     "  --silent FROM:TO  no replies (and commands not applied) for simulated FROM <= t < TO s\n"
     "  --duration S      stop after S simulated seconds (0: never)\n"
     "  --idle-exit S     stop after S wall-clock seconds without a command (default 10; 0: never;\n"
@@ -49,7 +52,8 @@ static const char USAGE[] =
     "                    with the controller waiting (repeatable); lcm=N: CMD sends N LCM commands\n"
     "                    that rtd-ctl must have handled before its next period\n"
     "  --coast S         lockstep: after the controller closes the clock, go on S s of simulated time\n"
-    "                    without it (its drives' watchdog takes over), then exit 0\n";
+    "                    without it (its drives' watchdog takes over), then exit 0\n"
+    "  -h, --help        this text\n";
 
 static volatile sig_atomic_t stop;
 static rtd_sim_lcm_t sim;
