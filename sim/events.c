@@ -9,6 +9,34 @@
 #include <string.h>
 #include <unistd.h>
 
+/* T of 'T [lcm=N] CMD' into e->t; what follows its blanks, or NULL when T is no time >= 0
+ * followed by a blank. */
+static const char *parse_event_time(rtd_sim_event_t *e, const char *v)
+{
+    char *end;
+    errno = 0;
+    e->t = strtod(v, &end);
+    if (end == v || errno || !isfinite(e->t) || e->t < 0 || (*end != ' ' && *end != '\t')) {
+        return NULL;
+    }
+    return end + strspn(end, " \t");
+}
+
+/* The lcm=N at p, if there is one, into e->lcm (else 0); what follows its blanks, or NULL when N
+ * is no count 0..1000 followed by a blank. */
+static const char *parse_event_lcm(rtd_sim_event_t *e, const char *p)
+{
+    e->lcm = 0;
+    if (strncmp(p, "lcm=", 4) != 0) return p;
+    char *end;
+    const long k = strtol(p + 4, &end, 10);
+    if (end == p + 4 || k < 0 || k > 1000 || (*end != ' ' && *end != '\t')) {
+        return NULL;
+    }
+    e->lcm = (int)k;
+    return end + strspn(end, " \t");
+}
+
 int rtd_sim_event_parse(rtd_sim_events_t *ev, const char *prog, const char *v)
 {
     if (ev->n >= RTD_SIM_MAX_EVENTS) {
@@ -16,23 +44,15 @@ int rtd_sim_event_parse(rtd_sim_events_t *ev, const char *prog, const char *v)
         return -1;
     }
     rtd_sim_event_t *e = &ev->e[ev->n];
-    char *end;
-    errno = 0;
-    e->t = strtod(v, &end);
-    if (end == v || errno || !isfinite(e->t) || e->t < 0 || (*end != ' ' && *end != '\t')) {
+    const char *p = parse_event_time(e, v);
+    if (!p) {
         fprintf(stderr, "%s: --at '%s': expected 'T [lcm=N] CMD' with T a time in s >= 0\n", prog, v);
         return -1;
     }
-    const char *p = end + strspn(end, " \t");
-    e->lcm = 0;
-    if (strncmp(p, "lcm=", 4) == 0) {
-        const long k = strtol(p + 4, &end, 10);
-        if (end == p + 4 || k < 0 || k > 1000 || (*end != ' ' && *end != '\t')) {
-            fprintf(stderr, "%s: --at '%s': lcm=N needs a count 0..1000 and then the command\n", prog, v);
-            return -1;
-        }
-        e->lcm = (int)k;
-        p = end + strspn(end, " \t");
+    p = parse_event_lcm(e, p);
+    if (!p) {
+        fprintf(stderr, "%s: --at '%s': lcm=N needs a count 0..1000 and then the command\n", prog, v);
+        return -1;
     }
     if (!*p || strlen(p) >= sizeof e->cmd) {
         fprintf(stderr, "%s: --at '%s': %s\n", prog, v, *p ? "the command is too long" : "no command");
