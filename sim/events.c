@@ -92,13 +92,16 @@ static int overdue(const rtd_sim_clocked_t *c, const double since, const uint64_
     return 1;
 }
 
-int rtd_sim_clocked_run(const rtd_sim_clocked_t *c)
+/* Listen on the clock and wait for the controller, the watchdog's wall time at most: its
+ * descriptor, or -1 with the run's exit status in *status (0 when a signal came first). */
+static int accept_controller(const rtd_sim_clocked_t *c, int *status)
 {
     char err[300];
     const int lfd = rtd_ls_listen(c->clock, err, sizeof err);
     if (lfd < 0) {
         fprintf(stderr, "%s: --lockstep: %s\n", c->prog, err);
-        return 2;
+        *status = 2;
+        return -1;
     }
     fprintf(stderr, "%s: lockstep clock %s: waiting for the controller (watchdog %g s)\n", c->prog, c->clock,
             c->watchdog_s);
@@ -110,61 +113,94 @@ int rtd_sim_clocked_run(const rtd_sim_clocked_t *c)
             fprintf(stderr, "%s: lockstep: no controller connected to %s within %g s (wall time)\n", c->prog, c->clock,
                     c->watchdog_s);
             close(lfd);
-            return RTD_LS_EXIT_PEER;
+            *status = RTD_LS_EXIT_PEER;
+            return -1;
         }
     }
     close(lfd);
-    if (fd < 0) return *c->stop ? 0 : 1;
-    uint64_t cmds = 0, period = 0;
-    int status = 0;
-    for (;;) {
-        rtd_ls_msg_t m;
-        int r;
-        double since = rtd_ls_wall_s();
-        /* the controller's inputs wait in their sockets until its tick says how many */
-        while ((r = rtd_ls_recv(fd, &m)) == 0) {
-            if (*c->stop) goto out;
-            if (overdue(c, since, period, "sent its tick")) {
-                status = RTD_LS_EXIT_PEER;
-                goto out;
-            }
-            struct pollfd p = { fd, POLLIN, 0 };
-            (void)poll(&p, 1, 100);
-        }
-        if (r == -1) break; /* the controller closed the clock: its run is over */
-        if (r == -2 || m.kind != RTD_LS_TICK || m.period != period) {
-            fprintf(stderr, "%s: lockstep: period %llu: not the tick expected on the clock channel\n", c->prog,
-                    (unsigned long long)period);
-            status = RTD_LS_EXIT_PEER;
-            goto out;
-        }
-        since = rtd_ls_wall_s();
-        while (!c->inputs_in(c->ctx, &m)) {
-            if (*c->stop) goto out;
-            if (overdue(c, since, period, c->inputs)) {
-                status = RTD_LS_EXIT_PEER;
-                goto out;
-            }
-            c->wait_inputs(c->ctx);
-        }
-        const double t_end = (double)m.t_ns * 1e-9;
-        c->advance(c->ctx, t_end > *c->t ? t_end : *c->t);
-        cmds += (uint64_t)rtd_sim_events_run(c->events, c->prog, *c->t, c->log);
-        rtd_ls_msg_t tock;
-        memset(&tock, 0, sizeof tock);
-        tock.kind = RTD_LS_TOCK;
-        tock.period = period++;
-        c->reply(c->ctx, &tock);
-        tock.cmds = cmds;
-        if (rtd_ls_send(fd, &tock) != 0) break; /* the controller is gone */
-        if (*c->t >= c->duration_s) goto out;
+    if (fd < 0) *status = *c->stop ? 0 : 1;
+    return fd;
+}
+
+/* What a step of the clocked run ends in, when not the end of the run (then: its exit status). */
+enum { NEXT_PERIOD = -1, CONTROLLER_GONE = -2 };
+
+/* The tick of `period` into m (the controller's inputs wait in their sockets until it says how
+ * many): NEXT_PERIOD, CONTROLLER_GONE when it closed the clock, or the run's exit status. */
+static int wait_tick(const rtd_sim_clocked_t *c, const int fd, const uint64_t period, rtd_ls_msg_t *m)
+{
+    const double since = rtd_ls_wall_s();
+    int r;
+    while ((r = rtd_ls_recv(fd, m)) == 0) {
+        if (*c->stop) return 0;
+        if (overdue(c, since, period, "sent its tick")) return RTD_LS_EXIT_PEER;
+        struct pollfd p = { fd, POLLIN, 0 };
+        (void)poll(&p, 1, 100);
     }
-    /* the controller is gone: its drives go on without it (their watchdog takes over) */
+    if (r == -1) return CONTROLLER_GONE; /* its run is over */
+    if (r == -2 || m->kind != RTD_LS_TICK || m->period != period) {
+        fprintf(stderr, "%s: lockstep: period %llu: not the tick expected on the clock channel\n", c->prog,
+                (unsigned long long)period);
+        return RTD_LS_EXIT_PEER;
+    }
+    return NEXT_PERIOD;
+}
+
+/* Every input the tick counts: NEXT_PERIOD once they have arrived, or the run's exit status. */
+static int await_inputs(const rtd_sim_clocked_t *c, const rtd_ls_msg_t *tick, const uint64_t period)
+{
+    const double since = rtd_ls_wall_s();
+    while (!c->inputs_in(c->ctx, tick)) {
+        if (*c->stop) return 0;
+        if (overdue(c, since, period, c->inputs)) return RTD_LS_EXIT_PEER;
+        c->wait_inputs(c->ctx);
+    }
+    return NEXT_PERIOD;
+}
+
+/* One period: its tick, its inputs, the plant on to the tick's time, the events due, the replies
+ * and the TOCK. NEXT_PERIOD, CONTROLLER_GONE, or the run's exit status (0 at the duration's end). */
+static int run_period(const rtd_sim_clocked_t *c, const int fd, uint64_t *period, uint64_t *cmds)
+{
+    rtd_ls_msg_t m;
+    int r = wait_tick(c, fd, *period, &m);
+    if (r == NEXT_PERIOD) r = await_inputs(c, &m, *period);
+    if (r != NEXT_PERIOD) return r;
+    const double t_end = (double)m.t_ns * 1e-9;
+    c->advance(c->ctx, t_end > *c->t ? t_end : *c->t);
+    *cmds += (uint64_t)rtd_sim_events_run(c->events, c->prog, *c->t, c->log);
+    rtd_ls_msg_t tock;
+    memset(&tock, 0, sizeof tock);
+    tock.kind = RTD_LS_TOCK;
+    tock.period = (*period)++;
+    c->reply(c->ctx, &tock);
+    tock.cmds = *cmds;
+    if (rtd_ls_send(fd, &tock) != 0) return CONTROLLER_GONE;
+    return *c->t >= c->duration_s ? 0 : NEXT_PERIOD;
+}
+
+/* The controller is gone: its drives go on without it (their watchdog takes over). */
+static void coast(const rtd_sim_clocked_t *c)
+{
     for (const double t_stop = *c->t + c->coast_s; *c->t < t_stop - 1e-12 && !*c->stop;) {
         c->coast_step(c->ctx);
         (void)rtd_sim_events_run(c->events, c->prog, *c->t, c->log);
     }
-out:
+}
+
+int rtd_sim_clocked_run(const rtd_sim_clocked_t *c)
+{
+    int status;
+    const int fd = accept_controller(c, &status);
+    if (fd < 0) return status;
+    uint64_t cmds = 0, period = 0;
+    do {
+        status = run_period(c, fd, &period, &cmds);
+    } while (status == NEXT_PERIOD);
+    if (status == CONTROLLER_GONE) {
+        coast(c);
+        status = 0;
+    }
     close(fd);
     return status;
 }
