@@ -314,55 +314,88 @@ static void log_fault(rtd_sim_t *s, int j, double t, const char *what)
     fprintf(s->log, "%.6f %u %03X 0 - fault %d %s\n", t, J->bus, (unsigned)J->reply_id, j, what);
 }
 
+/* The fault of this kind active for joint j at t, when its draw (one per reply) says it strikes
+ * this reply; else NULL (and no draw when none is active). */
+static const rtd_sim_fault_t *strikes(rtd_sim_t *s, rtd_sim_fault_kind_t kind, int j, double t)
+{
+    const rtd_sim_fault_t *f = active(s, kind, j, t);
+    return f && uniform01(s) < f->prob ? f : NULL;
+}
+
+/* The position and velocity joint j's drive reports: the plant's, with sensor noise, and with
+ * the jump fault's offset. */
+static void measured(rtd_sim_t *s, int j, double t, double *q, double *qd)
+{
+    *q = s->plant.q[j];
+    *qd = s->plant.qd[j];
+    if (s->noise_q > 0) *q += s->noise_q * gaussian(s);
+    if (s->noise_qd > 0) *qd += s->noise_qd * gaussian(s);
+    const rtd_sim_fault_t *f = strikes(s, RTD_SIM_FAULT_JUMP, j, t);
+    if (f) {
+        *q += f->value;
+        log_fault(s, j, t, "jump");
+    }
+}
+
+/* The stale fault sends joint j's last reply again instead of fr; else fr becomes the last. */
+static void stale_or_fresh(rtd_sim_t *s, int j, double t, rtd_can_frame_t *fr)
+{
+    if (s->has_last_reply[j] && strikes(s, RTD_SIM_FAULT_STALE, j, t)) {
+        *fr = s->last_reply[j];
+        log_fault(s, j, t, "stale");
+    } else {
+        s->last_reply[j] = *fr;
+        s->has_last_reply[j] = 1;
+    }
+}
+
+/* The faults that spoil the frame itself, in this order (each draws in turn). */
+static void spoil(rtd_sim_t *s, int j, double t, rtd_can_frame_t *fr)
+{
+    const rtd_sim_fault_t *f;
+    if (strikes(s, RTD_SIM_FAULT_CORRUPT, j, t)) {
+        for (int b = 1; b < 6; b++) fr->data[b] = (uint8_t)next_u64(s);
+        log_fault(s, j, t, "corrupt");
+    }
+    if ((f = strikes(s, RTD_SIM_FAULT_SHORT, j, t))) {
+        fr->len = (uint8_t)f->value;
+        log_fault(s, j, t, "short");
+    }
+    if (strikes(s, RTD_SIM_FAULT_RTR, j, t)) {
+        fr->flags |= RTD_CAN_FLAG_RTR;
+        fr->len = 0;
+        log_fault(s, j, t, "rtr");
+    }
+    if (strikes(s, RTD_SIM_FAULT_EFF, j, t)) {
+        fr->flags |= RTD_CAN_FLAG_EFF;
+        log_fault(s, j, t, "eff");
+    }
+}
+
+/* Joint j's reply at t, with the faults that strike it, queued (due later under the delay
+ * fault); none when the drive is silent or the reply dropped. */
 static void reply(rtd_sim_t *s, int j, double t)
 {
     if (silent(s, j, t)) {
         log_fault(s, j, t, "silent");
         return;
     }
-    const rtd_sim_fault_t *f;
-    if ((f = active(s, RTD_SIM_FAULT_DROP, j, t)) && uniform01(s) < f->prob) {
+    if (strikes(s, RTD_SIM_FAULT_DROP, j, t)) {
         log_fault(s, j, t, "drop");
         return;
     }
-    double q = s->plant.q[j], qd = s->plant.qd[j];
-    if (s->noise_q > 0) q += s->noise_q * gaussian(s);
-    if (s->noise_qd > 0) qd += s->noise_qd * gaussian(s);
-    if ((f = active(s, RTD_SIM_FAULT_JUMP, j, t)) && uniform01(s) < f->prob) {
-        q += f->value;
-        log_fault(s, j, t, "jump");
-    }
+    double q, qd;
+    measured(s, j, t, &q, &qd);
     const rtd_sim_drive_t *d = &s->drive[j];
     const double temp = fmax(-128, fmin(127, round(d->temp_c)));
     rtd_can_frame_t fr;
     rtd_mit_pack_reply(&s->joints[j], rtd_from_double(q), rtd_from_double(qd), rtd_from_double(d->tau),
                        (int16_t)temp, d->error, &fr);
-    if ((f = active(s, RTD_SIM_FAULT_STALE, j, t)) && s->has_last_reply[j] && uniform01(s) < f->prob) {
-        fr = s->last_reply[j];
-        log_fault(s, j, t, "stale");
-    } else {
-        s->last_reply[j] = fr;
-        s->has_last_reply[j] = 1;
-    }
-    if ((f = active(s, RTD_SIM_FAULT_CORRUPT, j, t)) && uniform01(s) < f->prob) {
-        for (int b = 1; b < 6; b++) fr.data[b] = (uint8_t)next_u64(s);
-        log_fault(s, j, t, "corrupt");
-    }
-    if ((f = active(s, RTD_SIM_FAULT_SHORT, j, t)) && uniform01(s) < f->prob) {
-        fr.len = (uint8_t)f->value;
-        log_fault(s, j, t, "short");
-    }
-    if ((f = active(s, RTD_SIM_FAULT_RTR, j, t)) && uniform01(s) < f->prob) {
-        fr.flags |= RTD_CAN_FLAG_RTR;
-        fr.len = 0;
-        log_fault(s, j, t, "rtr");
-    }
-    if ((f = active(s, RTD_SIM_FAULT_EFF, j, t)) && uniform01(s) < f->prob) {
-        fr.flags |= RTD_CAN_FLAG_EFF;
-        log_fault(s, j, t, "eff");
-    }
+    stale_or_fresh(s, j, t, &fr);
+    spoil(s, j, t, &fr);
     double due = t;
-    if ((f = active(s, RTD_SIM_FAULT_DELAY, j, t)) && uniform01(s) < f->prob) {
+    const rtd_sim_fault_t *f = strikes(s, RTD_SIM_FAULT_DELAY, j, t);
+    if (f) {
         due += f->value;
         log_fault(s, j, t, "delay");
     }
