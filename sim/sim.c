@@ -483,35 +483,54 @@ static void close_round(rtd_sim_t *s, double t, double t_end)
     flood(s, t);
 }
 
+/* The joint whose drive listens on frame f's id and bus, or -1. */
+static int joint_of(const rtd_sim_t *s, const rtd_can_frame_t *f)
+{
+    int j = -1;
+    for (int k = 0; k < s->n; k++) {
+        if (s->joints[k].can_id == f->id && s->joints[k].bus == f->bus) j = k;
+    }
+    return j;
+}
+
+/* A special frame (enter or leave motor mode) for frame f's joint; the joint, or -1 when the id
+ * is no drive's. */
+static int apply_special(rtd_sim_t *s, const rtd_can_frame_t *f, double t, rtd_mit_special_t special)
+{
+    const int j = joint_of(s, f);
+    if (j < 0) return -1;
+    if (!s->lockstep) rtd_sim_advance(s, t);
+    if (!silent(s, j, t)) {
+        if (special == RTD_MIT_ENTER_MOTOR_MODE) rtd_sim_drive_enter(&s->drive[j], s->plant.t);
+        else if (special == RTD_MIT_EXIT_MOTOR_MODE) rtd_sim_drive_exit(&s->drive[j]);
+    }
+    return j;
+}
+
+/* Frame f decoded (and logged) and applied to its drive, a command or a special frame; the
+ * joint, or -1 for a frame that is not ours or malformed: a real drive ignores it. */
+static int apply_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t)
+{
+    rtd_mit_cmd_t cmd;
+    rtd_mit_special_t special = RTD_MIT_SET_ZERO;
+    const int j = rtd_mit_decode_cmd(s->joints, s->n, f, &cmd, NULL, &special, &s->diag);
+    log_frame(s, f, t, j, &cmd, (int)special);
+    if (j == RTD_MIT_REJECT_SPECIAL) return apply_special(s, f, t, special); /* which joint: the frame's id */
+    if (j < 0) return -1;
+    if (!s->lockstep) rtd_sim_advance(s, t);
+    if (!silent(s, j, t)) {
+        rtd_sim_drive_command(&s->drive[j], s->lockstep ? s->plant.t : t, rtd_to_double(cmd.q), rtd_to_double(cmd.qd),
+                              rtd_to_double(cmd.kp), rtd_to_double(cmd.kd), rtd_to_double(cmd.tau));
+    }
+    return j;
+}
+
 void rtd_sim_on_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t)
 {
     s->frames_in++;
     apply_state_faults(s, t);
-    rtd_mit_cmd_t cmd;
-    rtd_mit_special_t special = RTD_MIT_SET_ZERO;
-    int j = rtd_mit_decode_cmd(s->joints, s->n, f, &cmd, NULL, &special, &s->diag);
-    log_frame(s, f, t, j, &cmd, (int)special);
-    if (j == RTD_MIT_REJECT_SPECIAL) { /* which joint: the frame's id */
-        j = -1;
-        for (int k = 0; k < s->n; k++) {
-            if (s->joints[k].can_id == f->id && s->joints[k].bus == f->bus) j = k;
-        }
-        if (j < 0) return;
-        if (!s->lockstep) rtd_sim_advance(s, t);
-        if (!silent(s, j, t)) {
-            if (special == RTD_MIT_ENTER_MOTOR_MODE) rtd_sim_drive_enter(&s->drive[j], s->plant.t);
-            else if (special == RTD_MIT_EXIT_MOTOR_MODE) rtd_sim_drive_exit(&s->drive[j]);
-        }
-    } else if (j >= 0) {
-        if (!s->lockstep) rtd_sim_advance(s, t);
-        if (!silent(s, j, t)) {
-            rtd_sim_drive_command(&s->drive[j], s->lockstep ? s->plant.t : t, rtd_to_double(cmd.q),
-                                  rtd_to_double(cmd.qd), rtd_to_double(cmd.kp), rtd_to_double(cmd.kd),
-                                  rtd_to_double(cmd.tau));
-        }
-    } else {
-        return; /* not ours or malformed: a real drive ignores it */
-    }
+    const int j = apply_frame(s, f, t);
+    if (j < 0) return;
     if (!s->lockstep) {
         reply(s, j, t);
         return;
