@@ -6,9 +6,32 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const fault_names[RTD_SIM_FAULT__COUNT] = {
-    "drop", "delay", "stale", "corrupt", "short", "rtr", "eff", "flood", "drive-error", "over-temp", "silent",
-    "restart", "jump", "bus-off",
+/* What a fault kind's `value` must be, beyond a finite number. */
+typedef enum { VALUE_ANY, VALUE_INDEX, VALUE_NOT_NEGATIVE } value_rule_t;
+
+/* The fault kinds in rtd_sim_fault_kind_t's order: the name, the default of `value`, and the
+ * rule `value` obeys (VALUE_INDEX: an integer 0..below - 1, `what` says of what). */
+static const struct {
+    const char *name;
+    double value;
+    value_rule_t rule;
+    int below;
+    const char *what;
+} fault_kinds[RTD_SIM_FAULT__COUNT] = {
+    [RTD_SIM_FAULT_DROP] = { "drop", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_DELAY] = { "delay", 0.005, VALUE_NOT_NEGATIVE, 0, NULL },
+    [RTD_SIM_FAULT_STALE] = { "stale", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_CORRUPT] = { "corrupt", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_SHORT] = { "short", 3, VALUE_INDEX, 6, "a length" },
+    [RTD_SIM_FAULT_RTR] = { "rtr", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_EFF] = { "eff", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_FLOOD] = { "flood", 20, VALUE_NOT_NEGATIVE, 0, NULL },
+    [RTD_SIM_FAULT_DRIVE_ERROR] = { "drive-error", RTD_MIT_DRIVE_OVER_CURRENT, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_OVER_TEMP] = { "over-temp", 120, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_SILENT] = { "silent", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_RESTART] = { "restart", 0, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_JUMP] = { "jump", 0.5, VALUE_ANY, 0, NULL },
+    [RTD_SIM_FAULT_BUS_OFF] = { "bus-off", 0, VALUE_INDEX, RTD_CAN_MAX_BUSES, "a bus index" },
 };
 
 static uint64_t next_u64(rtd_sim_t *s)
@@ -65,6 +88,93 @@ static int parse_double(const char *v, double *out)
     return 0;
 }
 
+/* The fault kind named word, or RTD_SIM_FAULT__COUNT when there is none. */
+static rtd_sim_fault_kind_t fault_kind(const char *word)
+{
+    for (int k = 0; k < RTD_SIM_FAULT__COUNT; k++) {
+        if (strcmp(word, fault_kinds[k].name) == 0) {
+            return (rtd_sim_fault_kind_t)k;
+        }
+    }
+    return RTD_SIM_FAULT__COUNT;
+}
+
+/* joint=J|all: the joint a fault targets, -1 for all of them. */
+static int parse_fault_joint(const char *val, int n_joints, rtd_sim_fault_t *f, char *err, size_t errlen)
+{
+    if (strcmp(val, "all") == 0) {
+        f->joint = -1;
+        return 0;
+    }
+    double x;
+    if (parse_double(val, &x) || x != floor(x) || x < 0 || x >= n_joints) {
+        snprintf(err, errlen, "joint=%s: not 'all' or a joint index 0..%d", val, n_joints - 1);
+        return -1;
+    }
+    f->joint = (int)x;
+    return 0;
+}
+
+/* One key=value word of a fault description into f (word is cut at its '='). */
+static int parse_fault_key(char *word, int n_joints, rtd_sim_fault_t *f, char *err, size_t errlen)
+{
+    char *eq = strchr(word, '=');
+    if (!eq) {
+        snprintf(err, errlen, "'%s': expected key=value (joint, from, to, p, value)", word);
+        return -1;
+    }
+    *eq = '\0';
+    const char *key = word, *val = eq + 1;
+    if (strcmp(key, "joint") == 0) {
+        return parse_fault_joint(val, n_joints, f, err, errlen);
+    }
+    /* The keys that take a number, and where each number goes. */
+    static const char *const number_keys[] = { "from", "to", "p", "value" };
+    double *const numbers[] = { &f->t0, &f->t1, &f->prob, &f->value };
+    for (size_t k = 0; k < sizeof number_keys / sizeof number_keys[0]; k++) {
+        if (strcmp(key, number_keys[k]) != 0) continue;
+        if (parse_double(val, numbers[k])) {
+            snprintf(err, errlen, "%s=%s: not a finite number", key, val);
+            return -1;
+        }
+        return 0;
+    }
+    snprintf(err, errlen, "unknown key '%s' (joint, from, to, p, value)", key);
+    return -1;
+}
+
+/* The kind's rule for its value (fault_kinds). */
+static int check_fault_value(const rtd_sim_fault_t *f, char *err, size_t errlen)
+{
+    const double v = f->value;
+    const value_rule_t rule = fault_kinds[f->kind].rule;
+    const int below = fault_kinds[f->kind].below;
+    if (rule == VALUE_INDEX && !(v >= 0 && v < below && v == floor(v))) {
+        snprintf(err, errlen, "%s: value=%g must be %s 0..%d", fault_kinds[f->kind].name, v, fault_kinds[f->kind].what,
+                 below - 1);
+        return -1;
+    }
+    if (rule == VALUE_NOT_NEGATIVE && !(v >= 0)) {
+        snprintf(err, errlen, "%s: value=%g must not be negative", fault_kinds[f->kind].name, v);
+        return -1;
+    }
+    return 0;
+}
+
+/* A whole fault's checks: the window, the probability, then the kind's value. */
+static int check_fault(const rtd_sim_fault_t *f, char *err, size_t errlen)
+{
+    if (!(f->t1 >= f->t0)) {
+        snprintf(err, errlen, "to=%g is before from=%g", f->t1, f->t0);
+        return -1;
+    }
+    if (!(f->prob >= 0 && f->prob <= 1)) {
+        snprintf(err, errlen, "p=%g: a probability is between 0 and 1", f->prob);
+        return -1;
+    }
+    return check_fault_value(f, err, errlen);
+}
+
 int rtd_sim_parse_fault(const char *text, int n_joints, rtd_sim_fault_t *f, char *err, size_t errlen)
 {
     char buf[256];
@@ -84,80 +194,19 @@ int rtd_sim_parse_fault(const char *text, int n_joints, rtd_sim_fault_t *f, char
         snprintf(err, errlen, "empty fault description");
         return -1;
     }
-    for (int k = 0; k < RTD_SIM_FAULT__COUNT; k++) {
-        if (strcmp(word, fault_names[k]) == 0) {
-            f->kind = (rtd_sim_fault_kind_t)k;
-        }
-    }
+    f->kind = fault_kind(word);
     if (f->kind == RTD_SIM_FAULT__COUNT) {
         snprintf(err, errlen, "unknown fault '%s' (drop delay stale corrupt short rtr eff flood drive-error "
                  "over-temp silent restart jump)", word);
         return -1;
     }
-    switch (f->kind) { /* defaults of the parameter */
-    case RTD_SIM_FAULT_SHORT: f->value = 3; break;
-    case RTD_SIM_FAULT_FLOOD: f->value = 20; break;
-    case RTD_SIM_FAULT_DRIVE_ERROR: f->value = RTD_MIT_DRIVE_OVER_CURRENT; break;
-    case RTD_SIM_FAULT_OVER_TEMP: f->value = 120; break;
-    case RTD_SIM_FAULT_DELAY: f->value = 0.005; break;
-    case RTD_SIM_FAULT_JUMP: f->value = 0.5; break;
-    default: break;
-    }
+    f->value = fault_kinds[f->kind].value; /* the default of the kind's parameter */
     while ((word = strtok_r(NULL, " \t", &save)) != NULL) {
-        char *eq = strchr(word, '=');
-        if (!eq) {
-            snprintf(err, errlen, "'%s': expected key=value (joint, from, to, p, value)", word);
-            return -1;
-        }
-        *eq = '\0';
-        const char *key = word, *val = eq + 1;
-        double x;
-        if (strcmp(key, "joint") == 0) {
-            if (strcmp(val, "all") == 0) {
-                f->joint = -1;
-                continue;
-            }
-            if (parse_double(val, &x) || x != floor(x) || x < 0 || x >= n_joints) {
-                snprintf(err, errlen, "joint=%s: not 'all' or a joint index 0..%d", val, n_joints - 1);
-                return -1;
-            }
-            f->joint = (int)x;
-        } else if (strcmp(key, "from") == 0 || strcmp(key, "to") == 0 || strcmp(key, "p") == 0 ||
-                   strcmp(key, "value") == 0) {
-            if (parse_double(val, &x)) {
-                snprintf(err, errlen, "%s=%s: not a finite number", key, val);
-                return -1;
-            }
-            if (key[0] == 'f') f->t0 = x;
-            else if (key[0] == 't') f->t1 = x;
-            else if (key[0] == 'p') f->prob = x;
-            else f->value = x;
-        } else {
-            snprintf(err, errlen, "unknown key '%s' (joint, from, to, p, value)", key);
+        if (parse_fault_key(word, n_joints, f, err, errlen)) {
             return -1;
         }
     }
-    if (!(f->t1 >= f->t0)) {
-        snprintf(err, errlen, "to=%g is before from=%g", f->t1, f->t0);
-        return -1;
-    }
-    if (!(f->prob >= 0 && f->prob <= 1)) {
-        snprintf(err, errlen, "p=%g: a probability is between 0 and 1", f->prob);
-        return -1;
-    }
-    if (f->kind == RTD_SIM_FAULT_BUS_OFF && !(f->value >= 0 && f->value < RTD_CAN_MAX_BUSES && f->value == floor(f->value))) {
-        snprintf(err, errlen, "bus-off: value=%g must be a bus index 0..%d", f->value, RTD_CAN_MAX_BUSES - 1);
-        return -1;
-    }
-    if (f->kind == RTD_SIM_FAULT_SHORT && !(f->value >= 0 && f->value < 6 && f->value == floor(f->value))) {
-        snprintf(err, errlen, "short: value=%g must be a length 0..5", f->value);
-        return -1;
-    }
-    if ((f->kind == RTD_SIM_FAULT_DELAY || f->kind == RTD_SIM_FAULT_FLOOD) && !(f->value >= 0)) {
-        snprintf(err, errlen, "%s: value=%g must not be negative", fault_names[f->kind], f->value);
-        return -1;
-    }
-    return 0;
+    return check_fault(f, err, errlen);
 }
 
 int rtd_sim_load_script(rtd_sim_t *s, const char *path, char *err, size_t errlen)
@@ -265,55 +314,88 @@ static void log_fault(rtd_sim_t *s, int j, double t, const char *what)
     fprintf(s->log, "%.6f %u %03X 0 - fault %d %s\n", t, J->bus, (unsigned)J->reply_id, j, what);
 }
 
+/* The fault of this kind active for joint j at t, when its draw (one per reply) says it strikes
+ * this reply; else NULL (and no draw when none is active). */
+static const rtd_sim_fault_t *strikes(rtd_sim_t *s, rtd_sim_fault_kind_t kind, int j, double t)
+{
+    const rtd_sim_fault_t *f = active(s, kind, j, t);
+    return f && uniform01(s) < f->prob ? f : NULL;
+}
+
+/* The position and velocity joint j's drive reports: the plant's, with sensor noise, and with
+ * the jump fault's offset. */
+static void measured(rtd_sim_t *s, int j, double t, double *q, double *qd)
+{
+    *q = s->plant.q[j];
+    *qd = s->plant.qd[j];
+    if (s->noise_q > 0) *q += s->noise_q * gaussian(s);
+    if (s->noise_qd > 0) *qd += s->noise_qd * gaussian(s);
+    const rtd_sim_fault_t *f = strikes(s, RTD_SIM_FAULT_JUMP, j, t);
+    if (f) {
+        *q += f->value;
+        log_fault(s, j, t, "jump");
+    }
+}
+
+/* The stale fault sends joint j's last reply again instead of fr; else fr becomes the last. */
+static void stale_or_fresh(rtd_sim_t *s, int j, double t, rtd_can_frame_t *fr)
+{
+    if (s->has_last_reply[j] && strikes(s, RTD_SIM_FAULT_STALE, j, t)) {
+        *fr = s->last_reply[j];
+        log_fault(s, j, t, "stale");
+    } else {
+        s->last_reply[j] = *fr;
+        s->has_last_reply[j] = 1;
+    }
+}
+
+/* The faults that spoil the frame itself, in this order (each draws in turn). */
+static void spoil(rtd_sim_t *s, int j, double t, rtd_can_frame_t *fr)
+{
+    const rtd_sim_fault_t *f;
+    if (strikes(s, RTD_SIM_FAULT_CORRUPT, j, t)) {
+        for (int b = 1; b < 6; b++) fr->data[b] = (uint8_t)next_u64(s);
+        log_fault(s, j, t, "corrupt");
+    }
+    if ((f = strikes(s, RTD_SIM_FAULT_SHORT, j, t))) {
+        fr->len = (uint8_t)f->value;
+        log_fault(s, j, t, "short");
+    }
+    if (strikes(s, RTD_SIM_FAULT_RTR, j, t)) {
+        fr->flags |= RTD_CAN_FLAG_RTR;
+        fr->len = 0;
+        log_fault(s, j, t, "rtr");
+    }
+    if (strikes(s, RTD_SIM_FAULT_EFF, j, t)) {
+        fr->flags |= RTD_CAN_FLAG_EFF;
+        log_fault(s, j, t, "eff");
+    }
+}
+
+/* Joint j's reply at t, with the faults that strike it, queued (due later under the delay
+ * fault); none when the drive is silent or the reply dropped. */
 static void reply(rtd_sim_t *s, int j, double t)
 {
     if (silent(s, j, t)) {
         log_fault(s, j, t, "silent");
         return;
     }
-    const rtd_sim_fault_t *f;
-    if ((f = active(s, RTD_SIM_FAULT_DROP, j, t)) && uniform01(s) < f->prob) {
+    if (strikes(s, RTD_SIM_FAULT_DROP, j, t)) {
         log_fault(s, j, t, "drop");
         return;
     }
-    double q = s->plant.q[j], qd = s->plant.qd[j];
-    if (s->noise_q > 0) q += s->noise_q * gaussian(s);
-    if (s->noise_qd > 0) qd += s->noise_qd * gaussian(s);
-    if ((f = active(s, RTD_SIM_FAULT_JUMP, j, t)) && uniform01(s) < f->prob) {
-        q += f->value;
-        log_fault(s, j, t, "jump");
-    }
+    double q, qd;
+    measured(s, j, t, &q, &qd);
     const rtd_sim_drive_t *d = &s->drive[j];
     const double temp = fmax(-128, fmin(127, round(d->temp_c)));
     rtd_can_frame_t fr;
     rtd_mit_pack_reply(&s->joints[j], rtd_from_double(q), rtd_from_double(qd), rtd_from_double(d->tau),
                        (int16_t)temp, d->error, &fr);
-    if ((f = active(s, RTD_SIM_FAULT_STALE, j, t)) && s->has_last_reply[j] && uniform01(s) < f->prob) {
-        fr = s->last_reply[j];
-        log_fault(s, j, t, "stale");
-    } else {
-        s->last_reply[j] = fr;
-        s->has_last_reply[j] = 1;
-    }
-    if ((f = active(s, RTD_SIM_FAULT_CORRUPT, j, t)) && uniform01(s) < f->prob) {
-        for (int b = 1; b < 6; b++) fr.data[b] = (uint8_t)next_u64(s);
-        log_fault(s, j, t, "corrupt");
-    }
-    if ((f = active(s, RTD_SIM_FAULT_SHORT, j, t)) && uniform01(s) < f->prob) {
-        fr.len = (uint8_t)f->value;
-        log_fault(s, j, t, "short");
-    }
-    if ((f = active(s, RTD_SIM_FAULT_RTR, j, t)) && uniform01(s) < f->prob) {
-        fr.flags |= RTD_CAN_FLAG_RTR;
-        fr.len = 0;
-        log_fault(s, j, t, "rtr");
-    }
-    if ((f = active(s, RTD_SIM_FAULT_EFF, j, t)) && uniform01(s) < f->prob) {
-        fr.flags |= RTD_CAN_FLAG_EFF;
-        log_fault(s, j, t, "eff");
-    }
+    stale_or_fresh(s, j, t, &fr);
+    spoil(s, j, t, &fr);
     double due = t;
-    if ((f = active(s, RTD_SIM_FAULT_DELAY, j, t)) && uniform01(s) < f->prob) {
+    const rtd_sim_fault_t *f = strikes(s, RTD_SIM_FAULT_DELAY, j, t);
+    if (f) {
         due += f->value;
         log_fault(s, j, t, "delay");
     }
@@ -401,35 +483,54 @@ static void close_round(rtd_sim_t *s, double t, double t_end)
     flood(s, t);
 }
 
+/* The joint whose drive listens on frame f's id and bus, or -1. */
+static int joint_of(const rtd_sim_t *s, const rtd_can_frame_t *f)
+{
+    int j = -1;
+    for (int k = 0; k < s->n; k++) {
+        if (s->joints[k].can_id == f->id && s->joints[k].bus == f->bus) j = k;
+    }
+    return j;
+}
+
+/* A special frame (enter or leave motor mode) for frame f's joint; the joint, or -1 when the id
+ * is no drive's. */
+static int apply_special(rtd_sim_t *s, const rtd_can_frame_t *f, double t, rtd_mit_special_t special)
+{
+    const int j = joint_of(s, f);
+    if (j < 0) return -1;
+    if (!s->lockstep) rtd_sim_advance(s, t);
+    if (!silent(s, j, t)) {
+        if (special == RTD_MIT_ENTER_MOTOR_MODE) rtd_sim_drive_enter(&s->drive[j], s->plant.t);
+        else if (special == RTD_MIT_EXIT_MOTOR_MODE) rtd_sim_drive_exit(&s->drive[j]);
+    }
+    return j;
+}
+
+/* Frame f decoded (and logged) and applied to its drive, a command or a special frame; the
+ * joint, or -1 for a frame that is not ours or malformed: a real drive ignores it. */
+static int apply_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t)
+{
+    rtd_mit_cmd_t cmd;
+    rtd_mit_special_t special = RTD_MIT_SET_ZERO;
+    const int j = rtd_mit_decode_cmd(s->joints, s->n, f, &cmd, NULL, &special, &s->diag);
+    log_frame(s, f, t, j, &cmd, (int)special);
+    if (j == RTD_MIT_REJECT_SPECIAL) return apply_special(s, f, t, special); /* which joint: the frame's id */
+    if (j < 0) return -1;
+    if (!s->lockstep) rtd_sim_advance(s, t);
+    if (!silent(s, j, t)) {
+        rtd_sim_drive_command(&s->drive[j], s->lockstep ? s->plant.t : t, rtd_to_double(cmd.q), rtd_to_double(cmd.qd),
+                              rtd_to_double(cmd.kp), rtd_to_double(cmd.kd), rtd_to_double(cmd.tau));
+    }
+    return j;
+}
+
 void rtd_sim_on_frame(rtd_sim_t *s, const rtd_can_frame_t *f, double t)
 {
     s->frames_in++;
     apply_state_faults(s, t);
-    rtd_mit_cmd_t cmd;
-    rtd_mit_special_t special = RTD_MIT_SET_ZERO;
-    int j = rtd_mit_decode_cmd(s->joints, s->n, f, &cmd, NULL, &special, &s->diag);
-    log_frame(s, f, t, j, &cmd, (int)special);
-    if (j == RTD_MIT_REJECT_SPECIAL) { /* which joint: the frame's id */
-        j = -1;
-        for (int k = 0; k < s->n; k++) {
-            if (s->joints[k].can_id == f->id && s->joints[k].bus == f->bus) j = k;
-        }
-        if (j < 0) return;
-        if (!s->lockstep) rtd_sim_advance(s, t);
-        if (!silent(s, j, t)) {
-            if (special == RTD_MIT_ENTER_MOTOR_MODE) rtd_sim_drive_enter(&s->drive[j], s->plant.t);
-            else if (special == RTD_MIT_EXIT_MOTOR_MODE) rtd_sim_drive_exit(&s->drive[j]);
-        }
-    } else if (j >= 0) {
-        if (!s->lockstep) rtd_sim_advance(s, t);
-        if (!silent(s, j, t)) {
-            rtd_sim_drive_command(&s->drive[j], s->lockstep ? s->plant.t : t, rtd_to_double(cmd.q),
-                                  rtd_to_double(cmd.qd), rtd_to_double(cmd.kp), rtd_to_double(cmd.kd),
-                                  rtd_to_double(cmd.tau));
-        }
-    } else {
-        return; /* not ours or malformed: a real drive ignores it */
-    }
+    const int j = apply_frame(s, f, t);
+    if (j < 0) return;
     if (!s->lockstep) {
         reply(s, j, t);
         return;
