@@ -196,8 +196,11 @@ int rtd_sim_parse_fault(const char *text, int n_joints, rtd_sim_fault_t *f, char
     }
     f->kind = fault_kind(word);
     if (f->kind == RTD_SIM_FAULT__COUNT) {
-        snprintf(err, errlen, "unknown fault '%s' (drop delay stale corrupt short rtr eff flood drive-error "
-                 "over-temp silent restart jump)", word);
+        char kinds[256] = "";
+        for (int k = 0; k < RTD_SIM_FAULT__COUNT; k++) {
+            snprintf(kinds + strlen(kinds), sizeof kinds - strlen(kinds), "%s%s", k ? " " : "", fault_kinds[k].name);
+        }
+        snprintf(err, errlen, "unknown fault '%s' (%s)", word, kinds);
         return -1;
     }
     f->value = fault_kinds[f->kind].value; /* the default of the kind's parameter */

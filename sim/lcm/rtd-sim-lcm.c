@@ -122,8 +122,8 @@ static int parse_double(const char *opt, const char *s, double *out)
     char *end;
     errno = 0;
     *out = strtod(s, &end);
-    if (errno || end == s || *end) {
-        fprintf(stderr, "rtd-sim-lcm: %s: '%s' is not a number\n", opt, s);
+    if (errno || end == s || *end || !isfinite(*out)) {
+        fprintf(stderr, "rtd-sim-lcm: %s: '%s' is not a finite number\n", opt, s);
         return -1;
     }
     return 0;
@@ -198,15 +198,25 @@ static int opt_period_ms(options_t *o, const char *v)
     return 0;
 }
 
-/* --duration and --idle-exit: a negative value is refused with no message of its own. */
+/* --duration and --idle-exit: seconds, 0 or more. */
+static int seconds(const char *opt, const char *v, double *out)
+{
+    if (parse_double(opt, v, out)) return -1;
+    if (*out < 0) {
+        fprintf(stderr, "rtd-sim-lcm: %s: '%s' is negative (seconds, 0 or more)\n", opt, v);
+        return -1;
+    }
+    return 0;
+}
+
 static int opt_duration(options_t *o, const char *v)
 {
-    return parse_double("--duration", v, &o->duration) || o->duration < 0 ? -1 : 0;
+    return seconds("--duration", v, &o->duration);
 }
 
 static int opt_idle_exit(options_t *o, const char *v)
 {
-    return parse_double("--idle-exit", v, &o->idle_exit) || o->idle_exit < 0 ? -1 : 0;
+    return seconds("--idle-exit", v, &o->idle_exit);
 }
 
 static int opt_watchdog(options_t *o, const char *v)
