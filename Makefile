@@ -62,7 +62,7 @@ CTL_HOST_LIB := $(B)/librtd-ctl.a   # the configuration, the loop, the MIT trans
 LCM_LIB := $(B)/librtd-lcm.a        # LCM: monitor, commands, joint transport          mk/lcm.mk
 SIM_LIB := $(B)/libsim.a            # sim/: plant, drives, fault injection             mk/sim.mk
 
-.PHONY: all lib test test-unit check-core check-struct check-heap check-recursion stack bench deps clean help
+.PHONY: all lib test test-unit check-core check-layers check-struct check-heap check-recursion stack bench deps clean help
 .DEFAULT_GOAL := all
 .SECONDARY:
 
@@ -148,6 +148,18 @@ build/struct/.syntax-ok: $(CORE_SRC) $(wildcard include/rtd/*.h) tests/struct/ra
 	@echo "check-struct: $(words $(CORE_SRC)) core files compile with a struct scalar: no raw operator on a real (and a file with one is rejected)"
 	@touch $@
 
+# The layers: every portable header (include/rtd/*.h) compiles alone for a Cortex-M0 (newlib: no
+# sockets, no threads, no OS), and no core file or portable header includes a Linux one
+# (include/rtd/linux/). The Linux layer's and the programs' folders are not on each other's
+# include paths: src/app's headers are the programs' own.
+check-layers: | deps ## portable headers compile alone for a Cortex-M0; the core includes no Linux header
+	@for h in $(wildcard include/rtd/*.h); do printf "#include \"%s\"\ntypedef int rtd_check_layers_;\n" "$${h#include/}" | \
+	  $(MCU_CC) -std=c11 $(mcu_cpu_m0) $(WARN) -DRTD_SCALAR_Q16=1 -Iinclude -fsyntax-only -x c - || \
+	  { echo "check-layers: $$h does not compile alone for a Cortex-M0"; exit 1; }; done
+	@if grep -l '"rtd/linux/' $(CORE_SRC) $(wildcard include/rtd/*.h); then \
+	  echo "check-layers: these core files include a Linux header (include/rtd/linux/)"; exit 1; fi
+	@echo "check-layers: $(words $(wildcard include/rtd/*.h)) portable headers compile alone for a Cortex-M0; no core file includes a Linux header"
+
 # Both compilers build the core with -Werror.
 check-core: deps $(LIB) ## gcc and clang build the core with -Werror
 	@$(SUBMAKE) CC=clang SCALAR=$(SCALAR) lib
@@ -190,7 +202,7 @@ deps: ## install the Debian packages every step needs (what is missing only)
 # sanitizers, then each fragment's steps (TEST_STEPS). Each step writes its counts into
 # build/test-results/, which tools/test-summary adds up; the first step that fails stops it.
 SUBMAKE = RTD_DEPS_DONE=1 $(MAKE) --no-print-directory
-TEST_CORE := check-struct "SCALAR=f64 check-core check-heap check-recursion stack" "SCALAR=f64 test-unit" \
+TEST_CORE := check-struct check-layers "SCALAR=f64 check-core check-heap check-recursion stack" "SCALAR=f64 test-unit" \
   "SCALAR=f32 test-unit" "SCALAR=q16 check-core check-heap check-recursion test-unit" "SCALAR=q16 SAN=1 test-unit" \
   "SCALAR=f64 SAN=1 test-unit"
 test: deps ## build and run every test (the README's test command)

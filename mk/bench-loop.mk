@@ -16,7 +16,7 @@ SIM_BENCH := $(B)/bench/bench-sim
 $(SIM_BENCH): tools/bench-sim/bench-sim.c $(B)/obj/sim/sim_config.o $(SIM_LIB) $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CTL_URDF_LIB) $(CAN_LIB) $(LIB)
 	@mkdir -p $(dir $@)
 	@echo '  LD      $@'
-	$(Q)$(CC) $(APP_CFLAGS) -I. -Isrc/app $(filter %.c %.o %.a,$^) -o $@ $(CTL_URDF_LDLIBS) $(LDLIBS)
+	$(Q)$(CC) $(APP_CFLAGS) -I. $(filter %.c %.o %.a,$^) -o $@ $(CTL_URDF_LDLIBS) $(LDLIBS)
 
 .PHONY: bench-sim bench-loop
 bench-sim: $(SIM_BENCH) | build/robots ## rtd-sim's real-time factor for UR5 (a report)

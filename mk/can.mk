@@ -1,4 +1,4 @@
-# CAN: the SocketCAN transport (src/linux/can.c, rtd/can.h) on top of the core's MIT codec
+# CAN: the SocketCAN transport (src/linux/can.c, rtd/linux/can.h) on top of the core's MIT codec
 # (src/core/mit.c, tested by tests/test_mit.c with the unit tests), its seam tests on the host
 # (tests/can/), the tests on real vcan (tests/vcan/, run by tools/vcan-run: in a network
 # namespace where the kernel has vcan, otherwise in a QEMU guest), and the DBC (tools/rtd-dbc)

@@ -12,10 +12,10 @@ QUANTCHECK_SRC := tools/quantcheck/rtd-quantcheck.c src/urdf/urdf.c src/urdf/qua
 # The generated tables (field 4 of BENCH_MODELS; the hand-written ones are src/models/*.c).
 QUANTCHECK_GEN = $(foreach m,$(BENCH_MODELS),$(call ctl_mfield,$(m),4))
 
-$(QUANTCHECK): $(QUANTCHECK_SRC) $(QUANTCHECK_GEN) $(URDF_HDRS) include/rtd/models.h src/app/ctl_models.h src/app/ctl_config.h | deps
+$(QUANTCHECK): $(QUANTCHECK_SRC) $(QUANTCHECK_GEN) $(URDF_HDRS) include/rtd/models.h include/rtd/linux/config.h | deps
 	@mkdir -p $(@D)
 	@echo '  LD      $@'
-	$(Q)$(CC) -std=gnu11 -O2 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude -Isrc/app $(URDF_CFLAGS) \
+	$(Q)$(CC) -std=gnu11 -O2 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude $(URDF_CFLAGS) \
 	  $(CTL_MODEL_CFLAGS) $(QUANTCHECK_SRC) $(QUANTCHECK_GEN) -o $@.tmp$$$$ $(URDF_LDLIBS) -lm && mv -f $@.tmp$$$$ $@
 ifneq ($(SCALAR),struct)
 ALL_TARGETS += $(QUANTCHECK)

@@ -19,7 +19,6 @@ $(patsubst tests/%.c,$(B)/tests/%,$(wildcard tests/test_sim_*.c)): $(SIM_LIB)
 SIM_BIN := $(B)/rtd-sim
 $(SIM_BIN): | build/robots # mk/ctl.mk: the shipped configurations' URDF files
 ALL_TARGETS += $(SIM_BIN)
-$(B)/obj/sim/main.o $(B)/obj/sim/sim_config.o: APP_CFLAGS += -Isrc/app
 $(SIM_BIN): $(B)/obj/sim/main.o $(B)/obj/sim/sim_config.o $(SIM_LIB) $(B)/ctl/models.o $(CTL_MODEL_OBJS) $(CTL_HOST_LIB) $(CTL_URDF_LIB) $(CAN_LIB) $(LIB)
 	@echo '  LD      $@'
 	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ $(CTL_URDF_LDLIBS) $(LDLIBS)

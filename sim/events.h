@@ -1,6 +1,6 @@
 /*
  * sim/events.h - what the simulators (rtd-sim on CAN, rtd-sim-lcm on LCM) share in lockstep
- * (rtd/lockstep.h): events in simulated time and their side of the clock channel. Hosted C.
+ * (rtd/linux/lockstep.h): events in simulated time and their side of the clock channel. Hosted C.
  *
  * Events (--at 'T [lcm=N] CMD'): the shell command CMD runs when the plant's time reaches T s,
  * while the controller waits for its period to end, so a signal, a bus going down or a command
@@ -22,7 +22,7 @@
 #include <signal.h>
 #include <stdio.h>
 
-#include "rtd/lockstep.h"
+#include "rtd/linux/lockstep.h"
 
 #define RTD_SIM_MAX_EVENTS 32
 

@@ -18,8 +18,8 @@
 #include <sys/mman.h>
 #include <time.h>
 
-#include "rtd/can.h"
-#include "rtd/lockstep.h"
+#include "rtd/linux/can.h"
+#include "rtd/linux/lockstep.h"
 #include "sim/events.h"
 #include "sim/sim.h"
 #include "sim/sim_config.h"
@@ -41,7 +41,7 @@ static void usage(FILE *out)
             "  --config FILE      the controller's configuration: the robot (urdf = FILE, read at start-up,\n"
             "                     or model = NAME), buses, drive ranges, home pose\n"
             "  --lockstep         keep the run's virtual clock with rtd-ctl --lockstep over a local clock\n"
-            "                     channel (rtd/lockstep.h): a period ends when every frame the controller\n"
+            "                     channel (rtd/linux/lockstep.h): a period ends when every frame the controller\n"
             "                     sent in it has been applied; no wall-clock deadline (deterministic)\n"
             "  --clock NAME       the clock channel (default " RTD_LS_DEFAULT_CLOCK "; '@': abstract, local to\n"
             "                     the network namespace)\n"
@@ -475,7 +475,7 @@ static int open_bus(void)
     const rtd_err_t e = rtd_can_open(&can, bus, cfg.n_bus, NULL, NULL);
     if (e != RTD_OK) {
         fprintf(stderr, "rtd-sim: opening bus %d (%s): %s\n", can.failed_bus,
-                can.failed_bus >= 0 ? cfg.ifname[can.failed_bus] : "?", rtd_err_str(e));
+                can.failed_bus >= 0 ? cfg.ifname[can.failed_bus] : "?", rtd_linux_err_str(e));
         return 1;
     }
     return GO_ON;

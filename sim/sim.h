@@ -74,7 +74,7 @@ typedef struct {
     rtd_sim_plant_t plant;
     rtd_sim_drive_t drive[RTD_MAX_JOINTS];
     int lockstep;
-    int clocked;                   /* lockstep on the clock channel (rtd/lockstep.h): a round ends
+    int clocked;                   /* lockstep on the clock channel (rtd/linux/lockstep.h): a round ends
                                       at rtd_sim_end_round(), not when every joint was commanded */
     int brakes;                    /* joints out of motor mode are held by a brake (arms that
                                       would fall while unpowered have one) */

@@ -7,8 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "ctl_config.h"
-#include "ctl_models.h"
+#include "rtd/linux/config.h"
 
 int rtd_sim_config_load(const char *path, rtd_sim_config_t *cfg, char *err, size_t errlen)
 {

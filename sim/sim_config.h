@@ -7,7 +7,7 @@
 
 #include <stddef.h>
 
-#include "rtd/can.h"
+#include "rtd/linux/can.h"
 #include "rtd/mit.h"
 #include "rtd/model.h"
 

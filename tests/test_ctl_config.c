@@ -7,7 +7,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "ctl_config.h"
+#include "rtd/linux/config.h"
 #include "rtd/models.h"
 #include "rtd_test.h"
 

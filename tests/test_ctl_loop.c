@@ -1,5 +1,5 @@
 /*
- * The loop (rtd/loop.h) with a simulated clock and a fake transport whose drives hold the arm
+ * The loop (rtd/linux/loop.h) with a simulated clock and a fake transport whose drives hold the arm
  * of the model (the dynamics integrated between periods, torque held as a drive holds it) and
  * inject faults: stalls that overrun a period, refused frames, lost replies.
  */
@@ -7,7 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "rtd/loop.h"
+#include "rtd/linux/loop.h"
 #include "rtd/models.h"
 #include "rtd_test.h"
 

@@ -1,5 +1,5 @@
 /*
- * The lockstep clock channel (rtd/lockstep.h): messages whole or not at all, a closed peer
+ * The lockstep clock channel (rtd/linux/lockstep.h): messages whole or not at all, a closed peer
  * told from an empty channel, malformed messages refused, names checked. The closed loop over
  * it is tested in tests/hil (test_hil_runs_are_the_same_under_load).
  */
@@ -10,7 +10,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include "rtd/lockstep.h"
+#include "rtd/linux/lockstep.h"
 #include "rtd_test.h"
 
 static char name[64];

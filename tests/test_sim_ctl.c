@@ -1,6 +1,6 @@
 /*
  * The control step in closed loop with the simulated drives and arm (sim/), frame by frame
- * through the real MIT codec on both sides (rtd/mit_transport.h on the controller's, the
+ * through the real MIT codec on both sides (rtd/linux/mit_transport.h on the controller's, the
  * simulator's own decoder on the drives'), in lockstep: the fault table's rows injected by the
  * simulator and judged from what the drives received and applied.
  */
@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "rtd/ctl.h"
-#include "rtd/mit_transport.h"
+#include "rtd/linux/mit_transport.h"
 #include "rtd/models.h"
 #include "rtd_test.h"
 #include "sim/sim.h"

@@ -1,7 +1,7 @@
 /*
  * rtd/can_frame.h - a classic CAN frame as the portable core sees it, and its size on the wire.
  *
- * The core's codecs (rtd/mit.h) read and write this type; the SocketCAN transport (rtd/can.h)
+ * The core's codecs (rtd/mit.h) read and write this type; the SocketCAN transport (rtd/linux/can.h)
  * converts it to and from struct can_frame, so no core file needs a Linux header.
  *
  * Memory: plain value type. Thread safety: the inline function is pure.

@@ -1,9 +1,13 @@
 /*
- * rtd/err.h - error codes of set-up, configuration and I/O calls.
+ * rtd/err.h - the core's error codes: of the model's check and of the MIT codec's joint table.
  *
  * 0 is success, every failure is a negative code with a one-line text for humans
  * (rtd_err_str). Hot-path functions (dynamics, a control step) have no failure modes on
  * validated input and return nothing. Thread safety: rtd_err_str is pure.
+ *
+ * rtd_err_t is an int, not an enum: a platform adds codes of its own in a block the core leaves
+ * free (the Linux layer's CAN sockets and LCM: rtd/linux/err.h, -32 and below), and an
+ * interface of the core (rtd/transport.h) hands them on unchanged.
  */
 #ifndef RTD_ERR_H
 #define RTD_ERR_H
@@ -17,7 +21,7 @@
 /*
  * Every code once, with its value and its text: X(NAME, VALUE, TEXT). The enum below and
  * rtd_err_str (src/core/model.c) are generated from this list; a new code is one line here.
- * The model's codes come first (to RTD_E__COUNT_NEG, exclusive), then blocks of their own.
+ * The model's codes come first (to RTD_E__COUNT_NEG, exclusive), then the codec's.
  */
 #define RTD_ERR_LIST(X) \
     X(RTD_E_ARG, -1, "invalid argument") \
@@ -35,38 +39,21 @@
     X(RTD_E_MASSLESS, -13, "a joint moves no mass, inertia or armature (singular mass matrix)") \
     X(RTD_E_URDF, -14, "the URDF file cannot be read as a robot") \
     X(RTD_E_DERIVED, -15, "derived constants (h = m com, J, perm) disagree with mass, com, inertia or E: regenerate the table, or call rtd_link_derive") \
-    /* CAN (rtd/mit.h, rtd/can.h): a block of its own, so other modules can append above. */ \
+    /* the MIT codec's joint table (rtd/mit.h): a block of its own */ \
     X(RTD_E_CAN_CONFIG, -30, "invalid CAN joint configuration (ids, bus, reply length, sign or ranges)") \
-    X(RTD_E_CAN_BUS_LOAD, -31, "a CAN bus would be loaded above its configured limit") \
-    X(RTD_E_CAN_NO_CAN, -32, "the kernel has no CAN support (AF_CAN socket not supported)") \
-    X(RTD_E_CAN_NO_IFACE, -33, "no such CAN interface") \
-    X(RTD_E_CAN_DOWN, -34, "the CAN interface is down (ENETDOWN)") \
-    X(RTD_E_CAN_TX_FULL, -35, "CAN transmit queue full (ENOBUFS): no drive acknowledges? frame dropped") \
-    X(RTD_E_CAN_AGAIN, -36, "CAN socket would block (EAGAIN): frame dropped") \
-    X(RTD_E_CAN_PERM, -37, "not permitted to open or configure the CAN socket") \
-    X(RTD_E_CAN_FRAME, -38, "the kernel refused the CAN frame (EINVAL)") \
-    X(RTD_E_CAN_FILTER, -39, "more CAN receive ids than the filter holds") \
-    X(RTD_E_CAN_RESOURCE, -40, "out of descriptors or kernel memory for a CAN socket") \
-    X(RTD_E_CAN_IO, -41, "CAN socket I/O error") \
-    /* LCM (rtd/lcmio.h): messages in from LCM and the LCM transport. */ \
-    X(RTD_E_LCM_DECODE, -50, "LCM message does not decode (truncated or malformed)") \
-    X(RTD_E_LCM_FINGERPRINT, -51, "LCM message of another type or type version (fingerprint mismatch)") \
-    X(RTD_E_LCM_SIZE, -52, "LCM message with a wrong joint or waypoint count, or trailing bytes") \
-    X(RTD_E_LCM_MODE, -53, "LCM mode command with an unknown mode") \
-    X(RTD_E_LCM_INIT, -54, "LCM could not be opened or subscribed (URL, multicast route?)") \
-    X(RTD_E_LCM_THREAD, -55, "a thread for LCM could not be started") \
-    X(RTD_E_LCM_PUBLISH, -56, "LCM publish or send failed: message dropped") \
-    X(RTD_E_LCM_STALE, -57, "LCM message not newer than the last accepted one (replayed, duplicated, out of order)")
+    X(RTD_E_CAN_BUS_LOAD, -31, "a CAN bus would be loaded above its configured limit")
 
-typedef enum {
+typedef int rtd_err_t;
+enum {
     RTD_OK = 0,
 #define RTD_ERR_ENUM_(name, value, text) name = value,
     RTD_ERR_LIST(RTD_ERR_ENUM_)
 #undef RTD_ERR_ENUM_
     RTD_E__COUNT_NEG = -16 /* one below the model's last code */
-} rtd_err_t;
+};
 
-/* One line, no trailing newline, never NULL. */
+/* One line, no trailing newline, never NULL; "unknown error" for a code not in the list (a
+ * platform's: rtd_linux_err_str knows those too). */
 const char *rtd_err_str(int err);
 
 #endif /* RTD_ERR_H */

@@ -3,12 +3,12 @@
  *
  * The dynamics have no size limit: their workspace is sized for each model (rtd/dynamics.h).
  * Per-joint state of the controller, the trajectory planner, the transports and the simulator
- * (rtd/ctl.h, rtd/traj.h, rtd/mit_transport.h, rtd/loop.h, sim/) is held in fixed arrays of
+ * (rtd/ctl.h, rtd/traj.h, rtd/linux/mit_transport.h, rtd/linux/loop.h, sim/) is held in fixed arrays of
  * RTD_MAX_JOINTS entries, so a context needs no heap. The default (64) holds a 29-joint
  * humanoid and a 64-link tree; a firmware build sets it to its joint count
  * (-DRTD_MAX_JOINTS=6), so a 6-joint image pays for 6. Models with more joints are refused at
  * set-up (rtd_ctl_params_check, rtd_traj_plan, the transports' init). The LCM message types
- * hold RTD_LCM_MAX_JOINTS (16, rtd/lcmio.h): programs refuse LCM for larger models.
+ * hold RTD_LCM_MAX_JOINTS (16, rtd/linux/lcmio.h): programs refuse LCM for larger models.
  */
 #ifndef RTD_JOINTS_H
 #define RTD_JOINTS_H

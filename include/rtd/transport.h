@@ -1,7 +1,7 @@
 /*
  * rtd/transport.h - how a control loop talks to its drives: a small table of operations.
  *
- * The loop (rtd/loop.h) calls, once per period and never blocking:
+ * The loop (rtd/linux/loop.h) calls, once per period and never blocking:
  *   receive  every reply that has arrived, decoded into the joints' feedback: for each joint
  *            with a new reply, q, qd, tau (and temp_c, err when the drive sends them) are
  *            written, seq is incremented and rx_ns set to the reply's reception time in the
@@ -17,7 +17,7 @@
  *            can be timestamped by the kernel before send() returns.
  * open and close run outside the loop (they may allocate nothing either, but may block).
  *
- * Implementations: src/linux/mit_transport.c (MIT frames on SocketCAN, rtd/mit_transport.h);
+ * Implementations: src/linux/mit_transport.c (MIT frames on SocketCAN, rtd/linux/mit_transport.h);
  * the tests' fake (tests/test_ctl_loop.c), which integrates the dynamics and injects faults.
  * Thread safety: one loop thread per transport.
  */

@@ -11,9 +11,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "rtd/lcmio.h"
+#include "rtd/linux/lcmio.h"
 #include "rtd/models.h"
-#include "rtd/lockstep.h"
+#include "rtd/linux/lockstep.h"
 #include "sim/events.h"
 #include "sim/lcm/sim_lcm.h"
 #include "sim/sim_config.h"
@@ -40,7 +40,7 @@ static const char USAGE[] =
     "  --log FILE        one line per command received (time, seq, per joint kind p v kp kd t_ff),\n"
     "                    and '# T event: CMD' for each --at event run\n"
     "  --lockstep        keep the run's virtual clock with rtd-ctl --transport lcm --lockstep over a\n"
-    "                    local clock channel (rtd/lockstep.h): per TICK, wait until every command\n"
+    "                    local clock channel (rtd/linux/lockstep.h): per TICK, wait until every command\n"
     "                    datagram it counts has arrived, apply the newest command of the period,\n"
     "                    advance the plant to the tick's time, run the events due, publish the state\n"
     "                    (unless --silent), answer with a TOCK; no wall-clock deadline\n"
@@ -366,7 +366,7 @@ static int set_up(const options_t *o)
     }
     const rtd_err_t e = rtd_lcm_joint_open(&tr, o->url, o->model->n, 1);
     if (e != RTD_OK) {
-        fprintf(stderr, "rtd-sim-lcm: %s\n", rtd_err_str(e));
+        fprintf(stderr, "rtd-sim-lcm: %s\n", rtd_linux_err_str(e));
         return 1;
     }
     return GO_ON;

@@ -6,7 +6,7 @@
  * Without a clock: each command message is applied to the drives, then the plant advances
  * exactly one period with the drives' torques, and the state after the step is the reply, so
  * the controller's loop sets the pace. With the lockstep clock (rtd-sim-lcm --lockstep,
- * rtd/lockstep.h): per TICK the newest command of the period is applied and the plant advanced
+ * rtd/linux/lockstep.h): per TICK the newest command of the period is applied and the plant advanced
  * to the tick's time, then the state is the reply.
  * Faults: `silent_from` .. `silent_to` (simulated s): commands are logged but not answered
  * (and not applied: the drives' watchdog runs on), as fault rows 2-3 and 23 need.

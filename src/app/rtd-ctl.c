@@ -2,7 +2,7 @@
  * rtd-ctl - the control loop: drives on SocketCAN (MIT protocol), one configuration file.
  *
  * Start-up (may block, may allocate nothing): configuration, transport, context, real-time set
- * up, then the loop (rtd/loop.h). At SIGINT / SIGTERM or the end of duration_s: a controlled
+ * up, then the loop (rtd/linux/loop.h). At SIGINT / SIGTERM or the end of duration_s: a controlled
  * stop for stop_ms, exit motor mode on every drive, and the timing report.
  */
 #define _GNU_SOURCE
@@ -19,13 +19,12 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "ctl_config.h"
-#include "ctl_models.h"
-#include "rtd/lcm_transport.h"
-#include "rtd/lcmio.h"
-#include "rtd/lockstep.h"
-#include "rtd/loop.h"
-#include "rtd/mit_transport.h"
+#include "rtd/linux/config.h"
+#include "rtd/linux/lcm_transport.h"
+#include "rtd/linux/lcmio.h"
+#include "rtd/linux/lockstep.h"
+#include "rtd/linux/loop.h"
+#include "rtd/linux/mit_transport.h"
 
 static const char USAGE[] =
     "usage: rtd-ctl --config FILE [--check] [--duration S] [--rate HZ] [--waypoint \"Q1 .. Qn\"]... [--no-rt]\n"
@@ -53,7 +52,7 @@ static const char USAGE[] =
     "  --no-rt         do not ask for SCHED_FIFO or mlockall (the report says what the loop got).\n"
     "  --lockstep      for closed loops against rtd-sim --lockstep (CAN) or, with --transport lcm,\n"
     "                  rtd-sim-lcm --lockstep: the loop's clock is virtual and kept by the simulator\n"
-    "                  over a local clock channel (rtd/lockstep.h): a period begins when the\n"
+    "                  over a local clock channel (rtd/linux/lockstep.h): a period begins when the\n"
     "                  simulator has applied every frame (LCM: command message) of the last one and\n"
     "                  every reply it sent (LCM: joint state datagram, stale or rejected ones\n"
     "                  included) has been received, and every LCM command its events sent handled;\n"
@@ -106,7 +105,7 @@ static rtd_loop_t g_loop;
 static rtd_lcm_mon_t g_mon;
 static rtd_lcm_cmdin_t g_cmdin;
 
-/* --lockstep: the loop's clock is virtual and kept by the simulator (rtd/lockstep.h). now_ns
+/* --lockstep: the loop's clock is virtual and kept by the simulator (rtd/linux/lockstep.h). now_ns
  * is the period's virtual release time, exactly, at the wake-up (so the step's dt is an exact
  * multiple of T), and after it the release time plus the real time since the wake-up (capped
  * below one period: in virtual time nothing overruns unless rtd-ctl-fi stretches it), so compute
@@ -673,7 +672,7 @@ static void print_lcm_diag(void)
            atomic_load(&g_cmdin.diag.accepted), atomic_load(&g_cmdin.diag.ring_full),
            atomic_load(&g_cmdin.diag.rej_decode), atomic_load(&g_cmdin.diag.rej_fingerprint),
            atomic_load(&g_cmdin.diag.rej_size), atomic_load(&g_cmdin.diag.rej_nonfinite),
-           atomic_load(&g_cmdin.diag.rej_limits), atomic_load(&g_cmdin.diag.rej_mode), last ? rtd_err_str(last) : "none",
+           atomic_load(&g_cmdin.diag.rej_limits), atomic_load(&g_cmdin.diag.rej_mode), last ? rtd_linux_err_str(last) : "none",
            atomic_load(&g_cmdin.diag.other));
 }
 
@@ -952,11 +951,11 @@ static int open_transport(const opts_t *o, rtd_transport_t *tr)
     if (oe == RTD_OK) return GO_ON;
     if (g_use_lcm_transport) {
         fprintf(stderr, "rtd-ctl: cannot open the LCM joint transport at %s: %s\n",
-                o->lcm_url ? o->lcm_url : "the default URL", rtd_err_str(oe));
+                o->lcm_url ? o->lcm_url : "the default URL", rtd_linux_err_str(oe));
     } else {
         const int fb = g_tr.can.failed_bus, named = fb >= 0 && fb < g_cfg.n_bus;
         fprintf(stderr, "rtd-ctl: cannot open %s%s: %s\n", named ? "bus " : "the buses", named ? g_cfg.bus[fb] : "",
-                rtd_err_str(oe));
+                rtd_linux_err_str(oe));
     }
     return 3;
 }
@@ -1008,7 +1007,7 @@ static int open_lcm(const opts_t *o, const rtd_rt_report_t *rt, hook_t *h)
     if (le == RTD_OK) le = rtd_lcm_mon_start(&g_mon);
     if (le == RTD_OK) le = rtd_lcm_cmdin_start(&g_cmdin);
     if (le != RTD_OK) {
-        fprintf(stderr, "rtd-ctl: --lcm: %s\n", rtd_err_str(le));
+        fprintf(stderr, "rtd-ctl: --lcm: %s\n", rtd_linux_err_str(le));
         return 3;
     }
     if (!g_use_lcm_transport) { /* the buses' worst-case load from the plan (not measured) */

@@ -17,7 +17,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "rtd/lcmio.h"
+#include "rtd/linux/lcmio.h"
 
 static const char USAGE[] =
     "usage: rtd-lcm-send [--url URL] mode enable|reset|stop|disable\n"

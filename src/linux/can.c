@@ -1,4 +1,4 @@
-/* SocketCAN transport: the contract (errno mapping, the failure paths of a send) is in rtd/can.h. */
+/* SocketCAN transport: the contract (errno mapping, the failure paths of a send) is in rtd/linux/can.h. */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <net/if.h>
@@ -12,7 +12,7 @@
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
 
-#include "rtd/can.h"
+#include "rtd/linux/can.h"
 
 _Static_assert(sizeof(struct can_frame) == sizeof(((rtd_can_t *)0)->rx_buf[0]), "rx_buf holds can_frames");
 _Static_assert(sizeof(struct can_frame) == sizeof(((rtd_can_t *)0)->tx_buf[0]), "tx_buf holds can_frames");

@@ -1,5 +1,5 @@
-/* The LCM joint transport as an rtd_transport_t (rtd/lcm_transport.h). */
-#include "rtd/lcm_transport.h"
+/* The LCM joint transport as an rtd_transport_t (rtd/linux/lcm_transport.h). */
+#include "rtd/linux/lcm_transport.h"
 
 #include <string.h>
 

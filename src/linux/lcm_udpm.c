@@ -1,6 +1,6 @@
-/* LCM's UDP multicast transport on sockets of our own (rtd/lcm_udpm.h). */
+/* LCM's UDP multicast transport on sockets of our own (rtd/linux/lcm_udpm.h). */
 #define _GNU_SOURCE
-#include "rtd/lcm_udpm.h"
+#include "rtd/linux/lcm_udpm.h"
 
 #include <arpa/inet.h>
 #include <errno.h>

@@ -1,6 +1,6 @@
-/* LCM around the control loop (rtd/lcmio.h). */
+/* LCM around the control loop (rtd/linux/lcmio.h). */
 #define _GNU_SOURCE
-#include "rtd/lcmio.h"
+#include "rtd/linux/lcmio.h"
 
 #include <errno.h>
 #include <math.h>
@@ -87,7 +87,7 @@ static int create_thread(pthread_t *th, void *(*fn)(void *), void *arg, const in
     return e;
 }
 
-/* A thread that takes nothing from its creator (rtd/lcmio.h, Threads): the creator may be the
+/* A thread that takes nothing from its creator (rtd/linux/lcmio.h, Threads): the creator may be the
  * loop's thread at its SCHED_FIFO priority, and a thread created with default attributes would
  * inherit that policy and priority. SIGINT and SIGTERM are blocked in it (the mask is inherited
  * at creation; the creator's own mask is restored after), so the kernel delivers them to a

@@ -1,4 +1,4 @@
-/* The lockstep clock channel (rtd/lockstep.h): a local SOCK_SEQPACKET socket, one message a
+/* The lockstep clock channel (rtd/linux/lockstep.h): a local SOCK_SEQPACKET socket, one message a
  * packet, so a message is never split or merged. */
 #define _GNU_SOURCE
 #include <errno.h>
@@ -10,7 +10,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "rtd/lockstep.h"
+#include "rtd/linux/lockstep.h"
 
 #define RTD_LS_MAGIC 0x52544c53u /* "RTLS" */
 

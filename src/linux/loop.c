@@ -1,4 +1,4 @@
-/* The periodic loop, the real clock and the real-time set-up (rtd/loop.h). */
+/* The periodic loop, the real clock and the real-time set-up (rtd/linux/loop.h). */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <malloc.h>
@@ -9,7 +9,7 @@
 #include <sys/utsname.h>
 #include <time.h>
 
-#include "rtd/loop.h"
+#include "rtd/linux/loop.h"
 
 static int64_t sys_now(void *ctx)
 {

@@ -1,7 +1,7 @@
-/* MIT frames on SocketCAN as an rtd_transport_t (rtd/mit_transport.h). */
+/* MIT frames on SocketCAN as an rtd_transport_t (rtd/linux/mit_transport.h). */
 #include <time.h>
 
-#include "rtd/mit_transport.h"
+#include "rtd/linux/mit_transport.h"
 
 static rtd_err_t mt_open(void *self)
 {

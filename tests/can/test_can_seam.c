@@ -17,7 +17,7 @@
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
 
-#include "rtd/can.h"
+#include "rtd/linux/can.h"
 #include "rtd_test.h"
 
 /* ------------------------------------------------------------------ a scripted fake kernel */
@@ -213,7 +213,7 @@ static void test_can_errno_mapping(void **state)
     for (size_t i = 0; i < sizeof m / sizeof m[0]; i++) {
         assert_int_equal(rtd_can_errno(m[i].e), m[i].want);
         /* every code has its own text */
-        assert_string_not_equal(rtd_err_str(m[i].want), "unknown error");
+        assert_string_not_equal(rtd_linux_err_str(m[i].want), "unknown error");
     }
     assert_string_equal(rtd_can_state_str(RTD_CAN_STATE_BUS_OFF), "bus-off");
 }
@@ -293,7 +293,7 @@ static void test_can_open_on_this_kernel_says_what_is_missing(void **state)
     const rtd_err_t e = rtd_can_open(&can, &c, 1, NULL, NULL);
     assert_int_equal(e, has_can ? RTD_E_CAN_NO_IFACE : RTD_E_CAN_NO_CAN);
     assert_int_equal(can.failed_bus, 0);
-    printf("this kernel: %s\n", rtd_err_str(e));
+    printf("this kernel: %s\n", rtd_linux_err_str(e));
 }
 
 static rtd_can_frame_t frame_on(uint8_t bus, uint32_t id)

@@ -48,7 +48,7 @@ typedef struct {
     char dir[512];        /* where this run's files are */
 } hil_run_t;
 
-/* Both programs run in lockstep on a clock channel of the run's own (rtd/lockstep.h): a
+/* Both programs run in lockstep on a clock channel of the run's own (rtd/linux/lockstep.h): a
  * period ends when the simulator has applied the controller's frames and the controller has its
  * replies, never after a wall-clock delay. Every event of a scenario (a signal, a kill, a
  * command from outside, a bus going down) is an rtd-sim --at event in simulated time, run while

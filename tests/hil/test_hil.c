@@ -2,7 +2,7 @@
  * Closed-loop tests over vcan: rtd-ctl drives rtd-sim's UR5 through real SocketCAN buses, two
  * of them, exactly as it would drive hardware. Every verdict comes from the simulator's frame
  * log (what reached the bus) and its state trace (what the arm did); the controller's recording
- * gives only the reference q_des. Both programs keep one virtual clock (rtd/lockstep.h): fault
+ * gives only the reference q_des. Both programs keep one virtual clock (rtd/linux/lockstep.h): fault
  * and event times are simulated time, "within k periods" means k of the controller's periods,
  * and no wall-clock delay decides anything, so every verdict is the same on an idle and on a
  * loaded machine (test_hil_runs_are_the_same_under_load proves it).

@@ -9,7 +9,7 @@
 #include <time.h>
 
 #include "lcm_test.h"
-#include "rtd/lcmio.h"
+#include "rtd/linux/lcmio.h"
 #include "rtd_test.h"
 
 #define NJ 3

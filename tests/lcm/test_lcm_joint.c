@@ -1,5 +1,5 @@
 /*
- * The LCM joint transport's receive path on its own socket (rtd/lcm_udpm.h, rtd/lcmio.h part 3)
+ * The LCM joint transport's receive path on its own socket (rtd/linux/lcm_udpm.h, rtd/linux/lcmio.h part 3)
  * and the LCM threads, with raw datagrams written byte by byte here (not with the code under
  * test) and injected on a socket inside this test's namespace:
  *  - the wire format: URLs, every prefix of a datagram, random bytes (exact-size heap copies:
@@ -32,9 +32,9 @@
 #include <unistd.h>
 
 #include "lcm_test.h"
-#include "rtd/lcm_transport.h"
-#include "rtd/lcm_udpm.h"
-#include "rtd/lcmio.h"
+#include "rtd/linux/lcm_transport.h"
+#include "rtd/linux/lcm_udpm.h"
+#include "rtd/linux/lcmio.h"
 #include "rtd_test.h"
 
 #define NJ 3

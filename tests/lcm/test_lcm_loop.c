@@ -17,7 +17,7 @@
 
 #include "lcm_test.h"
 #include "rtd/ctl.h"
-#include "rtd/lcmio.h"
+#include "rtd/linux/lcmio.h"
 #include "rtd/models.h"
 #include "rtd_test.h"
 #include "sim/lcm/sim_lcm.h"

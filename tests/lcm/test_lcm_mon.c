@@ -12,7 +12,7 @@
 #include <time.h>
 
 #include "lcm_test.h"
-#include "rtd/lcmio.h"
+#include "rtd/linux/lcmio.h"
 #include "rtd/models.h"
 #include "rtd_test.h"
 #include "sim/plant.h"

@@ -8,7 +8,7 @@
 #include <stdio.h>
 
 #include "lcm_test.h"
-#include "rtd/lcmio.h"
+#include "rtd/linux/lcmio.h"
 #include "rtd_test.h"
 
 static lcm_t *lcm;

@@ -25,7 +25,7 @@
 #include <linux/can.h>
 #include <linux/can/error.h>
 
-#include "rtd/can.h"
+#include "rtd/linux/can.h"
 #include "rtd/mit.h"
 #include "rtd_test.h"
 
@@ -431,7 +431,7 @@ static void test_vcan_open_errors(void **state)
     assert_int_equal(rtd_can_open(&can, cfg, 2, NULL, NULL), RTD_E_CAN_NO_IFACE);
     assert_int_equal(can.failed_bus, 1);
     assert_int_equal(can.bus[0].fd, -1); /* the first bus was closed again */
-    printf("vcan9: %s\n", rtd_err_str(can.bus[1].last_err));
+    printf("vcan9: %s\n", rtd_linux_err_str(can.bus[1].last_err));
 }
 
 /* Nothing is allocated while the loop runs: glibc's heap statistics do not move. */

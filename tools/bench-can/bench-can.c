@@ -5,7 +5,7 @@
  *   null     one getppid(): the price of entering the kernel at all
  *   pair     one send() of a classic frame on vcan0 and its recv() on a second socket
  *   period   one control period of the MIT exchange, 4 joints on 2 buses: the host (rtd-ctl's
- *            transport, rtd/mit_transport.h) sends a command per joint, the drives (rtd/can.h)
+ *            transport, rtd/linux/mit_transport.h) sends a command per joint, the drives (rtd/linux/can.h)
  *            read them and answer in one rtd_can_send, the host's receive drains its buses
  *
  * The period's system calls are counted through the transport's seam (every call rtd_can makes
@@ -26,9 +26,9 @@
 #include <net/if.h>
 #include <sys/socket.h>
 
-#include "rtd/can.h"
+#include "rtd/linux/can.h"
 #include "rtd/mit.h"
-#include "rtd/mit_transport.h"
+#include "rtd/linux/mit_transport.h"
 
 static int64_t now_ns(void)
 {

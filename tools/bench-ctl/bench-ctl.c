@@ -20,7 +20,7 @@
  *          default 200000 periods, every model: the compiled-in tables (rtd-ctl's) and each
  *          --urdf robot (read at start-up by rtd/urdf.h; TIP and LOCKS '-' for none; LOCKS
  *          J[=V],...), e.g. --urdf panda:build/robots/panda_description/urdf/panda.urdf:panda_hand:panda_finger_joint1,panda_finger_joint2
- *        bench-ctl --loop [SECONDS] [MODEL] [--urdf ...]  the real loop (rtd/loop.h: clock_nanosleep,
+ *        bench-ctl --loop [SECONDS] [MODEL] [--urdf ...]  the real loop (rtd/linux/loop.h: clock_nanosleep,
  *          SCHED_FIFO when allowed) at 1 kHz for SECONDS (10) on MODEL (ur5), the drives replaced
  *          by a fake that reports the arm at rest at its start pose: wake-up latency, compute,
  *          receive-to-send, jitter, and the periods per supervisor state
@@ -34,9 +34,9 @@
 
 #include "../bench/bench-load.h"
 
-#include "ctl_models.h"
+#include "rtd/linux/config.h"
 #include "rtd/ctl.h"
-#include "rtd/loop.h"
+#include "rtd/linux/loop.h"
 #include "rtd/tstats.h"
 #include "rtd/urdf.h"
 

@@ -4,7 +4,7 @@
 # its home pose (or Q0, rad, comma-separated; '-': the home pose), rtd-ctl drives them.
 # usage: inside.sh CONFIG OUTDIR RATE_HZ DURATION_S Q0|- realtime|lockstep
 #
-# lockstep: both programs keep one virtual clock over a local clock channel (rtd/lockstep.h): a
+# lockstep: both programs keep one virtual clock over a local clock channel (rtd/linux/lockstep.h): a
 # period ends when the simulator has applied the controller's frames and the controller has the
 # replies; the watchdog (60 s of wall time without an answer) only ends a run whose partner died.
 set -u

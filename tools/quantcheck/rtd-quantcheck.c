@@ -21,7 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "ctl_models.h"
+#include "rtd/linux/config.h"
 #include "rtd/quant.h"
 #include "rtd/urdf.h"
 

@@ -1,8 +1,8 @@
 /*
- * rtd/lcm_udpm.h - LCM's UDP multicast transport ("udpm") on sockets of our own, without liblcm
+ * rtd/linux/lcm_udpm.h - LCM's UDP multicast transport ("udpm") on sockets of our own, without liblcm
  * (Linux only: src/linux/lcm_udpm.c). For the receivers that must stay bounded in time and in
  * memory whatever arrives: the joint transport, read in the loop's own thread, and the command
- * receiver (rtd/lcmio.h). liblcm's programs (lcm_publish, lcm-logger, lcm-spy) and these sockets
+ * receiver (rtd/linux/lcmio.h). liblcm's programs (lcm_publish, lcm-logger, lcm-spy) and these sockets
  * share the group, the port and the datagrams.
  *
  * Wire format (LCM's UDP multicast protocol, small messages):
@@ -54,7 +54,7 @@
 #include <sys/socket.h>
 #include <time.h>
 
-#include "rtd/err.h"
+#include "rtd/linux/err.h"
 
 #define RTD_LCM_DEFAULT_URL "udpm://239.255.76.67:7667?ttl=0"
 #define RTD_LCM_MAGIC_SHORT 0x4c433032u /* "LC02": a whole message in one datagram */

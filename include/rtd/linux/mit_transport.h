@@ -1,6 +1,6 @@
 /*
- * rtd/mit_transport.h - the MIT drive protocol on SocketCAN as an rtd_transport_t (Linux only,
- * src/linux/mit_transport.c), built on the codec (rtd/mit.h) and the transport (rtd/can.h).
+ * rtd/linux/mit_transport.h - the MIT drive protocol on SocketCAN as an rtd_transport_t (Linux only,
+ * src/linux/mit_transport.c), built on the codec (rtd/mit.h) and the transport (rtd/linux/can.h).
  *
  * receive: drains every bus (rtd_can_recv) up to rx_budget frames per period (row 9: bounded
  *   work; the kernel filter passes only the reply ids the joints use, so a flood of unknown ids
@@ -20,7 +20,7 @@
 #ifndef RTD_MIT_TRANSPORT_H
 #define RTD_MIT_TRANSPORT_H
 
-#include "rtd/can.h"
+#include "rtd/linux/can.h"
 #include "rtd/joints.h"
 #include "rtd/mit.h"
 #include "rtd/transport.h"

@@ -1,5 +1,5 @@
 /*
- * rtd/lockstep.h - the virtual clock between a controller and a simulator (Linux only;
+ * rtd/linux/lockstep.h - the virtual clock between a controller and a simulator (Linux only;
  * src/linux/lockstep.c). Not for the core.
  *
  * In lockstep, time is what the two programs agree it is, never the wall clock. They share a

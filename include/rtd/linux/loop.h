@@ -1,5 +1,5 @@
 /*
- * rtd/loop.h - the periodic control loop on Linux (src/linux/loop.c). Not for the core.
+ * rtd/linux/loop.h - the periodic control loop on Linux (src/linux/loop.c). Not for the core.
  *
  * Each period k, released at t_k = t_0 + k T by clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME):
  *   1. wake; wake-up latency = now - t_k; the true dt = now - the previous wake-up;

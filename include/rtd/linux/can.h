@@ -1,5 +1,5 @@
 /*
- * rtd/can.h - the SocketCAN transport (Linux only: src/linux/can.c). Not for the core.
+ * rtd/linux/can.h - the SocketCAN transport (Linux only: src/linux/can.c). Not for the core.
  *
  * One non-blocking CAN_RAW socket per bus (interface). Each socket has
  *   - a kernel filter that passes only the standard-id data frames the bus owns (remote and
@@ -52,7 +52,7 @@
 #include <sys/types.h>
 
 #include "rtd/can_frame.h"
-#include "rtd/err.h"
+#include "rtd/linux/err.h"
 #include "rtd/mit.h"
 
 #define RTD_CAN_MAX_RX_IDS 32 /* kernel filter entries per bus */

@@ -1,7 +1,7 @@
 /*
- * rtd/lcm_transport.h - the LCM joint transport as an rtd_transport_t (Linux only,
+ * rtd/linux/lcm_transport.h - the LCM joint transport as an rtd_transport_t (Linux only,
  * src/linux/lcm_transport.c): joint states in on RTD_JOINT_STATE, commands out on
- * RTD_JOINT_COMMAND (rtd/lcmio.h), for a controller and a simulator without a CAN bus between
+ * RTD_JOINT_COMMAND (rtd/linux/lcmio.h), for a controller and a simulator without a CAN bus between
  * them (rtd-sim-lcm). The loop, the control step and the supervisor are the same as on CAN.
  *
  *   receive   reads the transport's own socket in the loop's thread, without blocking and at
@@ -28,7 +28,7 @@
 #ifndef RTD_LCM_TRANSPORT_H
 #define RTD_LCM_TRANSPORT_H
 
-#include "rtd/lcmio.h"
+#include "rtd/linux/lcmio.h"
 #include "rtd/transport.h"
 
 typedef struct {

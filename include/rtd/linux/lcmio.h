@@ -1,5 +1,5 @@
 /*
- * rtd/lcmio.h - LCM around the control loop (Linux only: src/linux/lcmio.c). Not for the core.
+ * rtd/linux/lcmio.h - LCM around the control loop (Linux only: src/linux/lcmio.c). Not for the core.
  *
  * Three parts, each with sockets of its own, so none of them waits on another:
  *
@@ -14,7 +14,7 @@
  *     so liblcm starts no thread of its own).
  *
  *  2. The command receiver (rtd_lcm_cmdin_t). A thread that reads the trajectory, setpoint and
- *     mode channels on a socket of its own (rtd/lcm_udpm.h, not liblcm: liblcm keeps every
+ *     mode channels on a socket of its own (rtd/linux/lcm_udpm.h, not liblcm: liblcm keeps every
  *     channel name it ever sees, so a flood of names would grow the process without bound);
  *     every message is checked by rtd_lcm_cmd_parse (below) and only a valid one goes to the
  *     loop through a second, refuse-new SPSC ring (a stop is never overwritten); the loop takes
@@ -23,13 +23,13 @@
  *
  *  3. The joint transport (rtd_lcm_joint_t): joint states in, joint commands out, for a
  *     controller and a simulator that have no CAN bus between them. No thread: the loop's own
- *     thread reads its socket (rtd/lcm_udpm.h) without blocking, at most rx_budget datagrams per
+ *     thread reads its socket (rtd/linux/lcm_udpm.h) without blocking, at most rx_budget datagrams per
  *     call, parses LCM's wire format and decodes into a fixed-size message itself, and sends on
  *     its own socket without blocking. liblcm is not on this path at all.
  *
  * Untrusted input (rtd_lcm_cmd_parse, the command receiver and the joint transport's receive).
  * Invariants, tested:
- *  - never reads past len (datagrams: rtd/lcm_udpm.h's parse; a datagram longer than
+ *  - never reads past len (datagrams: rtd/linux/lcm_udpm.h's parse; a datagram longer than
  *    RTD_LCM_DGRAM_MAX is truncated, and on one of our channels rejected as RTD_E_LCM_SIZE);
  *  - a datagram on another channel, a fragment or a datagram that is not LCM is counted and
  *    dropped; nothing about it is stored (memory is the same after any number of names);
@@ -45,7 +45,7 @@
  * A rejected message changes nothing but the counters.
  *
  * URLs: NULL means LCM's default (LCM_DEFAULT_URL or udpm://239.255.76.67:7667?ttl=0). The
- * command receiver and the joint transport read udpm:// URLs only (rtd/lcm_udpm.h). Tests use
+ * command receiver and the joint transport read udpm:// URLs only (rtd/linux/lcm_udpm.h). Tests use
  * LCM only inside a network namespace of their own (tests/lcm/).
  *
  * Memory: every object is the caller's (static: the monitor holds its ring, tens of KiB; the
@@ -71,8 +71,8 @@
 #include <lcm/lcm.h>
 
 #include "rtd/ctl.h"
-#include "rtd/err.h"
-#include "rtd/lcm_udpm.h"
+#include "rtd/linux/err.h"
+#include "rtd/linux/lcm_udpm.h"
 #include "rtd/model.h"
 #include "rtd/real.h"
 #include "rtd/ring.h"
@@ -207,7 +207,7 @@ typedef struct {
     _Atomic int last_err;             /* rtd_err_t of the last rejection, 0 none */
     _Atomic int last_kind;            /* its rtd_lcm_in_kind_t */
     _Atomic uint32_t handled;         /* messages whose judgement is complete (queued, dropped or
-                                         rejected): lockstep waits on it (rtd/lockstep.h) */
+                                         rejected): lockstep waits on it (rtd/linux/lockstep.h) */
 } rtd_lcm_cmd_diag_t;
 
 typedef struct {
@@ -335,7 +335,7 @@ typedef struct rtd_lcm_joint {
 } rtd_lcm_joint_t;
 
 /*
- * Open a joint transport of n joints on a udpm URL (rtd/lcm_udpm.h: a receive and a send
+ * Open a joint transport of n joints on a udpm URL (rtd/linux/lcm_udpm.h: a receive and a send
  * socket; RTD_E_LCM_INIT). The controller's side receives joint_state_t on
  * RTD_LCM_CH_JOINT_STATE and sends joint_command_t on RTD_LCM_CH_JOINT_COMMAND; the
  * simulator's side the other way round. RTD_E_LCM_SIZE (and a line on stderr naming both

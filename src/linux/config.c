@@ -1,5 +1,5 @@
-/* The configuration file of rtd-ctl (ctl_config.h): read every line, then apply by section. */
-#include "ctl_config.h"
+/* The configuration file of rtd-ctl (rtd/linux/config.h): read every line, then apply by section. */
+#include "rtd/linux/config.h"
 
 #include <ctype.h>
 #include <errno.h>
