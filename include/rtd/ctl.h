@@ -198,7 +198,9 @@ void rtd_ctl_step(rtd_ctl_t *c, const rtd_ctl_in_t *in, rtd_ctl_cmd_t *cmd);
 static inline rtd_sup_state_t rtd_ctl_state(const rtd_ctl_t *c) { return c->sup.state; }
 
 /* The laws alone, for the step and for tests against the dynamics (no bus). Arrays of n; ws
- * holds n links (rtd_ws_fits). rtd_ctl_law_ct keeps its reference acceleration in ws->aux. */
+ * holds n links (rtd_ws_fits). rtd_ctl_law_ct keeps its reference acceleration in ws->aux.
+ * The step computes g(q) once a period and runs the gravity and PD laws' same arithmetic on
+ * it (bit for bit what these return). */
 void rtd_ctl_law_gravity(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
                          const rtd_real_t *kd, rtd_real_t *tau);
 void rtd_ctl_law_pd(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,

@@ -156,13 +156,30 @@ rtd_err_t rtd_ctl_init(rtd_ctl_t *c, const rtd_model_t *model, const rtd_ctl_par
 
 /* ------------------------------------------------------------------ the laws */
 
+/* The gravity and PD laws on g = g(q) already computed: a period computes gravity once and
+ * hands it to its law. g may be tau (the public laws compute it there). */
+static void law_gravity_of(const int n, const rtd_real_t *g, const rtd_real_t *qd, const rtd_real_t *kd,
+                           rtd_real_t *tau)
+{
+    for (int j = 0; j < n; j++) {
+        tau[j] = rtd_sub(g[j], rtd_mul(kd[j], qd[j]));
+    }
+}
+
+static void law_pd_of(const int n, const rtd_real_t *g, const rtd_real_t *q, const rtd_real_t *qd,
+                      const rtd_real_t *q_d, const rtd_real_t *qd_d, const rtd_real_t *kp, const rtd_real_t *kd,
+                      rtd_real_t *tau)
+{
+    for (int j = 0; j < n; j++) {
+        tau[j] = rtd_madd(kp[j], rtd_sub(q_d[j], q[j]), rtd_madd(kd[j], rtd_sub(qd_d[j], qd[j]), g[j]));
+    }
+}
+
 void rtd_ctl_law_gravity(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
                          const rtd_real_t *kd, rtd_real_t *tau)
 {
     rtd_gravity(m, ws, q, tau);
-    for (int j = 0; j < m->n; j++) {
-        tau[j] = rtd_sub(tau[j], rtd_mul(kd[j], qd[j]));
-    }
+    law_gravity_of(m->n, tau, qd, kd, tau);
 }
 
 void rtd_ctl_law_pd(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
@@ -170,9 +187,7 @@ void rtd_ctl_law_pd(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, con
                     rtd_real_t *tau)
 {
     rtd_gravity(m, ws, q, tau);
-    for (int j = 0; j < m->n; j++) {
-        tau[j] = rtd_madd(kp[j], rtd_sub(q_d[j], q[j]), rtd_madd(kd[j], rtd_sub(qd_d[j], qd[j]), tau[j]));
-    }
+    law_pd_of(m->n, tau, q, qd, q_d, qd_d, kp, kd, tau);
 }
 
 void rtd_ctl_law_ct(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q, const rtd_real_t *qd,
@@ -285,14 +300,15 @@ static void count_flags(rtd_ctl_diag_t *d, const unsigned f)
     if (f & RTD_LIM_DERATED) d->derated++;
 }
 
-/* SOFT_STOP: gravity compensation of the last accepted position, damping on the drive. */
-static void soft_stop(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
+/* SOFT_STOP: gravity compensation of the last accepted position (c->g, already computed for
+ * c->q), damping on the drive. */
+static void soft_stop_of_g(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
 {
     const int n = c->model->n;
-    rtd_gravity(c->model, &c->ws, c->q, c->g);
     for (int j = 0; j < n; j++) {
         const rtd_ctl_joint_t *J = &c->p.joint[j];
-        const rtd_real_t target = rtd_isfinite(c->g[j]) ? c->g[j] : prev_tff(c, j);
+        const rtd_real_t prev = prev_tff(c, j);
+        const rtd_real_t target = rtd_isfinite(c->g[j]) ? c->g[j] : prev;
         const rtd_real_t bias = rtd_neg(rtd_mul(J->stop_kd, c->qd[j]));
         unsigned f;
         cmd[j].kind = RTD_CMD_SET;
@@ -301,14 +317,21 @@ static void soft_stop(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
         cmd[j].v_des = rtd_zero();
         cmd[j].kp = rtd_zero();
         cmd[j].kd = J->stop_kd;
-        cmd[j].t_ff = rtd_limit_torque(&J->lim, target, prev_tff(c, j), bias, c->q[j], c->qd[j], c->has_temp[j],
-                                       c->temp_c[j], &f);
+        cmd[j].t_ff = rtd_limit_torque(&J->lim, target, prev, bias, c->q[j], c->qd[j], c->has_temp[j], c->temp_c[j],
+                                       &f);
         count_flags(&c->diag, f);
     }
 }
 
+/* SOFT_STOP: as above, gravity computed here. */
+static void soft_stop(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
+{
+    rtd_gravity(c->model, &c->ws, c->q, c->g);
+    soft_stop_of_g(c, cmd);
+}
+
 /* RUN with fresh state: the law, ramped in from gravity compensation, then the limits.
- * Returns 0 when the law gave a non-finite value (nothing written to cmd). */
+ * Returns 0 when the law gave a non-finite value (nothing written to cmd; c->g holds g(c->q)). */
 static int run(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
 {
     const rtd_model_t *m = c->model;
@@ -322,10 +345,10 @@ static int run(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
     rtd_gravity(m, &c->ws, c->q, c->g);
     switch (p->law) {
     case RTD_LAW_GRAVITY:
-        rtd_ctl_law_gravity(m, &c->ws, c->q, c->qd, kd, c->tau_c);
+        law_gravity_of(n, c->g, c->qd, kd, c->tau_c);
         break;
     case RTD_LAW_PD:
-        rtd_ctl_law_pd(m, &c->ws, c->q, c->qd, c->q_d, c->qd_d, kp, kd, c->tau_c);
+        law_pd_of(n, c->g, c->q, c->qd, c->q_d, c->qd_d, kp, kd, c->tau_c);
         break;
     case RTD_LAW_CT:
         rtd_ctl_law_ct(m, &c->ws, c->q, c->qd, c->q_d, c->qd_d, c->qdd_d, kp, kd, p->dyn_flags, c->tau_c);
@@ -478,7 +501,7 @@ void rtd_ctl_step(rtd_ctl_t *c, const rtd_ctl_in_t *in, rtd_ctl_cmd_t *cmd)
         } else if (!run(c, cmd)) {
             d->nonfinite++;
             rtd_sup_raise(&c->sup, RTD_FAULT_NONFINITE); /* row 11: stop in this period */
-            soft_stop(c, cmd);
+            soft_stop_of_g(c, cmd); /* run computed c->g for this c->q */
         }
         break;
     case RTD_SUP_SOFT_STOP:
