@@ -218,6 +218,55 @@ void rtd_ctl_law_mit_ff(const rtd_model_t *m, rtd_ws_t *ws, const rtd_real_t *q_
 
 /* ------------------------------------------------------------------ the step */
 
+/* Feedback that is non-finite or outside joint J's plausible ranges. */
+static int implausible(const rtd_ctl_joint_t *J, const rtd_ctl_fb_t *fb)
+{
+    return !rtd_isfinite(fb->q) || !rtd_isfinite(fb->qd) || !rtd_isfinite(fb->tau) ||
+           (fb->has_temp && !rtd_isfinite(fb->temp_c)) || rtd_lt(fb->q, J->plaus_q_min) ||
+           rtd_gt(fb->q, J->plaus_q_max) || rtd_gt(rtd_abs(fb->qd), J->plaus_qd_max) ||
+           rtd_gt(rtd_abs(fb->tau), J->plaus_tau_max);
+}
+
+/* A frozen repeat: q, qd, tau bit-identical to joint j's reference while qd says the joint
+ * moved by more than 2 q_res in between. */
+static int frozen_repeat(const rtd_ctl_t *c, const int j, const rtd_ctl_fb_t *fb, const rtd_real_t two_res)
+{
+    const rtd_ctl_joint_t *J = &c->p.joint[j];
+    const rtd_real_t moved = rtd_mul(rtd_abs(fb->qd), c->since[j]);
+    return rtd_is_zero(rtd_sub(fb->q, c->q[j])) && rtd_is_zero(rtd_sub(fb->qd, c->qd[j])) &&
+           rtd_is_zero(rtd_sub(fb->tau, c->tau_meas[j])) && rtd_gt(J->q_res, rtd_zero()) && rtd_gt(moved, two_res);
+}
+
+/* A position jump beyond what qd_max allows since joint j's reference: counted, and rejected
+ * (returns 1) unless INIT takes it as the new reference. */
+static int jump_rejected(rtd_ctl_t *c, const int j, const rtd_ctl_fb_t *fb, const rtd_real_t two_res)
+{
+    const rtd_ctl_joint_t *J = &c->p.joint[j];
+    const rtd_real_t allowed = rtd_madd(rtd_mul(c->p.jump_factor, J->lim.qd_max), c->since[j], two_res);
+    if (!rtd_gt(rtd_abs(rtd_sub(fb->q, c->q[j])), allowed)) {
+        return 0;
+    }
+    c->diag.jump[j]++;
+    if (c->jump_run[j] < UINT8_MAX) c->jump_run[j]++;
+    /* In INIT (no torque flows) a wrong reference must not lock the joint out forever:
+     * after 3 rejections in a row the new value becomes the reference; the 10 fresh
+     * periods that INIT needs then check that it is steady. */
+    return !(c->sup.state == RTD_SUP_INIT && c->jump_run[j] >= 3);
+}
+
+/* Accepted feedback becomes joint j's state and the reference of the next judgement. */
+static void accept(rtd_ctl_t *c, const int j, const rtd_ctl_fb_t *fb)
+{
+    c->q[j] = fb->q;
+    c->qd[j] = fb->qd;
+    c->tau_meas[j] = fb->tau;
+    c->temp_c[j] = fb->temp_c;
+    c->has_temp[j] = fb->has_temp;
+    c->have_ref[j] = 1;
+    c->jump_run[j] = 0;
+    c->since[j] = rtd_zero();
+}
+
 /* Judge joint j's feedback (rtd/ctl.h, step 1); on acceptance take it as the joint's state. */
 static int judge(rtd_ctl_t *c, const int j, const rtd_ctl_fb_t *fb, const rtd_ctl_in_t *in)
 {
@@ -232,41 +281,21 @@ static int judge(rtd_ctl_t *c, const int j, const rtd_ctl_fb_t *fb, const rtd_ct
         d->stale[j]++;
         return 0;
     }
-    if (!rtd_isfinite(fb->q) || !rtd_isfinite(fb->qd) || !rtd_isfinite(fb->tau) ||
-        (fb->has_temp && !rtd_isfinite(fb->temp_c)) || rtd_lt(fb->q, J->plaus_q_min) ||
-        rtd_gt(fb->q, J->plaus_q_max) || rtd_gt(rtd_abs(fb->qd), J->plaus_qd_max) ||
-        rtd_gt(rtd_abs(fb->tau), J->plaus_tau_max)) {
+    if (implausible(J, fb)) {
         d->range[j]++;
         return 0;
     }
     const rtd_real_t two_res = rtd_add(J->q_res, J->q_res);
     if (c->have_ref[j]) {
-        const rtd_real_t moved = rtd_mul(rtd_abs(fb->qd), c->since[j]);
-        if (rtd_is_zero(rtd_sub(fb->q, c->q[j])) && rtd_is_zero(rtd_sub(fb->qd, c->qd[j])) &&
-            rtd_is_zero(rtd_sub(fb->tau, c->tau_meas[j])) && rtd_gt(J->q_res, rtd_zero()) && rtd_gt(moved, two_res)) {
+        if (frozen_repeat(c, j, fb, two_res)) {
             d->repeated[j]++;
             return 0;
         }
-        const rtd_real_t allowed = rtd_madd(rtd_mul(c->p.jump_factor, J->lim.qd_max), c->since[j], two_res);
-        if (rtd_gt(rtd_abs(rtd_sub(fb->q, c->q[j])), allowed)) {
-            d->jump[j]++;
-            if (c->jump_run[j] < UINT8_MAX) c->jump_run[j]++;
-            /* In INIT (no torque flows) a wrong reference must not lock the joint out forever:
-             * after 3 rejections in a row the new value becomes the reference; the 10 fresh
-             * periods that INIT needs then check that it is steady. */
-            if (!(c->sup.state == RTD_SUP_INIT && c->jump_run[j] >= 3)) {
-                return 0;
-            }
+        if (jump_rejected(c, j, fb, two_res)) {
+            return 0;
         }
     }
-    c->q[j] = fb->q;
-    c->qd[j] = fb->qd;
-    c->tau_meas[j] = fb->tau;
-    c->temp_c[j] = fb->temp_c;
-    c->has_temp[j] = fb->has_temp;
-    c->have_ref[j] = 1;
-    c->jump_run[j] = 0;
-    c->since[j] = rtd_zero();
+    accept(c, j, fb);
     return 1;
 }
 
@@ -330,18 +359,12 @@ static void soft_stop(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
     soft_stop_of_g(c, cmd);
 }
 
-/* RUN with fresh state: the law, ramped in from gravity compensation, then the limits.
- * Returns 0 when the law gave a non-finite value (nothing written to cmd; c->g holds g(c->q)). */
-static int run(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
+/* The law's torque into c->tau_c, on the period's gravity computed here into c->g. */
+static void law_torque(rtd_ctl_t *c, const rtd_real_t *kp, const rtd_real_t *kd)
 {
     const rtd_model_t *m = c->model;
     const int n = m->n;
     const rtd_ctl_params_t *p = &c->p;
-    rtd_real_t *const kp = c->s_kp, *const kd = c->s_kd, *const bias = c->s_bias, *const t = c->s_t;
-    for (int j = 0; j < n; j++) {
-        kp[j] = p->joint[j].kp;
-        kd[j] = p->joint[j].kd;
-    }
     rtd_gravity(m, &c->ws, c->q, c->g);
     switch (p->law) {
     case RTD_LAW_GRAVITY:
@@ -357,6 +380,16 @@ static int run(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
         rtd_ctl_law_mit_ff(m, &c->ws, c->q_d, c->qd_d, c->qdd_d, p->dyn_flags, c->tau_c);
         break;
     }
+}
+
+/* The law's torque ramped in from gravity compensation (c->s_t), the drive's gains scaled by
+ * the ramp (c->s_kp, c->s_kd: the law's gains in, the drive's out) and the torque they add
+ * (c->s_bias). Returns 0 when any of it is not finite. */
+static int ramp_in(rtd_ctl_t *c)
+{
+    const int n = c->model->n;
+    const rtd_ctl_params_t *p = &c->p;
+    rtd_real_t *const kp = c->s_kp, *const kd = c->s_kd, *const bias = c->s_bias, *const t = c->s_t;
     const rtd_real_t ramp = c->sup.ramp;
     const int mit = p->law == RTD_LAW_MIT;
     /* The gravity law's damping runs on the drive (kd, v_des = 0, t_ff = g): the drive sees
@@ -373,9 +406,15 @@ static int run(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
         bias[j] = rtd_madd(kp[j], rtd_sub(c->q_d[j], c->q[j]), rtd_mul(kd[j], rtd_sub(v_des, c->qd[j])));
         finite = finite && rtd_isfinite(t[j]) && rtd_isfinite(bias[j]);
     }
-    if (!finite) {
-        return 0;
-    }
+    return finite;
+}
+
+/* The ramped torque through the limits and the rate limiter into the commands. */
+static void torque_commands(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
+{
+    const int n = c->model->n;
+    const rtd_ctl_params_t *p = &c->p;
+    const int mit = p->law == RTD_LAW_MIT;
     for (int j = 0; j < n; j++) {
         const rtd_ctl_joint_t *J = &p->joint[j];
         unsigned f;
@@ -383,12 +422,28 @@ static int run(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
         cmd[j].hold = 0;
         cmd[j].p_des = mit ? c->q_d[j] : c->q[j];
         cmd[j].v_des = mit ? c->qd_d[j] : rtd_zero();
-        cmd[j].kp = kp[j];
-        cmd[j].kd = kd[j];
-        cmd[j].t_ff = rtd_limit_torque(&J->lim, t[j], prev_tff(c, j), bias[j], c->q[j], c->qd[j], c->has_temp[j],
-                                       c->temp_c[j], &f);
+        cmd[j].kp = c->s_kp[j];
+        cmd[j].kd = c->s_kd[j];
+        cmd[j].t_ff = rtd_limit_torque(&J->lim, c->s_t[j], prev_tff(c, j), c->s_bias[j], c->q[j], c->qd[j],
+                                       c->has_temp[j], c->temp_c[j], &f);
         count_flags(&c->diag, f);
     }
+}
+
+/* RUN with fresh state: the law, ramped in from gravity compensation, then the limits.
+ * Returns 0 when the law gave a non-finite value (nothing written to cmd; c->g holds g(c->q)). */
+static int run(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
+{
+    const int n = c->model->n;
+    for (int j = 0; j < n; j++) {
+        c->s_kp[j] = c->p.joint[j].kp;
+        c->s_kd[j] = c->p.joint[j].kd;
+    }
+    law_torque(c, c->s_kp, c->s_kd);
+    if (!ramp_in(c)) {
+        return 0;
+    }
+    torque_commands(c, cmd);
     return 1;
 }
 
@@ -413,66 +468,82 @@ static void trajectory(rtd_ctl_t *c, const rtd_ctl_in_t *in)
     rtd_traj_sample(cur, cur->t, c->q_d, c->qd_d, c->qdd_d);
 }
 
-void rtd_ctl_step(rtd_ctl_t *c, const rtd_ctl_in_t *in, rtd_ctl_cmd_t *cmd)
+/* The supervisor's events of fresh joint j (step 1): drive error, temperature, position and
+ * velocity. */
+static void joint_events(rtd_ctl_t *c, const int j, const rtd_ctl_fb_t *fb, rtd_sup_events_t *ev)
 {
-    const rtd_model_t *m = c->model;
-    const int n = m->n;
     const rtd_ctl_params_t *p = &c->p;
+    const rtd_ctl_joint_t *J = &p->joint[j];
     rtd_ctl_diag_t *d = &c->diag;
-    d->periods++;
+    if (fb->err != 0) {
+        d->drive_err[j]++;
+        ev->drive_fault = 1;
+    }
+    if (c->has_temp[j] && rtd_ge(c->temp_c[j], J->lim.temp_max_c)) {
+        d->over_temp[j]++;
+        ev->over_temp = 1;
+    }
+    if (J->lim.has_q_limits && (rtd_gt(c->q[j], rtd_add(J->lim.q_max, p->pos_margin)) ||
+                                rtd_lt(c->q[j], rtd_sub(J->lim.q_min, p->pos_margin)))) {
+        ev->pos_fault = 1;
+    }
+    if (rtd_gt(rtd_abs(c->qd[j]), rtd_mul(p->vel_stop_ratio, J->lim.qd_max))) {
+        ev->vel_fault = 1;
+    }
+}
 
-    /* 1. judgement */
-    rtd_sup_events_t ev = { 0 };
+/* Row 5: whether every joint was fresh, into the success rate over the last 100 periods. */
+static void count_window(rtd_ctl_t *c, const int all)
+{
+    rtd_ctl_diag_t *d = &c->diag;
+    if (!all) d->miss_periods++;
+    d->good_last100 = (uint16_t)(d->good_last100 - c->win[c->win_pos] + (all ? 1 : 0));
+    c->win[c->win_pos] = (uint8_t)all;
+    c->win_pos = (uint16_t)((c->win_pos + 1u) % RTD_CTL_WINDOW);
+    if (d->window < RTD_CTL_WINDOW) d->window++;
+}
+
+/* Step 1: judge every joint's feedback, and count the window. */
+static void judge_all(rtd_ctl_t *c, const rtd_ctl_in_t *in, rtd_sup_events_t *ev)
+{
+    const int n = c->model->n;
     int all = 1;
     for (int j = 0; j < n; j++) {
         c->since[j] = rtd_add(c->since[j], in->dt);
         c->fresh[j] = (uint8_t)judge(c, j, &in->fb[j], in);
         all = all && c->fresh[j];
-        if (!c->fresh[j]) {
-            continue;
-        }
-        const rtd_ctl_joint_t *J = &p->joint[j];
-        if (in->fb[j].err != 0) {
-            d->drive_err[j]++;
-            ev.drive_fault = 1;
-        }
-        if (c->has_temp[j] && rtd_ge(c->temp_c[j], J->lim.temp_max_c)) {
-            d->over_temp[j]++;
-            ev.over_temp = 1;
-        }
-        if (J->lim.has_q_limits && (rtd_gt(c->q[j], rtd_add(J->lim.q_max, p->pos_margin)) ||
-                                    rtd_lt(c->q[j], rtd_sub(J->lim.q_min, p->pos_margin)))) {
-            ev.pos_fault = 1;
-        }
-        if (rtd_gt(rtd_abs(c->qd[j]), rtd_mul(p->vel_stop_ratio, J->lim.qd_max))) {
-            ev.vel_fault = 1;
+        if (c->fresh[j]) {
+            joint_events(c, j, &in->fb[j], ev);
         }
     }
-    ev.all_fresh = (uint8_t)all;
-    if (!all) d->miss_periods++;
-    /* row 5: the success rate over the last 100 periods */
-    d->good_last100 = (uint16_t)(d->good_last100 - c->win[c->win_pos] + (all ? 1 : 0));
-    c->win[c->win_pos] = (uint8_t)all;
-    c->win_pos = (uint16_t)((c->win_pos + 1u) % RTD_CTL_WINDOW);
-    if (d->window < RTD_CTL_WINDOW) d->window++;
+    ev->all_fresh = (uint8_t)all;
+    count_window(c, all);
+}
 
-    ev.tx_refused = in->bus.tx_refused != 0;
-    ev.link_down = in->bus.link_down != 0;
-    ev.bus_off = in->bus.bus_off != 0;
-    ev.overrun = (uint8_t)rtd_ge(in->dt, rtd_mul(p->overrun_ratio, p->period));
-    ev.reset = in->reset;
-    ev.stop = in->stop;
-    ev.disable = in->disable;
-    if (ev.tx_refused) d->tx_refused++;
-    if (ev.link_down) d->link_down++;
-    if (ev.bus_off) d->bus_off++;
+/* The events of the transport, the clock and the operator, and their counters. */
+static void loop_events(rtd_ctl_t *c, const rtd_ctl_in_t *in, rtd_sup_events_t *ev)
+{
+    const rtd_ctl_params_t *p = &c->p;
+    rtd_ctl_diag_t *d = &c->diag;
+    ev->tx_refused = in->bus.tx_refused != 0;
+    ev->link_down = in->bus.link_down != 0;
+    ev->bus_off = in->bus.bus_off != 0;
+    ev->overrun = (uint8_t)rtd_ge(in->dt, rtd_mul(p->overrun_ratio, p->period));
+    ev->reset = in->reset;
+    ev->stop = in->stop;
+    ev->disable = in->disable;
+    if (ev->tx_refused) d->tx_refused++;
+    if (ev->link_down) d->link_down++;
+    if (ev->bus_off) d->bus_off++;
     if (in->bus.error_passive) d->error_passive++;
-    if (ev.overrun) d->overruns++;
+    if (ev->overrun) d->overruns++;
+}
 
-    /* 2. supervisor */
-    rtd_sup_step(&c->sup, &p->sup, &ev, in->dt);
-
-    /* 3. trajectory and law */
+/* Step 3's desired state: held where the arm is on entering RUN, the running trajectory in RUN;
+ * a trajectory outside RUN is refused. */
+static void desired_state(rtd_ctl_t *c, const rtd_ctl_in_t *in)
+{
+    const int n = c->model->n;
     if (c->sup.state == RTD_SUP_RUN && c->sup.entering) {
         rtd_traj_hold(&c->traj[0], n, c->q); /* the desired state starts where the arm is */
         c->cur = 0;
@@ -480,29 +551,71 @@ void rtd_ctl_step(rtd_ctl_t *c, const rtd_ctl_in_t *in, rtd_ctl_cmd_t *cmd)
     } else if (c->sup.state == RTD_SUP_RUN) {
         trajectory(c, in);
     } else if (in->wp) {
-        d->traj_rejected++; /* trajectories are taken only while running */
-        d->traj_last_err = RTD_E_ARG;
+        c->diag.traj_rejected++; /* trajectories are taken only while running */
+        c->diag.traj_last_err = RTD_E_ARG;
     }
+}
 
+/* RUN's commands: enter motor mode, repeat the previous command (hold), or the law. */
+static void run_commands(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
+{
+    const int n = c->model->n;
+    rtd_ctl_diag_t *d = &c->diag;
+    if (c->sup.entering) {
+        set_all(cmd, n, RTD_CMD_ENTER);
+    } else if (c->sup.hold) {
+        d->hold_periods++;
+        for (int j = 0; j < n; j++) {
+            cmd[j] = c->prev[j];
+            cmd[j].hold = 1;
+        }
+    } else if (!run(c, cmd)) {
+        d->nonfinite++;
+        rtd_sup_raise(&c->sup, RTD_FAULT_NONFINITE); /* row 11: stop in this period */
+        soft_stop_of_g(c, cmd); /* run computed c->g for this c->q */
+    }
+}
+
+/* Step 4: the last check, nothing non-finite leaves the step; the commands become prev. */
+static void last_check(rtd_ctl_t *c, rtd_ctl_cmd_t *cmd)
+{
+    const int n = c->model->n;
+    for (int j = 0; j < n; j++) {
+        rtd_ctl_cmd_t *k = &cmd[j];
+        if (k->kind == RTD_CMD_SET && !(rtd_isfinite(k->p_des) && rtd_isfinite(k->v_des) && rtd_isfinite(k->kp) &&
+                                        rtd_isfinite(k->kd) && rtd_isfinite(k->t_ff))) {
+            c->diag.guard++;
+            k->p_des = rtd_isfinite(c->q[j]) ? c->q[j] : rtd_zero();
+            k->v_des = rtd_zero();
+            k->kp = rtd_zero();
+            k->kd = c->p.joint[j].stop_kd;
+            k->t_ff = rtd_zero();
+        }
+        c->prev[j] = *k;
+    }
+}
+
+void rtd_ctl_step(rtd_ctl_t *c, const rtd_ctl_in_t *in, rtd_ctl_cmd_t *cmd)
+{
+    c->diag.periods++;
+
+    /* 1. judgement */
+    rtd_sup_events_t ev = { 0 };
+    judge_all(c, in, &ev);
+    loop_events(c, in, &ev);
+
+    /* 2. supervisor */
+    rtd_sup_step(&c->sup, &c->p.sup, &ev, in->dt);
+
+    /* 3. trajectory and law */
+    desired_state(c, in);
     switch (c->sup.state) {
     case RTD_SUP_INIT:
     case RTD_SUP_DISABLED:
-        set_all(cmd, n, RTD_CMD_EXIT);
+        set_all(cmd, c->model->n, RTD_CMD_EXIT);
         break;
     case RTD_SUP_RUN:
-        if (c->sup.entering) {
-            set_all(cmd, n, RTD_CMD_ENTER);
-        } else if (c->sup.hold) {
-            d->hold_periods++;
-            for (int j = 0; j < n; j++) {
-                cmd[j] = c->prev[j];
-                cmd[j].hold = 1;
-            }
-        } else if (!run(c, cmd)) {
-            d->nonfinite++;
-            rtd_sup_raise(&c->sup, RTD_FAULT_NONFINITE); /* row 11: stop in this period */
-            soft_stop_of_g(c, cmd); /* run computed c->g for this c->q */
-        }
+        run_commands(c, cmd);
         break;
     case RTD_SUP_SOFT_STOP:
         soft_stop(c, cmd);
@@ -510,18 +623,5 @@ void rtd_ctl_step(rtd_ctl_t *c, const rtd_ctl_in_t *in, rtd_ctl_cmd_t *cmd)
     }
 
     /* 4. the last check: nothing non-finite leaves the step */
-    for (int j = 0; j < n; j++) {
-        rtd_ctl_cmd_t *k = &cmd[j];
-        if (k->kind == RTD_CMD_SET && !(rtd_isfinite(k->p_des) && rtd_isfinite(k->v_des) && rtd_isfinite(k->kp) &&
-                                        rtd_isfinite(k->kd) && rtd_isfinite(k->t_ff))) {
-            d->guard++;
-            k->p_des = rtd_isfinite(c->q[j]) ? c->q[j] : rtd_zero();
-            k->v_des = rtd_zero();
-            k->kp = rtd_zero();
-            k->kd = p->joint[j].stop_kd;
-            k->t_ff = rtd_zero();
-        }
-        c->prev[j] = *k;
-    }
+    last_check(c, cmd);
 }
-
