@@ -206,97 +206,179 @@ static rtd_real_t min_duration(const rtd_real_t D, const rtd_real_t vmax, const 
 #define H_MAX RTD_K(3600.0)     /* longest segment, s */
 #define LIMIT_TOL RTD_K(1.000001)
 
+/* A plan's inputs, as rtd_traj_plan takes them. */
+typedef struct {
+    int n, m;
+    const rtd_real_t *q0, *qd0, *qdd0, *wp;
+    const rtd_traj_limits_t *lim;
+} plan_in_t;
+
+/* The start state, joint by joint: finite, then its velocity and acceleration inside the limits. */
+static rtd_err_t check_start(const plan_in_t *P)
+{
+    for (int j = 0; j < P->n; j++) {
+        if (!rtd_isfinite(P->q0[j]) || !rtd_isfinite(P->qd0[j]) || !rtd_isfinite(P->qdd0[j])) {
+            return RTD_E_NOT_FINITE;
+        }
+        if (rtd_gt(rtd_abs(P->qd0[j]), rtd_mul(P->lim->qd_max[j], LIMIT_TOL)) ||
+            rtd_gt(rtd_abs(P->qdd0[j]), rtd_mul(P->lim->qdd_max[j], LIMIT_TOL))) {
+            return RTD_E_LIMITS;
+        }
+    }
+    return RTD_OK;
+}
+
+/* The waypoints in memory order: each finite and inside its joint's position limits. */
+static rtd_err_t check_waypoints(const plan_in_t *P)
+{
+    for (int k = 0; k < P->m * P->n; k++) {
+        if (!rtd_isfinite(P->wp[k])) {
+            return RTD_E_NOT_FINITE;
+        }
+        const int j = k % P->n;
+        if (rtd_lt(P->wp[k], P->lim->q_min[j]) || rtd_gt(P->wp[k], P->lim->q_max[j])) {
+            return RTD_E_LIMITS;
+        }
+    }
+    return RTD_OK;
+}
+
+/* The first durations: per segment the slowest joint's rest-to-rest time, at least H_FLOOR. */
+static void first_durations(const plan_in_t *P, rtd_real_t *h)
+{
+    for (int k = 0; k < P->m; k++) {
+        h[k] = H_FLOOR;
+        for (int j = 0; j < P->n; j++) {
+            const rtd_real_t D = rtd_sub(knot(P->q0, P->wp, P->n, k + 1, j), knot(P->q0, P->wp, P->n, k, j));
+            h[k] = rtd_max(h[k], min_duration(D, P->lim->qd_max[j], P->lim->qdd_max[j]));
+        }
+    }
+}
+
+/* Segment k's quintic of joint j, from its knots' velocities and accelerations (the next
+ * segment's start, still the spline's); *worst takes the stretch factor it asks for. */
+static rtd_err_t fit_segment(rtd_traj_t *tr, const plan_in_t *P, const rtd_real_t *h, const int k, const int j,
+                             rtd_real_t *worst)
+{
+    rtd_real_t *c = tr->seg[k].c[j];
+    const rtd_real_t v1 = k + 1 < P->m ? tr->seg[k + 1].c[j][1] : rtd_zero();
+    const rtd_real_t a1 = k + 1 < P->m ? rtd_add(tr->seg[k + 1].c[j][2], tr->seg[k + 1].c[j][2]) : rtd_zero();
+    const rtd_real_t p0 = knot(P->q0, P->wp, P->n, k, j), p1 = knot(P->q0, P->wp, P->n, k + 1, j);
+    quintic(c, p0, c[1], rtd_add(c[2], c[2]), p1, v1, a1, h[k]);
+    for (int i = 0; i < 6; i++) {
+        if (!rtd_isfinite(c[i])) {
+            return RTD_E_LIMITS; /* durations beyond what the scalar can carry */
+        }
+    }
+    const peaks_t pk = segment_peaks(c, h[k], 0);
+    if (!rtd_isfinite(pk.v_peak) || !rtd_isfinite(pk.a_peak)) {
+        return RTD_E_LIMITS;
+    }
+    *worst = rtd_max(*worst, rtd_div(pk.v_peak, P->lim->qd_max[j]));
+    *worst = rtd_max(*worst, rtd_sqrt(rtd_div(pk.a_peak, P->lim->qdd_max[j])));
+    return RTD_OK;
+}
+
+/* One round: every segment for the durations h; *worst: the stretch factor that the worst
+ * joint asks for. */
+static rtd_err_t fit_round(rtd_traj_t *tr, const plan_in_t *P, const rtd_real_t *h, rtd_real_t *worst)
+{
+    for (int j = 0; j < P->n; j++) {
+        tr->seg[0].c[j][1] = P->qd0[j];
+        tr->seg[0].c[j][2] = rtd_mul(RTD_K(0.5), P->qdd0[j]);
+    }
+    spline_knots(tr, P->n, P->q0, P->qd0, P->wp, P->m, h);
+    *worst = rtd_zero();
+    for (int k = 0; k < P->m; k++) {
+        tr->seg[k].h = h[k];
+        for (int j = 0; j < P->n; j++) {
+            const rtd_err_t err = fit_segment(tr, P, h, k, j, worst);
+            if (err != RTD_OK) {
+                return err;
+            }
+        }
+    }
+    return RTD_OK;
+}
+
+/* Every joint's path (not only the knots) inside its position limits. */
+static rtd_err_t check_path(const rtd_traj_t *tr, const plan_in_t *P, const rtd_real_t *h)
+{
+    for (int k = 0; k < P->m; k++) {
+        for (int j = 0; j < P->n; j++) {
+            const peaks_t pk = segment_peaks(tr->seg[k].c[j], h[k], 1);
+            if (rtd_lt(pk.q_lo, P->lim->q_min[j]) || rtd_gt(pk.q_hi, P->lim->q_max[j])) {
+                return RTD_E_LIMITS;
+            }
+        }
+    }
+    return RTD_OK;
+}
+
+/* An accepted plan: time zero, its duration, and the end position to hold. */
+static void finish(rtd_traj_t *tr, const plan_in_t *P, const rtd_real_t *h)
+{
+    tr->t = rtd_zero();
+    tr->duration = rtd_zero();
+    for (int k = 0; k < P->m; k++) {
+        tr->duration = rtd_add(tr->duration, h[k]);
+    }
+    for (int j = 0; j < P->n; j++) {
+        tr->q_hold[j] = P->wp[(P->m - 1) * P->n + j];
+    }
+}
+
+/* Pure time scaling would need exactly `worst`; the fixed start velocity and acceleration make
+ * it approximate, so stretch a little more, at least 2 % and at most 4 times per round. A
+ * start velocity that the quintic overshoots by more than the limit cannot be fixed by
+ * stretching (the overshoot tends to a multiple of the start velocity): the durations then
+ * pass H_MAX and the plan is refused. */
+static rtd_err_t stretch(rtd_real_t *h, const int m, const rtd_real_t worst)
+{
+    const rtd_real_t factor = rtd_clamp(rtd_mul(worst, RTD_K(1.01)), RTD_K(1.02), RTD_K(4.0));
+    for (int k = 0; k < m; k++) {
+        h[k] = rtd_mul(h[k], factor);
+        if (rtd_gt(h[k], H_MAX)) {
+            return RTD_E_LIMITS;
+        }
+    }
+    return RTD_OK;
+}
+
 rtd_err_t rtd_traj_plan(rtd_traj_t *tr, const int n, const rtd_real_t *q0, const rtd_real_t *qd0,
                         const rtd_real_t *qdd0, const rtd_real_t *wp, const int m, const rtd_traj_limits_t *lim)
 {
     if (n < 1 || n > RTD_MAX_JOINTS || m < 1 || m > RTD_TRAJ_MAX_WP) {
         return RTD_E_ARG;
     }
-    for (int j = 0; j < n; j++) {
-        if (!rtd_isfinite(q0[j]) || !rtd_isfinite(qd0[j]) || !rtd_isfinite(qdd0[j])) {
-            return RTD_E_NOT_FINITE;
-        }
-        if (rtd_gt(rtd_abs(qd0[j]), rtd_mul(lim->qd_max[j], LIMIT_TOL)) ||
-            rtd_gt(rtd_abs(qdd0[j]), rtd_mul(lim->qdd_max[j], LIMIT_TOL))) {
-            return RTD_E_LIMITS;
-        }
+    const plan_in_t P = { n, m, q0, qd0, qdd0, wp, lim };
+    rtd_err_t err = check_start(&P);
+    if (err == RTD_OK) {
+        err = check_waypoints(&P);
     }
-    for (int k = 0; k < m * n; k++) {
-        if (!rtd_isfinite(wp[k])) {
-            return RTD_E_NOT_FINITE;
-        }
-        const int j = k % n;
-        if (rtd_lt(wp[k], lim->q_min[j]) || rtd_gt(wp[k], lim->q_max[j])) {
-            return RTD_E_LIMITS;
-        }
+    if (err != RTD_OK) {
+        return err;
     }
     rtd_real_t h[RTD_TRAJ_MAX_WP];
-    for (int k = 0; k < m; k++) {
-        h[k] = H_FLOOR;
-        for (int j = 0; j < n; j++) {
-            const rtd_real_t D = rtd_sub(knot(q0, wp, n, k + 1, j), knot(q0, wp, n, k, j));
-            h[k] = rtd_max(h[k], min_duration(D, lim->qd_max[j], lim->qdd_max[j]));
-        }
-    }
+    first_durations(&P, h);
     tr->n = (uint16_t)n;
     tr->n_seg = (uint16_t)m;
     for (int iter = 0; iter < RTD_TRAJ_MAX_ITER; iter++) {
-        for (int j = 0; j < n; j++) {
-            tr->seg[0].c[j][1] = qd0[j];
-            tr->seg[0].c[j][2] = rtd_mul(RTD_K(0.5), qdd0[j]);
-        }
-        spline_knots(tr, n, q0, qd0, wp, m, h);
-        rtd_real_t worst = rtd_zero(); /* the stretch factor that the worst joint asks for */
-        for (int k = 0; k < m; k++) {
-            tr->seg[k].h = h[k];
-            for (int j = 0; j < n; j++) {
-                rtd_real_t *c = tr->seg[k].c[j];
-                const rtd_real_t v1 = k + 1 < m ? tr->seg[k + 1].c[j][1] : rtd_zero();
-                const rtd_real_t a1 = k + 1 < m ? rtd_add(tr->seg[k + 1].c[j][2], tr->seg[k + 1].c[j][2]) : rtd_zero();
-                quintic(c, knot(q0, wp, n, k, j), c[1], rtd_add(c[2], c[2]), knot(q0, wp, n, k + 1, j), v1, a1, h[k]);
-                for (int i = 0; i < 6; i++) {
-                    if (!rtd_isfinite(c[i])) {
-                        return RTD_E_LIMITS; /* durations beyond what the scalar can carry */
-                    }
-                }
-                const peaks_t pk = segment_peaks(c, h[k], 0);
-                if (!rtd_isfinite(pk.v_peak) || !rtd_isfinite(pk.a_peak)) {
-                    return RTD_E_LIMITS;
-                }
-                worst = rtd_max(worst, rtd_div(pk.v_peak, lim->qd_max[j]));
-                worst = rtd_max(worst, rtd_sqrt(rtd_div(pk.a_peak, lim->qdd_max[j])));
-            }
+        rtd_real_t worst;
+        err = fit_round(tr, &P, h, &worst);
+        if (err != RTD_OK) {
+            return err;
         }
         if (rtd_le(worst, LIMIT_TOL)) {
-            for (int k = 0; k < m; k++) {
-                for (int j = 0; j < n; j++) {
-                    const peaks_t pk = segment_peaks(tr->seg[k].c[j], h[k], 1);
-                    if (rtd_lt(pk.q_lo, lim->q_min[j]) || rtd_gt(pk.q_hi, lim->q_max[j])) {
-                        return RTD_E_LIMITS;
-                    }
-                }
+            err = check_path(tr, &P, h);
+            if (err == RTD_OK) {
+                finish(tr, &P, h);
             }
-            tr->t = rtd_zero();
-            tr->duration = rtd_zero();
-            for (int k = 0; k < m; k++) {
-                tr->duration = rtd_add(tr->duration, h[k]);
-            }
-            for (int j = 0; j < n; j++) {
-                tr->q_hold[j] = wp[(m - 1) * n + j];
-            }
-            return RTD_OK;
+            return err;
         }
-        /* Pure time scaling would need exactly `worst`; the fixed start velocity and
-         * acceleration make it approximate, so stretch a little more, at least 2 % and at most
-         * 4 times per round. A start velocity that the quintic overshoots by more than the
-         * limit cannot be fixed by stretching (the overshoot tends to a multiple of the start
-         * velocity): the durations then pass H_MAX and the plan is refused. */
-        const rtd_real_t stretch = rtd_clamp(rtd_mul(worst, RTD_K(1.01)), RTD_K(1.02), RTD_K(4.0));
-        for (int k = 0; k < m; k++) {
-            h[k] = rtd_mul(h[k], stretch);
-            if (rtd_gt(h[k], H_MAX)) {
-                return RTD_E_LIMITS;
-            }
+        err = stretch(h, m, worst);
+        if (err != RTD_OK) {
+            return err;
         }
     }
     return RTD_E_LIMITS;
