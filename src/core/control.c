@@ -64,9 +64,9 @@ void rtd_ctl_params_default(rtd_ctl_params_t *p, const rtd_model_t *model)
 static int pos(const rtd_real_t x) { return rtd_isfinite(x) && rtd_gt(x, rtd_zero()); }
 static int nonneg(const rtd_real_t x) { return rtd_isfinite(x) && rtd_ge(x, rtd_zero()); }
 
-rtd_err_t rtd_ctl_params_check(const rtd_ctl_params_t *p, const rtd_model_t *model, const char **what, int *joint)
+/* The loop's own fields and the supervisor's. */
+static rtd_err_t check_loop(const rtd_ctl_params_t *p, const char **what, int *joint)
 {
-    CHECK(p && model && model->n >= 1 && model->n <= RTD_MAX_JOINTS, "model", -1);
     CHECK(p->law == RTD_LAW_GRAVITY || p->law == RTD_LAW_PD || p->law == RTD_LAW_CT || p->law == RTD_LAW_MIT, "law", -1);
     CHECK(pos(p->period), "period", -1);
     CHECK(rtd_isfinite(p->overrun_ratio) && rtd_gt(p->overrun_ratio, rtd_one()), "overrun_ratio", -1);
@@ -80,30 +80,55 @@ rtd_err_t rtd_ctl_params_check(const rtd_ctl_params_t *p, const rtd_model_t *mod
     CHECK(p->sup.txfail_disable >= p->sup.txfail_stop, "txfail_disable", -1);
     CHECK(p->sup.overrun_stop >= 1, "overrun_stop", -1);
     CHECK(nonneg(p->sup.ramp_s), "ramp_s", -1);
-    for (int j = 0; j < model->n; j++) {
-        const rtd_ctl_joint_t *J = &p->joint[j];
-        CHECK(nonneg(J->kp), "kp", j);
-        CHECK(nonneg(J->kd), "kd", j);
-        CHECK(nonneg(J->stop_kd), "stop_kd", j);
-        CHECK(pos(J->lim.tau_max), "tau_max", j);
-        CHECK(pos(J->lim.step_max), "tau_step_max", j);
-        CHECK(pos(J->lim.qd_max), "qd_max", j);
-        CHECK(rtd_isfinite(J->lim.q_min) && rtd_isfinite(J->lim.q_max) && rtd_le(J->lim.q_min, J->lim.q_max), "q_min/q_max", j);
-        /* a joint whose model does not know its range (RTD_LINK_POS_UNKNOWN: 0 .. 0) needs one */
-        CHECK(!J->lim.has_q_limits || rtd_lt(J->lim.q_min, J->lim.q_max), "q_min/q_max (an empty range: unknown in the model?)", j);
-        CHECK(rtd_isfinite(J->q_soft_min) && rtd_isfinite(J->q_soft_max) && rtd_le(J->q_soft_min, J->q_soft_max) &&
-                  (!J->lim.has_q_limits || (rtd_ge(J->q_soft_min, J->lim.q_min) && rtd_le(J->q_soft_max, J->lim.q_max))),
-              "q_soft_min/q_soft_max", j);
-        CHECK(rtd_isfinite(J->lim.temp_warn_c) && rtd_isfinite(J->lim.temp_max_c) &&
-                  rtd_lt(J->lim.temp_warn_c, J->lim.temp_max_c), "temp_warn/temp_max", j);
-        CHECK(nonneg(J->lim.derate_min) && rtd_le(J->lim.derate_min, rtd_one()), "derate_min", j);
-        CHECK(pos(J->traj_qd_max), "traj_vel", j);
-        CHECK(pos(J->traj_qdd_max), "traj_acc", j);
-        CHECK(rtd_isfinite(J->plaus_q_min) && rtd_isfinite(J->plaus_q_max) && rtd_lt(J->plaus_q_min, J->plaus_q_max),
-              "plausible q range", j);
-        CHECK(pos(J->plaus_qd_max), "plausible qd range", j);
-        CHECK(pos(J->plaus_tau_max), "plausible tau range", j);
-        CHECK(nonneg(J->q_res), "q_res", j);
+    return RTD_OK;
+}
+
+/* Joint j's gains, its torque limits and its position and temperature ranges. */
+static rtd_err_t check_joint_limits(const rtd_ctl_joint_t *J, const int j, const char **what, int *joint)
+{
+    CHECK(nonneg(J->kp), "kp", j);
+    CHECK(nonneg(J->kd), "kd", j);
+    CHECK(nonneg(J->stop_kd), "stop_kd", j);
+    CHECK(pos(J->lim.tau_max), "tau_max", j);
+    CHECK(pos(J->lim.step_max), "tau_step_max", j);
+    CHECK(pos(J->lim.qd_max), "qd_max", j);
+    CHECK(rtd_isfinite(J->lim.q_min) && rtd_isfinite(J->lim.q_max) && rtd_le(J->lim.q_min, J->lim.q_max), "q_min/q_max", j);
+    /* a joint whose model does not know its range (RTD_LINK_POS_UNKNOWN: 0 .. 0) needs one */
+    CHECK(!J->lim.has_q_limits || rtd_lt(J->lim.q_min, J->lim.q_max), "q_min/q_max (an empty range: unknown in the model?)", j);
+    CHECK(rtd_isfinite(J->q_soft_min) && rtd_isfinite(J->q_soft_max) && rtd_le(J->q_soft_min, J->q_soft_max) &&
+              (!J->lim.has_q_limits || (rtd_ge(J->q_soft_min, J->lim.q_min) && rtd_le(J->q_soft_max, J->lim.q_max))),
+          "q_soft_min/q_soft_max", j);
+    CHECK(rtd_isfinite(J->lim.temp_warn_c) && rtd_isfinite(J->lim.temp_max_c) &&
+              rtd_lt(J->lim.temp_warn_c, J->lim.temp_max_c), "temp_warn/temp_max", j);
+    CHECK(nonneg(J->lim.derate_min) && rtd_le(J->lim.derate_min, rtd_one()), "derate_min", j);
+    return RTD_OK;
+}
+
+/* Joint j's trajectory limits, the plausible ranges of its feedback and its resolution. */
+static rtd_err_t check_joint_feedback(const rtd_ctl_joint_t *J, const int j, const char **what, int *joint)
+{
+    CHECK(pos(J->traj_qd_max), "traj_vel", j);
+    CHECK(pos(J->traj_qdd_max), "traj_acc", j);
+    CHECK(rtd_isfinite(J->plaus_q_min) && rtd_isfinite(J->plaus_q_max) && rtd_lt(J->plaus_q_min, J->plaus_q_max),
+          "plausible q range", j);
+    CHECK(pos(J->plaus_qd_max), "plausible qd range", j);
+    CHECK(pos(J->plaus_tau_max), "plausible tau range", j);
+    CHECK(nonneg(J->q_res), "q_res", j);
+    return RTD_OK;
+}
+
+rtd_err_t rtd_ctl_params_check(const rtd_ctl_params_t *p, const rtd_model_t *model, const char **what, int *joint)
+{
+    CHECK(p && model && model->n >= 1 && model->n <= RTD_MAX_JOINTS, "model", -1);
+    rtd_err_t err = check_loop(p, what, joint);
+    for (int j = 0; err == RTD_OK && j < model->n; j++) {
+        err = check_joint_limits(&p->joint[j], j, what, joint);
+        if (err == RTD_OK) {
+            err = check_joint_feedback(&p->joint[j], j, what, joint);
+        }
+    }
+    if (err != RTD_OK) {
+        return err;
     }
     if (what) *what = NULL;
     if (joint) *joint = -1;
