@@ -65,6 +65,89 @@ void rtd_sup_raise(rtd_sup_t *s, const uint32_t fault)
     set_state(s, disable ? RTD_SUP_DISABLED : RTD_SUP_SOFT_STOP);
 }
 
+/* An operator reset: from SOFT_STOP or DISABLED back to INIT with the faults cleared (this
+ * period counts towards the fresh ones INIT needs), refused (counted) in any other state. */
+static void operator_reset(rtd_sup_t *s, const rtd_sup_events_t *ev)
+{
+    if (s->state == RTD_SUP_SOFT_STOP || s->state == RTD_SUP_DISABLED) {
+        set_state(s, RTD_SUP_INIT);
+        s->faults = 0;
+        s->first_fault = 0;
+        s->consec_miss = 0;
+        s->consec_tx = 0;
+        s->consec_overrun = 0;
+        s->fresh_run = ev->all_fresh ? 1 : 0; /* this period counts towards the 10 */
+        s->resets++;
+    } else {
+        s->resets_refused++;
+    }
+}
+
+/* Faults that act in every state (rows 16, 19, 20, 14, 15; operator requests). */
+static uint32_t faults_of_events(const rtd_sup_events_t *ev)
+{
+    uint32_t f = 0;
+    if (ev->link_down) f |= RTD_FAULT_LINK_DOWN;
+    if (ev->bus_off) f |= RTD_FAULT_BUS_OFF;
+    if (ev->disable) f |= RTD_FAULT_DISABLE_REQ;
+    if (ev->stop) f |= RTD_FAULT_STOP_REQ;
+    if (ev->drive_fault) f |= RTD_FAULT_DRIVE;
+    if (ev->over_temp) f |= RTD_FAULT_OVERTEMP;
+    if (ev->pos_fault) f |= RTD_FAULT_POSITION;
+    if (ev->vel_fault) f |= RTD_FAULT_VELOCITY;
+    return f;
+}
+
+/* Faults of a running loop (rows 2-4, 18, 21), from the counts of periods in a row: in INIT
+ * they only delay the start, since missing replies there are what row 25 waits out. */
+static uint32_t faults_of_counts(const rtd_sup_t *s, const rtd_sup_params_t *p)
+{
+    if (s->state == RTD_SUP_INIT) {
+        return 0;
+    }
+    uint32_t f = 0;
+    if (s->consec_miss >= p->miss_disable) {
+        f |= RTD_FAULT_SILENT;
+    } else if (s->consec_miss >= p->miss_stop) {
+        f |= RTD_FAULT_MISSING;
+    }
+    if (s->consec_tx >= p->txfail_disable) {
+        f |= RTD_FAULT_TX_LONG;
+    } else if (s->consec_tx >= p->txfail_stop) {
+        f |= RTD_FAULT_TX;
+    }
+    if (s->consec_overrun >= p->overrun_stop) {
+        f |= RTD_FAULT_OVERRUN;
+    }
+    return f;
+}
+
+/* INIT: RUN (entering, the ramp at 0) after fresh_needed fresh periods in a row whose polls
+ * went out. */
+static void init_step(rtd_sup_t *s, const rtd_sup_params_t *p, const rtd_sup_events_t *ev)
+{
+    if (ev->tx_refused) {
+        s->fresh_run = 0; /* the polls did not go out */
+    }
+    if (s->fresh_run >= p->fresh_needed) {
+        set_state(s, RTD_SUP_RUN);
+        s->entering = 1;
+        s->ramp = rtd_zero();
+    }
+}
+
+/* RUN: a period with a joint missing holds; a fresh one advances the ramp by dt / ramp_s. */
+static void run_step(rtd_sup_t *s, const rtd_sup_params_t *p, const rtd_sup_events_t *ev, const rtd_real_t dt)
+{
+    if (!ev->all_fresh) {
+        s->hold = 1; /* row 1: fewer than miss_stop missing periods */
+    } else if (rtd_le(p->ramp_s, rtd_zero())) {
+        s->ramp = rtd_one();
+    } else {
+        s->ramp = rtd_min(rtd_one(), rtd_add(s->ramp, rtd_div(dt, p->ramp_s)));
+    }
+}
+
 void rtd_sup_step(rtd_sup_t *s, const rtd_sup_params_t *p, const rtd_sup_events_t *ev, const rtd_real_t dt)
 {
     s->hold = 0;
@@ -75,69 +158,18 @@ void rtd_sup_step(rtd_sup_t *s, const rtd_sup_params_t *p, const rtd_sup_events_
     s->consec_overrun = count(s->consec_overrun, ev->overrun);
 
     if (ev->reset) {
-        if (s->state == RTD_SUP_SOFT_STOP || s->state == RTD_SUP_DISABLED) {
-            set_state(s, RTD_SUP_INIT);
-            s->faults = 0;
-            s->first_fault = 0;
-            s->consec_miss = 0;
-            s->consec_tx = 0;
-            s->consec_overrun = 0;
-            s->fresh_run = ev->all_fresh ? 1 : 0; /* this period counts towards the 10 */
-            s->resets++;
-        } else {
-            s->resets_refused++;
-        }
+        operator_reset(s, ev);
     }
-
-    /* Faults that act in every state (rows 16, 19, 20, 14, 15; operator requests). */
-    uint32_t f = 0;
-    if (ev->link_down) f |= RTD_FAULT_LINK_DOWN;
-    if (ev->bus_off) f |= RTD_FAULT_BUS_OFF;
-    if (ev->disable) f |= RTD_FAULT_DISABLE_REQ;
-    if (ev->stop) f |= RTD_FAULT_STOP_REQ;
-    if (ev->drive_fault) f |= RTD_FAULT_DRIVE;
-    if (ev->over_temp) f |= RTD_FAULT_OVERTEMP;
-    if (ev->pos_fault) f |= RTD_FAULT_POSITION;
-    if (ev->vel_fault) f |= RTD_FAULT_VELOCITY;
-    /* Faults of a running loop (rows 2-4, 18, 21): in INIT they only delay the start, since
-     * missing replies there are what row 25 waits out. */
-    if (s->state != RTD_SUP_INIT) {
-        if (s->consec_miss >= p->miss_disable) {
-            f |= RTD_FAULT_SILENT;
-        } else if (s->consec_miss >= p->miss_stop) {
-            f |= RTD_FAULT_MISSING;
-        }
-        if (s->consec_tx >= p->txfail_disable) {
-            f |= RTD_FAULT_TX_LONG;
-        } else if (s->consec_tx >= p->txfail_stop) {
-            f |= RTD_FAULT_TX;
-        }
-        if (s->consec_overrun >= p->overrun_stop) {
-            f |= RTD_FAULT_OVERRUN;
-        }
-    }
+    const uint32_t f = faults_of_events(ev) | faults_of_counts(s, p);
     if (f) {
         rtd_sup_raise(s, f);
     }
 
     /* SOFT_STOP and DISABLED only latch (above). */
     if (s->state == RTD_SUP_INIT) {
-        if (ev->tx_refused) {
-            s->fresh_run = 0; /* the polls did not go out */
-        }
-        if (s->fresh_run >= p->fresh_needed) {
-            set_state(s, RTD_SUP_RUN);
-            s->entering = 1;
-            s->ramp = rtd_zero();
-        }
+        init_step(s, p, ev);
     } else if (s->state == RTD_SUP_RUN) {
-        if (!ev->all_fresh) {
-            s->hold = 1; /* row 1: fewer than miss_stop missing periods */
-        } else if (rtd_le(p->ramp_s, rtd_zero())) {
-            s->ramp = rtd_one();
-        } else {
-            s->ramp = rtd_min(rtd_one(), rtd_add(s->ramp, rtd_div(dt, p->ramp_s)));
-        }
+        run_step(s, p, ev, dt);
     }
 }
 
