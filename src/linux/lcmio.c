@@ -331,69 +331,84 @@ static rtd_err_t check_row(const double *q, const rtd_lcm_cmd_limits_t *lim, int
             return RTD_E_LCM_SIZE;                                                              \
     } while (0)
 
+/* A trajectory_t: n joints, 1..RTD_LCM_MAX_WP waypoints, each row finite and inside the limits. */
+static rtd_err_t parse_trajectory(const void *data, const size_t len, const rtd_lcm_cmd_limits_t *lim,
+                                  rtd_lcm_cmd_t *out, int *where, int *wp_where)
+{
+    const int n = lim->n;
+    if (!fingerprint_is(data, len, __rtd_trajectory_t_get_hash()))
+        return len < 8 ? RTD_E_LCM_DECODE : RTD_E_LCM_FINGERPRINT;
+    rtd_trajectory_t msg;
+    DECODE_EXACT(rtd_trajectory_t, data, len, &msg);
+    if (msg.n != n || msg.n_wp < 1 || msg.n_wp > RTD_LCM_MAX_WP)
+        return RTD_E_LCM_SIZE;
+    for (int k = 0; k < msg.n_wp; k++) {
+        const rtd_err_t e = check_row(msg.wp[k], lim, k, where, wp_where);
+        if (e != RTD_OK)
+            return e;
+    }
+    out->kind = RTD_LCM_CMD_TRAJ;
+    out->mode = 0;
+    out->n_wp = msg.n_wp;
+    out->seq = msg.seq;
+    out->utime = msg.utime;
+    for (int k = 0; k < msg.n_wp; k++)
+        for (int j = 0; j < n; j++)
+            out->wp[k * n + j] = rtd_from_double(msg.wp[k][j]);
+    return RTD_OK;
+}
+
+/* A setpoint_t: n joints, finite and inside the limits; a trajectory of one waypoint. */
+static rtd_err_t parse_setpoint(const void *data, const size_t len, const rtd_lcm_cmd_limits_t *lim,
+                                rtd_lcm_cmd_t *out, int *where, int *wp_where)
+{
+    const int n = lim->n;
+    if (!fingerprint_is(data, len, __rtd_setpoint_t_get_hash()))
+        return len < 8 ? RTD_E_LCM_DECODE : RTD_E_LCM_FINGERPRINT;
+    rtd_setpoint_t msg;
+    DECODE_EXACT(rtd_setpoint_t, data, len, &msg);
+    if (msg.n != n)
+        return RTD_E_LCM_SIZE;
+    const rtd_err_t e = check_row(msg.q, lim, 0, where, wp_where);
+    if (e != RTD_OK)
+        return e;
+    out->kind = RTD_LCM_CMD_TRAJ;
+    out->mode = 0;
+    out->n_wp = 1;
+    out->seq = msg.seq;
+    out->utime = msg.utime;
+    for (int j = 0; j < n; j++)
+        out->wp[j] = rtd_from_double(msg.q[j]);
+    return RTD_OK;
+}
+
+/* A mode_command_t: enable .. disable. */
+static rtd_err_t parse_mode(const void *data, const size_t len, rtd_lcm_cmd_t *out)
+{
+    if (!fingerprint_is(data, len, __rtd_mode_command_t_get_hash()))
+        return len < 8 ? RTD_E_LCM_DECODE : RTD_E_LCM_FINGERPRINT;
+    rtd_mode_command_t msg;
+    DECODE_EXACT(rtd_mode_command_t, data, len, &msg);
+    if (msg.mode < RTD_MODE_COMMAND_T_ENABLE || msg.mode > RTD_MODE_COMMAND_T_DISABLE)
+        return RTD_E_LCM_MODE;
+    out->kind = RTD_LCM_CMD_MODE;
+    out->mode = (uint8_t)msg.mode;
+    out->n_wp = 0;
+    out->seq = msg.seq;
+    out->utime = msg.utime;
+    return RTD_OK;
+}
+
 rtd_err_t rtd_lcm_cmd_parse(const rtd_lcm_in_kind_t kind, const void *data, const size_t len,
                             const rtd_lcm_cmd_limits_t *lim, rtd_lcm_cmd_t *out, int *where, int *wp_where)
 {
     set_where(where, wp_where, -1, -1);
     if (!data || !lim || !out || lim->n < 1 || lim->n > RTD_LCM_MAX_JOINTS)
         return RTD_E_ARG;
-    const int n = lim->n;
     switch (kind) {
-    case RTD_LCM_IN_TRAJECTORY: {
-        if (!fingerprint_is(data, len, __rtd_trajectory_t_get_hash()))
-            return len < 8 ? RTD_E_LCM_DECODE : RTD_E_LCM_FINGERPRINT;
-        rtd_trajectory_t msg;
-        DECODE_EXACT(rtd_trajectory_t, data, len, &msg);
-        if (msg.n != n || msg.n_wp < 1 || msg.n_wp > RTD_LCM_MAX_WP)
-            return RTD_E_LCM_SIZE;
-        for (int k = 0; k < msg.n_wp; k++) {
-            const rtd_err_t e = check_row(msg.wp[k], lim, k, where, wp_where);
-            if (e != RTD_OK)
-                return e;
-        }
-        out->kind = RTD_LCM_CMD_TRAJ;
-        out->mode = 0;
-        out->n_wp = msg.n_wp;
-        out->seq = msg.seq;
-        out->utime = msg.utime;
-        for (int k = 0; k < msg.n_wp; k++)
-            for (int j = 0; j < n; j++)
-                out->wp[k * n + j] = rtd_from_double(msg.wp[k][j]);
-        return RTD_OK;
-    }
-    case RTD_LCM_IN_SETPOINT: {
-        if (!fingerprint_is(data, len, __rtd_setpoint_t_get_hash()))
-            return len < 8 ? RTD_E_LCM_DECODE : RTD_E_LCM_FINGERPRINT;
-        rtd_setpoint_t msg;
-        DECODE_EXACT(rtd_setpoint_t, data, len, &msg);
-        if (msg.n != n)
-            return RTD_E_LCM_SIZE;
-        const rtd_err_t e = check_row(msg.q, lim, 0, where, wp_where);
-        if (e != RTD_OK)
-            return e;
-        out->kind = RTD_LCM_CMD_TRAJ;
-        out->mode = 0;
-        out->n_wp = 1;
-        out->seq = msg.seq;
-        out->utime = msg.utime;
-        for (int j = 0; j < n; j++)
-            out->wp[j] = rtd_from_double(msg.q[j]);
-        return RTD_OK;
-    }
-    case RTD_LCM_IN_MODE: {
-        if (!fingerprint_is(data, len, __rtd_mode_command_t_get_hash()))
-            return len < 8 ? RTD_E_LCM_DECODE : RTD_E_LCM_FINGERPRINT;
-        rtd_mode_command_t msg;
-        DECODE_EXACT(rtd_mode_command_t, data, len, &msg);
-        if (msg.mode < RTD_MODE_COMMAND_T_ENABLE || msg.mode > RTD_MODE_COMMAND_T_DISABLE)
-            return RTD_E_LCM_MODE;
-        out->kind = RTD_LCM_CMD_MODE;
-        out->mode = (uint8_t)msg.mode;
-        out->n_wp = 0;
-        out->seq = msg.seq;
-        out->utime = msg.utime;
-        return RTD_OK;
-    }
+    case RTD_LCM_IN_TRAJECTORY: return parse_trajectory(data, len, lim, out, where, wp_where);
+    case RTD_LCM_IN_SETPOINT: return parse_setpoint(data, len, lim, out, where, wp_where);
+    case RTD_LCM_IN_MODE: return parse_mode(data, len, out);
     }
     return RTD_E_ARG;
 }
