@@ -36,21 +36,11 @@ static int parse_int(const char *s, const char *end, const long lo, const long h
     return 0;
 }
 
-rtd_err_t rtd_lcm_url_parse(const char *url, rtd_lcm_url_t *out, char *why, const size_t why_size)
+/* GROUP:PORT, the URL's [net, net_end): LCM's default group and port when empty, port 7667
+ * when missing; the group must be an IPv4 multicast address. */
+static rtd_err_t parse_group(const char *url, const char *net, const char *net_end, rtd_lcm_url_t *out, char *why,
+                             const size_t why_size)
 {
-    if (!out)
-        return RTD_E_ARG;
-    if (!url || !*url)
-        url = getenv("LCM_DEFAULT_URL");
-    if (!url || !*url)
-        url = RTD_LCM_DEFAULT_URL;
-    memset(out, 0, sizeof *out);
-    static const char scheme[] = "udpm://";
-    if (strncmp(url, scheme, sizeof scheme - 1) != 0)
-        return url_fail(why, why_size, url, "not a udpm:// URL (only UDP multicast is read without liblcm)");
-    const char *net = url + sizeof scheme - 1;
-    const char *args = strchr(net, '?');
-    const char *net_end = args ? args : net + strlen(net);
     const char *colon = memchr(net, ':', (size_t)(net_end - net));
     char host[32];
     if (net == net_end) {
@@ -71,30 +61,55 @@ rtd_err_t rtd_lcm_url_parse(const char *url, rtd_lcm_url_t *out, char *why, cons
         return url_fail(why, why_size, url, "the group is not an IPv4 address");
     if (!IN_MULTICAST(ntohl(out->group.s_addr)))
         return url_fail(why, why_size, url, "the group is not a multicast address (224.0.0.0/4)");
-    /* options: key=value, separated by '&' (liblcm also accepts further '?') */
-    const char *p = args;
-    while (p && *p) {
-        p++;
-        const char *end = p + strcspn(p, "&?");
-        const char *eq = memchr(p, '=', (size_t)(end - p));
-        long v;
-        if (!eq) {
-            if (end != p)
-                return url_fail(why, why_size, url, "an option without a value");
-        } else if ((size_t)(eq - p) == 3 && !strncmp(p, "ttl", 3)) {
-            if (parse_int(eq + 1, end, 0, 255, &v))
-                return url_fail(why, why_size, url, "ttl is not a number in 0..255");
-            out->ttl = (uint8_t)v;
-        } else if ((size_t)(eq - p) == 13 && !strncmp(p, "recv_buf_size", 13)) {
-            if (parse_int(eq + 1, end, 1, INT_MAX, &v))
-                return url_fail(why, why_size, url, "recv_buf_size is not a positive number of bytes");
-            out->recv_buf_size = (int)v;
-        } else {
-            return url_fail(why, why_size, url, "an option other than ttl and recv_buf_size");
-        }
-        p = end;
+    return RTD_OK;
+}
+
+/* One option, key=value in [p, end): ttl or recv_buf_size (an empty one is allowed). */
+static rtd_err_t parse_option(const char *url, const char *p, const char *end, rtd_lcm_url_t *out, char *why,
+                              const size_t why_size)
+{
+    const char *eq = memchr(p, '=', (size_t)(end - p));
+    long v;
+    if (!eq) {
+        if (end != p)
+            return url_fail(why, why_size, url, "an option without a value");
+    } else if ((size_t)(eq - p) == 3 && !strncmp(p, "ttl", 3)) {
+        if (parse_int(eq + 1, end, 0, 255, &v))
+            return url_fail(why, why_size, url, "ttl is not a number in 0..255");
+        out->ttl = (uint8_t)v;
+    } else if ((size_t)(eq - p) == 13 && !strncmp(p, "recv_buf_size", 13)) {
+        if (parse_int(eq + 1, end, 1, INT_MAX, &v))
+            return url_fail(why, why_size, url, "recv_buf_size is not a positive number of bytes");
+        out->recv_buf_size = (int)v;
+    } else {
+        return url_fail(why, why_size, url, "an option other than ttl and recv_buf_size");
     }
     return RTD_OK;
+}
+
+rtd_err_t rtd_lcm_url_parse(const char *url, rtd_lcm_url_t *out, char *why, const size_t why_size)
+{
+    if (!out)
+        return RTD_E_ARG;
+    if (!url || !*url)
+        url = getenv("LCM_DEFAULT_URL");
+    if (!url || !*url)
+        url = RTD_LCM_DEFAULT_URL;
+    memset(out, 0, sizeof *out);
+    static const char scheme[] = "udpm://";
+    if (strncmp(url, scheme, sizeof scheme - 1) != 0)
+        return url_fail(why, why_size, url, "not a udpm:// URL (only UDP multicast is read without liblcm)");
+    const char *net = url + sizeof scheme - 1;
+    const char *args = strchr(net, '?');
+    rtd_err_t e = parse_group(url, net, args ? args : net + strlen(net), out, why, why_size);
+    /* options: key=value, separated by '&' (liblcm also accepts further '?') */
+    for (const char *p = args; e == RTD_OK && p && *p;) {
+        p++;
+        const char *end = p + strcspn(p, "&?");
+        e = parse_option(url, p, end, out, why, why_size);
+        p = end;
+    }
+    return e;
 }
 
 rtd_lcm_dg_kind_t rtd_lcm_dgram_parse(const uint8_t *d, const size_t len, const char **channel,
