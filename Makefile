@@ -140,7 +140,7 @@ $(LIB): $(CORE_OBJ)
 # The struct scalar: any raw arithmetic operator on a real fails to compile.
 check-struct: ## the core compiles with a struct scalar: no raw arithmetic operator on a real
 	@$(SUBMAKE) SCALAR=struct CC=$(CC) build/struct/.syntax-ok
-build/struct/.syntax-ok: $(CORE_SRC) $(wildcard include/rtd/*.h) tests/struct/raw_operator.c
+build/struct/.syntax-ok: $(CORE_SRC) $(wildcard src/core/*.h include/rtd/*.h) tests/struct/raw_operator.c
 	@mkdir -p $(dir $@)
 	@for f in $(CORE_SRC); do $(CC) $(filter-out -fstack-usage -fcallgraph-info%,$(CORE_CFLAGS)) -fsyntax-only $$f || exit 1; done
 	@if $(CC) $(filter-out -fstack-usage -fcallgraph-info%,$(CORE_CFLAGS)) -fsyntax-only tests/struct/raw_operator.c 2>/dev/null; then \

@@ -41,7 +41,7 @@ accuracy: ## f32 and fixed-point torque errors against f64 (a report)
 
 # The golden vectors come from the f64 build, whatever the variant that asks for them.
 golden: $(GOLDEN_C)
-$(GOLDEN_C): tools/accuracy/report tools/accuracy/eval.c $(CORE_SRC) $(wildcard include/rtd/*.h) $(model_sources)
+$(GOLDEN_C): tools/accuracy/report tools/accuracy/eval.c $(CORE_SRC) $(wildcard src/core/*.h include/rtd/*.h) $(model_sources)
 	@$(MAKE) --no-print-directory SCALAR=f64 SAN=0 QFRAC=16 CC=gcc accuracy-bins
 	@mkdir -p $(dir $@)
 	@echo '  GEN     $@'

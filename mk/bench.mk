@@ -19,7 +19,7 @@ BENCH_BINS = $(foreach m,$(BENCH_MODELS),$(B)/bench/bench-$(call bench_field,$(m
 # -O2: a table's kernels drop their structural zeros only when optimised (rtd/real.h).
 OPCOUNT_CFLAGS := -std=gnu11 -O2 -Wall -Wextra -Werror -DRTD_SCALAR_COUNT=1 -Iinclude
 define opcount_rule
-$(B)/bench/opcount-$(call bench_field,$(1),1): tools/bench/opcount.c src/core/dynamics.c src/core/model.c \
+$(B)/bench/opcount-$(call bench_field,$(1),1): tools/bench/opcount.c src/core/dynamics.c src/core/model.c $(wildcard src/core/*.h) \
   $(or $(call bench_field,$(1),4),src/models/$(call bench_field,$(1),1).c) $(wildcard include/rtd/*.h)
 	@mkdir -p $$(dir $$@)
 	$$(CC) $$(OPCOUNT_CFLAGS) $(BENCH_EXTRA_CFLAGS_$(call bench_field,$(1),1)) -DBENCH_MODEL=$(call bench_field,$(1),2) \

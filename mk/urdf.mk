@@ -111,6 +111,7 @@ build/models/$(1)/$(VARIANT)/quantcheck.ok: $(2) $(URDF2C) build/models/$(1)/opt
 build/models/$(1)/$(VARIANT)/rtd_model_$(1).o: build/models/$(1)/rtd_model_$(1).c build/models/$(1)/rtd_model_$(1).h \
   $(if $(filter q16,$(SCALAR)),build/models/$(1)/$(VARIANT)/quantcheck.ok)
 	$$(call compile,$(URDF_MODEL_CFLAGS))
+-include build/models/$(1)/$(VARIANT)/rtd_model_$(1).d
 ifeq ($(SCALAR),struct)
 $(call urdf_dyn,$(1)): build/models/$(1)/rtd_model_$(1).c build/models/$(1)/rtd_model_$(1).h
 	@mkdir -p $$(@D)
