@@ -187,7 +187,22 @@ static HOT_INLINE void ne_inward(const rtd_model_t *model, rtd_ws_t *ws, const r
     }
 }
 
-static HOT_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q,
+/*
+ * rnea_impl is forced inline into its callers (one copy specialised for each has_qd, has_qdd)
+ * where that measurably pays: floating point with a fused multiply-add. Measured (exact
+ * instruction counts under QEMU, `make mcu`; UR5): on the Cortex-M4F in f32 RNEA 2,860 forced
+ * against 2,991 left to the compiler, dynamics.o 13,952 against 9,380 bytes of text; on x86-64
+ * (arm5, `make bench`, quiet runs) about 4 % faster. In fixed point and soft float one copy is
+ * as fast or faster and a third smaller: M4F Q16.16 RNEA 16,355 against 16,002 instructions,
+ * 75,012 against 47,012 bytes; M0 Q16.16 36,749 against 36,578, 17,946 against 10,810 bytes;
+ * M0 soft float 103,903 against 103,861, 18,938 against 12,346 bytes.
+ */
+#if (defined(__FMA__) || defined(__ARM_FEATURE_FMA)) && !defined(RTD_SCALAR_Q16)
+#define RNEA_INLINE HOT_INLINE
+#else
+#define RNEA_INLINE
+#endif
+static RNEA_INLINE void rnea_impl(const rtd_model_t *model, rtd_ws_t *ws, const rtd_real_t *q,
                                  const rtd_real_t *qd, const rtd_real_t *qdd, const rtd_wrench_t *f_ext,
                                  const int has_qd, const int has_qdd, rtd_real_t *tau)
 {
