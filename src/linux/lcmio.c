@@ -22,6 +22,17 @@ static int too_many_joints(const int n, const char *what)
     return 1;
 }
 _Static_assert(RTD_TRAJ_MAX_WP == RTD_LCM_MAX_WP, "trajectory_t holds the planner's waypoints");
+/* Every per-joint array of every message type (the files in lcm/) holds RTD_LCM_MAX_JOINTS. */
+#define RTD_LCM_JOINT_ARRAYS_(X)                                                                                  \
+    X(rtd_controller_status_t, q) X(rtd_controller_status_t, qd) X(rtd_controller_status_t, q_des)                 \
+    X(rtd_controller_status_t, qd_des) X(rtd_controller_status_t, tau_cmd) X(rtd_controller_status_t, tau_meas)   \
+    X(rtd_controller_status_t, fresh) X(rtd_joint_command_t, kind) X(rtd_joint_command_t, p_des)                  \
+    X(rtd_joint_command_t, v_des) X(rtd_joint_command_t, kp) X(rtd_joint_command_t, kd) X(rtd_joint_command_t, t_ff) \
+    X(rtd_joint_state_t, q) X(rtd_joint_state_t, qd) X(rtd_joint_state_t, tau) X(rtd_joint_state_t, temp_c)       \
+    X(rtd_joint_state_t, has_temp) X(rtd_joint_state_t, err) X(rtd_setpoint_t, q) X(rtd_trajectory_t, wp[0])
+#define RTD_LCM_HOLDS_JOINTS_(type, field)                                                                         \
+    _Static_assert(RTD_LCM_ARRAY_LEN_(type, field) == RTD_LCM_MAX_JOINTS, #type "." #field " holds RTD_LCM_MAX_JOINTS");
+RTD_LCM_JOINT_ARRAYS_(RTD_LCM_HOLDS_JOINTS_)
 _Static_assert(RTD_CMD_NONE == RTD_JOINT_COMMAND_T_KIND_NONE && RTD_CMD_EXIT == RTD_JOINT_COMMAND_T_KIND_EXIT &&
                    RTD_CMD_ENTER == RTD_JOINT_COMMAND_T_KIND_ENTER && RTD_CMD_SET == RTD_JOINT_COMMAND_T_KIND_SET,
                "command kinds map one to one");

@@ -84,8 +84,12 @@
 #include "rtd_setpoint_t.h"
 #include "rtd_trajectory_t.h"
 
-#define RTD_LCM_MAX_JOINTS 16 /* the fixed arrays of the .lcm types */
-#define RTD_LCM_MAX_WP 16     /* trajectory_t's waypoints */
+/* The sizes of the message types' fixed arrays, taken from the C types lcm-gen made of them: the
+ * files in lcm/ are the one place they are written (src/linux/lcmio.c checks every other array
+ * against these). */
+#define RTD_LCM_ARRAY_LEN_(type, field) ((int)(sizeof(((const type *)0)->field) / sizeof(((const type *)0)->field[0])))
+#define RTD_LCM_MAX_JOINTS RTD_LCM_ARRAY_LEN_(rtd_joint_state_t, q)
+#define RTD_LCM_MAX_WP RTD_LCM_ARRAY_LEN_(rtd_trajectory_t, wp) /* trajectory_t's waypoints */
 
 #define RTD_LCM_CH_STATUS "RTD_STATUS"
 #define RTD_LCM_CH_TRAJECTORY "RTD_TRAJECTORY"
