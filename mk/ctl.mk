@@ -18,7 +18,7 @@
 # configuration links (CTL_URDF_LIB, CTL_URDF_LDLIBS: URDF_LIB, URDF_LDLIBS). The compiled-in tables (BENCH_MODELS)
 # stay for `model = NAME`.
 
-CTL_HOST_SRC := src/linux/config.c src/linux/loop.c src/linux/mit_transport.c src/linux/lockstep.c
+CTL_HOST_SRC := src/linux/config.c src/linux/opts.c src/linux/loop.c src/linux/mit_transport.c src/linux/lockstep.c
 CTL_HOST_OBJ := $(CTL_HOST_SRC:%.c=$(B)/obj/%.o)
 CTL_BIN := $(B)/rtd-ctl
 CTL_URDF_LIB = $(URDF_LIB)

@@ -67,9 +67,9 @@ $(SIM_LCM): $(B)/obj/sim/lcm/rtd-sim-lcm.o $(SIM_LCM_OBJ) $(B)/obj/sim/sim_confi
 -include $(B)/obj/sim/lcm/rtd-sim-lcm.d $(SIM_LCM_OBJ:.o=.d)
 
 # The operator's side: one trajectory, setpoint, mode command or raw message to rtd-ctl.
-$(LCM_SEND): src/app/rtd-lcm-send.c $(LCM_LIB) $(LIB) $(LCM_GEN)/c/.ok
+$(LCM_SEND): src/app/rtd-lcm-send.c $(CTL_HOST_LIB) $(LCM_LIB) $(LIB) $(LCM_GEN)/c/.ok
 	@echo '  LD      $@'
-	$(Q)$(CC) $(LCM_CFLAGS) $< $(LCM_LIB) $(LIB) -o $@ $(LCM_LDLIBS) $(LDLIBS)
+	$(Q)$(CC) $(LCM_CFLAGS) $< $(CTL_HOST_LIB) $(LCM_LIB) $(LIB) -o $@ $(LCM_LDLIBS) $(LDLIBS)
 
 # (lcm-gen 1.3.1 leaves a parameter unused in every type's array cleanup: the only warning off.)
 

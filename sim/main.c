@@ -7,7 +7,6 @@
  */
 #define _GNU_SOURCE
 #include <errno.h>
-#include <getopt.h>
 #include <math.h>
 #include <poll.h>
 #include <sched.h>
@@ -20,6 +19,7 @@
 
 #include "rtd/linux/can.h"
 #include "rtd/linux/lockstep.h"
+#include "rtd/linux/opts.h"
 #include "sim/events.h"
 #include "sim/sim.h"
 #include "sim/sim_config.h"
@@ -265,29 +265,17 @@ typedef struct {
 } options_t;
 
 /* What a step of main returns to say that the program goes on (else: its exit status). */
-enum { GO_ON = -1 };
+enum { GO_ON = RTD_OPTS_GO_ON };
 
-/* One option: its name (without the dashes) and where its value goes. */
-typedef struct {
-    const char *name;
-    enum { OPT_SET, OPT_TEXT, OPT_NUM, OPT_CALL, OPT_HELP } kind;
-    int *flag, set;        /* OPT_SET (no argument): *flag = set */
-    const char **text;     /* OPT_TEXT: the argument as it is */
-    double *num, lo, hi;   /* OPT_NUM: a number in [lo, hi] */
-    int (*call)(options_t *o, const char *v); /* OPT_CALL: 0, or -1 after a message */
-} opt_t;
-
-/* getopt_long's value of table entry k (above any character it returns itself). */
-#define OPT_VAL(k) (0x100 + (k))
-
-static int add_event(options_t *o, const char *v)
+static int add_event(void *ctx, const char *v)
 {
-    (void)o;
+    (void)ctx;
     return rtd_sim_event_parse(&events, "rtd-sim", v);
 }
 
-static int set_integrator(options_t *o, const char *v)
+static int set_integrator(void *ctx, const char *v)
 {
+    options_t *o = ctx;
     if (strcmp(v, "euler") == 0) {
         o->rk4 = 0;
     } else if (strcmp(v, "rk4") == 0) {
@@ -300,8 +288,9 @@ static int set_integrator(options_t *o, const char *v)
 }
 
 /* A --fault is kept as text: it is parsed once the configuration gives the number of joints. */
-static int add_fault_text(options_t *o, const char *v)
+static int add_fault_text(void *ctx, const char *v)
 {
+    options_t *o = ctx;
     if (o->n_faults >= RTD_SIM_MAX_FAULTS) {
         fprintf(stderr, "rtd-sim: more than %d --fault options\n", RTD_SIM_MAX_FAULTS);
         return -1;
@@ -310,17 +299,11 @@ static int add_fault_text(options_t *o, const char *v)
     return 0;
 }
 
-/* One option's value v into o; GO_ON, or the exit status. */
-static int take_option(const opt_t *op, options_t *o, const char *v)
+static int print_usage(void *ctx, const char *v)
 {
-    switch (op->kind) {
-    case OPT_SET: *op->flag = op->set; return GO_ON;
-    case OPT_TEXT: *op->text = v; return GO_ON;
-    case OPT_NUM: return parse_num(op->name, v, op->lo, op->hi, op->num) ? 2 : GO_ON;
-    case OPT_CALL: return op->call(o, v) ? 2 : GO_ON;
-    case OPT_HELP: usage(stdout); return 0;
-    }
-    return 2;
+    (void)ctx, (void)v;
+    usage(stdout);
+    return 0;
 }
 
 /* The command line into o, options in the order given; GO_ON, or the exit status (0 after
@@ -329,53 +312,34 @@ static int parse_options(int argc, char **argv, options_t *o)
 {
     *o = (options_t){ .clock = RTD_LS_DEFAULT_CLOCK, .friction = 1, .watchdog = RTD_LS_DEFAULT_WATCHDOG_S,
                       .substep = 1e-4, .duration = INFINITY, .seed = 1 };
-    const opt_t table[] = {
-        { "config", OPT_TEXT, .text = &o->config },
-        { "lockstep", OPT_SET, .flag = &o->lockstep, .set = 1 },
-        { "realtime", OPT_SET, .flag = &o->lockstep, .set = 0 },
-        { "period", OPT_NUM, .num = &o->period, .lo = 1e-5, .hi = 1 },
-        { "clock", OPT_TEXT, .text = &o->clock },
-        { "watchdog", OPT_NUM, .num = &o->watchdog, .lo = 0.1, .hi = 3600 },
-        { "at", OPT_CALL, .call = add_event },
-        { "coast", OPT_NUM, .num = &o->coast, .lo = 0, .hi = 1e4 },
-        { "substep", OPT_NUM, .num = &o->substep, .lo = 1e-6, .hi = 1e-2 },
-        { "integrator", OPT_CALL, .call = set_integrator },
-        { "no-friction", OPT_SET, .flag = &o->friction, .set = 0 },
-        { "brakes", OPT_SET, .flag = &o->brakes, .set = 1 },
-        { "q0", OPT_TEXT, .text = &o->q0_text },
-        { "noise-q", OPT_NUM, .num = &o->noise_q, .lo = 0, .hi = 1 },
-        { "noise-qd", OPT_NUM, .num = &o->noise_qd, .lo = 0, .hi = 10 },
-        { "fault", OPT_CALL, .call = add_fault_text },
-        { "script", OPT_TEXT, .text = &o->script },
-        { "log", OPT_TEXT, .text = &o->log_path },
-        { "state", OPT_TEXT, .text = &o->state_path },
-        { "trace", OPT_TEXT, .text = &o->trace_path },
-        { "duration", OPT_NUM, .num = &o->duration, .lo = 0, .hi = 1e7 },
-        { "seed", OPT_NUM, .num = &o->seed, .lo = 0, .hi = 1e15 },
-        { "priority", OPT_NUM, .num = &o->priority, .lo = 1, .hi = 99 },
-        { .name = "help", .kind = OPT_HELP },
+    const rtd_opt_t table[] = {
+        { "config", RTD_OPT_TEXT, .text = &o->config },
+        { "lockstep", RTD_OPT_SET, .flag = &o->lockstep, .set = 1 },
+        { "realtime", RTD_OPT_SET, .flag = &o->lockstep, .set = 0 },
+        { "period", RTD_OPT_NUM, .num = &o->period, .lo = 1e-5, .hi = 1 },
+        { "clock", RTD_OPT_TEXT, .text = &o->clock },
+        { "watchdog", RTD_OPT_NUM, .num = &o->watchdog, .lo = 0.1, .hi = 3600 },
+        { "at", RTD_OPT_CALL, .call = add_event },
+        { "coast", RTD_OPT_NUM, .num = &o->coast, .lo = 0, .hi = 1e4 },
+        { "substep", RTD_OPT_NUM, .num = &o->substep, .lo = 1e-6, .hi = 1e-2 },
+        { "integrator", RTD_OPT_CALL, .call = set_integrator },
+        { "no-friction", RTD_OPT_SET, .flag = &o->friction, .set = 0 },
+        { "brakes", RTD_OPT_SET, .flag = &o->brakes, .set = 1 },
+        { "q0", RTD_OPT_TEXT, .text = &o->q0_text },
+        { "noise-q", RTD_OPT_NUM, .num = &o->noise_q, .lo = 0, .hi = 1 },
+        { "noise-qd", RTD_OPT_NUM, .num = &o->noise_qd, .lo = 0, .hi = 10 },
+        { "fault", RTD_OPT_CALL, .call = add_fault_text },
+        { "script", RTD_OPT_TEXT, .text = &o->script },
+        { "log", RTD_OPT_TEXT, .text = &o->log_path },
+        { "state", RTD_OPT_TEXT, .text = &o->state_path },
+        { "trace", RTD_OPT_TEXT, .text = &o->trace_path },
+        { "duration", RTD_OPT_NUM, .num = &o->duration, .lo = 0, .hi = 1e7 },
+        { "seed", RTD_OPT_NUM, .num = &o->seed, .lo = 0, .hi = 1e15 },
+        { "priority", RTD_OPT_NUM, .num = &o->priority, .lo = 1, .hi = 99 },
+        { "help", RTD_OPT_HELP, .call = print_usage },
     };
-    enum { N_OPTS = sizeof table / sizeof table[0] };
-    struct option longopts[N_OPTS + 1];
-    for (int k = 0; k < N_OPTS; k++) {
-        const int arg = table[k].kind == OPT_SET || table[k].kind == OPT_HELP ? no_argument : required_argument;
-        longopts[k] = (struct option){ table[k].name, arg, NULL, OPT_VAL(k) };
-    }
-    longopts[N_OPTS] = (struct option){ 0, 0, 0, 0 };
-    int c;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
-        if (c < OPT_VAL(0) || c >= OPT_VAL(N_OPTS)) {
-            fprintf(stderr, "rtd-sim: unknown or incomplete option '%s' (see --help)\n", argv[optind - 1]);
-            return 2;
-        }
-        const int status = take_option(&table[c - OPT_VAL(0)], o, optarg);
-        if (status != GO_ON) return status;
-    }
-    if (optind < argc) {
-        fprintf(stderr, "rtd-sim: unexpected argument '%s' (see --help)\n", argv[optind]);
-        return 2;
-    }
+    const int r = rtd_opts_parse("rtd-sim", table, (int)(sizeof table / sizeof table[0]), argc, argv, o, NULL);
+    if (r != GO_ON) return r;
     if (!o->config) {
         fprintf(stderr, "rtd-sim: --config FILE is required (see --help)\n");
         return 2;

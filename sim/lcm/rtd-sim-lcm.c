@@ -4,7 +4,6 @@
  * --lockstep). The CAN simulator's plant and drives, without a bus.
  */
 #include <errno.h>
-#include <getopt.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -14,6 +13,7 @@
 #include "rtd/linux/lcmio.h"
 #include "rtd/models.h"
 #include "rtd/linux/lockstep.h"
+#include "rtd/linux/opts.h"
 #include "sim/events.h"
 #include "sim/lcm/sim_lcm.h"
 #include "sim/sim_config.h"
@@ -141,24 +141,13 @@ typedef struct {
 } options_t;
 
 /* What a step of main returns to say that the program goes on (else: its exit status). */
-enum { GO_ON = -1 };
+enum { GO_ON = RTD_OPTS_GO_ON };
 
 static rtd_sim_events_t events; /* --at */
 
-/* One option: its name (without the dashes) and where its value goes. */
-typedef struct {
-    const char *name;
-    enum { OPT_SET, OPT_TEXT, OPT_CALL, OPT_HELP } kind;
-    int *flag;             /* OPT_SET (no argument): *flag = 1 */
-    const char **text;     /* OPT_TEXT: the argument as it is */
-    int (*call)(options_t *o, const char *v); /* OPT_CALL: 0, or -1 after a message (or none) */
-} opt_t;
-
-/* getopt_long's value of table entry k (above any character it returns itself). */
-#define OPT_VAL(k) (0x100 + (k))
-
-static int opt_model(options_t *o, const char *v)
+static int opt_model(void *ctx, const char *v)
 {
+    options_t *o = ctx;
     if (!strcmp(v, "arm5"))
         o->model = &rtd_model_arm5;
     else if (!strcmp(v, "2link") || !strcmp(v, "lecture_2link"))
@@ -173,8 +162,9 @@ static int opt_model(options_t *o, const char *v)
 /* --config, read where it stands: the model, the period and the start pose; a later --model or
  * --period-ms overrides its part, a later --config all of it (--q0, read after the options,
  * overrides the pose wherever it stands). */
-static int opt_config(options_t *o, const char *v)
+static int opt_config(void *ctx, const char *v)
 {
+    options_t *o = ctx;
     static rtd_sim_config_t sc;
     char err[1500];
     if (rtd_sim_config_load(v, &sc, err, sizeof err)) {
@@ -189,8 +179,9 @@ static int opt_config(options_t *o, const char *v)
     return 0;
 }
 
-static int opt_period_ms(options_t *o, const char *v)
+static int opt_period_ms(void *ctx, const char *v)
 {
+    options_t *o = ctx;
     if (parse_double("--period-ms", v, &o->period_ms) || !(o->period_ms > 0 && o->period_ms <= 100)) {
         fprintf(stderr, "rtd-sim-lcm: --period-ms must be in (0, 100]\n");
         return -1;
@@ -209,18 +200,21 @@ static int seconds(const char *opt, const char *v, double *out)
     return 0;
 }
 
-static int opt_duration(options_t *o, const char *v)
+static int opt_duration(void *ctx, const char *v)
 {
+    options_t *o = ctx;
     return seconds("--duration", v, &o->duration);
 }
 
-static int opt_idle_exit(options_t *o, const char *v)
+static int opt_idle_exit(void *ctx, const char *v)
 {
+    options_t *o = ctx;
     return seconds("--idle-exit", v, &o->idle_exit);
 }
 
-static int opt_watchdog(options_t *o, const char *v)
+static int opt_watchdog(void *ctx, const char *v)
 {
+    options_t *o = ctx;
     if (parse_double("--watchdog", v, &o->watchdog) || !(o->watchdog >= 0.1 && o->watchdog <= 3600)) {
         fprintf(stderr, "rtd-sim-lcm: --watchdog must be in [0.1, 3600] s\n");
         return -1;
@@ -228,14 +222,15 @@ static int opt_watchdog(options_t *o, const char *v)
     return 0;
 }
 
-static int opt_at(options_t *o, const char *v)
+static int opt_at(void *ctx, const char *v)
 {
-    (void)o;
+    (void)ctx;
     return rtd_sim_event_parse(&events, "rtd-sim-lcm", v);
 }
 
-static int opt_coast(options_t *o, const char *v)
+static int opt_coast(void *ctx, const char *v)
 {
+    options_t *o = ctx;
     if (parse_double("--coast", v, &o->coast) || !(o->coast >= 0 && o->coast <= 1e4)) {
         fprintf(stderr, "rtd-sim-lcm: --coast must be in [0, 10000] s\n");
         return -1;
@@ -243,8 +238,9 @@ static int opt_coast(options_t *o, const char *v)
     return 0;
 }
 
-static int opt_silent(options_t *o, const char *v)
+static int opt_silent(void *ctx, const char *v)
 {
+    options_t *o = ctx;
     if (sscanf(v, "%lf:%lf", &o->silent_from, &o->silent_to) != 2 || !(o->silent_from < o->silent_to)) {
         fprintf(stderr, "rtd-sim-lcm: --silent: '%s' is not FROM:TO with FROM < TO (seconds)\n", v);
         return -1;
@@ -252,16 +248,11 @@ static int opt_silent(options_t *o, const char *v)
     return 0;
 }
 
-/* One option's value v into o; GO_ON, or the exit status. */
-static int take_option(const opt_t *op, options_t *o, const char *v)
+static int print_usage(void *ctx, const char *v)
 {
-    switch (op->kind) {
-    case OPT_SET: *op->flag = 1; return GO_ON;
-    case OPT_TEXT: *op->text = v; return GO_ON;
-    case OPT_CALL: return op->call(o, v) ? 2 : GO_ON;
-    case OPT_HELP: fputs(USAGE, stdout); return 0;
-    }
-    return 2;
+    (void)ctx, (void)v;
+    fputs(USAGE, stdout);
+    return 0;
 }
 
 /* The command line into o, options in the order given (a --config is read where it stands); no
@@ -271,50 +262,24 @@ static int parse_options(int argc, char **argv, options_t *o)
 {
     *o = (options_t){ .model = &rtd_model_arm5, .period_ms = 1.0, .idle_exit = 10, .clock = RTD_LS_DEFAULT_CLOCK,
                       .watchdog = RTD_LS_DEFAULT_WATCHDOG_S };
-    const opt_t table[] = {
-        { .name = "help", .kind = OPT_HELP }, /* first: -h is its short form */
-        { "model", OPT_CALL, .call = opt_model },
-        { "config", OPT_CALL, .call = opt_config },
-        { "q0", OPT_TEXT, .text = &o->q0_text },
-        { "period-ms", OPT_CALL, .call = opt_period_ms },
-        { "duration", OPT_CALL, .call = opt_duration },
-        { "idle-exit", OPT_CALL, .call = opt_idle_exit },
-        { "url", OPT_TEXT, .text = &o->url },
-        { "log", OPT_TEXT, .text = &o->log_path },
-        { "lockstep", OPT_SET, .flag = &o->lockstep },
-        { "clock", OPT_TEXT, .text = &o->clock },
-        { "watchdog", OPT_CALL, .call = opt_watchdog },
-        { "at", OPT_CALL, .call = opt_at },
-        { "coast", OPT_CALL, .call = opt_coast },
-        { "silent", OPT_CALL, .call = opt_silent },
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = print_usage },
+        { "model", RTD_OPT_CALL, .call = opt_model },
+        { "config", RTD_OPT_CALL, .call = opt_config },
+        { "q0", RTD_OPT_TEXT, .text = &o->q0_text },
+        { "period-ms", RTD_OPT_CALL, .call = opt_period_ms },
+        { "duration", RTD_OPT_CALL, .call = opt_duration },
+        { "idle-exit", RTD_OPT_CALL, .call = opt_idle_exit },
+        { "url", RTD_OPT_TEXT, .text = &o->url },
+        { "log", RTD_OPT_TEXT, .text = &o->log_path },
+        { "lockstep", RTD_OPT_SET, .flag = &o->lockstep, .set = 1 },
+        { "clock", RTD_OPT_TEXT, .text = &o->clock },
+        { "watchdog", RTD_OPT_CALL, .call = opt_watchdog },
+        { "at", RTD_OPT_CALL, .call = opt_at },
+        { "coast", RTD_OPT_CALL, .call = opt_coast },
+        { "silent", RTD_OPT_CALL, .call = opt_silent },
     };
-    enum { N_OPTS = sizeof table / sizeof table[0] };
-    struct option longopts[N_OPTS + 1];
-    for (int k = 0; k < N_OPTS; k++) {
-        const int arg = table[k].kind == OPT_SET || table[k].kind == OPT_HELP ? no_argument : required_argument;
-        longopts[k] = (struct option){ table[k].name, arg, NULL, OPT_VAL(k) };
-    }
-    longopts[N_OPTS] = (struct option){ 0, 0, 0, 0 };
-    opterr = 0;
-    for (;;) {
-        const int at = optind; /* the word getopt_long reads (no reordering: "+") */
-        const int c = getopt_long(argc, argv, "+h", longopts, NULL);
-        if (c == -1)
-            break;
-        const int k = c == 'h' ? 0 : c - OPT_VAL(0);
-        if (k < 0 || k >= N_OPTS) {
-            fprintf(stderr, "rtd-sim-lcm: unknown or incomplete option '%s'\n%s", argv[at], USAGE);
-            return 2;
-        }
-        const int status = take_option(&table[k], o, optarg);
-        if (status != GO_ON)
-            return status;
-    }
-    if (optind < argc) {
-        fprintf(stderr, "rtd-sim-lcm: unexpected argument '%s' (see --help)\n", argv[optind]);
-        return 2;
-    }
-    return GO_ON;
+    return rtd_opts_parse("rtd-sim-lcm", table, (int)(sizeof table / sizeof table[0]), argc, argv, o, NULL);
 }
 
 /* --q0 for the model the options chose: its start pose (warned of outside the limits). */

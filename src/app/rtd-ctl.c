@@ -7,7 +7,6 @@
  */
 #define _GNU_SOURCE
 #include <errno.h>
-#include <getopt.h>
 #include <math.h>
 #include <poll.h>
 #include <pthread.h>
@@ -25,6 +24,7 @@
 #include "rtd/linux/lockstep.h"
 #include "rtd/linux/loop.h"
 #include "rtd/linux/mit_transport.h"
+#include "rtd/linux/opts.h"
 
 static const char USAGE[] =
     "usage: rtd-ctl --config FILE [--check] [--duration S] [--rate HZ] [--waypoint \"Q1 .. Qn\"]... [--no-rt]\n"
@@ -703,7 +703,7 @@ static void print_report(const rtd_rt_report_t *rt, const rtd_loop_t *L, const r
 typedef struct {
     const char *path, *record_path;
     int check, no_rt, use_lcm;
-    long lcm_decim, lcm_rx_budget, rate;
+    double lcm_decim, lcm_rx_budget, rate; /* whole numbers (RTD_OPT_INT) */
     const char *lcm_url, *lcm_joint_url;
     double duration;
     const char *wp_arg[RTD_TRAJ_MAX_WP];
@@ -711,151 +711,99 @@ typedef struct {
 } opts_t;
 
 /* Returned by the start-up steps below when the program goes on (anything else: the exit status). */
-#define GO_ON (-1)
+#define GO_ON RTD_OPTS_GO_ON
 
-static void print_help(void)
+static int print_help(void *ctx, const char *v)
 {
+    (void)ctx, (void)v;
     fputs(USAGE, stdout);
     printf("\nmodels linked into this program:");
     for (int k = 0; k < rtd_ctl_n_models; k++) printf(" %s", rtd_ctl_models[k].name);
     printf(" (model = NAME)\nany other robot: urdf = FILE, read at start-up (with lock = J[=V],... and tip = LINK)\n");
+    return 0;
 }
 
-/* A number option: the whole of arg, within [lo, hi] (an integer when integer is set); else a
- * message "rtd-ctl: OPT: 'ARG' WHAT" and 0. */
-static int opt_number(const char *opt, const char *arg, const double lo, const double hi, const int integer,
-                      const char *what, double *out)
+static int print_help_config(void *ctx, const char *v)
 {
-    char *end;
-    const double v = integer ? (double)strtol(arg, &end, 10) : strtod(arg, &end);
-    if (end == arg || *end || !(v >= lo && v <= hi)) {
-        fprintf(stderr, "rtd-ctl: %s: '%s' %s\n", opt, arg, what);
+    (void)ctx, (void)v;
+    printf("rtd-ctl configuration: 'key = value' lines, '# comments', sections [supervisor], [joint NAME],\n"
+           "[trajectory]. Every key:\n");
+    rtd_ctl_config_help(stdout);
+    return 0;
+}
+
+static int take_waypoint(void *ctx, const char *v)
+{
+    opts_t *o = ctx;
+    if (o->n_wp_arg >= RTD_TRAJ_MAX_WP) {
+        fprintf(stderr, "rtd-ctl: --waypoint: more than %d waypoints\n", RTD_TRAJ_MAX_WP);
+        return -1;
+    }
+    o->wp_arg[o->n_wp_arg++] = v;
+    return 0;
+}
+
+static int take_transport(void *ctx, const char *v)
+{
+    (void)ctx;
+    if (!strcmp(v, "lcm") || !strcmp(v, "can")) {
+        g_use_lcm_transport = !strcmp(v, "lcm");
         return 0;
     }
-    *out = v;
-    return 1;
+    fprintf(stderr, "rtd-ctl: --transport: '%s' is neither can nor lcm\n", v);
+    return -1;
 }
 
-enum {
-    OPT_HELP = 'h', OPT_CONFIG = 256, OPT_CHECK, OPT_DURATION, OPT_RATE, OPT_WAYPOINT, OPT_NO_RT, OPT_HELP_CONFIG,
-    OPT_LOCKSTEP, OPT_CLOCK, OPT_WATCHDOG, OPT_RECORD, OPT_TRANSPORT, OPT_LCM, OPT_LCM_DECIM, OPT_LCM_URL,
-    OPT_LCM_JOINT_URL, OPT_LCM_RX_BUDGET, OPT_INJECT
-};
-static const struct option LONG_OPTS[] = {
-    { "help", no_argument, NULL, OPT_HELP },
-    { "help-config", no_argument, NULL, OPT_HELP_CONFIG },
-    { "config", required_argument, NULL, OPT_CONFIG },
-    { "check", no_argument, NULL, OPT_CHECK },
-    { "duration", required_argument, NULL, OPT_DURATION },
-    { "rate", required_argument, NULL, OPT_RATE },
-    { "waypoint", required_argument, NULL, OPT_WAYPOINT },
-    { "no-rt", no_argument, NULL, OPT_NO_RT },
-    { "lockstep", no_argument, NULL, OPT_LOCKSTEP },
-    { "clock", required_argument, NULL, OPT_CLOCK },
-    { "watchdog", required_argument, NULL, OPT_WATCHDOG },
-    { "record", required_argument, NULL, OPT_RECORD },
-    { "transport", required_argument, NULL, OPT_TRANSPORT },
-    { "lcm", no_argument, NULL, OPT_LCM },
-    { "lcm-decim", required_argument, NULL, OPT_LCM_DECIM },
-    { "lcm-url", required_argument, NULL, OPT_LCM_URL },
-    { "lcm-joint-url", required_argument, NULL, OPT_LCM_JOINT_URL },
-    { "lcm-rx-budget", required_argument, NULL, OPT_LCM_RX_BUDGET },
 #ifdef RTD_CTL_FAULT_INJECTION
-    { "inject", required_argument, NULL, OPT_INJECT },
-#endif
-    { NULL, 0, NULL, 0 },
-};
-
-/* One option with its argument: 1, or 0 after its message. */
-static int take_option(const int c, const char *arg, opts_t *o)
+static int take_inject(void *ctx, const char *v)
 {
-    double v = 0;
-    switch (c) {
-    case OPT_CONFIG: o->path = arg; return 1;
-    case OPT_CHECK: o->check = 1; return 1;
-    case OPT_NO_RT: o->no_rt = 1; return 1;
-    case OPT_RECORD: o->record_path = arg; return 1;
-    case OPT_LOCKSTEP: g_ls.on = 1; return 1;
-    case OPT_CLOCK: g_ls.clock = arg; return 1;
-    case OPT_LCM: o->use_lcm = 1; return 1;
-    case OPT_LCM_URL: o->lcm_url = arg; return 1;
-    case OPT_LCM_JOINT_URL: o->lcm_joint_url = arg; return 1;
-    case OPT_WAYPOINT:
-        if (o->n_wp_arg >= RTD_TRAJ_MAX_WP) {
-            fprintf(stderr, "rtd-ctl: --waypoint: more than %d waypoints\n", RTD_TRAJ_MAX_WP);
-            return 0;
-        }
-        o->wp_arg[o->n_wp_arg++] = arg;
-        return 1;
-    case OPT_TRANSPORT:
-        if (!strcmp(arg, "lcm") || !strcmp(arg, "can")) {
-            g_use_lcm_transport = !strcmp(arg, "lcm");
-            return 1;
-        }
-        fprintf(stderr, "rtd-ctl: --transport: '%s' is neither can nor lcm\n", arg);
-        return 0;
-    case OPT_WATCHDOG:
-        return opt_number("--watchdog", arg, 0.1, 3600, 0, "is not a number of seconds (0.1..3600)", &g_ls.watchdog_s);
-    case OPT_DURATION:
-        return opt_number("--duration", arg, 0, 1e12, 0, "is not a number of seconds >= 0", &o->duration);
-    case OPT_RATE:
-        if (!opt_number("--rate", arg, 1, 100000, 1, "is not a rate in Hz (1..100000)", &v)) return 0;
-        o->rate = (long)v;
-        return 1;
-    case OPT_LCM_DECIM:
-        if (!opt_number("--lcm-decim", arg, 1, 1000000, 1, "is not a count of periods (1..1000000)", &v)) return 0;
-        o->lcm_decim = (long)v;
-        return 1;
-    case OPT_LCM_RX_BUDGET:
-        if (!opt_number("--lcm-rx-budget", arg, 1, 10000, 1, "is not a count of datagrams (1..10000)", &v)) return 0;
-        o->lcm_rx_budget = (long)v;
-        return 1;
-#ifdef RTD_CTL_FAULT_INJECTION
-    case OPT_INJECT:
-        if (fi_parse(arg) == 0) return 1;
-        fprintf(stderr, "rtd-ctl: --inject: '%s' is not nan@P (P >= 2) or overrun@P[xK] (P, K >= 1); at most %d\n", arg,
-                FI_MAX);
-        return 0;
-#endif
-    default:
-        return 0;
-    }
+    (void)ctx;
+    if (fi_parse(v) == 0) return 0;
+    fprintf(stderr, "rtd-ctl: --inject: '%s' is not nan@P (P >= 2) or overrun@P[xK] (P, K >= 1); at most %d\n", v, FI_MAX);
+    return -1;
 }
+#endif
 
 /* The command line into o: GO_ON, or the exit status (0 after --help, 2 after a message). */
 static int parse_options(const int argc, char **argv, opts_t *o)
 {
-    memset(o, 0, sizeof *o);
-    o->lcm_decim = 10;
-    o->duration = -1;
-    opterr = 0; /* the messages are ours */
-    int c;
-    while ((c = getopt_long(argc, argv, "+:h", LONG_OPTS, NULL)) != -1) {
-        if (c == OPT_HELP) {
-            print_help();
-            return 0;
-        }
-        if (c == OPT_HELP_CONFIG) {
-            printf("rtd-ctl configuration: 'key = value' lines, '# comments', sections [supervisor], [joint NAME],\n"
-                   "[trajectory]. Every key:\n");
-            rtd_ctl_config_help(stdout);
-            return 0;
-        }
-        if (c == '?' || c == ':') {
-            char shortopt[3] = { '-', (char)optopt, '\0' };
-            const char *bad = optopt > 0 && optopt < 256 ? shortopt : argv[optind - 1];
-            fprintf(stderr, "rtd-ctl: unknown or incomplete option '%s' (rtd-ctl --help lists every option)\n", bad);
-            return 2;
-        }
-        if (!take_option(c, optarg, o)) return 2;
-    }
-    if (optind < argc && g_ls.on && argv[optind][0] >= '0' && argv[optind][0] <= '9') {
+    *o = (opts_t){ .lcm_decim = 10, .duration = -1 };
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = print_help },
+        { "help-config", RTD_OPT_HELP, .call = print_help_config },
+        { "config", RTD_OPT_TEXT, .text = &o->path },
+        { "check", RTD_OPT_SET, .flag = &o->check, .set = 1 },
+        { "duration", RTD_OPT_NUM, .num = &o->duration, .lo = 0, .hi = 1e12, .what = "is not a number of seconds >= 0" },
+        { "rate", RTD_OPT_INT, .num = &o->rate, .lo = 1, .hi = 100000, .what = "is not a rate in Hz (1..100000)" },
+        { "waypoint", RTD_OPT_CALL, .call = take_waypoint },
+        { "no-rt", RTD_OPT_SET, .flag = &o->no_rt, .set = 1 },
+        { "lockstep", RTD_OPT_SET, .flag = &g_ls.on, .set = 1 },
+        { "clock", RTD_OPT_TEXT, .text = &g_ls.clock },
+        { "watchdog", RTD_OPT_NUM, .num = &g_ls.watchdog_s, .lo = 0.1, .hi = 3600,
+          .what = "is not a number of seconds (0.1..3600)" },
+        { "record", RTD_OPT_TEXT, .text = &o->record_path },
+        { "transport", RTD_OPT_CALL, .call = take_transport },
+        { "lcm", RTD_OPT_SET, .flag = &o->use_lcm, .set = 1 },
+        { "lcm-decim", RTD_OPT_INT, .num = &o->lcm_decim, .lo = 1, .hi = 1000000,
+          .what = "is not a count of periods (1..1000000)" },
+        { "lcm-url", RTD_OPT_TEXT, .text = &o->lcm_url },
+        { "lcm-joint-url", RTD_OPT_TEXT, .text = &o->lcm_joint_url },
+        { "lcm-rx-budget", RTD_OPT_INT, .num = &o->lcm_rx_budget, .lo = 1, .hi = 10000,
+          .what = "is not a count of datagrams (1..10000)" },
+#ifdef RTD_CTL_FAULT_INJECTION
+        { "inject", RTD_OPT_CALL, .call = take_inject },
+#endif
+    };
+    int rest;
+    const int r = rtd_opts_parse("rtd-ctl", table, (int)(sizeof table / sizeof table[0]), argc, argv, o, &rest);
+    if (r != GO_ON) return r;
+    if (rest < argc && g_ls.on && argv[rest][0] >= '0' && argv[rest][0] <= '9') {
         fprintf(stderr, "rtd-ctl: --lockstep takes no deadline ('%s'): a period begins when the simulator's clock says "
-                "so; --watchdog S ends a run whose simulator stopped answering\n", argv[optind]);
+                "so; --watchdog S ends a run whose simulator stopped answering\n", argv[rest]);
         return 2;
     }
-    if (optind < argc) {
-        fprintf(stderr, "rtd-ctl: unexpected argument '%s': every option is --NAME [VALUE] (rtd-ctl --help)\n", argv[optind]);
+    if (rest < argc) {
+        fprintf(stderr, "rtd-ctl: unexpected argument '%s': every option is --NAME [VALUE] (rtd-ctl --help)\n", argv[rest]);
         return 2;
     }
     if (!o->path) {
@@ -1020,7 +968,7 @@ static int open_lcm(const opts_t *o, const rtd_rt_report_t *rt, hook_t *h)
     }
     h->lcm = 1;
     g_lcm_on = 1;
-    printf("rtd-ctl: LCM monitor on %s every %ld periods; commands on %s, %s, %s\n", RTD_LCM_CH_STATUS, o->lcm_decim,
+    printf("rtd-ctl: LCM monitor on %s every %ld periods; commands on %s, %s, %s\n", RTD_LCM_CH_STATUS, (long)o->lcm_decim,
            RTD_LCM_CH_TRAJECTORY, RTD_LCM_CH_SETPOINT, RTD_LCM_CH_MODE);
     return GO_ON;
 }

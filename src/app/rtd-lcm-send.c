@@ -16,7 +16,6 @@
  * utime 0: a replay); `names`, 8 bytes on a new channel name every message (FLOOD_00000000, ...).
  */
 #include <errno.h>
-#include <getopt.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,6 +23,7 @@
 #include <time.h>
 
 #include "rtd/linux/lcmio.h"
+#include "rtd/linux/opts.h"
 
 static const char USAGE[] =
     "usage: rtd-lcm-send [--url URL] mode enable|reset|stop|disable\n"
@@ -156,36 +156,29 @@ typedef struct {
     int n;           /* --n: the controller's joint count; 0 when not given */
 } options_t;
 
-/* Parse the options into *o; argv[*first] is then the command. Returns -1 to go on, else the
- * exit status (0 after --help). */
+static int print_help(void *ctx, const char *v)
+{
+    (void)ctx, (void)v;
+    fputs(USAGE, stdout);
+    fputs(HELP, stdout);
+    return 0;
+}
+
+/* Parse the options into *o; argv[*first] is then the command ('+': the options end at it, so
+ * that its arguments, -0.5,0, are never taken for options). Returns -1 to go on, else the exit
+ * status (0 after --help). */
 static int parse_options(int argc, char **argv, options_t *o, int *first)
 {
-    enum { O_URL = 1, O_N, O_HELP = 'h' };
-    static const struct option opts[] = {
-        { "url", required_argument, 0, O_URL }, { "n", required_argument, 0, O_N },
-        { "help", no_argument, 0, O_HELP }, { 0, 0, 0, 0 },
+    double n = 0;
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = print_help },
+        { "url", RTD_OPT_TEXT, .text = &o->url },
+        { "n", RTD_OPT_INT, .num = &n, .lo = 1, .hi = RTD_LCM_MAX_JOINTS,
+          .what = "is not a joint count (1..16, the controller's)" },
     };
-    opterr = 0;
-    for (;;) {
-        const int at = optind; /* the argument getopt_long reads next */
-        /* '+': stop at the command, so that its arguments (-0.5,0) are never taken for options */
-        const int c = getopt_long(argc, argv, "+h", opts, NULL);
-        if (c == -1)
-            break;
-        switch (c) {
-        case O_URL: o->url = optarg; break;
-        case O_N: o->n = atoi(optarg); break;
-        case O_HELP:
-            fputs(USAGE, stdout);
-            fputs(HELP, stdout);
-            return 0;
-        default: /* unknown, or last and without its value (--url): named as given */
-            fprintf(stderr, "rtd-lcm-send: unknown option '%s'\n%s", argv[at], USAGE);
-            return 2;
-        }
-    }
-    *first = optind;
-    return -1;
+    const int r = rtd_opts_parse("rtd-lcm-send", table, (int)(sizeof table / sizeof table[0]), argc, argv, NULL, first);
+    o->n = (int)n;
+    return r;
 }
 
 /* One message to publish: bytes on a channel. */
