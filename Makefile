@@ -198,17 +198,19 @@ deps: ## install the Debian packages every step needs (what is missing only)
 	@$(if $(RTD_DEPS_DONE),:,tools/ensure-deps $(DEPS))
 
 # ---------------------------------------------------------------- the test command
-# One command for everything: the core checks, the unit tests in every scalar and under the
-# sanitizers, then each fragment's steps (TEST_STEPS). Each step writes its counts into
-# build/test-results/, which tools/test-summary adds up; the first step that fails stops it.
+# One command for everything: the core checks and the unit tests in every scalar and under the
+# sanitizers (TEST_CORE: the first that fails stops the run, as every later step builds on the
+# core), then every fragment's steps (TEST_STEPS, in the order the fragments are read), all of
+# them run (make -k) so that one failure hides no other. Each step writes its counts into
+# build/test-results/, which tools/test-summary adds up.
 SUBMAKE = RTD_DEPS_DONE=1 $(MAKE) --no-print-directory
 TEST_CORE := check-struct check-layers "SCALAR=f64 check-core check-heap check-recursion stack" "SCALAR=f64 test-unit" \
   "SCALAR=f32 test-unit" "SCALAR=q16 check-core check-heap check-recursion test-unit" "SCALAR=q16 SAN=1 test-unit" \
   "SCALAR=f64 SAN=1 test-unit"
 test: deps ## build and run every test (the README's test command)
 	@rm -rf build/test-results
-	@for step in $(TEST_CORE) "SCALAR=f64 $(TEST_STEPS)"; do $(SUBMAKE) $$step || exit 1; done
-	@$(PYTHON) tools/test-summary build/test-results
+	@for step in $(TEST_CORE); do $(SUBMAKE) $$step || exit 1; done
+	@$(SUBMAKE) -k SCALAR=f64 $(TEST_STEPS); status=$$?; $(PYTHON) tools/test-summary build/test-results && exit $$status
 
 help: ## this list
 	@echo 'usage: make [TARGET...] [VARIABLE=VALUE...]'

@@ -63,18 +63,25 @@ bench-can: $(CAN_BENCH) ## system calls and frame costs on vcan (a report)
 	@$(if $(filter 1,$(RTD_BENCH_STRACE)),tools/ensure-deps strace)
 	@tools/vcan-run --exec tools/bench-can/inside.sh $(CAN_BENCH) $(BENCH_CAN_ARGS)
 
-# Host seam tests, then the vcan tests (both plain and under the sanitizers) (namespace or VM), then the DBC checks of the vcan
-# run's candump log. Each part writes its counts into build/test-results/.
-test-can: $(CAN_TEST_BIN) $(VCAN_TEST_BIN) $(CAN_VENV)/.ok build/can/mit-example.dbc ## the SocketCAN transport on the host and on vcan, the DBC
-	@status=0; \
-	tools/run-tests can $(CAN_TEST_BIN) || status=1; \
-	$(MAKE) --no-print-directory SAN=1 $(CAN_TEST_BIN:build/$(VARIANT)/%=build/$(VARIANT)-san/%) && \
-	  tools/run-tests can-san $(CAN_TEST_BIN:build/$(VARIANT)/%=build/$(VARIANT)-san/%) || status=1; \
-	rm -f build/vcan/candump.log build/vcan/expected.jsonl; \
-	$(MAKE) --no-print-directory SAN=1 $(VCAN_TEST_BIN:build/$(VARIANT)/%=build/$(VARIANT)-san/%) || status=1; \
-	tools/vcan-run $(VCAN_TEST_BIN) $(VCAN_TEST_BIN:build/$(VARIANT)/%=build/$(VARIANT)-san/%) || status=1; \
-	$(CAN_VENV)/bin/python tools/check-dbc-log --dbc-tool tools/rtd-dbc --example build/can/mit-example.dbc \
-	    --results build/test-results/can-dbc build/vcan/expected.jsonl build/vcan/candump.log || status=1; \
-	exit $$status
+# The steps of test-can, each a step of make test: the host seam tests, plain and under the
+# sanitizers; the vcan tests, plain and sanitized in one run of tools/vcan-run (a network
+# namespace, or a VM); the DBC checks of that run's candump log. Each writes its counts into
+# build/test-results/.
+CAN_SAN_BIN = $(CAN_TEST_BIN:build/$(VARIANT)/%=build/$(VARIANT)-san/%)
+VCAN_SAN_BIN = $(VCAN_TEST_BIN:build/$(VARIANT)/%=build/$(VARIANT)-san/%)
+.PHONY: test-can-seam test-can-seam-san test-vcan test-can-dbc
+test-can-seam: $(CAN_TEST_BIN) ## the SocketCAN transport's seam tests on the host
+	@tools/run-tests can $(CAN_TEST_BIN)
+test-can-seam-san: ## the same under ASan and UBSan
+	@$(SUBMAKE) SAN=1 $(CAN_SAN_BIN)
+	@tools/run-tests can-san $(CAN_SAN_BIN)
+test-vcan: $(VCAN_TEST_BIN) | deps ## the SocketCAN transport on real vcan (plain and sanitized)
+	@rm -f build/vcan/candump.log build/vcan/expected.jsonl
+	@$(SUBMAKE) SAN=1 $(VCAN_SAN_BIN)
+	@tools/vcan-run $(VCAN_TEST_BIN) $(VCAN_SAN_BIN)
+test-can-dbc: test-vcan $(CAN_VENV)/.ok build/can/mit-example.dbc ## the DBC against the vcan run's candump log (cantools)
+	@$(CAN_VENV)/bin/python tools/check-dbc-log --dbc-tool tools/rtd-dbc --example build/can/mit-example.dbc \
+	    --results build/test-results/can-dbc build/vcan/expected.jsonl build/vcan/candump.log
+test-can: test-can-seam test-can-seam-san test-vcan test-can-dbc ## all of CAN's tests
 
-TEST_STEPS += test-can
+TEST_STEPS += test-can-seam test-can-seam-san test-vcan test-can-dbc

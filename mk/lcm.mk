@@ -105,20 +105,25 @@ lcm-plot: $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok ## PNG plots of a recorded run: 
 	@test -n "$(LOG)" || { echo "usage: make lcm-plot LOG=file.lcmlog [OUT=dir]"; exit 2; }
 	$(LCM_VENV)/bin/python tools/rtd-plot $(if $(OUT),-o $(OUT)) $(LOG)
 
-# Every LCM test runs inside its own network namespace (tools/lcm-netns); lcm-logger records
-# the closed-loop test's traffic, and the Java types and tools/rtd-plot are checked on that log;
-# then rtd-ctl --transport lcm --lcm and rtd-sim-lcm run in closed loop as programs
-# (tools/test-lcm-programs, about 5 s); last, the test programs again under ASan and UBSan (the
-# mutation test's exact-size copies make any read past a message an error there).
-test-lcm: $(LCM_TEST_BIN) $(LCM_JAR) $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok $(B)/rtd-ctl $(SIM_LCM) $(LCM_SEND) | deps ## the LCM tests, in a network namespace of their own
-	@status=0; \
-	tools/lcm-netns tools/lcm-test-run $(LCM_JAR) $(LCM_VENV)/bin/python $(LCM_TEST_BIN) || status=1; \
-	tools/lcm-netns tools/test-lcm-programs $(B) $(LCM_VENV)/bin/python || status=1; \
-	$(if $(filter 1,$(SAN)),,$(MAKE) -s --no-print-directory SAN=1 $(LCM_TEST_SRC:tests/%.c=build/$(VARIANT)-san/tests/%) && \
-	tools/lcm-netns tools/run-tests lcm-san $(LCM_TEST_SRC:tests/%.c=build/$(VARIANT)-san/tests/%) || status=1;) \
-	exit $$status
+# Every LCM test runs inside its own network namespace (tools/lcm-netns). The steps of test-lcm,
+# each a step of make test: the test programs, with lcm-logger recording the closed-loop test's
+# traffic and the Java types and tools/rtd-plot checked on that log; rtd-ctl --transport lcm
+# --lcm and rtd-sim-lcm in closed loop as programs (tools/test-lcm-programs, about 5 s); the test
+# programs again under ASan and UBSan (the mutation test's exact-size copies make any read past
+# a message an error there).
+LCM_SAN_BIN = $(LCM_TEST_SRC:tests/%.c=build/$(VARIANT)-san/tests/%)
+.PHONY: test-lcm-unit test-lcm-programs test-lcm-san
+test-lcm-unit: $(LCM_TEST_BIN) $(LCM_JAR) $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok | deps ## the LCM test programs, in a namespace of their own
+	@tools/lcm-netns tools/lcm-test-run $(LCM_JAR) $(LCM_VENV)/bin/python $(LCM_TEST_BIN)
+test-lcm-programs: $(B)/rtd-ctl $(SIM_LCM) $(LCM_SEND) $(LCM_VENV)/.ok $(LCM_GEN)/python/.ok | deps ## rtd-ctl and rtd-sim-lcm in closed loop over LCM
+	@tools/lcm-netns tools/test-lcm-programs $(B) $(LCM_VENV)/bin/python
+test-lcm-san: | deps ## the LCM test programs under ASan and UBSan
+	$(if $(filter 1,$(SAN)),$(error test-lcm-san builds its own sanitized programs: run it without SAN=1))
+	@$(SUBMAKE) -s SAN=1 $(LCM_SAN_BIN)
+	@tools/lcm-netns tools/run-tests lcm-san $(LCM_SAN_BIN)
+test-lcm: test-lcm-unit test-lcm-programs test-lcm-san ## all of LCM's tests
 
-TEST_STEPS += test-lcm
+TEST_STEPS += test-lcm-unit test-lcm-programs test-lcm-san
 
 # Row 22: a long run of the real-time loop (tools/soak: rtd-ctl on the wall clock against
 # rtd-sim-lcm, in a private namespace), then its timing report. A benchmark, not a test: it

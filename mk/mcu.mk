@@ -78,22 +78,26 @@ MCU_MEASURE_ELF := $(MCU_TARGETS:%=build/mcu/%/measure.elf)
 mcu-images: $(MCU_GOLDEN_ELF) $(MCU_MEASURE_ELF) ## the Cortex-M test and measurement images
 
 # Floating point the core must not use, checked on its objects for each target.
-mcu-check-float: $(MCU_TARGETS:%=build/mcu/%/librtd.a)
-	@$(PYTHON) tools/mcu/check-float $(MCU_FLOAT_EXEMPT) $(foreach t,$(MCU_TARGETS),$(t)=build/mcu/$(t)/librtd.a)
-
-mcu-test: $(MCU_GOLDEN_ELF) $(MCU_TARGETS:%=build/mcu/%/librtd.a) | deps ## the golden tests on the Cortex-M4F and M0 under QEMU
+.PHONY: mcu-check-float $(MCU_TARGETS:%=mcu-test-%)
+mcu-check-float: $(MCU_TARGETS:%=build/mcu/%/librtd.a) ## the core's objects use no floating point they must not
 	@mkdir -p build/test-results
-	@pass=0; fail=0; \
-	for t in $(MCU_TARGETS); do \
-	  chip=$${t%%-*}; case $$chip in m4f) mach=$(mcu_machine_m4f);; *) mach=$(mcu_machine_m0);; esac; \
-	  log=build/mcu/$$t/golden.log; \
-	  timeout $(MCU_TIMEOUT) $(call QEMU_ARM,$$mach) -kernel build/mcu/$$t/golden.elf >$$log 2>&1; rc=$$?; \
-	  if [ $$rc = 0 ]; then pass=$$((pass+1)); echo "ok    mcu $$t on $$mach: $$(grep -c '^  ok' $$log) models match the host f64 golden vectors"; \
-	  else fail=$$((fail+1)); echo "FAIL  mcu $$t on $$mach (exit $$rc$$( [ $$rc = 124 ] && echo ', timeout')):"; sed 's/^/    /' $$log; fi; \
-	done; \
-	if $(PYTHON) tools/mcu/check-float $(MCU_FLOAT_EXEMPT) $(foreach t,$(MCU_TARGETS),$(t)=build/mcu/$(t)/librtd.a); then pass=$$((pass+1)); else fail=$$((fail+1)); fi; \
-	echo "$$pass $$fail" > build/test-results/mcu; [ $$fail = 0 ]
-TEST_STEPS += mcu-test
+	@if $(PYTHON) tools/mcu/check-float $(MCU_FLOAT_EXEMPT) $(foreach t,$(MCU_TARGETS),$(t)=build/mcu/$(t)/librtd.a); \
+	then echo "1 0" > build/test-results/mcu-check-float; else echo "0 1" > build/test-results/mcu-check-float; exit 1; fi
+
+# One target's golden test image under qemu-system-arm (semihosting: QEMU's exit status is the test's).
+define mcu_test_rule
+mcu-test-$(1): build/mcu/$(1)/golden.elf | deps
+	@mkdir -p build/test-results
+	@log=build/mcu/$(1)/golden.log; mach=$(mcu_machine_$(call mcu_chip,$(1))); \
+	timeout $(MCU_TIMEOUT) $(call QEMU_ARM,$$$$mach) -kernel $$< >$$$$log 2>&1; rc=$$$$?; \
+	if [ $$$$rc = 0 ]; then echo "1 0" > build/test-results/mcu-$(1); \
+	  echo "ok    mcu $(1) on $$$$mach: $$$$(grep -c '^  ok' $$$$log) models match the host f64 golden vectors"; \
+	else echo "0 1" > build/test-results/mcu-$(1); \
+	  echo "FAIL  mcu $(1) on $$$$mach (exit $$$$rc$$$$( [ $$$$rc = 124 ] && echo ', timeout')):"; sed 's/^/    /' $$$$log; exit 1; fi
+endef
+$(foreach t,$(MCU_TARGETS),$(eval $(call mcu_test_rule,$(t))))
+mcu-test: $(MCU_TARGETS:%=mcu-test-%) mcu-check-float ## the golden tests on the Cortex-M4F and M0 under QEMU
+TEST_STEPS += $(MCU_TARGETS:%=mcu-test-%) mcu-check-float
 
 mcu: mcu-images | deps ## Cortex-M builds: sizes, stack, instruction counts under QEMU (a report)
 	@$(PYTHON) tools/mcu/report --timeout $(MCU_TIMEOUT) \
