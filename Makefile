@@ -62,7 +62,7 @@ CTL_HOST_LIB := $(B)/librtd-ctl.a   # the configuration, the loop, the MIT trans
 LCM_LIB := $(B)/librtd-lcm.a        # LCM: monitor, commands, joint transport          mk/lcm.mk
 SIM_LIB := $(B)/libsim.a            # sim/: plant, drives, fault injection             mk/sim.mk
 
-.PHONY: all lib test test-unit check-core check-layers check-struct check-heap check-recursion stack bench deps clean help
+.PHONY: all lib test test-unit check-core check-layers check-style check-struct check-heap check-recursion stack bench deps clean help
 .DEFAULT_GOAL := all
 .SECONDARY:
 
@@ -160,6 +160,10 @@ check-layers: | deps ## portable headers compile alone for a Cortex-M0; the core
 	  echo "check-layers: these core files include a Linux header (include/rtd/linux/)"; exit 1; fi
 	@echo "check-layers: $(words $(wildcard include/rtd/*.h)) portable headers compile alone for a Cortex-M0; no core file includes a Linux header"
 
+# The tree's written style (README, "Style"), what a machine can check of it.
+check-style: ## the C files follow the tree's style (tools/check-style)
+	@tools/check-style
+
 # Both compilers build the core with -Werror.
 check-core: deps $(LIB) ## gcc and clang build the core with -Werror
 	@$(SUBMAKE) CC=clang SCALAR=$(SCALAR) lib
@@ -204,7 +208,7 @@ deps: ## install the Debian packages every step needs (what is missing only)
 # them run (make -k) so that one failure hides no other. Each step writes its counts into
 # build/test-results/, which tools/test-summary adds up.
 SUBMAKE = RTD_DEPS_DONE=1 $(MAKE) --no-print-directory
-TEST_CORE := check-struct check-layers "SCALAR=f64 check-core check-heap check-recursion stack" "SCALAR=f64 test-unit" \
+TEST_CORE := check-struct check-layers check-style "SCALAR=f64 check-core check-heap check-recursion stack" "SCALAR=f64 test-unit" \
   "SCALAR=f32 test-unit" "SCALAR=q16 check-core check-heap check-recursion test-unit" "SCALAR=q16 SAN=1 test-unit" \
   "SCALAR=f64 SAN=1 test-unit"
 test: deps ## build and run every test (the README's test command)
