@@ -117,18 +117,6 @@ static void coast_period(void *ctx)
     (void)rtd_sim_lcm_step(&sim, sim.period);
 }
 
-static int parse_double(const char *opt, const char *s, double *out)
-{
-    char *end;
-    errno = 0;
-    *out = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(*out)) {
-        fprintf(stderr, "rtd-sim-lcm: %s: '%s' is not a finite number\n", opt, s);
-        return -1;
-    }
-    return 0;
-}
-
 /* ---------------------------------------------------------------- the command line */
 /* What the command line asks for (USAGE). */
 typedef struct {
@@ -179,63 +167,10 @@ static int opt_config(void *ctx, const char *v)
     return 0;
 }
 
-static int opt_period_ms(void *ctx, const char *v)
-{
-    options_t *o = ctx;
-    if (parse_double("--period-ms", v, &o->period_ms) || !(o->period_ms > 0 && o->period_ms <= 100)) {
-        fprintf(stderr, "rtd-sim-lcm: --period-ms must be in (0, 100]\n");
-        return -1;
-    }
-    return 0;
-}
-
-/* --duration and --idle-exit: seconds, 0 or more. */
-static int seconds(const char *opt, const char *v, double *out)
-{
-    if (parse_double(opt, v, out)) return -1;
-    if (*out < 0) {
-        fprintf(stderr, "rtd-sim-lcm: %s: '%s' is negative (seconds, 0 or more)\n", opt, v);
-        return -1;
-    }
-    return 0;
-}
-
-static int opt_duration(void *ctx, const char *v)
-{
-    options_t *o = ctx;
-    return seconds("--duration", v, &o->duration);
-}
-
-static int opt_idle_exit(void *ctx, const char *v)
-{
-    options_t *o = ctx;
-    return seconds("--idle-exit", v, &o->idle_exit);
-}
-
-static int opt_watchdog(void *ctx, const char *v)
-{
-    options_t *o = ctx;
-    if (parse_double("--watchdog", v, &o->watchdog) || !(o->watchdog >= 0.1 && o->watchdog <= 3600)) {
-        fprintf(stderr, "rtd-sim-lcm: --watchdog must be in [0.1, 3600] s\n");
-        return -1;
-    }
-    return 0;
-}
-
 static int opt_at(void *ctx, const char *v)
 {
     (void)ctx;
     return rtd_sim_event_parse(&events, "rtd-sim-lcm", v);
-}
-
-static int opt_coast(void *ctx, const char *v)
-{
-    options_t *o = ctx;
-    if (parse_double("--coast", v, &o->coast) || !(o->coast >= 0 && o->coast <= 1e4)) {
-        fprintf(stderr, "rtd-sim-lcm: --coast must be in [0, 10000] s\n");
-        return -1;
-    }
-    return 0;
 }
 
 static int opt_silent(void *ctx, const char *v)
@@ -267,16 +202,17 @@ static int parse_options(int argc, char **argv, options_t *o)
         { "model", RTD_OPT_CALL, .call = opt_model },
         { "config", RTD_OPT_CALL, .call = opt_config },
         { "q0", RTD_OPT_TEXT, .text = &o->q0_text },
-        { "period-ms", RTD_OPT_CALL, .call = opt_period_ms },
-        { "duration", RTD_OPT_CALL, .call = opt_duration },
-        { "idle-exit", RTD_OPT_CALL, .call = opt_idle_exit },
+        { "period-ms", RTD_OPT_NUM, .num = &o->period_ms, .lo = 1e-6, .hi = 100, .what = "is not a period in ms (0..100]" },
+        { "duration", RTD_OPT_NUM, .num = &o->duration, .lo = 0, .hi = 1e12, .what = "is not a number of seconds >= 0" },
+        { "idle-exit", RTD_OPT_NUM, .num = &o->idle_exit, .lo = 0, .hi = 1e12, .what = "is not a number of seconds >= 0" },
         { "url", RTD_OPT_TEXT, .text = &o->url },
         { "log", RTD_OPT_TEXT, .text = &o->log_path },
         { "lockstep", RTD_OPT_SET, .flag = &o->lockstep, .set = 1 },
         { "clock", RTD_OPT_TEXT, .text = &o->clock },
-        { "watchdog", RTD_OPT_CALL, .call = opt_watchdog },
+        { "watchdog", RTD_OPT_NUM, .num = &o->watchdog, .lo = 0.1, .hi = 3600,
+          .what = "is not a number of seconds (0.1..3600)" },
         { "at", RTD_OPT_CALL, .call = opt_at },
-        { "coast", RTD_OPT_CALL, .call = opt_coast },
+        { "coast", RTD_OPT_NUM, .num = &o->coast, .lo = 0, .hi = 1e4, .what = "is not a number of seconds (0..10000)" },
         { "silent", RTD_OPT_CALL, .call = opt_silent },
     };
     return rtd_opts_parse("rtd-sim-lcm", table, (int)(sizeof table / sizeof table[0]), argc, argv, o, NULL);
