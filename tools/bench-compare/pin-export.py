@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""pin-export.py URDF OUT [--lock J[=V],...]: Pinocchio's model of a URDF file, as plain text.
+"""pin-export.py - Pinocchio's model of a URDF file, as plain text.
 
 Part of `make bench-compare` (tools/bench-compare/bench-compare.cpp). Pinocchio's URDF reader
 (urdfdom) is a compiled library; the benchmark builds Pinocchio header-only with its own flags
@@ -21,8 +21,6 @@ import argparse
 import math
 import sys
 
-import numpy as np
-import pinocchio as pin
 
 
 def axis_of(j):
@@ -39,12 +37,38 @@ def axis_of(j):
     raise SystemExit(f"pin-export: joint type {short} not supported")
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse whose usage error is one line on stderr, exit status 2, naming an unknown option
+    first (argparse itself would rather report a missing argument)."""
+
+    def parse_known_args(self, args=None, namespace=None):
+        self._argv = sys.argv[1:] if args is None else list(args)
+        return super().parse_known_args(args, namespace)
+
+    def error(self, message):
+        unknown = [a for a in getattr(self, "_argv", []) if a.startswith("-") and len(a) > 1 and not a[1].isdigit()
+                   and not any(o.startswith(a.split("=", 1)[0]) for o in self._option_string_actions)]
+        if unknown:
+            message = f"unknown option '{unknown[0]}'"
+        self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("urdf")
-    ap.add_argument("out")
-    ap.add_argument("--lock", default="")
+    ap = Parser(prog="pin-export.py", formatter_class=argparse.RawDescriptionHelpFormatter, description=__doc__,
+                epilog="exit status: 0 the model written; 1 a file or joint type Pinocchio cannot read; 2 a\n"
+                       "command-line error, or numpy and pinocchio missing (run it with build/venv-pin/bin/python).")
+    ap.add_argument("urdf", metavar="URDF", help="the robot file")
+    ap.add_argument("out", metavar="OUT", help="the text file to write")
+    ap.add_argument("--lock", default="", metavar="J[=V],...",
+                    help="joints fixed at V (rad or m, default 0) by pin.buildReducedModel, as rtd-compare does")
     a = ap.parse_args()
+    try:  # here, not at the top: --help and a usage error need neither
+        import numpy as np
+        import pinocchio as pin
+    except ImportError as e:
+        print(f"pin-export.py: needs numpy and Pinocchio ({e}): run it with build/venv-pin/bin/python "
+              "(make build/venv-pin/.installed makes that venv; make bench-compare does both)", file=sys.stderr)
+        return 2
     model = pin.buildModelFromUrdf(a.urdf)
     locks = []
     for item in filter(None, (s.strip() for s in a.lock.split(","))):

@@ -1,13 +1,44 @@
-"""plot.py RECORD PNG RATE_HZ - q against q_des and the commanded torques of every joint, from
-rtd-ctl's --record file (time, state, q x n, q_des x n, tau x n)."""
+"""plot.py - q against q_des and the commanded torques of every joint, from rtd-ctl's --record
+file (time, state, q x n, q_des x n, tau x n): the plot of make demo (tools/rtd-demo runs it with
+a Python that has matplotlib, build/venv-lcm/bin/python)."""
+import argparse
 import sys
 
-import matplotlib
+
+class Parser(argparse.ArgumentParser):
+    """argparse whose usage error is one line on stderr, exit status 2, naming an unknown option
+    first (argparse itself would rather report a missing argument)."""
+
+    def parse_known_args(self, args=None, namespace=None):
+        self._argv = sys.argv[1:] if args is None else list(args)
+        return super().parse_known_args(args, namespace)
+
+    def error(self, message):
+        unknown = [a for a in getattr(self, "_argv", []) if a.startswith("-") and len(a) > 1 and not a[1].isdigit()
+                   and not any(o.startswith(a.split("=", 1)[0]) for o in self._option_string_actions)]
+        if unknown:
+            message = f"unknown option '{unknown[0]}'"
+        self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
+ap = Parser(prog="tools/demo/plot.py", formatter_class=argparse.RawDescriptionHelpFormatter, description=__doc__,
+            epilog="exit status: 0 the plot written; 1 an unreadable record; 2 a command-line error, or no\n"
+                   "matplotlib.")
+ap.add_argument("record", metavar="RECORD", help="rtd-ctl --record's file")
+ap.add_argument("png", metavar="PNG", help="the image to write")
+ap.add_argument("rate", metavar="RATE_HZ", help="the loop's rate in Hz (for the time axis' label)")
+args = ap.parse_args()
+try:
+    import matplotlib
+except ImportError as e:
+    print(f"{ap.prog}: needs matplotlib ({e}): run it with build/venv-lcm/bin/python "
+          "(make build/venv-lcm/.ok makes that venv)", file=sys.stderr)
+    sys.exit(2)
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-rows = [[float(x) for x in line.split()] for line in open(sys.argv[1]) if line.strip() and not line.startswith("#")]
+rows = [[float(x) for x in line.split()] for line in open(args.record) if line.strip() and not line.startswith("#")]
 n = (len(rows[0]) - 2) // 3
 t = [r[0] for r in rows]
 fig, ax = plt.subplots(3, 1, figsize=(11, 10), sharex=True)
@@ -19,7 +50,7 @@ for j in range(n):
 ax[0].set_ylabel("q (solid), q_des (dashed) [rad]")
 ax[1].set_ylabel("q - q_des in RUN [mrad]")
 ax[2].set_ylabel("commanded torque [N m]")
-ax[2].set_xlabel(f"time [s] (loop at {sys.argv[3]} Hz)")
+ax[2].set_xlabel(f"time [s] (loop at {args.rate} Hz)")
 for a in ax:
     a.grid(True, alpha=0.3)
     a.legend(loc="upper right", fontsize=7, ncol=6)
@@ -31,4 +62,4 @@ for k in range(1, len(states)):
         ax[0].text(t[k], ax[0].get_ylim()[1], ["INIT", "RUN", "SOFT_STOP", "DISABLED"][states[k]], fontsize=7)
 fig.suptitle("rtdyn demo: rtd-ctl drives rtd-sim's UR5 over two CAN buses")
 fig.tight_layout()
-fig.savefig(sys.argv[2], dpi=90)
+fig.savefig(args.png, dpi=90)
