@@ -5,6 +5,23 @@
 # lcm: tools/lcm-netns's, multicast on its loopback). Leaves ctl.txt (rtd-ctl's plan and report),
 # sim.txt, ctl.status and sim.status in OUTDIR. The verdict is tools/bench-loop's.
 set -u
+usage() {
+    cat <<'USAGE'
+usage: tools/bench-loop/inside.sh can|lcm CONFIG OUTDIR RATE_HZ SECONDS
+       tools/bench-loop/inside.sh -h | --help
+One real-time run of tools/bench-loop/bench-loop, run by it inside the namespace or guest it
+made (can: tools/vcan-run --exec, vcan0 and vcan1 up; lcm: tools/lcm-netns): rtd-ctl at RATE_HZ
+(Hz) for SECONDS (s) against rtd-sim (can) or rtd-sim-lcm (lcm) with CONFIG. Leaves ctl.txt,
+sim.txt, ctl.status and sim.status in OUTDIR. The programs come from $RTD_BIN (default build/f64).
+  -h, --help this text
+Exit status: 0 (the verdict is bench-loop's, from the files); 2 a usage error.
+USAGE
+}
+case "${1:-}" in
+-h | --help) usage; exit 0 ;;
+-*) echo "inside.sh: unknown option '$1' (see tools/bench-loop/inside.sh --help)" >&2; exit 2 ;;
+esac
+[ $# -eq 5 ] || { echo "inside.sh: five arguments (see tools/bench-loop/inside.sh --help)" >&2; exit 2; }
 tr=$1 conf=$2 out=$3 rate=$4 dur=$5
 B=${RTD_BIN:-build/f64}
 mkdir -p "$out"

@@ -8,6 +8,24 @@
 # period ends when the simulator has applied the controller's frames and the controller has the
 # replies; the watchdog (60 s of wall time without an answer) only ends a run whose partner died.
 set -u
+usage() {
+    cat <<'USAGE'
+usage: tools/demo/inside.sh CONFIG OUTDIR RATE_HZ DURATION_S Q0|- realtime|lockstep
+       tools/demo/inside.sh -h | --help
+The demo's run (tools/rtd-demo, through tools/vcan-run --exec): inside the namespace or guest with
+vcan0 and vcan1 up, candump records both buses, rtd-sim plays CONFIG's arm from its home pose (or
+Q0: rad, comma-separated; '-' for the home pose), rtd-ctl drives it at RATE_HZ (Hz) for
+DURATION_S (s), in real time or in lockstep (one virtual clock, rtd/lockstep.h). Leaves the
+logs, the record and both programs' output and status in OUTDIR.
+  -h, --help this text
+Exit status: 0 (the verdict is tools/rtd-demo's, from the files); 2 a usage error.
+USAGE
+}
+case "${1:-}" in
+-h | --help) usage; exit 0 ;;
+-*) echo "inside.sh: unknown option '$1' (see tools/demo/inside.sh --help)" >&2; exit 2 ;;
+esac
+[ $# -eq 6 ] || { echo "inside.sh: six arguments (see tools/demo/inside.sh --help)" >&2; exit 2; }
 conf=$1 out=$2 rate=$3 dur=$4 q0=$5 clock=$6
 ls_clock=@rtd-demo-$$
 if [ "$clock" = lockstep ]; then
