@@ -3,6 +3,7 @@
  *
  *   rtd-dyn [--friction] MODE < states                     (a model linked in)
  *   rtd-dyn --urdf FILE [--lock J[=V],...] [--tip LINK] [--strict] [--exact-frames] [--friction] MODE < states
+ *   rtd-dyn -h | --help                                    (help_text below: this comment's content)
  *
  *   mode     reads (n each)   writes
  *   rnea     q qd qdd         tau (n)
@@ -21,7 +22,8 @@
  * with Pinocchio's plain rnea and aba. A bad line (wrong count, not a number, NaN or infinite)
  * gets a message on stderr naming its line number and no output, and so does a line whose result
  * is not finite (a model whose numbers overflow); the exit status is then 1 at
- * the end. A usage error exits 2, a model that fails rtd_model_check() exits 3.
+ * the end. A usage error exits 2 (an unknown option: one line naming it), a model that fails
+ * rtd_model_check() exits 3.
  *
  * The model is linked in, or read at start-up. Linked in: the build defines RTD_MODEL_HEADER (a
  * string, the generated header) and RTD_MODEL_SYM (the rtd_model_t), one rtd-dyn per model
@@ -60,6 +62,64 @@ static const struct {
     { "aba", MODE_ABA, 3 },   { "fk", MODE_FK, 1 },           { "info", MODE_INFO, 0 },
     { "tip", MODE_TIP, 0 },
 };
+
+/* --help: on stdout, exit 0. */
+static void help_text(void)
+{
+#if defined(RTD_DYN_URDF)
+    fputs("usage: rtd-dyn --urdf FILE [--lock J[=V],...] [--tip LINK] [--strict] [--exact-frames] [--friction] MODE < states\n"
+          "       rtd-dyn -h | --help\n"
+          "Evaluates the dynamics of the robot in FILE (read at start-up by the project's URDF reader,\n"
+          "rtd/urdf.h), one state per line of standard input.\n",
+          stdout);
+#else
+    printf("usage: rtd-dyn [--friction] MODE < states\n"
+           "       rtd-dyn -h | --help\n"
+           "Evaluates the dynamics of the model linked into this program (%s, %d joints; make model\n"
+           "built it), one state per line of standard input.\n",
+           RTD_MODEL_SYM.name ? RTD_MODEL_SYM.name : "?", RTD_MODEL_SYM.n);
+#endif
+    fputs("\n"
+          "  MODE     reads (n numbers each)  writes (%.17g)\n"
+          "  rnea     q qd qdd                tau (n): inverse dynamics\n"
+          "  gravity  q                       g (n): the gravity torques\n"
+          "  crba     q                       M row by row (n*n): the mass matrix\n"
+          "  aba      q qd tau                qdd (n): forward dynamics\n"
+          "  fk       q                       the tool frame in the base frame: position x y z (m), then\n"
+          "                                   its rotation row by row (12)\n"
+          "  info     nothing                 one line per moving joint: name type lower upper velocity\n"
+          "                                   effort (continuous joints: -inf inf; a limit the model does\n"
+          "                                   not know: nan)\n",
+          stdout);
+#if defined(RTD_DYN_URDF)
+    fputs("  tip      nothing                 the URDF name of the link fk reports, \"-\" for none\n", stdout);
+#endif
+    fputs("Units: rad, rad/s, rad/s^2 and N m for revolute joints; m, m/s, m/s^2 and N for prismatic ones.\n"
+          "\n"
+          "options:\n",
+          stdout);
+#if defined(RTD_DYN_URDF)
+    fputs("  --urdf FILE         the robot file (required)\n"
+          "  --lock J[=V],...    treat these joints as fixed at V (rad or m, default 0); may be repeated\n"
+          "  --tip LINK          the link whose frame fk reports (default: the last moving link, depth-first)\n"
+          "  --strict            the reader's warnings (inconsistent inertia, unknown limits) are errors\n"
+          "  --exact-frames      keep joint frames as the file gives them (default: a frame within 1e-9\n"
+          "                      of a signed permutation becomes it)\n",
+          stdout);
+#endif
+    fputs("  --friction          include the joints' damping and smooth Coulomb friction in rnea and aba\n"
+          "                      (default: without, as Pinocchio's plain rnea and aba)\n"
+          "  -h, --help          this text\n"
+          "\n"
+          "Exit status: 0 every line evaluated; 1 a bad line (wrong count, not a number, NaN or infinite)\n"
+          "or a result that is not finite: a message on stderr naming its line number, no output for it;\n"
+          "2 a usage error; 3 a model that rtd_model_check() rejects",
+          stdout);
+#if defined(RTD_DYN_URDF)
+    fputs(", or a file the reader refuses", stdout);
+#endif
+    fputs(".\n", stdout);
+}
 
 static int usage(const char *prog, const char *why)
 {
@@ -158,10 +218,14 @@ static const char *opt_value(const int argc, char **argv, int *a, const char *na
     return argv[++*a];
 }
 
-/* 1: argv[*a] was one of the URDF options, 0: it was not, -1: it was, but bad. */
+/* 1: argv[*a] was one of the URDF options, 0: it was not, -1: out of memory, -2: an option
+ * that takes a value was the last argument. */
 static int urdf_option(const int argc, char **argv, int *a, urdf_args_t *u)
 {
     const char *v;
+    if (*a + 1 >= argc && (!strcmp(argv[*a], "--urdf") || !strcmp(argv[*a], "--lock") || !strcmp(argv[*a], "--tip"))) {
+        return -2;
+    }
     if ((v = opt_value(argc, argv, a, "--urdf"))) {
         u->urdf = v;
     } else if ((v = opt_value(argc, argv, a, "--lock"))) {
@@ -241,6 +305,11 @@ int main(int argc, char **argv)
 #if defined(RTD_DYN_URDF)
         const int u = urdf_option(argc, argv, &a, &ua);
         if (u != 0) {
+            if (u == -2) {
+                char why[160];
+                snprintf(why, sizeof why, "%.100s needs a value", argv[a]);
+                return usage(prog, why);
+            }
             if (u < 0) {
                 return usage(prog, "out of memory");
             }
@@ -249,10 +318,12 @@ int main(int argc, char **argv)
 #endif
         if (strcmp(argv[a], "--friction") == 0) {
             flags |= RTD_DYN_FRICTION;
+        } else if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "-h") == 0) {
+            help_text();
+            return 0;
         } else if (argv[a][0] == '-') {
-            char why[160];
-            snprintf(why, sizeof why, "unknown option '%.100s'", argv[a]);
-            return usage(prog, why);
+            fprintf(stderr, "%s: unknown option '%.100s' (%s --help lists every option)\n", prog, argv[a], prog);
+            return 2;
         } else if (mode_name) {
             return usage(prog, "more than one mode");
         } else {

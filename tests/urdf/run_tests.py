@@ -408,11 +408,17 @@ def test_dyn_cli(dyn):
     report("5 numbers, need 6" in out.stderr and "'x'" in out.stderr and "'nan' is not finite" in out.stderr
            and "more than 6 numbers" in out.stderr and "0 numbers" in out.stderr,
            "rtd-dyn bad lines: each message says what is wrong", out.stderr.replace("\n", " | "))
-    for args, what in (([], "no mode"), (["bogus"], "unknown mode"), (["--fast", "rnea"], "unknown option"),
-                       (["rnea", "crba"], "more than one mode")):
+    for args, what in (([], "no mode"), (["bogus"], "unknown mode"), (["rnea", "crba"], "more than one mode")):
         o = run([*dyn, *args], "")
         report(o.returncode == 2 and "usage:" in o.stderr and what in o.stderr and not o.stdout,
                f"rtd-dyn usage error: {what}", f"exit {o.returncode}, stderr {o.stderr.strip()!r}")
+    o = run([*dyn, "--fast", "rnea"], "")
+    report(o.returncode == 2 and "unknown option '--fast'" in o.stderr and "--help" in o.stderr
+           and len(o.stderr.splitlines()) == 1 and not o.stdout,
+           "rtd-dyn usage error: an unknown option, one line naming it", f"exit {o.returncode}, stderr {o.stderr.strip()!r}")
+    o = run([*dyn, "--help"], "")
+    report(o.returncode == 0 and o.stdout.startswith("usage: rtd-dyn") and "--friction" in o.stdout and not o.stderr,
+           "rtd-dyn --help: the usage on stdout, exit 0", f"exit {o.returncode}, stderr {o.stderr.strip()!r}")
     o = run([*dyn, "info"], "garbage\n")
     report(o.returncode == 0 and len(o.stdout.splitlines()) == n, "rtd-dyn info reads no input",
            f"exit {o.returncode}")
