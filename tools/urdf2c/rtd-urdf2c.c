@@ -1,29 +1,7 @@
 /*
  * rtd-urdf2c - turn a URDF file into a static rtdyn link table (C source and header).
  *
- * usage: rtd-urdf2c [options] FILE.urdf
- *
- *   -o, --source FILE.c    the C source to write (default: NAME.c in the current folder)
- *   --header FILE.h        the header to write (default: the source with .h)
- *   --name NAME            the model's name (default: the robot's name); the symbol is
- *                          rtd_model_NAME, NAME made a C identifier
- *   --tip LINK             the link that carries the tool frame (default: the last link in
- *                          depth-first order that moves)
- *   --lock J[=V],...       treat these joints as fixed at V (rad or m, default 0); a moving mimic
- *                          joint must be locked. May be given more than once.
- *   --armature J=V,...     rotor inertia reflected to these joints, kg m^2 (or kg); URDF has no tag
- *                          for it, so it is 0 unless given here. May be given more than once.
- *   --coulomb-v V          smoothing velocity of the Coulomb friction term (default 0.01)
- *   --allow-massless       accept a moving link that carries no mass when links further out do
- *   --strict               warnings (inconsistent inertia, unknown limits) are errors
- *   --exact-frames         keep joint frames as the file gives them (default: a frame within 1e-9
- *                          of a signed permutation becomes it, rtd/urdf.h RTD_URDF_EXACT_FRAMES)
- *   --kernels              also compile the core's dynamics into the source for this table alone
- *                          (rtd/kernels.h): the source then needs the core's src/core on its
- *                          include path and an optimising build
- *   --q-frac F             also check what the table loses in the fixed-point build with F
- *                          fractional bits (14 to 24; 0, the default: no check). mk/urdf.mk
- *                          passes it for SCALAR=q16 builds only.
+ * Usage, options and exit statuses: help_text below (rtd-urdf2c --help prints it).
  *
  * The URDF semantics are those of src/urdf/urdf.c (rtd/urdf.h), the one reader of the project; it
  * ends with rtd_model_check(). This program runs on the host in double and prints every number
@@ -53,6 +31,42 @@ typedef struct {
     rtd_urdf_opts_t opts;
     rtd_urdf_joint_value_t lockv[MAX_VALUES], armv[MAX_VALUES];
 } args_t;
+
+static const char help_text[] =
+    "usage: rtd-urdf2c [options] FILE.urdf\n"
+    "       rtd-urdf2c -h | --help\n"
+    "Turns a URDF file into a static rtdyn link table: a C source defining the const rtd_model_t\n"
+    "rtd_model_NAME and its header (make model URDF=... runs it). The file is read by the project's\n"
+    "URDF reader (src/urdf/urdf.c, rtd/urdf.h) and the table checked by rtd_model_check().\n"
+    "\n"
+    "options:\n"
+    "  -o, --source FILE.c    the C source to write (default: NAME.c in the current folder)\n"
+    "  --header FILE.h        the header to write (default: the source with .h)\n"
+    "  --name NAME            the model's name (default: the robot's name); the symbol is\n"
+    "                         rtd_model_NAME, NAME made a C identifier\n"
+    "  --tip LINK             the link that carries the tool frame (default: the last link in\n"
+    "                         depth-first order that moves)\n"
+    "  --lock J[=V],...       treat these joints as fixed at V (rad or m, default 0); a moving mimic\n"
+    "                         joint must be locked. May be given more than once.\n"
+    "  --armature J=V,...     rotor inertia reflected to these joints, kg m^2 (or kg); URDF has no tag\n"
+    "                         for it, so it is 0 unless given here. May be given more than once.\n"
+    "  --coulomb-v V          smoothing velocity of the Coulomb friction term, rad/s or m/s\n"
+    "                         (default 0.01)\n"
+    "  --allow-massless       accept a moving link that carries no mass when links further out do\n"
+    "  --strict               warnings (inconsistent inertia, unknown limits) are errors\n"
+    "  --exact-frames         keep joint frames as the file gives them (default: a frame within 1e-9\n"
+    "                         of a signed permutation becomes it, rtd/urdf.h RTD_URDF_EXACT_FRAMES)\n"
+    "  --kernels              also compile the core's dynamics into the source for this table alone\n"
+    "                         (rtd/kernels.h): the source then needs the core's src/core on its\n"
+    "                         include path and an optimising build\n"
+    "  --q-frac F             also check what the table loses in the fixed-point build with F\n"
+    "                         fractional bits (14 to 24; 0, the default: no check). mk/urdf.mk\n"
+    "                         passes it for SCALAR=q16 builds only.\n"
+    "  -h, --help             this text\n"
+    "\n"
+    "Messages start with \"rtd-urdf2c: \"; warnings with \"rtd-urdf2c: warning: \" (--strict: errors).\n"
+    "Exit status: 0 the table written; 1 a rejected file (FILE:LINE: ELEMENT: REASON) or an output\n"
+    "that cannot be written (nothing is left written); 2 a command-line error.\n";
 
 static int usage(const char *why)
 {
@@ -105,6 +119,7 @@ static const char *opt_value(int argc, char **argv, int *a, const char *name, in
     return argv[++*a];
 }
 
+/* 0: go on; -1: --help printed (exit 0); else the exit status of a command-line error. */
 static int parse_args(int argc, char **argv, args_t *A)
 {
     char why[300];
@@ -150,12 +165,15 @@ static int parse_args(int argc, char **argv, args_t *A)
             A->opts.flags |= RTD_URDF_EXACT_FRAMES;
         } else if (strcmp(argv[a], "--kernels") == 0) {
             A->kernels = 1;
+        } else if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "-h") == 0) {
+            fputs(help_text, stdout);
+            return -1;
         } else if (missing) {
             snprintf(why, sizeof why, "%.100s needs a value", argv[a]);
             return usage(why);
         } else if (argv[a][0] == '-' && argv[a][1] != '\0') {
-            snprintf(why, sizeof why, "unrecognized arguments: %.100s", argv[a]);
-            return usage(why);
+            fprintf(stderr, "%s: unrecognized arguments: %.100s (%s --help lists every option)\n", PROG, argv[a], PROG);
+            return 2;
         } else if (A->urdf) {
             snprintf(why, sizeof why, "unrecognized arguments: %.100s (one URDF file only)", argv[a]);
             return usage(why);
@@ -543,7 +561,7 @@ int main(int argc, char **argv)
     static args_t A;
     const int bad = parse_args(argc, argv, &A);
     if (bad) {
-        return bad;
+        return bad < 0 ? 0 : bad;
     }
     A.opts.warn = on_warning;
     rtd_urdf_t *u;
