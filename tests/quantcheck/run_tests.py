@@ -103,11 +103,17 @@ def main():
     report(out.returncode == 2 and "no_such_model" in out.stderr and "arm5" in out.stderr and "double_pendulum" in out.stderr,
            "an unknown model is an error listing the compiled-in ones", out.stderr)
     for args, what in (([], "give --urdf"), (["--frac", "40", "--model", "arm5"], "14 to 24"),
-                       (["--frac"], "needs a value"), (["--bogus"], "unrecognized"), (["arm5.c"], "unrecognized"),
+                       (["--frac"], "needs a value"), (["arm5.c"], "unrecognized"),
                        (["--model", "arm5", "--tip", "x"], "--urdf only")):
         out = run([QC, *args])
         report(out.returncode == 2 and what in out.stderr and "usage:" in out.stderr,
                f"rtd-quantcheck {' '.join(args)}: a usage error", out.stderr)
+    out = run([QC, "--bogus"])
+    report(out.returncode == 2 and "unrecognized option '--bogus'" in out.stderr and "--help" in out.stderr
+           and len(out.stderr.splitlines()) == 1, "rtd-quantcheck --bogus: one line naming the option", out.stderr)
+    out = run([QC, "--help"])
+    report(out.returncode == 0 and out.stdout.startswith("usage: rtd-quantcheck") and "--frac F" in out.stdout
+           and not out.stderr, "rtd-quantcheck --help: the usage on stdout, exit 0", out.stdout + out.stderr)
 
     with tempfile.TemporaryDirectory() as d:
         def two(ixx, tau="30", rpy="0", mass="2.0"):

@@ -1,13 +1,7 @@
 /*
  * rtd-quantcheck - what a link table loses when it is quantised to the fixed-point scalar.
  *
- * usage: rtd-quantcheck [--frac F] --urdf FILE [--lock J[=V],...] [--tip LINK]
- *        rtd-quantcheck [--frac F] --model NAME [--model NAME ...]
- *
- *   --frac F        fractional bits of the fixed-point build (14 to 24; default 16, Q16.16)
- *   --urdf FILE     a URDF file, read by the project's reader (rtd/urdf.h) as the f64 build sees it
- *   --lock, --tip   as rtd-urdf2c's (joints treated as fixed, the link of the tool frame)
- *   --model NAME    a compiled-in table: the ones rtd-ctl links (mk/ctl.mk's table of BENCH_MODELS)
+ * Usage and options: help_text below (rtd-quantcheck --help prints it).
  *
  * The rule is rtd/quant.h's (src/urdf/quant.c), the one the URDF reader applies for
  * rtd-urdf2c --q-frac F: every parameter rounded as RTD_C does, its loss measured against the
@@ -37,6 +31,28 @@ typedef struct {
     rtd_urdf_opts_t opts;
     rtd_urdf_joint_value_t lockv[MAX_LOCKS];
 } args_t;
+
+static const char help_text[] =
+    "usage: rtd-quantcheck [--frac F] --urdf FILE [--lock J[=V],...] [--tip LINK]\n"
+    "       rtd-quantcheck [--frac F] --model NAME [--model NAME ...]\n"
+    "       rtd-quantcheck -h | --help\n"
+    "What a link table loses when it is quantised to the fixed-point scalar: every parameter rounded\n"
+    "as RTD_C does (rtd/quant.h, the rule rtd-urdf2c --q-frac applies), its loss measured against the\n"
+    "scale the dynamics see it at; the worst one is named. Each input prints one line\n"
+    "\"rtd-quantcheck: INPUT: ok|warning|refused: MESSAGE\" (ok on stdout, the others on stderr).\n"
+    "\n"
+    "options:\n"
+    "  --frac F        fractional bits of the fixed-point build (14 to 24; default 16, Q16.16)\n"
+    "  --urdf FILE     a URDF file, read by the project's reader (rtd/urdf.h) as the f64 build sees it;\n"
+    "                  may be repeated\n"
+    "  --lock J[=V],...  (--urdf only) joints treated as fixed at V (rad or m, default 0), as rtd-urdf2c's\n"
+    "  --tip LINK      (--urdf only) the link of the tool frame, as rtd-urdf2c's\n"
+    "  --model NAME    a compiled-in table: the ones rtd-ctl links (an unknown NAME lists them); may be\n"
+    "                  repeated\n"
+    "  -h, --help      this text\n"
+    "\n"
+    "Exit status: 0 every input ok or only warned (a loss above 1 %); 1 one refused (above 25 %, or a\n"
+    "value outside the format's range); 2 an unreadable input or a command-line error.\n";
 
 static int usage(const char *why)
 {
@@ -94,6 +110,7 @@ static int parse_locks(args_t *A)
     return 0;
 }
 
+/* 0: go on; -1: --help printed (exit 0); else the exit status of a command-line error. */
 static int parse_args(int argc, char **argv, args_t *A)
 {
     A->frac = 16;
@@ -102,6 +119,19 @@ static int parse_args(int argc, char **argv, args_t *A)
         const int takes = !strcmp(o, "--frac") || !strcmp(o, "--urdf") || !strcmp(o, "--model") || !strcmp(o, "--lock") ||
                           !strcmp(o, "--tip");
         char why[200];
+        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
+            fputs(help_text, stdout);
+            printf("Compiled-in models (--model):");
+            for (int i = 0; i < rtd_ctl_n_models; i++) {
+                printf(" %s", rtd_ctl_models[i].name);
+            }
+            printf("\n");
+            return -1;
+        }
+        if (!takes && o[0] == '-') {
+            fprintf(stderr, "%s: unrecognized option '%.100s' (%s --help lists every option)\n", PROG, o, PROG);
+            return 2;
+        }
         if (!takes) {
             snprintf(why, sizeof why, "unrecognized argument: %.100s", o);
             return usage(why);
@@ -201,7 +231,7 @@ int main(int argc, char **argv)
     const int bad = parse_args(argc, argv, &A);
     if (bad) {
         free(A.locks);
-        return bad;
+        return bad < 0 ? 0 : bad;
     }
     int status = 0;
     for (int i = 0; i < A.n_model; i++) {
