@@ -58,10 +58,38 @@ static uint32_t saturations(void)
 #endif
 }
 
+static void help(const char *prog, const rtd_model_t *m)
+{
+    printf("usage: %s states N SEED\n"
+           "       %s run < states\n"
+           "       %s -h | --help\n"
+           "Evaluates the linked model %s in this build's scalar (%s) over a list of states: the host tool\n"
+           "of make accuracy and of the golden vectors (tools/accuracy/report runs it).\n"
+           "  states N SEED  print N random states from SEED, one per line: q[n] qd[n] qdd[n] (%%.17g); q\n"
+           "                 within the joint limits (rad or m; [-pi, pi] where unknown or continuous), qd\n"
+           "                 within +-qd_max (+-%g where unknown), qdd within +-%g rad/s^2 (or m/s^2)\n"
+           "  run            read such lines from stdin, each optionally followed by the f64 tau[n] as the\n"
+           "                 torques of FD; print a first line \"# model NAME n N scalar S tau_max T1 .. Tn\",\n"
+           "                 then per line: tau[n] (rtd_rnea with friction), g[n], M[n*n], qdd[n] (rtd_fd),\n"
+           "                 the tool position[3] (m) and the saturations counted (q16; else 0)\n"
+           "  -h, --help     this text\n"
+           "Exit status: 0 done; 1 the model fails rtd_model_check in this scalar; 2 a usage error.\n",
+           prog, prog, prog, m->name, RTD_SCALAR_NAME, QD_UNKNOWN, QDD_MAX);
+}
+
 int main(int argc, char **argv)
 {
     const rtd_model_t *m = &EVAL_MODEL;
     const int n = m->n;
+    const char *const slash = strrchr(argv[0], '/'), *const prog = slash ? slash + 1 : argv[0];
+    if (argc == 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+        help(prog, m);
+        return 0;
+    }
+    if (argc > 1 && argv[1][0] == '-') {
+        fprintf(stderr, "%s: unknown option '%s' (%s --help)\n", prog, argv[1], prog);
+        return 2;
+    }
     if (rtd_model_check(m, NULL) != RTD_OK) {
         fprintf(stderr, "eval: model %s fails rtd_model_check in %s\n", m->name, RTD_SCALAR_NAME);
         return 1;

@@ -176,6 +176,26 @@ static void bench_period(long periods)
 
 int main(int argc, char **argv)
 {
+    if (argc > 1 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+        printf("usage: bench-can [PERIODS [CALLS]]\n"
+               "       bench-can -h | --help\n"
+               "What the CAN path costs on this kernel, on real vcan0 and vcan1 (run it through tools/vcan-run:\n"
+               "make bench-can; a report, never a test): ns per getppid() (null), per classic frame sent on\n"
+               "vcan0 and received on a second socket (pair), and per control period of the MIT exchange, 4\n"
+               "joints on 2 buses, with the system calls per period counted through the transport's seam.\n"
+               "  PERIODS     control periods to time (default 20000)\n"
+               "  CALLS       iterations of the null and pair loops (default 10 x PERIODS; 0 leaves them out)\n"
+               "  -h, --help  this text\n"
+               "Exit status: 0 done; 1 a send or receive failed; 2 a usage error, or vcan0 and vcan1 cannot\n"
+               "be opened.\n");
+        return 0;
+    }
+    for (int a = 1; a < argc; a++) {
+        if (argv[a][0] == '-') {
+            fprintf(stderr, "bench-can: unknown option '%s' (bench-can --help)\n", argv[a]);
+            return 2;
+        }
+    }
     const long periods = argc > 1 ? atol(argv[1]) : 20000;
     const long calls = argc > 2 ? atol(argv[2]) : 10 * periods;
     if (periods <= 0 || calls < 0) {

@@ -264,14 +264,45 @@ struct Algo {
     fn_t rtd, pin;
 };
 
+static const char help_text[] =
+    "usage: bench-compare [--rounds R] NAME URDF TIP LOCKS PINMODEL [NAME URDF TIP LOCKS PINMODEL ...]\n"
+    "       bench-compare -h | --help\n"
+    "rtdyn against Pinocchio on the same URDF files and random states, in one process (make\n"
+    "bench-compare; a report, never a test): per robot and algorithm (rnea, gravity, crba, aba, fk)\n"
+    "thread CPU time of rtdyn's run-time table, of its table generated with kernels and of Pinocchio\n"
+    "(header-only), an empty call subtracted, and the largest relative difference of their results.\n"
+    "  --rounds R   interleaved rounds; a ratio is the median of the rounds' ratios (default 20)\n"
+    "  NAME         the robot's name; its table with kernels must be compiled in (rtd_model_bc_NAME)\n"
+    "  URDF         the robot file, read at run time by rtdyn's URDF reader\n"
+    "  TIP, LOCKS   the tool link and the locked joints (J[=V],..., rad or m), '-' for none\n"
+    "  PINMODEL     Pinocchio's model of URDF with LOCKS (tools/bench-compare/pin-export.py)\n"
+    "  -h, --help   this text\n"
+    "Printed: \"ratio ALGO ROBOT VALUE\" (run-time table / Pinocchio), \"ratio-kernels ALGO ROBOT VALUE\",\n"
+    "\"ns ...\" (each side's ns per call), \"maxrel ...\" and \"mallocs ...\".\n"
+    "Exit status: 0 done (the figures are the result: no threshold); 1 a file or model it cannot\n"
+    "read; 2 a usage error.\n";
+
 int main(int argc, char **argv)
 {
     int rounds = 20;
     int a = 1;
+    for (int k = 1; k < argc; k++) {
+        if (!std::strcmp(argv[k], "--help") || !std::strcmp(argv[k], "-h")) {
+            std::fputs(help_text, stdout);
+            return 0;
+        }
+        if (argv[k][0] == '-' && argv[k][1] != '\0' && std::strcmp(argv[k], "--rounds")) {
+            std::fprintf(stderr, "bench-compare: unknown option '%s' (bench-compare --help)\n", argv[k]);
+            return 2;
+        }
+    }
     if (a + 1 < argc && !std::strcmp(argv[a], "--rounds"))
         rounds = std::atoi(argv[a + 1]), a += 2;
-    if ((argc - a) % 5 || argc == a || rounds < 1)
-        die("usage: bench-compare [--rounds R] NAME URDF TIP LOCKS PINMODEL [...]");
+    if ((argc - a) % 5 || argc == a || rounds < 1) {
+        std::fprintf(stderr, "bench-compare: give --rounds R (R >= 1) and groups of NAME URDF TIP LOCKS PINMODEL "
+                             "(bench-compare --help)\n");
+        return 2;
+    }
     const int S = RTDB_MAX_STATES;
     const Algo algos[] = { { "rnea", rtdb_rnea, pin_rnea },
                            { "gravity", rtdb_gravity, pin_gravity },

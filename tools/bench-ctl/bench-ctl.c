@@ -459,6 +459,31 @@ static int loop_bench(const char *name, const rtd_model_t *m, double seconds, in
     return 0;
 }
 
+static void help(void)
+{
+    printf("usage: bench-ctl [--periods N | N] [--urdf NAME:FILE:TIP:LOCKS]... [MODEL...]\n"
+           "       bench-ctl --loop [SECONDS] [MODEL] [--urdf NAME:FILE:TIP:LOCKS]...\n"
+           "       bench-ctl -h | --help\n"
+           "Compute time of one control period (rtd_ctl_step: judgement, supervisor, law, limits) for each\n"
+           "model and law, ns per period (p50, p99, p99.9, max), with the arm running through random\n"
+           "trajectories within the soft limits (make bench-ctl; a report, never a test). A row whose timed\n"
+           "periods were not all RUN computing the law prints no figure.\n"
+           "  --periods N, N   timed periods per row (default 200000, at least 1000)\n"
+           "  --urdf NAME:FILE:TIP:LOCKS   also this robot, read at start-up (TIP and LOCKS '-' for none;\n"
+           "                   LOCKS J[=V],...); may be repeated\n"
+           "  MODEL            only these models (default: every compiled-in table and every --urdf robot)\n"
+           "  --loop [SECONDS] the real loop instead (rtd/loop.h: clock_nanosleep, SCHED_FIFO when allowed)\n"
+           "                   at 1 kHz for SECONDS (default 10) on MODEL (default ur5), the drives replaced\n"
+           "                   by a fake at rest: wake-up latency, compute, receive-to-send, jitter (us)\n"
+           "  -h, --help       this text\n"
+           "Each row ends with the 1-minute load average. Compiled-in models:");
+    for (int k = 0; k < rtd_ctl_n_models; k++) {
+        printf(" %s", rtd_ctl_models[k].name);
+    }
+    printf("\nExit status: 0 done; 1 a row without a figure, or the loop failed; 2 a usage error or an\n"
+           "unknown model.\n");
+}
+
 int main(int argc, char **argv)
 {
     long periods = 200000;
@@ -486,9 +511,14 @@ int main(int argc, char **argv)
                 fprintf(stderr, "bench-ctl: --periods '%s': not a count\n", argv[a]);
                 return 2;
             }
+        } else if (strcmp(s, "--help") == 0 || strcmp(s, "-h") == 0) {
+            help();
+            return 0;
+        } else if (strcmp(s, "--urdf") == 0 || strcmp(s, "--periods") == 0) {
+            fprintf(stderr, "bench-ctl: %s needs a value (bench-ctl --help)\n", s);
+            return 2;
         } else if (s[0] == '-') {
-            fprintf(stderr, "usage: bench-ctl [--periods N | N] [--urdf NAME:FILE:TIP:LOCKS]... [MODEL...]\n"
-                            "       bench-ctl --loop [SECONDS] [MODEL] [--urdf NAME:FILE:TIP:LOCKS]\n");
+            fprintf(stderr, "bench-ctl: unknown option '%s' (bench-ctl --help)\n", s);
             return 2;
         } else if (positional == 0 && (strtod(s, &end), *end == 0)) {
             if (loop) seconds = atof(s);

@@ -124,7 +124,26 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[a], "--substep") && v) substep = atof(argv[++a]);
         else if (!strcmp(argv[a], "--rate") && v) rate = atoi(argv[++a]);
         else if (!strcmp(argv[a], "--integrator") && v) integ = argv[++a];
-        else {
+        else if (!strcmp(argv[a], "--help") || !strcmp(argv[a], "-h")) {
+            printf("usage: bench-sim [--config FILE] [--seconds S] [--substep S] [--rate HZ] [--integrator euler|rk4|both]\n"
+                   "       bench-sim -h | --help\n"
+                   "The simulator's real-time factor: simulated seconds per wall-clock second of what rtd-sim\n"
+                   "computes, on one thread, without the buses (make bench-sim; a report, never a test). Two rows\n"
+                   "per integrator: the plant alone, and rtd-sim's work per command round (drives, frames).\n"
+                   "  --config FILE      the simulated robot's configuration (default configs/ur5-vcan.conf)\n"
+                   "  --seconds S        simulated seconds per row (default 20)\n"
+                   "  --substep S        the integration step in seconds, in (0, 0.01] (default 1e-4: 10 kHz)\n"
+                   "  --rate HZ          command rounds per second, 1..100000 (default 1000)\n"
+                   "  --integrator I     euler, rk4 or both (default both)\n"
+                   "  -h, --help         this text\n"
+                   "Each row ends with /proc/loadavg. Exit status: 0 done; 1 a run failed; 2 a usage error or a\n"
+                   "configuration it cannot read.\n");
+            return 0;
+        } else if (argv[a][0] == '-' && strcmp(argv[a], "--config") && strcmp(argv[a], "--seconds") &&
+                   strcmp(argv[a], "--substep") && strcmp(argv[a], "--rate") && strcmp(argv[a], "--integrator")) {
+            fprintf(stderr, "bench-sim: unknown option '%s' (bench-sim --help)\n", argv[a]);
+            return 2;
+        } else {
             fprintf(stderr, "usage: bench-sim [--config FILE] [--seconds S] [--substep S] [--rate HZ] "
                             "[--integrator euler|rk4|both]\n");
             return 2;

@@ -52,9 +52,28 @@ static void count_all(const rtd_model_t *m, rtd_ws_t *ws)
     report("fk", m);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
     const rtd_model_t *m = &BENCH_MODEL;
+    const char *const slash = strrchr(argv[0], '/'), *const prog = slash ? slash + 1 : argv[0];
+    if (argc > 1 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+        printf("usage: %s\n"
+               "       %s -h | --help\n"
+               "Arithmetic operations per call of each core algorithm on the linked model %s, counted by the\n"
+               "counting scalar (rtd/real.h, RTD_SCALAR_COUNT): one line \"ops ALGO MODEL n N mul M add A div D\n"
+               "sqrt S sincos C\" per algorithm, the lecture's and Balafoutis' Newton-Euler counts for this n,\n"
+               "and for a table with kernels the general code's counts too (\"ops-general\"). Exact and\n"
+               "machine-free (make opcount, make bench).\n"
+               "  -h, --help  this text\n"
+               "Exit status: 0 done; 1 the model is too large; 2 a usage error.\n",
+               prog, prog, m->name);
+        return 0;
+    }
+    if (argc > 1) {
+        fprintf(stderr, "%s: %s '%s' (it takes no arguments; %s --help)\n", prog,
+                argv[1][0] == '-' ? "unknown option" : "unexpected argument", argv[1], prog);
+        return 2;
+    }
     if (m->n > MAX_N) {
         fprintf(stderr, "opcount: %s has %d links, more than %d\n", m->name, m->n, MAX_N);
         return 1;

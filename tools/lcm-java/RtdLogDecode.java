@@ -8,9 +8,29 @@ import java.io.EOFException;
 import java.util.TreeMap;
 
 public class RtdLogDecode {
+    static final String HELP = String.join("\n",
+        "usage: java -cp build/lcm/rtd-lcm-types.jar:/usr/share/java/lcm.jar RtdLogDecode LOG",
+        "       RtdLogDecode -h | --help",
+        "Decodes every event of an LCM log (lcm-logger's file) the way lcm-spy does: the class is found by",
+        "its fingerprint among the LCM types on the class path (lcm.spy.LCMTypeDatabase), then constructed",
+        "from the bytes. Prints per channel the type and the events decoded and not decoded (make test-lcm,",
+        "tools/lcm-test-run, runs it on the closed-loop test's log).",
+        "  -h, --help  this text",
+        "Exit status: 0 every event of the RTD_* channels decoded; 1 one did not, or the log has none;",
+        "2 a usage error.",
+        "");
+
     public static void main(String[] args) throws Exception {
+        if (args.length >= 1 && (args[0].equals("--help") || args[0].equals("-h"))) {
+            System.out.print(HELP);
+            System.exit(0);
+        }
+        if (args.length >= 1 && args[0].startsWith("-")) {
+            System.err.println("RtdLogDecode: unknown option '" + args[0] + "' (RtdLogDecode --help)");
+            System.exit(2);
+        }
         if (args.length != 1) {
-            System.err.println("usage: RtdLogDecode LOG");
+            System.err.println("RtdLogDecode: one LOG is required (RtdLogDecode --help)");
             System.exit(2);
         }
         lcm.spy.LCMTypeDatabase db = new lcm.spy.LCMTypeDatabase();

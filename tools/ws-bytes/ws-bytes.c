@@ -5,6 +5,7 @@
  */
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "rtd/ctl.h"
 #include "rtd/dynamics.h"
@@ -19,6 +20,24 @@
 int main(int argc, char **argv)
 {
     int bad = 0;
+    for (int a = 1; a < argc; a++) {
+        if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "-h") == 0) {
+            printf("usage: ws-bytes [N...]\n"
+                   "       ws-bytes -h | --help\n"
+                   "The workspace bytes of models of n links in this build's scalar (%s), a report of make\n"
+                   "stack: rtd_ws_bytes(n) and sizeof(RTD_WS_STORAGE(n)), which must agree, for n = 6, 7, 29\n"
+                   "and 64, and the contexts whose per-joint arrays hold RTD_MAX_JOINTS.\n"
+                   "  N           also rtd_ws_bytes(N) for these numbers of links\n"
+                   "  -h, --help  this text\n"
+                   "Exit status: 0 done; 1 rtd_ws_bytes and sizeof differ; 2 a usage error.\n",
+                   RTD_SCALAR_NAME);
+            return 0;
+        }
+        if (argv[a][0] == '-') {
+            fprintf(stderr, "ws-bytes: unknown option '%s' (ws-bytes --help)\n", argv[a]);
+            return 2;
+        }
+    }
     printf("workspace: rtd_ws_bytes(n) = sizeof(RTD_WS_STORAGE(n)), scalar %s (%zu-byte real), n (53 + n) reals\n",
            RTD_SCALAR_NAME, sizeof(rtd_real_t));
     ROW(6);
