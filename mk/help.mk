@@ -5,13 +5,12 @@
 #
 #   make test-help   build the programs, run the check (one step of `make test`)
 
-# Defined by fragments read after this one: expanded when the rule is (second expansion).
+# Every fragment before this one (FRAGMENTS) has named its programs.
 HELP_BINS = $(CTL_BIN) $(CTL_FI_BIN) $(SIM_BIN) $(SIM_LCM) $(LCM_SEND) $(RTD_DYN) $(URDF2C) $(QUANTCHECK) \
   $(B)/tools/ws-bytes $(CAN_BENCH) $(CTL_BENCH) $(SIM_BENCH) $(BENCH_BINS) $(OPCOUNT_BINS) \
-  $(foreach n,$(model_names),$(B)/accuracy/eval-$(n))
+  $(foreach n,$(model_names),$(B)/accuracy/eval-$(n)) $(call urdf_dyn,ur5) $(call urdf_dyn,double_pendulum) $(LCM_JAR)
 
 .PHONY: test-help
-.SECONDEXPANSION:
-test-help: $$(HELP_BINS)
+test-help: $(HELP_BINS) ## every program's --help, -h and an unknown option, from the outside
 	@tools/test-help $(B)
 TEST_STEPS += test-help
