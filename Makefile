@@ -113,7 +113,7 @@ table_obj = $(if $(1),$(dir $(1))$(VARIANT)/$(notdir $(1:.c=.o)))
 # The fragments, each after what it uses: the bench's model list (which URDF models join), the
 # URDF reader and its models, CAN, the controller, the simulator, LCM, the unit tests, the closed
 # loop, the demo, the reports, then the check of every program's command line.
-FRAGMENTS := bench urdf can ctl sim lcm unit hil demo accuracy mcu quantcheck compare bench-compare bench-loop help
+FRAGMENTS := bench urdf can ctl sim lcm unit hil demo accuracy mcu quantcheck compare bench-compare bench-loop help tools
 include $(FRAGMENTS:%=mk/%.mk)
 ifneq ($(sort $(FRAGMENTS:%=mk/%.mk)),$(sort $(wildcard mk/*.mk)))
 $(error FRAGMENTS does not list every mk/*.mk: $(filter-out $(FRAGMENTS:%=mk/%.mk),$(wildcard mk/*.mk)))

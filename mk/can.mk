@@ -80,7 +80,7 @@ test-vcan: $(VCAN_TEST_BIN) | deps ## the SocketCAN transport on real vcan (plai
 	@$(SUBMAKE) SAN=1 $(VCAN_SAN_BIN)
 	@tools/vcan-run $(VCAN_TEST_BIN) $(VCAN_SAN_BIN)
 test-can-dbc: test-vcan $(CAN_VENV)/.ok build/can/mit-example.dbc ## the DBC against the vcan run's candump log (cantools)
-	@$(CAN_VENV)/bin/python tools/check-dbc-log --dbc-tool tools/rtd-dbc --example build/can/mit-example.dbc \
+	@$(CAN_VENV)/bin/python tools/check-dbc-log --example build/can/mit-example.dbc \
 	    --results build/test-results/can-dbc build/vcan/expected.jsonl build/vcan/candump.log
 test-can: test-can-seam test-can-seam-san test-vcan test-can-dbc ## all of CAN's tests
 

@@ -20,8 +20,6 @@ Each corpus file states what it expects in a comment: <!-- rtd-test: key=value .
 The seed is printed ("seed N"); RTD_SEED=N replays it. Counts go to --results as "PASSED FAILED".
 """
 import argparse
-import importlib.machinery
-import importlib.util
 import math
 import os
 import random
@@ -38,9 +36,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 # make compare's tool: its Pinocchio side (reduced models, joints by name, each algorithm's
 # reference) is the one these tests compare against
-_loader = importlib.machinery.SourceFileLoader("rtd_compare", os.path.join(ROOT, "tools", "rtd-compare"))
-RTD_COMPARE = importlib.util.module_from_spec(importlib.util.spec_from_loader("rtd_compare", _loader))
-_loader.exec_module(RTD_COMPARE)
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+from rtdtools import compare as RTD_COMPARE  # noqa: E402
 URDF2C = os.path.join(ROOT, "build", "f64", "rtd-urdf2c")  # --urdf2c
 DYN_URDF = os.path.join(ROOT, "build", "f64", "rtd-dyn")  # --dyn-urdf: rtd-dyn --urdf FILE
 TOL = 1e-9
