@@ -70,18 +70,19 @@ SIM_LIB := $(B)/libsim.a            # sim/: plant, drives, fault injection      
 ALL_TARGETS := $(LIB)
 TEST_STEPS :=
 
-# The recipe of an object, $(call compile,FLAGS[,NOTE]): $< into $@, with its dependency file.
+# The recipe of an object, $(call compile,FLAGS[,NOTE[,COMPILER]]): $< into $@ with its
+# dependency file, by $(CC) or the COMPILER given (the Cortex-M builds').
 define compile
 	@mkdir -p $(@D)
 	@echo '  CC      $<$(if $(2), ($(2)))'
-	$(Q)$(CC) $(1) -MMD -MP -c $< -o $@
+	$(Q)$(or $(3),$(CC)) $(1) -MMD -MP -c $< -o $@
 endef
-# The recipe of a static library: $^ into $@.
+# The recipe of a static library, $(call archive[,AR]): $^ into $@.
 define archive
 	@mkdir -p $(@D)
 	@rm -f $@
 	@echo '  AR      $@'
-	$(Q)ar rcs $@ $^
+	$(Q)$(or $(1),ar) rcs $@ $^
 endef
 # A git-ignored Python virtual environment with pinned packages, as the recipe of its stamp file
 # (python3-venv comes with deps):

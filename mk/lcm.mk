@@ -41,10 +41,11 @@ $(LCM_GEN)/python/.ok: $(LCM_TYPES) | deps
 	$(Q)lcm-gen -p --ppath $(LCM_GEN)/python $(LCM_TYPES)
 	@touch $@
 
-$(B)/obj/lcmgen/%.o: $(LCM_GEN)/c/.ok
-	@mkdir -p $(dir $@)
-	@echo '  CC      $(LCM_GEN)/c/$*.c'
-	$(Q)$(CC) $(LCM_CFLAGS) -Wno-unused-parameter -c $(LCM_GEN)/c/$*.c -o $@
+# lcm-gen writes every type's .c at once (the stamp); each is then compiled as any source.
+$(LCM_C_NAMES:%=$(LCM_GEN)/c/%.c): $(LCM_GEN)/c/.ok
+	@test -f $@
+$(B)/obj/lcmgen/%.o: $(LCM_GEN)/c/%.c
+	$(call compile,$(LCM_CFLAGS) -Wno-unused-parameter)
 
 $(LCM_OBJ): $(B)/obj/%.o: %.c $(LCM_GEN)/c/.ok
 	$(call compile,$(LCM_CFLAGS))

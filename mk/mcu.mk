@@ -50,17 +50,12 @@ mcu_imgdeps = $(MCU_PLATFORM_SRC:%.c=build/mcu/$(1)/obj/%.o) build/mcu/$(1)/obj/
               $(mcu_ld_$(call mcu_chip,$(1))) src/mcu/sections.ld
 define mcu_target
 build/mcu/$(1)/obj/%.o: %.c | deps
-	@mkdir -p $$(dir $$@)
-	@echo '  CC      $$< ($(1))'
-	$$(Q)$$(MCU_CC) $$(if $$(filter src/core/% src/models/% $$(model_sources),$$<),$$(call MCU_CORE_CFLAGS,$(1)),$$(call MCU_APP_CFLAGS,$(1)) \
-	  $$(if $$(filter src/mcu/startup.c,$$<),-fno-tree-loop-distribute-patterns)) -MMD -MP -c $$< -o $$@
+	$$(call compile,$$(if $$(filter src/core/% src/models/% $$(model_sources),$$<),$$(call MCU_CORE_CFLAGS,$(1)),$$(call MCU_APP_CFLAGS,$(1)) \
+	  $$(if $$(filter src/mcu/startup.c,$$<),-fno-tree-loop-distribute-patterns)),$(1),$$(MCU_CC))
 build/mcu/$(1)/obj/golden.o: $$(GOLDEN_C) | deps
-	@mkdir -p $$(dir $$@)
-	@echo '  CC      $$< ($(1))'
-	$$(Q)$$(MCU_CC) $$(call MCU_APP_CFLAGS,$(1)) -c $$< -o $$@
+	$$(call compile,$$(call MCU_APP_CFLAGS,$(1)),$(1),$$(MCU_CC))
 build/mcu/$(1)/librtd.a: $$(patsubst %.c,build/mcu/$(1)/obj/%.o,$$(CORE_SRC) $$(model_sources))
-	@rm -f $$@
-	$$(Q)$(MCU_PREFIX)ar rcs $$@ $$^
+	$$(call archive,$(MCU_PREFIX)ar)
 build/mcu/$(1)/golden.elf: build/mcu/$(1)/obj/tests/mcu/golden_main.o $$(call mcu_imgdeps,$(1))
 	@echo '  LD      $$@'
 	$$(Q)$$(MCU_CC) $$(call MCU_LDFLAGS,$(1)) -Wl,-Map=$$(@:.elf=.map) $$(filter %.o %.a,$$^) $$(MCU_LDLIBS) -o $$@
