@@ -75,6 +75,8 @@ rtd-ctl: $(CTL_BIN) ## the control loop alone
 $(B)/tests/test_ctl_config $(B)/tests/test_ctl_loop $(B)/tests/test_sim_ctl $(B)/tests/test_lockstep: $(CTL_HOST_LIB) $(CAN_LIB)
 $(B)/tests/test_ctl_config: $(CTL_HOST_LIB) $(CTL_URDF_LIB)
 $(B)/tests/test_ctl_config: LDLIBS += $(CTL_URDF_LDLIBS)
+# tests/test_opts.c: the programs' command-line reader (src/linux/opts.c, in the host library).
+$(B)/tests/test_opts: $(CTL_HOST_LIB)
 
 # build/robots: example-robot-data's robots folder (the venv of mk/urdf.mk), so that a
 # configuration names a URDF of it by a path that needs no Python version (configs/panda-*.conf).

@@ -51,36 +51,104 @@ static int first_help(const rtd_opt_t *table, const int n)
     return -1;
 }
 
-int rtd_opts_parse(const char *prog, const rtd_opt_t *table, const int n, const int argc, char **argv, void *ctx,
-                   int *rest)
-{
+/* What getopt_long reads a table by: its long options, and its short ones after the order
+ * ("+": stop at the first word; "-": hand each word back as 1), ':' (a missing value is ':'). */
+typedef struct {
     struct option longopts[RTD_OPTS_MAX + 1];
+    char shortopts[4 + 2 * RTD_OPTS_MAX];
+} getopt_table_t;
+
+static int build(const char *prog, const rtd_opt_t *table, const int n, const char order, getopt_table_t *g)
+{
     if (n < 0 || n > RTD_OPTS_MAX) {
         fprintf(stderr, "%s: %d options, more than rtd_opts_parse takes (%d)\n", prog, n, RTD_OPTS_MAX);
         return 2;
     }
+    size_t s = 0;
+    g->shortopts[s++] = order;
+    g->shortopts[s++] = ':';
+    g->shortopts[s++] = 'h';
     for (int k = 0; k < n; k++) {
         const int bare = table[k].kind == RTD_OPT_SET || table[k].kind == RTD_OPT_HELP;
-        longopts[k] = (struct option){ table[k].name, bare ? no_argument : required_argument, NULL, OPT_VAL(k) };
+        g->longopts[k] = (struct option){ table[k].name, bare ? no_argument : required_argument, NULL, OPT_VAL(k) };
+        if (table[k].letter) {
+            g->shortopts[s++] = table[k].letter;
+            if (!bare) g->shortopts[s++] = ':';
+        }
     }
-    longopts[n] = (struct option){ 0, 0, 0, 0 };
+    g->longopts[n] = (struct option){ 0, 0, 0, 0 };
+    g->shortopts[s] = '\0';
+    return RTD_OPTS_GO_ON;
+}
+
+/* One reading: the program, its table, the context of its calls, and what a missing value is. */
+typedef struct {
+    const char *prog;
+    const rtd_opt_t *table;
+    int n;
+    void *ctx;
+    void (*usage)(void *ctx, const char *why);
+} reader_t;
+
+/* The entry of getopt_long's answer c, or -1: unknown, or (':') an option without its value. */
+static int entry(const rtd_opt_t *table, const int n, const int c)
+{
+    if (c == 'h') return first_help(table, n);
+    if (c >= OPT_VAL(0)) return c - OPT_VAL(0) < n ? c - OPT_VAL(0) : -1;
+    for (int k = 0; k < n; k++) {
+        if (table[k].letter && table[k].letter == c) return k;
+    }
+    return -1;
+}
+
+/* One answer c of getopt_long, read at the word `word`: GO_ON, 0 after HELP, or 2 after a message. */
+static int answer(const reader_t *r, const int c, const char *word)
+{
+    const int k = entry(r->table, r->n, c);
+    if (k < 0 && c == ':' && r->usage) {
+        char why[160];
+        snprintf(why, sizeof why, "%.100s needs a value", word);
+        r->usage(r->ctx, why);
+        return 2;
+    }
+    if (k < 0) {
+        fprintf(stderr, "%s: unknown or incomplete option '%s' (%s --help lists every option)\n", r->prog, word, r->prog);
+        return 2;
+    }
+    if (r->table[k].kind == RTD_OPT_HELP) {
+        r->table[k].call(r->ctx, NULL);
+        return 0;
+    }
+    return take(r->prog, &r->table[k], optarg, r->ctx) ? 2 : RTD_OPTS_GO_ON;
+}
+
+/* getopt_long over argv by g; with the order '-', the indices of the words it hands back go
+ * into words[*n_words...]. */
+static int scan(const reader_t *r, const getopt_table_t *g, const int argc, char **argv, int *words, int *n_words)
+{
     opterr = 0;
     optind = 0; /* a fresh scan (GNU getopt) */
     for (;;) {
         const int at = optind ? optind : 1; /* the word getopt_long reads */
-        const int c = getopt_long(argc, argv, "+:h", longopts, NULL);
-        if (c == -1) break;
-        const int k = c == 'h' ? first_help(table, n) : c - OPT_VAL(0);
-        if (k < 0 || k >= n) { /* unknown, or the last word and without its value */
-            fprintf(stderr, "%s: unknown or incomplete option '%s' (%s --help lists every option)\n", prog, argv[at], prog);
-            return 2;
+        const int c = getopt_long(argc, argv, g->shortopts, g->longopts, NULL);
+        if (c == -1) return RTD_OPTS_GO_ON;
+        if (c == 1) {
+            words[(*n_words)++] = optind - 1;
+            continue;
         }
-        if (table[k].kind == RTD_OPT_HELP) {
-            table[k].call(ctx, NULL);
-            return 0;
-        }
-        if (take(prog, &table[k], optarg, ctx)) return 2;
+        const int s = answer(r, c, argv[at]);
+        if (s != RTD_OPTS_GO_ON) return s;
     }
+}
+
+int rtd_opts_parse(const char *prog, const rtd_opt_t *table, const int n, const int argc, char **argv, void *ctx,
+                   int *rest)
+{
+    const reader_t rd = { prog, table, n, ctx, NULL };
+    getopt_table_t g;
+    int r = build(prog, table, n, '+', &g);
+    if (r == RTD_OPTS_GO_ON) r = scan(&rd, &g, argc, argv, NULL, NULL);
+    if (r != RTD_OPTS_GO_ON) return r;
     if (rest) {
         *rest = optind;
     } else if (optind < argc) {
@@ -89,4 +157,53 @@ int rtd_opts_parse(const char *prog, const rtd_opt_t *table, const int n, const 
         return 2;
     }
     return RTD_OPTS_GO_ON;
+}
+
+/* Move the words (the indices at[0..n_words-1] of argv, ascending) after the other arguments, in
+ * their order, through tmp (n_words places); returns where they begin. */
+static int words_last(const int argc, char **argv, const int *at, const int n_words, char **tmp)
+{
+    for (int j = 0; j < n_words; j++) {
+        tmp[j] = argv[at[j]];
+    }
+    int k = 1;
+    for (int i = 1, j = 0; i < argc; i++) {
+        if (j < n_words && at[j] == i) {
+            j++;
+        } else {
+            argv[k++] = argv[i];
+        }
+    }
+    for (int j = 0; j < n_words; j++) {
+        argv[k + j] = tmp[j];
+    }
+    return n_words ? k : argc;
+}
+
+int rtd_opts_parse_words(const char *prog, const rtd_opt_t *table, const int n, const int argc, char **argv,
+                         void *ctx, void (*usage)(void *ctx, const char *why), int *first)
+{
+    const reader_t rd = { prog, table, n, ctx, usage };
+    getopt_table_t g;
+    int r = build(prog, table, n, '-', &g);
+    if (r != RTD_OPTS_GO_ON) return r;
+    const size_t places = argc > 0 ? (size_t)argc : 1;
+    int *const words = malloc(places * sizeof *words);
+    char **const tmp = malloc(places * sizeof *tmp);
+    int n_words = 0;
+    if (!words || !tmp) {
+        fprintf(stderr, "%s: out of memory\n", prog);
+        r = 2;
+    } else {
+        r = scan(&rd, &g, argc, argv, words, &n_words);
+    }
+    if (r == RTD_OPTS_GO_ON) {
+        for (int i = optind; i < argc; i++) { /* after "--" */
+            words[n_words++] = i;
+        }
+        *first = words_last(argc, argv, words, n_words, tmp);
+    }
+    free(words);
+    free(tmp);
+    return r;
 }

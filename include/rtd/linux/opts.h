@@ -6,6 +6,8 @@
  * that starts with '-' after a command (rtd-lcm-send setpoint -0.5,0) is never an option.
  * --NAME=VALUE and unambiguous abbreviations are getopt_long's. Messages go to stderr and name
  * the program, the option and the value: "PROG: --rate: '0' is not a rate in Hz (1..100000)".
+ * rtd_opts_parse_words reads the same table with the words anywhere among the options
+ * (rtd-urdf2c FILE --name x, rtd-dyn rnea --friction), for programs whose words are no commands.
  * Not thread-safe (getopt's state): start-up only.
  */
 #ifndef RTD_LINUX_OPTS_H
@@ -29,6 +31,7 @@ typedef struct {
     const char *what; /* NUM, INT: the message's end, e.g. "is not a rate in Hz (1..100000)"; NULL:
                        * "expected a number in [lo, hi]" */
     int (*call)(void *ctx, const char *value);
+    char letter; /* 0, or also the short option -LETTER (not h): -o FILE, -oFILE (rtd-urdf2c's -o) */
 } rtd_opt_t;
 
 #define RTD_OPTS_GO_ON (-1)
@@ -38,5 +41,15 @@ typedef struct {
  * after a message. rest: where the words after the options begin (rest == argc: none); NULL: any
  * such word is refused ("unexpected argument"). */
 int rtd_opts_parse(const char *prog, const rtd_opt_t *table, int n, int argc, char **argv, void *ctx, int *rest);
+
+/* As rtd_opts_parse, but options and words come in any order: a word is any argument that is
+ * neither an option nor an option's value ("-" is one), and every argument after "--" is a word.
+ * The words then stand last in argv, in the order given: argv[*first..argc-1] (*first == argc:
+ * none; getopt_long's GNU permutation, whatever POSIXLY_CORRECT says). usage: NULL, or what an
+ * option given without its value (the last argument) is: usage(ctx, "--frac needs a value")
+ * prints the program's "PROG: WHY" and usage lines; NULL: the unknown-or-incomplete line. Returns
+ * RTD_OPTS_GO_ON, 0 after a HELP option, or 2 after a message. */
+int rtd_opts_parse_words(const char *prog, const rtd_opt_t *table, int n, int argc, char **argv, void *ctx,
+                         void (*usage)(void *ctx, const char *why), int *first);
 
 #endif /* RTD_LINUX_OPTS_H */
