@@ -6,13 +6,16 @@
 #   build/f64/rtd-quantcheck [--frac F] --urdf FILE [--lock J[=V],...] [--tip LINK]
 #   build/f64/rtd-quantcheck [--frac F] --model NAME
 #
+# It reads its command line by the programs' shared reader (src/linux/opts.c, rtd/linux/opts.h), compiled
+# in with the rest: the variant's librtd-ctl.a is built with the variant's flags (SAN=1).
 QUANTCHECK := build/f64/rtd-quantcheck
-QUANTCHECK_SRC := tools/quantcheck/rtd-quantcheck.c src/urdf/urdf.c src/urdf/quant.c src/core/model.c \
+QUANTCHECK_SRC := tools/quantcheck/rtd-quantcheck.c src/urdf/urdf.c src/urdf/quant.c src/core/model.c src/linux/opts.c \
   $(wildcard src/models/*.c) build/f64/ctl/models.c
 # The generated tables (field 4 of BENCH_MODELS; the hand-written ones are src/models/*.c).
 QUANTCHECK_GEN = $(foreach m,$(BENCH_MODELS),$(call ctl_mfield,$(m),4))
 
-$(QUANTCHECK): $(QUANTCHECK_SRC) $(QUANTCHECK_GEN) $(URDF_HDRS) include/rtd/models.h include/rtd/linux/config.h | deps
+$(QUANTCHECK): $(QUANTCHECK_SRC) $(QUANTCHECK_GEN) $(URDF_HDRS) include/rtd/models.h include/rtd/linux/config.h \
+  include/rtd/linux/opts.h | deps
 	@mkdir -p $(@D)
 	@echo '  LD      $@'
 	$(Q)$(CC) -std=gnu11 -O2 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude $(URDF_CFLAGS) \

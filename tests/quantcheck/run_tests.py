@@ -109,7 +109,7 @@ def main():
         report(out.returncode == 2 and what in out.stderr and "usage:" in out.stderr,
                f"rtd-quantcheck {' '.join(args)}: a usage error", out.stderr)
     out = run([QC, "--bogus"])
-    report(out.returncode == 2 and "unrecognized option '--bogus'" in out.stderr and "--help" in out.stderr
+    report(out.returncode == 2 and "unknown or incomplete option '--bogus'" in out.stderr and "--help" in out.stderr
            and len(out.stderr.splitlines()) == 1, "rtd-quantcheck --bogus: one line naming the option", out.stderr)
     out = run([QC, "--help"])
     report(out.returncode == 0 and out.stdout.startswith("usage: rtd-quantcheck") and "--frac F" in out.stdout

@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "rtd/linux/config.h"
+#include "rtd/linux/opts.h"
 #include "rtd/quant.h"
 #include "rtd/urdf.h"
 
@@ -75,23 +76,72 @@ static void list_models(void)
 static int add_input(const char **list, int *n, const char *v)
 {
     if (*n >= MAX_INPUTS) {
-        return usage("too many inputs");
+        usage("too many inputs");
+        return -1;
     }
     list[(*n)++] = v;
     return 0;
 }
 
-static int parse_frac(const char *v, int *frac)
+/* The options' calls (rtd/linux/opts.h): 0, or -1 after the message and the usage. */
+static int take_urdf(void *ctx, const char *v)
+{
+    args_t *const A = ctx;
+    return add_input(A->urdf, &A->n_urdf, v);
+}
+
+static int take_model(void *ctx, const char *v)
+{
+    args_t *const A = ctx;
+    return add_input(A->model, &A->n_model, v);
+}
+
+static int take_frac(void *ctx, const char *v)
 {
     char *end;
     const long f = strtol(v, &end, 10);
     if (end == v || *end || f < RTD_QUANT_FRAC_MIN || f > RTD_QUANT_FRAC_MAX) {
         char why[200];
         snprintf(why, sizeof why, "--frac %.100s: need %d to %d (rtd/q16.h)", v, RTD_QUANT_FRAC_MIN, RTD_QUANT_FRAC_MAX);
-        return usage(why);
+        usage(why);
+        return -1;
     }
-    *frac = (int)f;
+    ((args_t *)ctx)->frac = (int)f;
     return 0;
+}
+
+/* --lock, repeated: one comma-joined list. */
+static int take_lock(void *ctx, const char *v)
+{
+    args_t *const A = ctx;
+    const size_t n = A->locks ? strlen(A->locks) : 0;
+    char *const l = realloc(A->locks, n + strlen(v) + 2);
+    if (!l) {
+        usage("out of memory");
+        return -1;
+    }
+    snprintf(l + n, strlen(v) + 2, "%s%s", n ? "," : "", v);
+    A->locks = l;
+    return 0;
+}
+
+static int print_help(void *ctx, const char *v)
+{
+    (void)ctx, (void)v;
+    fputs(help_text, stdout);
+    printf("Compiled-in models (--model):");
+    for (int i = 0; i < rtd_ctl_n_models; i++) {
+        printf(" %s", rtd_ctl_models[i].name);
+    }
+    printf("\n");
+    return 0;
+}
+
+/* An option without its value: the message and the usage. */
+static void usage_error(void *ctx, const char *why)
+{
+    (void)ctx;
+    usage(why);
 }
 
 static int parse_locks(args_t *A)
@@ -114,53 +164,24 @@ static int parse_locks(args_t *A)
 static int parse_args(int argc, char **argv, args_t *A)
 {
     A->frac = 16;
-    for (int a = 1; a < argc; a++) {
-        const char *const o = argv[a], *const v = a + 1 < argc ? argv[a + 1] : NULL;
-        const int takes = !strcmp(o, "--frac") || !strcmp(o, "--urdf") || !strcmp(o, "--model") || !strcmp(o, "--lock") ||
-                          !strcmp(o, "--tip");
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = print_help },
+        { "frac", RTD_OPT_CALL, .call = take_frac },
+        { "urdf", RTD_OPT_CALL, .call = take_urdf },
+        { "model", RTD_OPT_CALL, .call = take_model },
+        { "lock", RTD_OPT_CALL, .call = take_lock },
+        { "tip", RTD_OPT_TEXT, .text = &A->opts.tip },
+    };
+    int first;
+    const int r = rtd_opts_parse_words(PROG, table, (int)(sizeof table / sizeof table[0]), argc, argv, A, usage_error,
+                                       &first);
+    if (r != RTD_OPTS_GO_ON) {
+        return r == 0 ? -1 : r;
+    }
+    if (first < argc) {
         char why[200];
-        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
-            fputs(help_text, stdout);
-            printf("Compiled-in models (--model):");
-            for (int i = 0; i < rtd_ctl_n_models; i++) {
-                printf(" %s", rtd_ctl_models[i].name);
-            }
-            printf("\n");
-            return -1;
-        }
-        if (!takes && o[0] == '-') {
-            fprintf(stderr, "%s: unrecognized option '%.100s' (%s --help lists every option)\n", PROG, o, PROG);
-            return 2;
-        }
-        if (!takes) {
-            snprintf(why, sizeof why, "unrecognized argument: %.100s", o);
-            return usage(why);
-        }
-        if (!v) {
-            snprintf(why, sizeof why, "%.100s needs a value", o);
-            return usage(why);
-        }
-        a++;
-        int r = 0;
-        if (!strcmp(o, "--frac")) {
-            r = parse_frac(v, &A->frac);
-        } else if (!strcmp(o, "--urdf")) {
-            r = add_input(A->urdf, &A->n_urdf, v);
-        } else if (!strcmp(o, "--model")) {
-            r = add_input(A->model, &A->n_model, v);
-        } else if (!strcmp(o, "--tip")) {
-            A->opts.tip = v;
-        } else {
-            const size_t n = A->locks ? strlen(A->locks) : 0;
-            A->locks = realloc(A->locks, n + strlen(v) + 2);
-            if (!A->locks) {
-                return usage("out of memory");
-            }
-            snprintf(A->locks + n, strlen(v) + 2, "%s%s", n ? "," : "", v);
-        }
-        if (r) {
-            return r;
-        }
+        snprintf(why, sizeof why, "unrecognized argument: %.100s", argv[first]);
+        return usage(why);
     }
     if (A->n_urdf + A->n_model == 0) {
         return usage("give --urdf FILE or --model NAME");
