@@ -31,14 +31,17 @@
 
 URDF2C := build/f64/rtd-urdf2c
 URDF_SRC := src/urdf/urdf.c src/urdf/quant.c
-URDF2C_SRC := tools/urdf2c/rtd-urdf2c.c $(URDF_SRC) src/core/model.c
+# The generator reads its command line by the programs' shared reader (src/linux/opts.c), compiled in
+# with the rest (it is built in f64 whatever the variant; the variant's librtd-ctl.a is not).
+URDF2C_SRC := tools/urdf2c/rtd-urdf2c.c $(URDF_SRC) src/core/model.c src/linux/opts.c
 URDF_HDRS := include/rtd/urdf.h include/rtd/quant.h include/rtd/model.h include/rtd/real.h include/rtd/q16.h include/rtd/vec.h include/rtd/err.h
+URDF2C_HDRS := $(URDF_HDRS) include/rtd/linux/opts.h
 # The reader computes in double in a fixed order (the tables must not depend on the compiler).
 URDF_CFLAGS := -ffp-contract=off
 URDF_LDLIBS := -lexpat
 RTD_DYN := $(B)/rtd-dyn
 
-$(URDF2C): $(URDF2C_SRC) $(URDF_HDRS) | deps
+$(URDF2C): $(URDF2C_SRC) $(URDF2C_HDRS) | deps
 	@mkdir -p $(@D)
 	@echo '  LD      $@'
 	$(Q)$(CC) -std=gnu11 -O2 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude $(URDF_CFLAGS) \
@@ -62,7 +65,7 @@ $(B)/tests/test_urdf: LDLIBS += $(URDF_LDLIBS)
 # Under SAN=1 (f64) the generator is built once more with the sanitizers, for the mutation test.
 URDF2C_SAN := $(if $(and $(filter 1,$(SAN)),$(filter f64,$(SCALAR))),$(B)/rtd-urdf2c)
 ifneq ($(URDF2C_SAN),)
-$(URDF2C_SAN): $(URDF2C_SRC) $(URDF_HDRS) | deps
+$(URDF2C_SAN): $(URDF2C_SRC) $(URDF2C_HDRS) | deps
 	@mkdir -p $(@D)
 	@echo '  LD      $@'
 	$(Q)$(CC) -std=gnu11 -O1 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude $(URDF_CFLAGS) $(SAN_FLAGS) \

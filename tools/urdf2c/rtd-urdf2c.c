@@ -19,6 +19,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "rtd/linux/opts.h"
 #include "rtd/urdf.h"
 
 #define PROG "rtd-urdf2c"
@@ -28,6 +29,7 @@ typedef struct {
     const char *urdf, *source, *header, *name;
     char *locks, *armature; /* comma-joined lists of every --lock and --armature */
     int kernels;            /* --kernels */
+    int massless, strict, exact_frames; /* --allow-massless, --strict, --exact-frames: RTD_URDF_* flags */
     rtd_urdf_opts_t opts;
     rtd_urdf_joint_value_t lockv[MAX_VALUES], armv[MAX_VALUES];
 } args_t;
@@ -99,91 +101,96 @@ static int parse_double(const char *s, double *v)
     return end != s && *end == '\0' && errno == 0;
 }
 
-/* "--opt VALUE" or "--opt=VALUE": the value, or NULL when this argument is not the option. */
-static const char *opt_value(int argc, char **argv, int *a, const char *name, int *missing)
+/* The options' calls (rtd/linux/opts.h): 0, or -1 after the message and the usage. */
+static int take_name(void *ctx, const char *v)
 {
-    const size_t n = strlen(name);
-    if (strncmp(argv[*a], name, n) != 0) {
-        return NULL;
+    if (!*v) {
+        usage("--name is empty");
+        return -1;
     }
-    if (argv[*a][n] == '=') {
-        return argv[*a] + n + 1;
-    }
-    if (argv[*a][n] != '\0') {
-        return NULL;
-    }
-    if (*a + 1 >= argc) {
-        *missing = 1;
-        return NULL;
-    }
-    return argv[++*a];
+    ((args_t *)ctx)->name = v;
+    return 0;
 }
 
-/* 0: go on; -1: --help printed (exit 0); else the exit status of a command-line error. */
-static int parse_args(int argc, char **argv, args_t *A)
+static int take_lock(void *ctx, const char *v)
 {
-    char why[300];
-    A->opts.coulomb_v = 0.01;
-    for (int a = 1; a < argc; a++) {
-        int missing = 0;
-        const char *v;
-        if ((v = opt_value(argc, argv, &a, "-o", &missing)) || (v = opt_value(argc, argv, &a, "--source", &missing))) {
-            A->source = v;
-        } else if ((v = opt_value(argc, argv, &a, "--header", &missing))) {
-            A->header = v;
-        } else if ((v = opt_value(argc, argv, &a, "--name", &missing))) {
-            if (!*v) {
-                return usage("--name is empty");
-            }
-            A->name = v;
-        } else if ((v = opt_value(argc, argv, &a, "--tip", &missing))) {
-            A->opts.tip = v;
-        } else if ((v = opt_value(argc, argv, &a, "--lock", &missing))) {
-            A->locks = append_list(A->locks, v);
-        } else if ((v = opt_value(argc, argv, &a, "--armature", &missing))) {
-            A->armature = append_list(A->armature, v);
-        } else if ((v = opt_value(argc, argv, &a, "--coulomb-v", &missing))) {
-            double cv;
-            if (strspn(v, "0123456789+-.eE") != strlen(v) || !parse_double(v, &cv) || !(cv > 0)) {
-                snprintf(why, sizeof why, "--coulomb-v '%.100s': need a number > 0", v);
-                return usage(why);
-            }
-            A->opts.coulomb_v = cv;
-        } else if ((v = opt_value(argc, argv, &a, "--q-frac", &missing))) {
-            char *end;
-            const long f = strtol(v, &end, 10);
-            if (end == v || *end || (f != 0 && (f < 14 || f > 24))) {
-                snprintf(why, sizeof why, "--q-frac %.100s: need 0 (no check) or 14 to 24 (rtd/q16.h)", v);
-                return usage(why);
-            }
-            A->opts.q_frac = (int)f;
-        } else if (strcmp(argv[a], "--allow-massless") == 0) {
-            A->opts.flags |= RTD_URDF_ALLOW_MASSLESS;
-        } else if (strcmp(argv[a], "--strict") == 0) {
-            A->opts.flags |= RTD_URDF_STRICT;
-        } else if (strcmp(argv[a], "--exact-frames") == 0) {
-            A->opts.flags |= RTD_URDF_EXACT_FRAMES;
-        } else if (strcmp(argv[a], "--kernels") == 0) {
-            A->kernels = 1;
-        } else if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "-h") == 0) {
-            fputs(help_text, stdout);
-            return -1;
-        } else if (missing) {
-            snprintf(why, sizeof why, "%.100s needs a value", argv[a]);
-            return usage(why);
-        } else if (argv[a][0] == '-' && argv[a][1] != '\0') {
-            fprintf(stderr, "%s: unrecognized arguments: %.100s (%s --help lists every option)\n", PROG, argv[a], PROG);
-            return 2;
-        } else if (A->urdf) {
-            snprintf(why, sizeof why, "unrecognized arguments: %.100s (one URDF file only)", argv[a]);
-            return usage(why);
-        } else {
-            A->urdf = argv[a];
-        }
+    args_t *const A = ctx;
+    A->locks = append_list(A->locks, v);
+    return 0;
+}
+
+static int take_armature(void *ctx, const char *v)
+{
+    args_t *const A = ctx;
+    A->armature = append_list(A->armature, v);
+    return 0;
+}
+
+static int take_coulomb_v(void *ctx, const char *v)
+{
+    double cv;
+    if (strspn(v, "0123456789+-.eE") != strlen(v) || !parse_double(v, &cv) || !(cv > 0)) {
+        char why[200];
+        snprintf(why, sizeof why, "--coulomb-v '%.100s': need a number > 0", v);
+        usage(why);
+        return -1;
     }
-    if (!A->urdf) {
-        return usage("the following arguments are required: urdf");
+    ((args_t *)ctx)->opts.coulomb_v = cv;
+    return 0;
+}
+
+static int take_q_frac(void *ctx, const char *v)
+{
+    char *end;
+    const long f = strtol(v, &end, 10);
+    if (end == v || *end || (f != 0 && (f < 14 || f > 24))) {
+        char why[200];
+        snprintf(why, sizeof why, "--q-frac %.100s: need 0 (no check) or 14 to 24 (rtd/q16.h)", v);
+        usage(why);
+        return -1;
     }
+    ((args_t *)ctx)->opts.q_frac = (int)f;
+    return 0;
+}
+
+static int print_help(void *ctx, const char *v)
+{
+    (void)ctx, (void)v;
+    fputs(help_text, stdout);
+    return 0;
+}
+
+/* An option without its value: the message and the usage. */
+static void usage_error(void *ctx, const char *why)
+{
+    (void)ctx;
+    usage(why);
+}
+
+/* The options into *A, the words from argv[*first]: GO_ON, or the exit status (0 after --help). */
+static int read_options(int argc, char **argv, args_t *A, int *first)
+{
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = print_help },
+        { "source", RTD_OPT_TEXT, .text = &A->source, .letter = 'o' },
+        { "header", RTD_OPT_TEXT, .text = &A->header },
+        { "name", RTD_OPT_CALL, .call = take_name },
+        { "tip", RTD_OPT_TEXT, .text = &A->opts.tip },
+        { "lock", RTD_OPT_CALL, .call = take_lock },
+        { "armature", RTD_OPT_CALL, .call = take_armature },
+        { "coulomb-v", RTD_OPT_CALL, .call = take_coulomb_v },
+        { "q-frac", RTD_OPT_CALL, .call = take_q_frac },
+        { "allow-massless", RTD_OPT_SET, .flag = &A->massless, .set = 1 },
+        { "strict", RTD_OPT_SET, .flag = &A->strict, .set = 1 },
+        { "exact-frames", RTD_OPT_SET, .flag = &A->exact_frames, .set = 1 },
+        { "kernels", RTD_OPT_SET, .flag = &A->kernels, .set = 1 },
+    };
+    return rtd_opts_parse_words(PROG, table, (int)(sizeof table / sizeof table[0]), argc, argv, A, usage_error, first);
+}
+
+/* --lock's and --armature's lists into the reader's options: 0, or the exit status after a message. */
+static int parse_lists(args_t *A)
+{
     struct {
         const char *option;
         char *list;
@@ -197,7 +204,7 @@ static int parse_args(int argc, char **argv, args_t *A)
         if (!lists[k].list) {
             continue;
         }
-        char err[300];
+        char err[300], why[300];
         const int n = rtd_urdf_parse_values(lists[k].list, lists[k].out, MAX_VALUES, lists[k].need_value, err, sizeof err);
         if (n < 0) {
             snprintf(why, sizeof why, "%s: %.250s", lists[k].option, err);
@@ -207,6 +214,29 @@ static int parse_args(int argc, char **argv, args_t *A)
         *lists[k].n = (size_t)n;
     }
     return 0;
+}
+
+/* 0: go on; -1: --help printed (exit 0); else the exit status of a command-line error. */
+static int parse_args(int argc, char **argv, args_t *A)
+{
+    A->opts.coulomb_v = 0.01;
+    int first;
+    const int r = read_options(argc, argv, A, &first);
+    if (r != RTD_OPTS_GO_ON) {
+        return r == 0 ? -1 : r;
+    }
+    if (first == argc) {
+        return usage("the following arguments are required: urdf");
+    }
+    if (first + 1 < argc) {
+        char why[300];
+        snprintf(why, sizeof why, "unrecognized arguments: %.100s (one URDF file only)", argv[first + 1]);
+        return usage(why);
+    }
+    A->urdf = argv[first];
+    A->opts.flags |= (A->massless ? RTD_URDF_ALLOW_MASSLESS : 0u) | (A->strict ? RTD_URDF_STRICT : 0u) |
+                     (A->exact_frames ? RTD_URDF_EXACT_FRAMES : 0u);
+    return parse_lists(A);
 }
 
 static void on_warning(void *ctx, const char *msg)
