@@ -53,9 +53,10 @@ $(URDF_OBJ): $(B)/obj/%.o: %.c | deps
 -include $(URDF_OBJ:.o=.d)
 $(URDF_LIB): $(URDF_OBJ)
 	$(archive)
-$(RTD_DYN): src/app/rtd-dyn.c $(URDF_LIB) $(LIB)
+# rtd-dyn reads its command line by the shared reader (src/linux/opts.c, in $(CTL_HOST_LIB): mk/ctl.mk).
+$(RTD_DYN): src/app/rtd-dyn.c $(URDF_LIB) $(CTL_HOST_LIB) $(LIB)
 	@echo '  LD      $@'
-	$(Q)$(CC) $(APP_CFLAGS) -DRTD_DYN_URDF $< $(URDF_LIB) $(LIB) -o $@ $(URDF_LDLIBS) $(LDLIBS)
+	$(Q)$(CC) $(APP_CFLAGS) -DRTD_DYN_URDF $< $(URDF_LIB) $(CTL_HOST_LIB) $(LIB) -o $@ $(URDF_LDLIBS) $(LDLIBS)
 ifneq ($(SCALAR),struct)
 ALL_TARGETS += $(URDF2C) $(URDF_LIB) $(RTD_DYN)
 endif
@@ -121,11 +122,11 @@ $(call urdf_dyn,$(1)): build/models/$(1)/rtd_model_$(1).c build/models/$(1)/rtd_
 	$(Q)$(CC) $(URDF_MODEL_CFLAGS) -fsyntax-only $$<
 	@touch $$@
 else
-$(call urdf_dyn,$(1)): src/app/rtd-dyn.c build/models/$(1)/$(VARIANT)/rtd_model_$(1).o $(LIB)
+$(call urdf_dyn,$(1)): src/app/rtd-dyn.c build/models/$(1)/$(VARIANT)/rtd_model_$(1).o $(CTL_HOST_LIB) $(LIB)
 	@mkdir -p $$(@D)
 	@echo '  LD      $$@'
 	$(Q)$(CC) $(APP_CFLAGS) -Ibuild/models/$(1) '-DRTD_MODEL_HEADER="rtd_model_$(1).h"' \
-	  -DRTD_MODEL_SYM=rtd_model_$(1) $$< build/models/$(1)/$(VARIANT)/rtd_model_$(1).o $(LIB) -o $$@ $(LDLIBS)
+	  -DRTD_MODEL_SYM=rtd_model_$(1) $$< build/models/$(1)/$(VARIANT)/rtd_model_$(1).o $(CTL_HOST_LIB) $(LIB) -o $$@ $(LDLIBS)
 endif
 endef
 

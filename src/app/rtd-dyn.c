@@ -40,6 +40,7 @@
 
 #include "rtd/dynamics.h"
 #include "rtd/joints.h"
+#include "rtd/linux/opts.h"
 
 #if defined(RTD_DYN_URDF)
 #include "rtd/urdf.h"
@@ -195,63 +196,88 @@ static const char *parse_line(char *line, const int want, double *x, char *why, 
     return NULL;
 }
 
-#if defined(RTD_DYN_URDF)
+/* The command line. */
 typedef struct {
+    const char *prog;
+    int friction; /* --friction: RTD_DYN_FRICTION */
+#if defined(RTD_DYN_URDF)
     const char *urdf;
-    char *locks;
+    char *locks;              /* every --lock, comma-joined */
+    int strict, exact_frames; /* --strict, --exact-frames: RTD_URDF_* flags */
     rtd_urdf_opts_t opts;
-} urdf_args_t;
+#endif
+} args_t;
 
-/* The value of option `name` at argv[*a] ("--name V" or "--name=V"), or NULL. */
-static const char *opt_value(const int argc, char **argv, int *a, const char *name)
+static int print_help(void *ctx, const char *v)
 {
-    const size_t n = strlen(name);
-    if (strncmp(argv[*a], name, n) != 0) {
-        return NULL;
-    }
-    if (argv[*a][n] == '=') {
-        return argv[*a] + n + 1;
-    }
-    if (argv[*a][n] != '\0' || *a + 1 >= argc) {
-        return NULL;
-    }
-    return argv[++*a];
+    (void)ctx, (void)v;
+    help_text();
+    return 0;
 }
 
-/* 1: argv[*a] was one of the URDF options, 0: it was not, -1: out of memory, -2: an option
- * that takes a value was the last argument. */
-static int urdf_option(const int argc, char **argv, int *a, urdf_args_t *u)
+/* An option without its value: the message and the usage. */
+static void usage_error(void *ctx, const char *why) { usage(((const args_t *)ctx)->prog, why); }
+
+#if defined(RTD_DYN_URDF)
+/* --lock, repeated: one comma-joined list. 0, or -1 after the message. */
+static int take_lock(void *ctx, const char *v)
 {
-    const char *v;
-    if (*a + 1 >= argc && (!strcmp(argv[*a], "--urdf") || !strcmp(argv[*a], "--lock") || !strcmp(argv[*a], "--tip"))) {
-        return -2;
+    args_t *const A = ctx;
+    const size_t had = A->locks ? strlen(A->locks) : 0;
+    char *const l = realloc(A->locks, had + strlen(v) + 2);
+    if (!l) {
+        usage(A->prog, "out of memory");
+        return -1;
     }
-    if ((v = opt_value(argc, argv, a, "--urdf"))) {
-        u->urdf = v;
-    } else if ((v = opt_value(argc, argv, a, "--lock"))) {
-        const size_t had = u->locks ? strlen(u->locks) : 0;
-        char *const l = realloc(u->locks, had + strlen(v) + 2);
-        if (!l) {
-            return -1;
+    snprintf(l + had, strlen(v) + 2, "%s%s", had ? "," : "", v);
+    A->locks = l;
+    return 0;
+}
+#endif
+
+/* The options into *A and the mode, the one word, into *which (an index of modes): GO_ON, or the
+ * exit status (0 after --help). */
+static int parse_args(const int argc, char **argv, args_t *A, int *which)
+{
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = print_help },
+        { "friction", RTD_OPT_SET, .flag = &A->friction, .set = 1 },
+#if defined(RTD_DYN_URDF)
+        { "urdf", RTD_OPT_TEXT, .text = &A->urdf },
+        { "lock", RTD_OPT_CALL, .call = take_lock },
+        { "tip", RTD_OPT_TEXT, .text = &A->opts.tip },
+        { "strict", RTD_OPT_SET, .flag = &A->strict, .set = 1 },
+        { "exact-frames", RTD_OPT_SET, .flag = &A->exact_frames, .set = 1 },
+#endif
+    };
+    int first;
+    const int r = rtd_opts_parse_words(A->prog, table, (int)(sizeof table / sizeof table[0]), argc, argv, A, usage_error,
+                                       &first);
+    if (r != RTD_OPTS_GO_ON) {
+        return r;
+    }
+    if (first == argc) {
+        return usage(A->prog, "no mode given");
+    }
+    if (first + 1 < argc) {
+        return usage(A->prog, "more than one mode");
+    }
+    for (unsigned k = 0; k < sizeof modes / sizeof modes[0]; k++) {
+        if (strcmp(argv[first], modes[k].name) == 0) {
+            *which = (int)k;
+            return RTD_OPTS_GO_ON;
         }
-        snprintf(l + had, strlen(v) + 2, "%s%s", had ? "," : "", v);
-        u->locks = l;
-    } else if ((v = opt_value(argc, argv, a, "--tip"))) {
-        u->opts.tip = v;
-    } else if (strcmp(argv[*a], "--strict") == 0) {
-        u->opts.flags |= RTD_URDF_STRICT;
-    } else if (strcmp(argv[*a], "--exact-frames") == 0) {
-        u->opts.flags |= RTD_URDF_EXACT_FRAMES;
-    } else {
-        return 0;
     }
-    return 1;
+    char why[160];
+    snprintf(why, sizeof why, "unknown mode '%.100s'", argv[first]);
+    return usage(A->prog, why);
 }
 
+#if defined(RTD_DYN_URDF)
 static void on_warning(void *ctx, const char *msg) { fprintf(stderr, "%s: warning: %s\n", (const char *)ctx, msg); }
 
 /* Load the model named by --urdf: NULL with a message on failure (*status: the exit status). */
-static rtd_urdf_t *load_urdf(const char *prog, urdf_args_t *u, int *status)
+static rtd_urdf_t *load_urdf(const char *prog, args_t *u, int *status)
 {
     if (!u->urdf) {
         *status = usage(prog, "no --urdf FILE given");
@@ -279,6 +305,7 @@ static rtd_urdf_t *load_urdf(const char *prog, urdf_args_t *u, int *status)
         u->opts.locks = locks;
         u->opts.n_locks = (size_t)n;
     }
+    u->opts.flags |= (u->strict ? RTD_URDF_STRICT : 0u) | (u->exact_frames ? RTD_URDF_EXACT_FRAMES : 0u);
     u->opts.warn = on_warning;
     u->opts.warn_ctx = (void *)prog;
     rtd_urdf_t *r;
@@ -291,109 +318,131 @@ static rtd_urdf_t *load_urdf(const char *prog, urdf_args_t *u, int *status)
     }
     return r;
 }
+
+/* The mode on the model read from --urdf: the exit status. */
+static int run_urdf(args_t *A, const int which)
+{
+    int status = 0;
+    rtd_urdf_t *const urdf = load_urdf(A->prog, A, &status);
+    if (!urdf) {
+        return status;
+    }
+    if (modes[which].mode == MODE_TIP) {
+        const char *const tip = rtd_urdf_tip(urdf);
+        printf("%s\n", tip ? tip : "-");
+    } else {
+        status = run(A->prog, rtd_urdf_model(urdf), modes[which].mode, modes[which].inputs,
+                     A->friction ? RTD_DYN_FRICTION : 0u);
+    }
+    rtd_urdf_free(urdf);
+    return status;
+}
 #endif
 
 int main(int argc, char **argv)
 {
-    const char *prog = argv[0];
-    unsigned flags = 0;
-    const char *mode_name = NULL;
-#if defined(RTD_DYN_URDF)
-    urdf_args_t ua = { 0 };
-#endif
-    for (int a = 1; a < argc; a++) {
-#if defined(RTD_DYN_URDF)
-        const int u = urdf_option(argc, argv, &a, &ua);
-        if (u != 0) {
-            if (u == -2) {
-                char why[160];
-                snprintf(why, sizeof why, "%.100s needs a value", argv[a]);
-                return usage(prog, why);
-            }
-            if (u < 0) {
-                return usage(prog, "out of memory");
-            }
-            continue;
-        }
-#endif
-        if (strcmp(argv[a], "--friction") == 0) {
-            flags |= RTD_DYN_FRICTION;
-        } else if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "-h") == 0) {
-            help_text();
-            return 0;
-        } else if (argv[a][0] == '-') {
-            fprintf(stderr, "%s: unknown option '%.100s' (%s --help lists every option)\n", prog, argv[a], prog);
-            return 2;
-        } else if (mode_name) {
-            return usage(prog, "more than one mode");
-        } else {
-            mode_name = argv[a];
-        }
-    }
-    if (!mode_name) {
-        return usage(prog, "no mode given");
-    }
+    args_t A = { .prog = argv[0] };
     int which = -1;
-    for (unsigned k = 0; k < sizeof modes / sizeof modes[0]; k++) {
-        if (strcmp(mode_name, modes[k].name) == 0) {
-            which = (int)k;
-        }
-    }
-    if (which < 0) {
-        char why[160];
-        snprintf(why, sizeof why, "unknown mode '%.100s'", mode_name);
-        return usage(prog, why);
-    }
+    int status = parse_args(argc, argv, &A, &which);
 #if defined(RTD_DYN_URDF)
-    int load_status = 0;
-    rtd_urdf_t *const urdf = load_urdf(prog, &ua, &load_status);
-    free(ua.locks);
-    if (!urdf) {
-        return load_status;
+    if (status == RTD_OPTS_GO_ON) {
+        status = run_urdf(&A, which);
     }
-    const rtd_model_t *m = rtd_urdf_model(urdf);
-    if (modes[which].mode == MODE_TIP) {
-        const char *const tip = rtd_urdf_tip(urdf);
-        printf("%s\n", tip ? tip : "-");
-        rtd_urdf_free(urdf);
-        return 0;
-    }
+    free(A.locks);
 #else
-    if (modes[which].mode == MODE_TIP) {
-        return usage(prog, "mode tip needs --urdf (a linked-in table keeps no link names)");
+    if (status == RTD_OPTS_GO_ON && modes[which].mode == MODE_TIP) {
+        status = usage(A.prog, "mode tip needs --urdf (a linked-in table keeps no link names)");
     }
-    const rtd_model_t *m = &RTD_MODEL_SYM;
-#endif
-    const int status = run(prog, m, modes[which].mode, modes[which].inputs, flags);
-#if defined(RTD_DYN_URDF)
-    rtd_urdf_free(urdf);
+    if (status == RTD_OPTS_GO_ON) {
+        status = run(A.prog, &RTD_MODEL_SYM, modes[which].mode, modes[which].inputs, A.friction ? RTD_DYN_FRICTION : 0u);
+    }
 #endif
     return status;
+}
+
+/* The evaluation of one mode: the model, its workspace and the line's buffers. */
+typedef struct {
+    const char *prog;
+    const rtd_model_t *m;
+    mode_t_ mode;
+    unsigned flags;
+    rtd_ws_t ws;
+    void *ws_mem;
+    double *x;
+    rtd_real_t *in, *out;
+} eval_t;
+
+/* The buffers for lines of `want` numbers: 0, or -1 (out of memory; nothing left allocated). */
+static int eval_init(eval_t *e, const int want)
+{
+    const int n = e->m->n;
+    const size_t ws_bytes = rtd_ws_bytes(n);
+    e->ws_mem = malloc(ws_bytes);
+    e->x = malloc(sizeof(double) * (size_t)want + 1);
+    e->in = malloc(sizeof(rtd_real_t) * (size_t)want + 1);
+    e->out = malloc(sizeof(rtd_real_t) * (size_t)(n * n));
+    if (!e->ws_mem || !e->x || !e->in || !e->out || rtd_ws_init(&e->ws, e->ws_mem, ws_bytes, n) != RTD_OK) {
+        free(e->ws_mem), free(e->x), free(e->in), free(e->out);
+        return -1;
+    }
+    return 0;
+}
+
+/* The mode on the state in e->in (line lineno): its result printed, or a message and *status 1. */
+static void eval_line(eval_t *e, const long lineno, int *status)
+{
+    const rtd_model_t *const m = e->m;
+    const int n = m->n;
+    const rtd_real_t *const in = e->in;
+    rtd_real_t *const out = e->out;
+    switch (e->mode) {
+    case MODE_RNEA:
+        rtd_rnea(m, &e->ws, in, in + n, in + 2 * n, NULL, e->flags, out);
+        print_row(out, n, e->prog, lineno, status);
+        break;
+    case MODE_GRAVITY:
+        rtd_gravity(m, &e->ws, in, out);
+        print_row(out, n, e->prog, lineno, status);
+        break;
+    case MODE_CRBA:
+        rtd_crba(m, &e->ws, in, out);
+        print_row(out, n * n, e->prog, lineno, status);
+        break;
+    case MODE_ABA:
+        rtd_fd(m, &e->ws, in, in + n, in + 2 * n, NULL, e->flags, out);
+        print_row(out, n, e->prog, lineno, status);
+        break;
+    case MODE_FK: {
+        rtd_pose_t tool;
+        rtd_fk(m, &e->ws, in, &tool);
+        const rtd_real_t r[12] = { tool.p.x,      tool.p.y,      tool.p.z,      tool.R.m[0][0],
+                                   tool.R.m[0][1], tool.R.m[0][2], tool.R.m[1][0], tool.R.m[1][1],
+                                   tool.R.m[1][2], tool.R.m[2][0], tool.R.m[2][1], tool.R.m[2][2] };
+        print_row(r, 12, e->prog, lineno, status);
+        break;
+    }
+    case MODE_INFO:
+    case MODE_TIP:
+        break;
+    }
 }
 
 static int run(const char *prog, const rtd_model_t *m, const mode_t_ mode, const int inputs, const unsigned flags)
 {
     int bad_link;
-    const rtd_err_t e = rtd_model_check(m, &bad_link);
-    if (e != RTD_OK) {
-        fprintf(stderr, "%s: model %s fails rtd_model_check (link %d): %s\n", prog, m->name, bad_link, rtd_err_str(e));
+    const rtd_err_t err = rtd_model_check(m, &bad_link);
+    if (err != RTD_OK) {
+        fprintf(stderr, "%s: model %s fails rtd_model_check (link %d): %s\n", prog, m->name, bad_link, rtd_err_str(err));
         return 3;
     }
     if (mode == MODE_INFO) {
         info(m);
         return 0;
     }
-    const int n = m->n;
-    const int want = inputs * n;
-    rtd_ws_t ws;
-    const size_t ws_bytes = rtd_ws_bytes(n);
-    void *const ws_mem = malloc(ws_bytes);
-    double *const x = malloc(sizeof(double) * (size_t)want + 1);
-    rtd_real_t *const in = malloc(sizeof(rtd_real_t) * (size_t)want + 1);
-    rtd_real_t *const out = malloc(sizeof(rtd_real_t) * (size_t)(n * n));
-    if (!ws_mem || !x || !in || !out || rtd_ws_init(&ws, ws_mem, ws_bytes, n) != RTD_OK) {
+    const int want = inputs * m->n;
+    eval_t e = { .prog = prog, .m = m, .mode = mode, .flags = flags };
+    if (eval_init(&e, want) != 0) {
         fprintf(stderr, "%s: out of memory\n", prog);
-        free(ws_mem), free(x), free(in), free(out);
         return 1;
     }
     char *line = NULL;
@@ -403,48 +452,19 @@ static int run(const char *prog, const rtd_model_t *m, const mode_t_ mode, const
     while (getline(&line, &cap, stdin) >= 0) {
         lineno++;
         char why[96];
-        const char *bad = parse_line(line, want, x, why, sizeof why);
+        const char *bad = parse_line(line, want, e.x, why, sizeof why);
         if (bad) {
             fprintf(stderr, "%s: stdin line %ld: %s\n", prog, lineno, bad);
             status = 1;
             continue;
         }
         for (int k = 0; k < want; k++) {
-            in[k] = rtd_from_double(x[k]);
+            e.in[k] = rtd_from_double(e.x[k]);
         }
-        switch (mode) {
-        case MODE_RNEA:
-            rtd_rnea(m, &ws, in, in + n, in + 2 * n, NULL, flags, out);
-            print_row(out, n, prog, lineno, &status);
-            break;
-        case MODE_GRAVITY:
-            rtd_gravity(m, &ws, in, out);
-            print_row(out, n, prog, lineno, &status);
-            break;
-        case MODE_CRBA:
-            rtd_crba(m, &ws, in, out);
-            print_row(out, n * n, prog, lineno, &status);
-            break;
-        case MODE_ABA:
-            rtd_fd(m, &ws, in, in + n, in + 2 * n, NULL, flags, out);
-            print_row(out, n, prog, lineno, &status);
-            break;
-        case MODE_FK: {
-            rtd_pose_t tool;
-            rtd_fk(m, &ws, in, &tool);
-            const rtd_real_t r[12] = { tool.p.x,      tool.p.y,      tool.p.z,      tool.R.m[0][0],
-                                       tool.R.m[0][1], tool.R.m[0][2], tool.R.m[1][0], tool.R.m[1][1],
-                                       tool.R.m[1][2], tool.R.m[2][0], tool.R.m[2][1], tool.R.m[2][2] };
-            print_row(r, 12, prog, lineno, &status);
-            break;
-        }
-        case MODE_INFO:
-        case MODE_TIP:
-            break;
-        }
+        eval_line(&e, lineno, &status);
     }
     free(line);
-    free(ws_mem), free(x), free(in), free(out);
+    free(e.ws_mem), free(e.x), free(e.in), free(e.out);
     if (ferror(stdin)) {
         fprintf(stderr, "%s: error reading stdin\n", prog);
         return 1;

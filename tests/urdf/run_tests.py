@@ -410,7 +410,7 @@ def test_dyn_cli(dyn):
         report(o.returncode == 2 and "usage:" in o.stderr and what in o.stderr and not o.stdout,
                f"rtd-dyn usage error: {what}", f"exit {o.returncode}, stderr {o.stderr.strip()!r}")
     o = run([*dyn, "--fast", "rnea"], "")
-    report(o.returncode == 2 and "unknown option '--fast'" in o.stderr and "--help" in o.stderr
+    report(o.returncode == 2 and "unknown or incomplete option '--fast'" in o.stderr and "--help" in o.stderr
            and len(o.stderr.splitlines()) == 1 and not o.stdout,
            "rtd-dyn usage error: an unknown option, one line naming it", f"exit {o.returncode}, stderr {o.stderr.strip()!r}")
     o = run([*dyn, "--help"], "")
