@@ -31,14 +31,17 @@
 
 URDF2C := build/f64/rtd-urdf2c
 URDF_SRC := src/urdf/urdf.c src/urdf/quant.c
-URDF2C_SRC := tools/urdf2c/rtd-urdf2c.c $(URDF_SRC) src/core/model.c
+# The generator reads its command line by the programs' shared reader (src/linux/opts.c), compiled in
+# with the rest (it is built in f64 whatever the variant; the variant's librtd-ctl.a is not).
+URDF2C_SRC := tools/urdf2c/rtd-urdf2c.c $(URDF_SRC) src/core/model.c src/linux/opts.c
 URDF_HDRS := include/rtd/urdf.h include/rtd/quant.h include/rtd/model.h include/rtd/real.h include/rtd/q16.h include/rtd/vec.h include/rtd/err.h
+URDF2C_HDRS := $(URDF_HDRS) include/rtd/linux/opts.h
 # The reader computes in double in a fixed order (the tables must not depend on the compiler).
 URDF_CFLAGS := -ffp-contract=off
 URDF_LDLIBS := -lexpat
 RTD_DYN := $(B)/rtd-dyn
 
-$(URDF2C): $(URDF2C_SRC) $(URDF_HDRS) | deps
+$(URDF2C): $(URDF2C_SRC) $(URDF2C_HDRS) | deps
 	@mkdir -p $(@D)
 	@echo '  LD      $@'
 	$(Q)$(CC) -std=gnu11 -O2 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude $(URDF_CFLAGS) \
@@ -50,9 +53,10 @@ $(URDF_OBJ): $(B)/obj/%.o: %.c | deps
 -include $(URDF_OBJ:.o=.d)
 $(URDF_LIB): $(URDF_OBJ)
 	$(archive)
-$(RTD_DYN): src/app/rtd-dyn.c $(URDF_LIB) $(LIB)
+# rtd-dyn reads its command line by the shared reader (src/linux/opts.c, in $(CTL_HOST_LIB): mk/ctl.mk).
+$(RTD_DYN): src/app/rtd-dyn.c $(URDF_LIB) $(CTL_HOST_LIB) $(LIB)
 	@echo '  LD      $@'
-	$(Q)$(CC) $(APP_CFLAGS) -DRTD_DYN_URDF $< $(URDF_LIB) $(LIB) -o $@ $(URDF_LDLIBS) $(LDLIBS)
+	$(Q)$(CC) $(APP_CFLAGS) -DRTD_DYN_URDF $< $(URDF_LIB) $(CTL_HOST_LIB) $(LIB) -o $@ $(URDF_LDLIBS) $(LDLIBS)
 ifneq ($(SCALAR),struct)
 ALL_TARGETS += $(URDF2C) $(URDF_LIB) $(RTD_DYN)
 endif
@@ -62,7 +66,7 @@ $(B)/tests/test_urdf: LDLIBS += $(URDF_LDLIBS)
 # Under SAN=1 (f64) the generator is built once more with the sanitizers, for the mutation test.
 URDF2C_SAN := $(if $(and $(filter 1,$(SAN)),$(filter f64,$(SCALAR))),$(B)/rtd-urdf2c)
 ifneq ($(URDF2C_SAN),)
-$(URDF2C_SAN): $(URDF2C_SRC) $(URDF_HDRS) | deps
+$(URDF2C_SAN): $(URDF2C_SRC) $(URDF2C_HDRS) | deps
 	@mkdir -p $(@D)
 	@echo '  LD      $@'
 	$(Q)$(CC) -std=gnu11 -O1 -g -Wall -Wextra -Werror -Wshadow -DRTD_SCALAR_F64=1 -Iinclude $(URDF_CFLAGS) $(SAN_FLAGS) \
@@ -118,11 +122,11 @@ $(call urdf_dyn,$(1)): build/models/$(1)/rtd_model_$(1).c build/models/$(1)/rtd_
 	$(Q)$(CC) $(URDF_MODEL_CFLAGS) -fsyntax-only $$<
 	@touch $$@
 else
-$(call urdf_dyn,$(1)): src/app/rtd-dyn.c build/models/$(1)/$(VARIANT)/rtd_model_$(1).o $(LIB)
+$(call urdf_dyn,$(1)): src/app/rtd-dyn.c build/models/$(1)/$(VARIANT)/rtd_model_$(1).o $(CTL_HOST_LIB) $(LIB)
 	@mkdir -p $$(@D)
 	@echo '  LD      $$@'
 	$(Q)$(CC) $(APP_CFLAGS) -Ibuild/models/$(1) '-DRTD_MODEL_HEADER="rtd_model_$(1).h"' \
-	  -DRTD_MODEL_SYM=rtd_model_$(1) $$< build/models/$(1)/$(VARIANT)/rtd_model_$(1).o $(LIB) -o $$@ $(LDLIBS)
+	  -DRTD_MODEL_SYM=rtd_model_$(1) $$< build/models/$(1)/$(VARIANT)/rtd_model_$(1).o $(CTL_HOST_LIB) $(LIB) -o $$@ $(LDLIBS)
 endif
 endef
 

@@ -410,7 +410,7 @@ def test_dyn_cli(dyn):
         report(o.returncode == 2 and "usage:" in o.stderr and what in o.stderr and not o.stdout,
                f"rtd-dyn usage error: {what}", f"exit {o.returncode}, stderr {o.stderr.strip()!r}")
     o = run([*dyn, "--fast", "rnea"], "")
-    report(o.returncode == 2 and "unknown option '--fast'" in o.stderr and "--help" in o.stderr
+    report(o.returncode == 2 and "unknown or incomplete option '--fast'" in o.stderr and "--help" in o.stderr
            and len(o.stderr.splitlines()) == 1 and not o.stdout,
            "rtd-dyn usage error: an unknown option, one line naming it", f"exit {o.returncode}, stderr {o.stderr.strip()!r}")
     o = run([*dyn, "--help"], "")
@@ -483,9 +483,9 @@ def test_urdf2c_cli(ur5):
         (["--lock", "elbow_joint=4"], 1, "joint 'elbow_joint'", "outside the limits"),
         (["--tip", "no_such_link"], 1, "--tip no_such_link", "no link of this name"),
         (["--tip", "base"], 1, "link 'base'", "fixed to the base"),
-        (["--fill-limits", "1,1"], 2, "--fill-limits", "unrecognized arguments"),
-        (["--max-links", "4"], 2, "--max-links", "unrecognized arguments"),
-        (["--bogus"], 2, "", "unrecognized arguments"),
+        (["--fill-limits", "1,1"], 2, "--fill-limits", "unknown or incomplete option"),
+        (["--max-links", "4"], 2, "--max-links", "unknown or incomplete option"),
+        (["--bogus"], 2, "", "unknown or incomplete option"),
         (["--q-frac", "40"], 2, "--q-frac 40", "14 to 24"),
         (["--coulomb-v", "0"], 2, "--coulomb-v", "need a number > 0"),
         (["--lock", "=1"], 2, "--lock", "names no joint"),
