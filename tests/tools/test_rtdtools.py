@@ -11,7 +11,7 @@ import unittest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "tools"))
 
-from rtdtools import accuracy_report, callgraph, cli, compare, dbc, demo, plot, summary  # noqa: E402
+from rtdtools import accuracy_report, callgraph, cli, compare, core_symbols, dbc, demo, plot, summary  # noqa: E402
 
 MIT_H = os.path.join(ROOT, "include", "rtd", "mit.h")
 SUPERVISOR_H = os.path.join(ROOT, "include", "rtd", "supervisor.h")
@@ -133,6 +133,18 @@ class CallgraphTest(unittest.TestCase):
 
     def test_a_function_calling_itself_is_a_cycle(self):
         self.assertEqual(callgraph.find_cycle({"f": {"f"}}), ["f", "f"])
+
+
+class NmTest(unittest.TestCase):
+    def test_needed_and_defined_symbols_by_member(self):
+        text = ("librtd.a:dynamics.o:                 U sqrt\n"
+                "librtd.a:dynamics.o:0000000000000000 T rtd_rnea\n"
+                "librtd.a:model.o:                 U rtd_rnea\n"
+                "librtd.a:model.o:0000000000000010 W weak_one\n"
+                "librtd.a:model.o:                 U sqrt\n")
+        needed, defined = core_symbols.parse_nm(text)
+        self.assertEqual(needed, {"sqrt": {"dynamics.o", "model.o"}, "rtd_rnea": {"model.o"}})
+        self.assertEqual(defined, {"rtd_rnea", "weak_one"})
 
 
 class SmallFunctionsTest(unittest.TestCase):

@@ -13,6 +13,22 @@ from rtdtools.cli import Parser
 
 
 
+def parse_nm(text):
+    """nm -A's lines, "lib.a:member.o:        U sqrt" or "lib.a:member.o:0000 T rtd_rnea": the
+    symbols each member needs ({symbol: {member, ...}}) and the set of those defined (text, data,
+    bss, read-only, common, weak)."""
+    needed, defined = {}, set()
+    for line in text.splitlines():
+        head, _, rest = line.rpartition(":")
+        member = head.split(":")[-1]
+        parts = rest.split()
+        if len(parts) == 2 and parts[0] == "U":
+            needed.setdefault(parts[1], set()).add(member)
+        elif len(parts) == 3 and parts[1] in "TtDdBbRrCcWwVv":
+            defined.add(parts[2])
+    return needed, defined
+
+
 def main(argv=None):
     ap = Parser(prog="check-core-symbols", formatter_class=argparse.RawDescriptionHelpFormatter, description=__doc__,
                 epilog="exit status: 0 only allowed symbols needed; 1 another one (each named with its object);\n"
@@ -25,17 +41,8 @@ def main(argv=None):
     lib, allowed = args.lib, set(args.allowed)
     defined = set()
     needed = {}
-    member = None
     out = "".join(subprocess.run(["nm", "-A", f], check=True, capture_output=True, text=True).stdout for f in lib.split("+"))
-    for line in out.splitlines():
-        # "lib.a:member.o:                 U sqrt" or "lib.a:member.o:0000 T rtd_rnea"
-        head, _, rest = line.rpartition(":")
-        member = head.split(":")[-1]
-        parts = rest.split()
-        if len(parts) == 2 and parts[0] == "U":
-            needed.setdefault(parts[1], set()).add(member)
-        elif len(parts) == 3 and parts[1] in "TtDdBbRrCcWwVv":
-            defined.add(parts[2])
+    needed, defined = parse_nm(out)
     bad = {}
     for sym, members in needed.items():
         if sym in defined or sym in allowed or sym.startswith(("__asan", "__ubsan", "__sanitizer")):

@@ -22,6 +22,7 @@ import subprocess
 import sys
 
 from rtdtools.cli import Parser
+from rtdtools.core_symbols import parse_nm
 
 ALGOS = ["rnea", "gravity", "crba", "fd", "fk"]
 QEMU = ["qemu-system-arm", "-nographic", "-monitor", "none", "-serial", "none",
@@ -46,15 +47,7 @@ def sizes(t):
         if obj not in model_objs(t):
             per_obj[obj] = int(f[0])
     _per_obj[t] = per_obj
-    need, defined = {}, set()
-    for line in sh(["arm-none-eabi-nm", "-A", f"build/mcu/{t}/librtd.a"]).splitlines():
-        head, _, rest = line.rpartition(":")
-        obj = head.split(":")[-1]
-        f = rest.split()
-        if len(f) == 2 and f[0] == "U":
-            need.setdefault(f[1], set()).add(obj)
-        elif len(f) == 3 and f[1] in "TtDdBbRr":
-            defined.add(f[2])
+    need, defined = parse_nm(sh(["arm-none-eabi-nm", "-A", f"build/mcu/{t}/librtd.a"]))
     calls = sorted(s for s, objs in need.items() if s not in defined and objs - {"mit.o"})
     mit_only = sorted(s for s, objs in need.items() if s not in defined and objs == {"mit.o"})
     return core, tables, calls, mit_only

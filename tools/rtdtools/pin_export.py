@@ -17,9 +17,9 @@ Format, one record a line, tokens separated by blanks:
 TYPE: R (revolute, nq 1), RUB (continuous: nq 2, cos sin), P (prismatic); the axis in joint frame.
 """
 import argparse
-import math
 import sys
 
+from rtdtools import compare
 from rtdtools.cli import Parser
 
 
@@ -56,25 +56,7 @@ def main():
         print(f"pin-export.py: needs numpy and Pinocchio ({e}): run it with build/venv-pin/bin/python "
               "(make build/venv-pin/.installed makes that venv; make bench-compare does both)", file=sys.stderr)
         return 2
-    model = pin.buildModelFromUrdf(a.urdf)
-    locks = []
-    for item in filter(None, (s.strip() for s in a.lock.split(","))):
-        name, _, v = item.partition("=")
-        locks.append((name.strip(), float(v) if v else 0.0))
-    if locks:
-        q0 = pin.neutral(model)
-        ids = []
-        for name, v in locks:
-            if not model.existJointName(name):
-                continue
-            jid = model.getJointId(name)
-            ids.append(jid)
-            j = model.joints[jid]
-            if j.nq == 2:
-                q0[j.idx_q], q0[j.idx_q + 1] = math.cos(v), math.sin(v)
-            else:
-                q0[j.idx_q] = v
-        model = pin.buildReducedModel(model, ids, q0)
+    model = compare.reduced_model(pin, a.urdf, compare.lock_items(a.lock))  # as rtd-compare builds it
     # The joint frames as rtdyn loads them by default (rtd/urdf.h, RTD_URDF_EXACT_FRAMES): a
     # rotation within 1e-9 of a signed permutation is that permutation, so both libraries run
     # the same robot (UR5 writes pi/2 as 1.57079632679). Pinocchio's cost does not depend on it.

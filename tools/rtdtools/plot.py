@@ -84,6 +84,23 @@ exit status: 0 the summary (and the plots) written, also for a log whose last ev
 command-line error."""
 
 
+def joint_panels(plt, t, n, series, status, title, path):
+    """One panel per joint, each of `series` (label, value of message m for joint j, line style)
+    against the period, written to path."""
+    fig, axes = plt.subplots(n, 1, sharex=True, figsize=(9, 1.8 * n + 1), squeeze=False)
+    for j in range(n):
+        ax = axes[j][0]
+        for label, value, style in series:
+            ax.plot(t, [value(m, j) for _, m in status], label=label, **style)
+        ax.set_ylabel(f"joint {j}")
+        ax.grid(True, alpha=0.3)
+    axes[0][0].legend(loc="upper right")
+    axes[-1][0].set_xlabel("period")
+    fig.suptitle(title)
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
 def main():
     ap = Parser(prog="rtd-plot", formatter_class=argparse.RawDescriptionHelpFormatter, description=__doc__,
                 epilog=EPILOG)
@@ -159,31 +176,12 @@ def main():
     t = [m.period for _, m in status]
     n = max(m.n for _, m in status)
 
-    fig, axes = plt.subplots(n, 1, sharex=True, figsize=(9, 1.8 * n + 1), squeeze=False)
-    for j in range(n):
-        ax = axes[j][0]
-        ax.plot(t, [m.q_des[j] for _, m in status], "--", label="q_des")
-        ax.plot(t, [m.q[j] for _, m in status], label="q")
-        ax.set_ylabel(f"joint {j}")
-        ax.grid(True, alpha=0.3)
-    axes[0][0].legend(loc="upper right")
-    axes[-1][0].set_xlabel("period")
-    fig.suptitle("tracking: q and q_des (rad or m)")
-    fig.savefig(os.path.join(out, "tracking.png"), dpi=80)
-    plt.close(fig)
-
-    fig, axes = plt.subplots(n, 1, sharex=True, figsize=(9, 1.8 * n + 1), squeeze=False)
-    for j in range(n):
-        ax = axes[j][0]
-        ax.plot(t, [m.tau_cmd[j] for _, m in status], label="sent (t_ff)")
-        ax.plot(t, [m.tau_meas[j] for _, m in status], alpha=0.7, label="measured")
-        ax.set_ylabel(f"joint {j}")
-        ax.grid(True, alpha=0.3)
-    axes[0][0].legend(loc="upper right")
-    axes[-1][0].set_xlabel("period")
-    fig.suptitle("torques, N m (N)")
-    fig.savefig(os.path.join(out, "torques.png"), dpi=80)
-    plt.close(fig)
+    joint_panels(plt, t, n, [("q_des", lambda m, j: m.q_des[j], {"linestyle": "--"}),
+                             ("q", lambda m, j: m.q[j], {})], status, "tracking: q and q_des (rad or m)",
+                 os.path.join(out, "tracking.png"))
+    joint_panels(plt, t, n, [("sent (t_ff)", lambda m, j: m.tau_cmd[j], {}),
+                             ("measured", lambda m, j: m.tau_meas[j], {"alpha": 0.7})], status, "torques, N m (N)",
+                 os.path.join(out, "torques.png"))
 
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 7))
     if len(commands) > 2:
