@@ -11,7 +11,7 @@ import unittest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "tools"))
 
-from rtdtools import accuracy_report, callgraph, cli, compare, dbc, demo, plot, summary  # noqa: E402
+from rtdtools import accuracy_report, callgraph, checks, cli, compare, dbc, demo, plot, summary  # noqa: E402
 
 MIT_H = os.path.join(ROOT, "include", "rtd", "mit.h")
 SUPERVISOR_H = os.path.join(ROOT, "include", "rtd", "supervisor.h")
@@ -120,6 +120,108 @@ class SummaryTest(unittest.TestCase):
         status, out, _ = self.counts({})
         self.assertEqual(status, 1)
         self.assertEqual(out, "tests: 0 passed, 0 failed\n")
+
+
+class ChecksTest(unittest.TestCase):
+    """checks.run: a line and a count per check, whatever the check does."""
+
+    def run_checks(self, *classes):
+        out = io.StringIO()
+        with tempfile.TemporaryDirectory() as d:
+            results = os.path.join(d, "sub", "counts")
+            result = checks.run(list(classes), "demo ", results, stream=out)
+            with open(results) as f:
+                counts = f.read()
+        self.assertEqual(counts, f"{result.passed} {result.failed}\n")
+        return result, out.getvalue()
+
+    def test_each_check_counts_once_passed_or_failed(self):
+        class Case(checks.CheckCase):
+            def test_three(self):
+                with self.check("passes", "its detail"):
+                    pass
+                with self.check("fails") as c:
+                    c.detail = "not shown"
+                    self.assertEqual(1, 2, "why")
+                with self.check("raises") as c:
+                    {}["key"]
+                self.assertFalse(c.passed)
+        result, out = self.run_checks(Case)
+        self.assertEqual((result.passed, result.failed), (1, 2))
+        lines = out.splitlines()
+        self.assertEqual(lines[0], "ok    demo passes: its detail")
+        self.assertEqual(lines[1], "FAIL  demo fails: 1 != 2 : why")
+        self.assertEqual(lines[2], "FAIL  demo raises: KeyError: 'key'")
+        self.assertIn("Traceback", out)
+        self.assertIn('    {}["key"]', out)  # the line that raised, in the traceback shown
+
+    def test_ok_lines_without_detail(self):
+        class Case(checks.CheckCase):
+            def test_one(self):
+                with self.check("passes", "its detail"):
+                    pass
+        out = io.StringIO()
+        result = checks.run([Case], "demo: ", None, ok_detail=False, stream=out)
+        self.assertEqual((result.passed, result.failed, out.getvalue()), (1, 0, "ok    demo: passes\n"))
+
+    def test_a_test_without_a_check_fails(self):
+        class Case(checks.CheckCase):
+            def test_a_loop_over_nothing(self):
+                for name in []:
+                    with self.check(name):
+                        pass
+        result, out = self.run_checks(Case)
+        self.assertEqual((result.passed, result.failed), (0, 1))
+        self.assertRegex(out, r"^FAIL  demo \S*test_a_loop_over_nothing: no check ran")
+
+    def test_an_error_outside_the_checks_is_one_failure_and_the_run_goes_on(self):
+        class Case(checks.CheckCase):
+            def test_groups(self):
+                for name in ("a", "b"):
+                    with self.group(name):
+                        with self.check(f"{name} checked"):
+                            pass
+                        if name == "a":
+                            raise RuntimeError("after a's checks")
+
+            def test_after(self):
+                raise OSError("before any check")
+
+        class Broken(checks.CheckCase):
+            @classmethod
+            def setUpClass(cls):
+                raise OSError("no fixture")
+
+            def test_never_run(self):
+                with self.check("never"):
+                    pass
+        result, out = self.run_checks(Case, Broken)
+        self.assertEqual((result.passed, result.failed), (2, 3))
+        self.assertIn("FAIL  demo a: RuntimeError: after a's checks\n", out)
+        self.assertIn("ok    demo b checked\n", out)
+        self.assertRegex(out, r"FAIL  demo \S*test_after: OSError: before any check")
+        self.assertRegex(out, r"FAIL  demo setUpClass \(\S*Broken\): OSError: no fixture")
+        self.assertNotIn("never", out)
+
+    def test_a_skip_counts_neither_way(self):
+        class Case(checks.CheckCase):
+            def test_skipped(self):
+                self.skipTest("not in this build")
+        result, out = self.run_checks(Case)
+        self.assertEqual((result.passed, result.failed), (0, 0))
+        self.assertRegex(out, r"^skip  demo \S*test_skipped: not in this build")
+
+    def test_tests_run_in_the_order_written(self):
+        order = []
+
+        class Case(checks.CheckCase):
+            def test_zulu(self):
+                order.append("zulu")
+
+            def test_alpha(self):
+                order.append("alpha")
+        self.run_checks(Case)
+        self.assertEqual(order, ["zulu", "alpha"])
 
 
 class CallgraphTest(unittest.TestCase):
