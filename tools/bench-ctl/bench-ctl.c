@@ -25,7 +25,9 @@
  *          by a fake that reports the arm at rest at its start pose: wake-up latency, compute,
  *          receive-to-send, jitter, and the periods per supervisor state
  * Each row ends with the 1-minute load average (/proc/loadavg) when it was done: the machine may
- * be shared.
+ * be shared. The command line is read by the programs' shared reader (rtd/linux/opts.h): options
+ * and words in any order, the first word a count when it is a number (SECONDS with --loop,
+ * wherever --loop stands), every other word a model.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -37,6 +39,7 @@
 #include "rtd/linux/config.h"
 #include "rtd/ctl.h"
 #include "rtd/linux/loop.h"
+#include "rtd/linux/opts.h"
 #include "rtd/tstats.h"
 #include "rtd/urdf.h"
 
@@ -484,80 +487,137 @@ static void help(void)
            "unknown model.\n");
 }
 
+/* ------------------------------------------------------------------ the command line */
+
+/* What the command line asks for. */
+typedef struct {
+    long periods;                 /* --periods N, or the first word when it is a number */
+    int loop;                     /* --loop */
+    double seconds;               /* --loop's SECONDS: the first word when it is a number */
+    const char *want[MAX_MODELS]; /* the other words: the models to run */
+    int n_want;
+} args_t;
+
+static int print_help(void *ctx, const char *v)
+{
+    (void)ctx, (void)v;
+    help();
+    return 0;
+}
+
+/* The options' calls (rtd/linux/opts.h): 0, or -1 after the message. --urdf reads its robot at
+ * once, from a copy of its value (add_urdf cuts it into the fields it keeps until exit). */
+static int take_urdf(void *ctx, const char *v)
+{
+    (void)ctx;
+    char *const spec = strdup(v);
+    if (!spec) {
+        fprintf(stderr, "bench-ctl: out of memory\n");
+        return -1;
+    }
+    return add_urdf(spec) ? -1 : 0;
+}
+
+static int take_periods(void *ctx, const char *v)
+{
+    args_t *const A = ctx;
+    char *end;
+    A->periods = strtol(v, &end, 10);
+    if (*end || A->periods < 1) {
+        fprintf(stderr, "bench-ctl: --periods '%s': not a count\n", v);
+        return -1;
+    }
+    return 0;
+}
+
+/* An option without its value (the last argument). */
+static void missing_value(void *ctx, const char *why)
+{
+    (void)ctx;
+    fprintf(stderr, "bench-ctl: %s (bench-ctl --help)\n", why);
+}
+
+/* The words, in their order: the first, when it is a number, is the count (of periods, or
+ * --loop's seconds); every other word is a model. */
+static void take_words(args_t *A, char **words, const int n)
+{
+    int positional = 0;
+    for (int w = 0; w < n; w++) {
+        const char *const s = words[w];
+        char *end;
+        if (positional == 0 && (strtod(s, &end), *end == 0)) {
+            if (A->loop) {
+                A->seconds = atof(s);
+            } else {
+                A->periods = atol(s);
+            }
+        } else if (A->n_want < MAX_MODELS) {
+            A->want[A->n_want++] = s;
+        }
+        positional = 1;
+    }
+}
+
+/* The options and words into *A (the compiled-in models already in MODELS, each --urdf robot
+ * added to them): GO_ON, or the exit status (0 after --help). */
+static int parse_args(const int argc, char **argv, args_t *A)
+{
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = print_help },
+        { "periods", RTD_OPT_CALL, .call = take_periods },
+        { "urdf", RTD_OPT_CALL, .call = take_urdf },
+        { "loop", RTD_OPT_SET, .flag = &A->loop, .set = 1 },
+    };
+    int first;
+    const int r = rtd_opts_parse_words("bench-ctl", table, (int)(sizeof table / sizeof table[0]), argc, argv, A,
+                                       missing_value, &first);
+    if (r == RTD_OPTS_GO_ON) {
+        take_words(A, argv + first, argc - first);
+    }
+    return r;
+}
+
 int main(int argc, char **argv)
 {
-    long periods = 200000;
-    int loop = 0;
-    double seconds = 10.0;
-    const char *want[MAX_MODELS];
-    int n_want = 0;
     for (int k = 0; k < rtd_ctl_n_models && N_MODELS < MAX_MODELS; k++) {
         MODELS[N_MODELS].name = rtd_ctl_models[k].name;
         MODELS[N_MODELS].model = rtd_ctl_models[k].model;
         N_MODELS++;
     }
-    int positional = 0;
-    for (int a = 1; a < argc; a++) {
-        const char *s = argv[a];
-        char *end;
-        if (strcmp(s, "--loop") == 0) {
-            loop = 1;
-        } else if (strcmp(s, "--urdf") == 0 && a + 1 < argc) {
-            const int e = add_urdf(argv[++a]);
-            if (e) return e;
-        } else if (strcmp(s, "--periods") == 0 && a + 1 < argc) {
-            periods = strtol(argv[++a], &end, 10);
-            if (*end || periods < 1) {
-                fprintf(stderr, "bench-ctl: --periods '%s': not a count\n", argv[a]);
-                return 2;
-            }
-        } else if (strcmp(s, "--help") == 0 || strcmp(s, "-h") == 0) {
-            help();
-            return 0;
-        } else if (strcmp(s, "--urdf") == 0 || strcmp(s, "--periods") == 0) {
-            fprintf(stderr, "bench-ctl: %s needs a value (bench-ctl --help)\n", s);
-            return 2;
-        } else if (s[0] == '-') {
-            fprintf(stderr, "bench-ctl: unknown option '%s' (bench-ctl --help)\n", s);
-            return 2;
-        } else if (positional == 0 && (strtod(s, &end), *end == 0)) {
-            if (loop) seconds = atof(s);
-            else periods = atol(s);
-            positional = 1;
-        } else if (n_want < MAX_MODELS) {
-            want[n_want++] = s;
-            positional = 1;
-        }
+    args_t A = { .periods = 200000, .seconds = 10.0 };
+    const int r = parse_args(argc, argv, &A);
+    if (r != RTD_OPTS_GO_ON) {
+        return r;
     }
-    if (loop) {
-        const char *name = n_want ? want[0] : "ur5";
+    if (A.loop) {
+        const char *name = A.n_want ? A.want[0] : "ur5";
         for (int k = 0; k < N_MODELS; k++) {
-            if (strcmp(MODELS[k].name, name) == 0) return loop_bench(name, MODELS[k].model, seconds, 1000);
+            if (strcmp(MODELS[k].name, name) == 0) return loop_bench(name, MODELS[k].model, A.seconds, 1000);
         }
         fprintf(stderr, "bench-ctl: no model '%s'\n", name);
         return 2;
     }
-    if (periods < 1000) periods = 1000;
-    for (int w = 0; w < n_want; w++) {
+    if (A.periods < 1000) A.periods = 1000;
+    for (int w = 0; w < A.n_want; w++) {
         int found = 0;
-        for (int k = 0; k < N_MODELS; k++) found |= strcmp(MODELS[k].name, want[w]) == 0;
+        for (int k = 0; k < N_MODELS; k++) found |= strcmp(MODELS[k].name, A.want[w]) == 0;
         if (!found) {
-            fprintf(stderr, "bench-ctl: no model '%s'\n", want[w]);
+            fprintf(stderr, "bench-ctl: no model '%s'\n", A.want[w]);
             return 2;
         }
     }
     printf("bench-ctl: rtd_ctl_step, ns per period (scalar %s), %ld timed periods per row, each in RUN (checked);\n"
            "  clock_gettime overhead included; load average at the start %s\n",
-           RTD_SCALAR_NAME, periods, loadavg());
+           RTD_SCALAR_NAME, A.periods, loadavg());
     printf("  %-16s %-16s %7s %7s %7s %7s %8s   | %7s %7s\n", "model", "law", "min", "p50", "p99", "p99.9", "max",
            "plan p50", "max");
     int bad = 0;
     for (int k = 0; k < N_MODELS; k++) {
-        int sel = n_want == 0;
-        for (int w = 0; w < n_want; w++) sel |= strcmp(want[w], MODELS[k].name) == 0;
+        int sel = A.n_want == 0;
+        for (int w = 0; w < A.n_want; w++) sel |= strcmp(A.want[w], MODELS[k].name) == 0;
         if (!sel) continue;
         const rtd_law_t laws[] = { RTD_LAW_CT, RTD_LAW_MIT, RTD_LAW_PD };
-        for (int l = 0; l < 3; l++) bad += bench(MODELS[k].name, MODELS[k].model, laws[l], periods);
+        for (int l = 0; l < 3; l++) bad += bench(MODELS[k].name, MODELS[k].model, laws[l], A.periods);
     }
     if (bad) {
         fprintf(stderr, "bench-ctl: %d row(s) without a figure: their timed periods were not all in RUN\n", bad);
