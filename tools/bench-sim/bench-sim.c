@@ -19,6 +19,7 @@
  * usage: bench-sim [--config FILE] [--seconds S] [--substep S] [--rate HZ] [--integrator euler|rk4|both]
  *        default configs/ur5-vcan.conf, 20 simulated seconds per row, both integrators
  */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,6 +28,7 @@
 
 #include "../bench/bench-load.h"
 
+#include "rtd/linux/opts.h"
 #include "rtd/mit.h"
 #include "sim/sim.h"
 #include "sim/sim_config.h"
@@ -112,48 +114,79 @@ static int bench_sim(rtd_sim_integrator_t integ, double seconds, double substep,
     return 0;
 }
 
+/* ------------------------------------------------------------------ the command line */
+
+#define USAGE "usage: bench-sim [--config FILE] [--seconds S] [--substep S] [--rate HZ] [--integrator euler|rk4|both]\n"
+
+/* What the command line asks for (the defaults: rtd-sim's). */
+typedef struct {
+    const char *config, *integ;
+    double seconds, substep, rate; /* --rate a whole number, checked against its range in main */
+} args_t;
+
+static int print_help(void *ctx, const char *v)
+{
+    (void)ctx, (void)v;
+    printf(USAGE
+           "       bench-sim -h | --help\n"
+           "The simulator's real-time factor: simulated seconds per wall-clock second of what rtd-sim\n"
+           "computes, on one thread, without the buses (make bench-sim; a report, never a test). Two rows\n"
+           "per integrator: the plant alone, and rtd-sim's work per command round (drives, frames).\n"
+           "  --config FILE      the simulated robot's configuration (default configs/ur5-vcan.conf)\n"
+           "  --seconds S        simulated seconds per row (default 20)\n"
+           "  --substep S        the integration step in seconds, in (0, 0.01] (default 1e-4: 10 kHz)\n"
+           "  --rate HZ          command rounds per second, 1..100000 (default 1000)\n"
+           "  --integrator I     euler, rk4 or both (default both)\n"
+           "  -h, --help         this text\n"
+           "Each row ends with /proc/loadavg. Exit status: 0 done; 1 a run failed; 2 a usage error or a\n"
+           "configuration it cannot read.\n");
+    return 0;
+}
+
+/* An option without its value: the usage line alone, as for a word. */
+static void usage_error(void *ctx, const char *why)
+{
+    (void)ctx, (void)why;
+    fputs(USAGE, stderr);
+}
+
+/* The options into *A: GO_ON, or the exit status (0 after --help). The values' ranges are
+ * main's; here a number must be one (the reader's message names the option and the value). */
+static int parse_args(const int argc, char **argv, args_t *A)
+{
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = print_help },
+        { "config", RTD_OPT_TEXT, .text = &A->config },
+        { "seconds", RTD_OPT_NUM, .num = &A->seconds, .lo = -DBL_MAX, .hi = DBL_MAX, .what = "is not a number" },
+        { "substep", RTD_OPT_NUM, .num = &A->substep, .lo = -DBL_MAX, .hi = DBL_MAX, .what = "is not a number" },
+        { "rate", RTD_OPT_INT, .num = &A->rate, .lo = -DBL_MAX, .hi = DBL_MAX, .what = "is not a whole number" },
+        { "integrator", RTD_OPT_TEXT, .text = &A->integ },
+    };
+    int first;
+    const int r = rtd_opts_parse_words("bench-sim", table, (int)(sizeof table / sizeof table[0]), argc, argv, A,
+                                       usage_error, &first);
+    if (r == RTD_OPTS_GO_ON && first < argc) {
+        usage_error(A, NULL); /* bench-sim takes no words */
+        return 2;
+    }
+    return r;
+}
+
 int main(int argc, char **argv)
 {
-    const char *config = "configs/ur5-vcan.conf", *integ = "both";
-    double seconds = 20, substep = 1e-4;
-    int rate = 1000;
-    for (int a = 1; a < argc; a++) {
-        const char *v = a + 1 < argc ? argv[a + 1] : NULL;
-        if (!strcmp(argv[a], "--config") && v) config = argv[++a];
-        else if (!strcmp(argv[a], "--seconds") && v) seconds = atof(argv[++a]);
-        else if (!strcmp(argv[a], "--substep") && v) substep = atof(argv[++a]);
-        else if (!strcmp(argv[a], "--rate") && v) rate = atoi(argv[++a]);
-        else if (!strcmp(argv[a], "--integrator") && v) integ = argv[++a];
-        else if (!strcmp(argv[a], "--help") || !strcmp(argv[a], "-h")) {
-            printf("usage: bench-sim [--config FILE] [--seconds S] [--substep S] [--rate HZ] [--integrator euler|rk4|both]\n"
-                   "       bench-sim -h | --help\n"
-                   "The simulator's real-time factor: simulated seconds per wall-clock second of what rtd-sim\n"
-                   "computes, on one thread, without the buses (make bench-sim; a report, never a test). Two rows\n"
-                   "per integrator: the plant alone, and rtd-sim's work per command round (drives, frames).\n"
-                   "  --config FILE      the simulated robot's configuration (default configs/ur5-vcan.conf)\n"
-                   "  --seconds S        simulated seconds per row (default 20)\n"
-                   "  --substep S        the integration step in seconds, in (0, 0.01] (default 1e-4: 10 kHz)\n"
-                   "  --rate HZ          command rounds per second, 1..100000 (default 1000)\n"
-                   "  --integrator I     euler, rk4 or both (default both)\n"
-                   "  -h, --help         this text\n"
-                   "Each row ends with /proc/loadavg. Exit status: 0 done; 1 a run failed; 2 a usage error or a\n"
-                   "configuration it cannot read.\n");
-            return 0;
-        } else if (argv[a][0] == '-' && strcmp(argv[a], "--config") && strcmp(argv[a], "--seconds") &&
-                   strcmp(argv[a], "--substep") && strcmp(argv[a], "--rate") && strcmp(argv[a], "--integrator")) {
-            fprintf(stderr, "bench-sim: unknown option '%s' (bench-sim --help)\n", argv[a]);
-            return 2;
-        } else {
-            fprintf(stderr, "usage: bench-sim [--config FILE] [--seconds S] [--substep S] [--rate HZ] "
-                            "[--integrator euler|rk4|both]\n");
-            return 2;
-        }
+    args_t A = { .config = "configs/ur5-vcan.conf", .integ = "both", .seconds = 20, .substep = 1e-4, .rate = 1000 };
+    const int r = parse_args(argc, argv, &A);
+    if (r != RTD_OPTS_GO_ON) {
+        return r;
     }
-    if (!(seconds > 0) || !(substep > 0 && substep <= 0.01) || rate < 1 || rate > 100000 ||
+    const char *const config = A.config, *const integ = A.integ;
+    const double seconds = A.seconds, substep = A.substep;
+    if (!(seconds > 0) || !(substep > 0 && substep <= 0.01) || A.rate < 1 || A.rate > 100000 ||
         (strcmp(integ, "euler") && strcmp(integ, "rk4") && strcmp(integ, "both"))) {
         fprintf(stderr, "bench-sim: --seconds > 0, --substep in (0, 0.01], --rate 1..100000, --integrator euler|rk4|both\n");
         return 2;
     }
+    const int rate = (int)A.rate;
     char err[1500];
     if (rtd_sim_config_load(config, &CFG, err, sizeof err)) {
         fprintf(stderr, "bench-sim: %s\n", err);
