@@ -12,7 +12,8 @@
  * goes through rtd_can_ops_t), per side and per kind; the host's side is what rtd-ctl pays.
  *
  * usage: bench-can [PERIODS [CALLS]]   (default 20000 periods; the null and pair loops run CALLS
- *        times, default 10 x PERIODS; 0 leaves them out, e.g. for a count under strace -c)
+ *        times, default 10 x PERIODS; 0 leaves them out, e.g. for a count under strace -c); a
+ *        third word is a usage error. Read by the programs' shared reader (rtd/linux/opts.h).
  */
 #define _GNU_SOURCE
 #include <stdio.h>
@@ -29,6 +30,7 @@
 #include "rtd/linux/can.h"
 #include "rtd/mit.h"
 #include "rtd/linux/mit_transport.h"
+#include "rtd/linux/opts.h"
 
 static int64_t now_ns(void)
 {
@@ -174,31 +176,40 @@ static void bench_period(long periods)
     rtd_can_close(&drives);
 }
 
+/* ------------------------------------------------------------------ the command line */
+
+static int print_help(void *ctx, const char *v)
+{
+    (void)ctx, (void)v;
+    printf("usage: bench-can [PERIODS [CALLS]]\n"
+           "       bench-can -h | --help\n"
+           "What the CAN path costs on this kernel, on real vcan0 and vcan1 (run it through tools/vcan-run:\n"
+           "make bench-can; a report, never a test): ns per getppid() (null), per classic frame sent on\n"
+           "vcan0 and received on a second socket (pair), and per control period of the MIT exchange, 4\n"
+           "joints on 2 buses, with the system calls per period counted through the transport's seam.\n"
+           "  PERIODS     control periods to time (default 20000)\n"
+           "  CALLS       iterations of the null and pair loops (default 10 x PERIODS; 0 leaves them out)\n"
+           "  -h, --help  this text\n"
+           "Exit status: 0 done; 1 a send or receive failed; 2 a usage error, or vcan0 and vcan1 cannot\n"
+           "be opened.\n");
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
-    if (argc > 1 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
-        printf("usage: bench-can [PERIODS [CALLS]]\n"
-               "       bench-can -h | --help\n"
-               "What the CAN path costs on this kernel, on real vcan0 and vcan1 (run it through tools/vcan-run:\n"
-               "make bench-can; a report, never a test): ns per getppid() (null), per classic frame sent on\n"
-               "vcan0 and received on a second socket (pair), and per control period of the MIT exchange, 4\n"
-               "joints on 2 buses, with the system calls per period counted through the transport's seam.\n"
-               "  PERIODS     control periods to time (default 20000)\n"
-               "  CALLS       iterations of the null and pair loops (default 10 x PERIODS; 0 leaves them out)\n"
-               "  -h, --help  this text\n"
-               "Exit status: 0 done; 1 a send or receive failed; 2 a usage error, or vcan0 and vcan1 cannot\n"
-               "be opened.\n");
-        return 0;
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = print_help },
+    };
+    int first;
+    const int r = rtd_opts_parse_words("bench-can", table, (int)(sizeof table / sizeof table[0]), argc, argv, NULL,
+                                       NULL, &first);
+    if (r != RTD_OPTS_GO_ON) {
+        return r;
     }
-    for (int a = 1; a < argc; a++) {
-        if (argv[a][0] == '-') {
-            fprintf(stderr, "bench-can: unknown option '%s' (bench-can --help)\n", argv[a]);
-            return 2;
-        }
-    }
-    const long periods = argc > 1 ? atol(argv[1]) : 20000;
-    const long calls = argc > 2 ? atol(argv[2]) : 10 * periods;
-    if (periods <= 0 || calls < 0) {
+    const int words = argc - first; /* PERIODS [CALLS] */
+    const long periods = words > 0 ? atol(argv[first]) : 20000;
+    const long calls = words > 1 ? atol(argv[first + 1]) : 10 * periods;
+    if (words > 2 || periods <= 0 || calls < 0) {
         fprintf(stderr, "usage: bench-can [PERIODS [CALLS]]\n");
         return 2;
     }
