@@ -17,9 +17,12 @@ model_sources = $(foreach n,$(model_names),$(call model_field,$(n),4))
 EVAL_CFLAGS = -std=gnu11 $(OPT) -Wall -Wextra -Werror $(SCALAR_DEF) -Iinclude
 
 .PHONY: accuracy accuracy-bins golden
-# Per model: its evaluator, and its table compiled alone for the golden library.
+# Per model: its evaluator, and its table compiled alone for the golden library. The evaluator
+# reads its command line by the programs' shared reader, compiled in from its source
+# (src/linux/opts.c, rtd/linux/opts.h: scalar-free, so every scalar's build takes it as it is).
+EVAL_OPTS_SRC := src/linux/opts.c include/rtd/linux/opts.h
 define accuracy_rules
-$(B)/accuracy/eval-$(1): tools/accuracy/eval.c $(LIB) $(call table_obj,$(call model_field,$(1),4))
+$(B)/accuracy/eval-$(1): tools/accuracy/eval.c $(EVAL_OPTS_SRC) $(LIB) $(call table_obj,$(call model_field,$(1),4))
 	@mkdir -p $$(@D)
 	@echo '  LD      $$@'
 	$(Q)$(CC) $(EVAL_CFLAGS) $(BENCH_EXTRA_CFLAGS_$(1)) -DEVAL_MODEL=$(call model_field,$(1),2) \
@@ -41,7 +44,7 @@ accuracy: ## f32 and fixed-point torque errors against f64 (a report)
 
 # The golden vectors come from the f64 build, whatever the variant that asks for them.
 golden: $(GOLDEN_C)
-$(GOLDEN_C): tools/accuracy/report tools/accuracy/eval.c $(CORE_SRC) $(wildcard src/core/*.h include/rtd/*.h) $(model_sources)
+$(GOLDEN_C): tools/accuracy/report tools/accuracy/eval.c $(EVAL_OPTS_SRC) $(CORE_SRC) $(wildcard src/core/*.h include/rtd/*.h) $(model_sources)
 	@$(MAKE) --no-print-directory SCALAR=f64 SAN=0 QFRAC=16 CC=gcc accuracy-bins
 	@mkdir -p $(dir $@)
 	@echo '  GEN     $@'

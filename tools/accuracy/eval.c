@@ -24,6 +24,7 @@
 #include <string.h>
 
 #include "rtd/dynamics.h"
+#include "rtd/linux/opts.h"
 #include EVAL_HEADER
 
 #define QDD_MAX 10.0
@@ -58,8 +59,17 @@ static uint32_t saturations(void)
 #endif
 }
 
-static void help(const char *prog, const rtd_model_t *m)
+/* The command line's context: the program's name and its model, for --help. */
+typedef struct {
+    const char *prog;
+    const rtd_model_t *m;
+} args_t;
+
+static int help(void *ctx, const char *v)
 {
+    const args_t *const A = ctx;
+    const char *const prog = A->prog;
+    (void)v;
     printf("usage: %s states N SEED\n"
            "       %s run < states\n"
            "       %s -h | --help\n"
@@ -74,29 +84,34 @@ static void help(const char *prog, const rtd_model_t *m)
            "                 the tool position[3] (m) and the saturations counted (q16; else 0)\n"
            "  -h, --help     this text\n"
            "Exit status: 0 done; 1 the model fails rtd_model_check in this scalar; 2 a usage error.\n",
-           prog, prog, prog, m->name, RTD_SCALAR_NAME, QD_UNKNOWN, QDD_MAX);
+           prog, prog, prog, A->m->name, RTD_SCALAR_NAME, QD_UNKNOWN, QDD_MAX);
+    return 0;
 }
 
 int main(int argc, char **argv)
 {
     const rtd_model_t *m = &EVAL_MODEL;
     const int n = m->n;
-    const char *const slash = strrchr(argv[0], '/'), *const prog = slash ? slash + 1 : argv[0];
-    if (argc == 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
-        help(prog, m);
-        return 0;
+    const char *const slash = strrchr(argv[0], '/');
+    args_t A = { slash ? slash + 1 : argv[0], m };
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = help },
+    };
+    /* The options stop at the mode: what follows it is its own (states N SEED, run). */
+    int rest;
+    const int r = rtd_opts_parse(A.prog, table, (int)(sizeof table / sizeof table[0]), argc, argv, &A, &rest);
+    if (r != RTD_OPTS_GO_ON) {
+        return r;
     }
-    if (argc > 1 && argv[1][0] == '-') {
-        fprintf(stderr, "%s: unknown option '%s' (%s --help)\n", prog, argv[1], prog);
-        return 2;
-    }
+    char **const words = argv + rest;
+    const int n_words = argc - rest;
     if (rtd_model_check(m, NULL) != RTD_OK) {
         fprintf(stderr, "eval: model %s fails rtd_model_check in %s\n", m->name, RTD_SCALAR_NAME);
         return 1;
     }
-    if (argc == 4 && strcmp(argv[1], "states") == 0) {
-        const long count = strtol(argv[2], NULL, 10);
-        rng = strtoull(argv[3], NULL, 10);
+    if (n_words == 3 && strcmp(words[0], "states") == 0) {
+        const long count = strtol(words[1], NULL, 10);
+        rng = strtoull(words[2], NULL, 10);
         for (long k = 0; k < count; k++) {
             for (int i = 0; i < n; i++) {
                 const rtd_link_t *L = &m->links[i];
@@ -117,7 +132,7 @@ int main(int argc, char **argv)
         }
         return 0;
     }
-    if (argc != 2 || strcmp(argv[1], "run") != 0) {
+    if (n_words != 1 || strcmp(words[0], "run") != 0) {
         fprintf(stderr, "usage: %s states N SEED | run < states\n", argv[0]);
         return 2;
     }
