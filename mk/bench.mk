@@ -5,8 +5,11 @@ BENCH_MODELS += arm5:rtd_model_arm5:rtd/models.h: lecture_2link:rtd_model_lectur
 BENCH_CFLAGS := -std=gnu11 $(OPT) -Wall -Wextra -Werror $(SCALAR_DEF) -Iinclude
 
 bench_field = $(word $(2),$(subst :, ,$(1)))
+# bench reads its command line by the programs' shared reader, compiled in from its source
+# (src/linux/opts.c, rtd/linux/opts.h: free of the scalar).
+BENCH_OPTS_SRC := src/linux/opts.c include/rtd/linux/opts.h
 define bench_rule
-$(B)/bench/bench-$(call bench_field,$(1),1): tools/bench/bench.c $(LIB) $(call table_obj,$(call bench_field,$(1),4))
+$(B)/bench/bench-$(call bench_field,$(1),1): tools/bench/bench.c $(BENCH_OPTS_SRC) $(LIB) $(call table_obj,$(call bench_field,$(1),4))
 	@mkdir -p $$(dir $$@)
 	$$(CC) $$(BENCH_CFLAGS) $(BENCH_EXTRA_CFLAGS_$(call bench_field,$(1),1)) -DBENCH_MODEL=$(call bench_field,$(1),2) \
 	  '-DBENCH_HEADER="$(call bench_field,$(1),3)"' $$(filter %.c %.o,$$^) $(LIB) -o $$@ $(LDLIBS)

@@ -16,6 +16,7 @@
 #include <time.h>
 
 #include "rtd/dynamics.h"
+#include "rtd/linux/opts.h"
 #include BENCH_HEADER
 
 #define N_STATES 1024
@@ -70,34 +71,53 @@ static void run(const rtd_model_t *m, rtd_ws_t *ws, int algo, int k)
     }
 }
 
+static int print_help(void *ctx, const char *v)
+{
+    const char *const prog = ctx;
+    const rtd_model_t *const m = &BENCH_MODEL;
+    (void)v;
+    printf("usage: %s [ROUNDS]\n"
+           "       %s -h | --help\n"
+           "ns per call of each core algorithm on the linked model %s, scalar %s (make bench; a report,\n"
+           "not a test): %d random states within the joint limits (a fixed seed, so runs compare), each\n"
+           "algorithm called over all of them ROUNDS times (default 20) per batch; the median of %d\n"
+           "batches per call, with their min and max. Compare only figures taken side by side.\n"
+           "  ROUNDS      rounds over the states per batch (make bench: BENCH_ROUNDS)\n"
+           "  -h, --help  this text\n"
+           "Exit status: 0 done; 1 the model fails rtd_model_check or is too large; 2 a usage error.\n",
+           prog, prog, m->name, RTD_SCALAR_NAME, N_STATES, REPEATS);
+    return 0;
+}
+
+/* The command line: GO_ON with *batch (ROUNDS, default 20), or the exit status (0 after --help). */
+static int parse_args(const char *prog, const int argc, char **argv, int *batch)
+{
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = print_help },
+    };
+    int first;
+    const int r = rtd_opts_parse_words(prog, table, (int)(sizeof table / sizeof table[0]), argc, argv, (void *)prog,
+                                       NULL, &first);
+    if (r != RTD_OPTS_GO_ON) {
+        return r;
+    }
+    if (argc - first > 1) {
+        fprintf(stderr, "%s: one ROUNDS at most, not '%s' too (%s --help)\n", prog, argv[first + 1], prog);
+        return 2;
+    }
+    *batch = first < argc ? atoi(argv[first]) : 20;
+    return RTD_OPTS_GO_ON;
+}
+
 int main(int argc, char **argv)
 {
     const rtd_model_t *m = &BENCH_MODEL;
     const char *const slash = strrchr(argv[0], '/'), *const prog = slash ? slash + 1 : argv[0];
-    if (argc > 1 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
-        printf("usage: %s [ROUNDS]\n"
-               "       %s -h | --help\n"
-               "ns per call of each core algorithm on the linked model %s, scalar %s (make bench; a report,\n"
-               "not a test): %d random states within the joint limits (a fixed seed, so runs compare), each\n"
-               "algorithm called over all of them ROUNDS times (default 20) per batch; the median of %d\n"
-               "batches per call, with their min and max. Compare only figures taken side by side.\n"
-               "  ROUNDS      rounds over the states per batch (make bench: BENCH_ROUNDS)\n"
-               "  -h, --help  this text\n"
-               "Exit status: 0 done; 1 the model fails rtd_model_check or is too large; 2 a usage error.\n",
-               prog, prog, m->name, RTD_SCALAR_NAME, N_STATES, REPEATS);
-        return 0;
+    int batch;
+    const int r = parse_args(prog, argc, argv, &batch);
+    if (r != RTD_OPTS_GO_ON) {
+        return r;
     }
-    for (int a = 1; a < argc; a++) {
-        if (argv[a][0] == '-') {
-            fprintf(stderr, "%s: unknown option '%s' (%s --help)\n", prog, argv[a], prog);
-            return 2;
-        }
-    }
-    if (argc > 2) {
-        fprintf(stderr, "%s: one ROUNDS at most, not '%s' too (%s --help)\n", prog, argv[2], prog);
-        return 2;
-    }
-    const int batch = argc > 1 ? atoi(argv[1]) : 20;
     int bad;
     const rtd_err_t e = rtd_model_check(m, &bad);
     if (e != RTD_OK) {
