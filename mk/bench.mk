@@ -5,8 +5,8 @@ BENCH_MODELS += arm5:rtd_model_arm5:rtd/models.h: lecture_2link:rtd_model_lectur
 BENCH_CFLAGS := -std=gnu11 $(OPT) -Wall -Wextra -Werror $(SCALAR_DEF) -Iinclude
 
 bench_field = $(word $(2),$(subst :, ,$(1)))
-# bench reads its command line by the programs' shared reader, compiled in from its source
-# (src/linux/opts.c, rtd/linux/opts.h: free of the scalar).
+# bench and opcount read their command lines by the programs' shared reader, compiled in from its
+# source (src/linux/opts.c, rtd/linux/opts.h: free of the scalar, the counting one's too).
 BENCH_OPTS_SRC := src/linux/opts.c include/rtd/linux/opts.h
 define bench_rule
 $(B)/bench/bench-$(call bench_field,$(1),1): tools/bench/bench.c $(BENCH_OPTS_SRC) $(LIB) $(call table_obj,$(call bench_field,$(1),4))
@@ -22,7 +22,7 @@ BENCH_BINS = $(foreach m,$(BENCH_MODELS),$(B)/bench/bench-$(call bench_field,$(m
 # -O2: a table's kernels drop their structural zeros only when optimised (rtd/real.h).
 OPCOUNT_CFLAGS := -std=gnu11 -O2 -Wall -Wextra -Werror -DRTD_SCALAR_COUNT=1 -Iinclude
 define opcount_rule
-$(B)/bench/opcount-$(call bench_field,$(1),1): tools/bench/opcount.c src/core/dynamics.c src/core/model.c $(wildcard src/core/*.h) \
+$(B)/bench/opcount-$(call bench_field,$(1),1): tools/bench/opcount.c $(BENCH_OPTS_SRC) src/core/dynamics.c src/core/model.c $(wildcard src/core/*.h) \
   $(or $(call bench_field,$(1),4),src/models/$(call bench_field,$(1),1).c) $(wildcard include/rtd/*.h)
 	@mkdir -p $$(dir $$@)
 	$$(CC) $$(OPCOUNT_CFLAGS) $(BENCH_EXTRA_CFLAGS_$(call bench_field,$(1),1)) -DBENCH_MODEL=$(call bench_field,$(1),2) \

@@ -16,6 +16,7 @@
 
 #include "rtd/dynamics.h"
 #include "rtd/kernels.h"
+#include "rtd/linux/opts.h"
 #include BENCH_HEADER
 
 rtd_op_count_t rtd_op_count;
@@ -52,26 +53,37 @@ static void count_all(const rtd_model_t *m, rtd_ws_t *ws)
     report("fk", m);
 }
 
+static int print_help(void *ctx, const char *v)
+{
+    const char *const prog = ctx;
+    (void)v;
+    printf("usage: %s\n"
+           "       %s -h | --help\n"
+           "Arithmetic operations per call of each core algorithm on the linked model %s, counted by the\n"
+           "counting scalar (rtd/real.h, RTD_SCALAR_COUNT): one line \"ops ALGO MODEL n N mul M add A div D\n"
+           "sqrt S sincos C\" per algorithm, the lecture's and Balafoutis' Newton-Euler counts for this n,\n"
+           "and for a table with kernels the general code's counts too (\"ops-general\"). Exact and\n"
+           "machine-free (make opcount, make bench).\n"
+           "  -h, --help  this text\n"
+           "Exit status: 0 done; 1 the model is too large; 2 a usage error.\n",
+           prog, prog, BENCH_MODEL.name);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     const rtd_model_t *m = &BENCH_MODEL;
     const char *const slash = strrchr(argv[0], '/'), *const prog = slash ? slash + 1 : argv[0];
-    if (argc > 1 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
-        printf("usage: %s\n"
-               "       %s -h | --help\n"
-               "Arithmetic operations per call of each core algorithm on the linked model %s, counted by the\n"
-               "counting scalar (rtd/real.h, RTD_SCALAR_COUNT): one line \"ops ALGO MODEL n N mul M add A div D\n"
-               "sqrt S sincos C\" per algorithm, the lecture's and Balafoutis' Newton-Euler counts for this n,\n"
-               "and for a table with kernels the general code's counts too (\"ops-general\"). Exact and\n"
-               "machine-free (make opcount, make bench).\n"
-               "  -h, --help  this text\n"
-               "Exit status: 0 done; 1 the model is too large; 2 a usage error.\n",
-               prog, prog, m->name);
-        return 0;
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = print_help },
+    };
+    int rest;
+    const int r = rtd_opts_parse(prog, table, (int)(sizeof table / sizeof table[0]), argc, argv, (void *)prog, &rest);
+    if (r != RTD_OPTS_GO_ON) {
+        return r;
     }
-    if (argc > 1) {
-        fprintf(stderr, "%s: %s '%s' (it takes no arguments; %s --help)\n", prog,
-                argv[1][0] == '-' ? "unknown option" : "unexpected argument", argv[1], prog);
+    if (rest < argc) {
+        fprintf(stderr, "%s: unexpected argument '%s' (it takes no arguments; %s --help)\n", prog, argv[rest], prog);
         return 2;
     }
     if (m->n > MAX_N) {
