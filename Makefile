@@ -188,10 +188,11 @@ stack: $(LIB) $(B)/tools/ws-bytes $(KERNEL_REF_OBJ) ## worst stack bytes per cor
 	@$(PYTHON) tools/check-callgraph --stack $(CORE_OBJ:.o=.ci) --kernels $(KERNEL_REF_OBJ:.o=.ci)
 	@$(B)/tools/ws-bytes
 
-$(B)/tools/ws-bytes: tools/ws-bytes/ws-bytes.c $(LIB)
+# ws-bytes reads its command line by the programs' shared reader, compiled in from its source.
+$(B)/tools/ws-bytes: tools/ws-bytes/ws-bytes.c src/linux/opts.c include/rtd/linux/opts.h $(LIB)
 	@mkdir -p $(dir $@)
 	@echo '  LD      $@'
-	$(Q)$(CC) $(APP_CFLAGS) $< $(LIB) -o $@ $(LDLIBS)
+	$(Q)$(CC) $(APP_CFLAGS) $(filter %.c,$^) $(LIB) -o $@ $(LDLIBS)
 
 # ---------------------------------------------------------------- what the project needs
 # Every Debian package a build or test step uses, installed in one place (tools/ensure-deps: what

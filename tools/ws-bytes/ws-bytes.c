@@ -5,10 +5,10 @@
  */
 #include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
 
 #include "rtd/ctl.h"
 #include "rtd/dynamics.h"
+#include "rtd/linux/opts.h"
 
 #define ROW(N)                                                                                     \
     do {                                                                                           \
@@ -17,34 +17,40 @@
         bad |= b != s;                                                                             \
     } while (0)
 
+static int print_help(void *ctx, const char *v)
+{
+    (void)ctx, (void)v;
+    printf("usage: ws-bytes [N...]\n"
+           "       ws-bytes -h | --help\n"
+           "The workspace bytes of models of n links in this build's scalar (%s), a report of make\n"
+           "stack: rtd_ws_bytes(n) and sizeof(RTD_WS_STORAGE(n)), which must agree, for n = 6, 7, 29\n"
+           "and 64, and the contexts whose per-joint arrays hold RTD_MAX_JOINTS.\n"
+           "  N           also rtd_ws_bytes(N) for these numbers of links\n"
+           "  -h, --help  this text\n"
+           "Exit status: 0 done; 1 rtd_ws_bytes and sizeof differ; 2 a usage error.\n",
+           RTD_SCALAR_NAME);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
-    int bad = 0;
-    for (int a = 1; a < argc; a++) {
-        if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "-h") == 0) {
-            printf("usage: ws-bytes [N...]\n"
-                   "       ws-bytes -h | --help\n"
-                   "The workspace bytes of models of n links in this build's scalar (%s), a report of make\n"
-                   "stack: rtd_ws_bytes(n) and sizeof(RTD_WS_STORAGE(n)), which must agree, for n = 6, 7, 29\n"
-                   "and 64, and the contexts whose per-joint arrays hold RTD_MAX_JOINTS.\n"
-                   "  N           also rtd_ws_bytes(N) for these numbers of links\n"
-                   "  -h, --help  this text\n"
-                   "Exit status: 0 done; 1 rtd_ws_bytes and sizeof differ; 2 a usage error.\n",
-                   RTD_SCALAR_NAME);
-            return 0;
-        }
-        if (argv[a][0] == '-') {
-            fprintf(stderr, "ws-bytes: unknown option '%s' (ws-bytes --help)\n", argv[a]);
-            return 2;
-        }
+    const rtd_opt_t table[] = {
+        { "help", RTD_OPT_HELP, .call = print_help },
+    };
+    int first; /* the words N... are argv[first..] */
+    const int r = rtd_opts_parse_words("ws-bytes", table, (int)(sizeof table / sizeof table[0]), argc, argv, NULL, NULL,
+                                       &first);
+    if (r != RTD_OPTS_GO_ON) {
+        return r;
     }
+    int bad = 0;
     printf("workspace: rtd_ws_bytes(n) = sizeof(RTD_WS_STORAGE(n)), scalar %s (%zu-byte real), n (53 + n) reals\n",
            RTD_SCALAR_NAME, sizeof(rtd_real_t));
     ROW(6);
     ROW(7);
     ROW(29);
     ROW(64);
-    for (int a = 1; a < argc; a++) {
+    for (int a = first; a < argc; a++) {
         const int n = atoi(argv[a]);
         printf("  n = %-4d %8zu bytes\n", n, rtd_ws_bytes(n));
     }
