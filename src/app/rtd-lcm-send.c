@@ -100,6 +100,15 @@ static int flood_message(const int n, const char *kind, unsigned char *buf, cons
     return len;
 }
 
+/* LCM at url (NULL: LCM's default), or NULL after saying so. */
+static lcm_t *open_lcm(const char *url)
+{
+    lcm_t *l = lcm_create(url);
+    if (!l)
+        fprintf(stderr, "rtd-lcm-send: cannot open LCM at %s\n", url ? url : "the default URL");
+    return l;
+}
+
 /* The sending: from t0 to end, a burst every millisecond up to RATE messages per second so far;
  * `names`: each message on a channel of its own. Counts into *sent and *failed. */
 static void flood_bursts(lcm_t *l, const int names, const unsigned char *buf, const int len, const double rate,
@@ -136,11 +145,9 @@ static int flood(const char *url, const int n, const char *kind, const double ra
         fprintf(stderr, "rtd-lcm-send: flood: RATE (0, 1e7] per second, SECONDS (0, 86400]\n");
         return 2;
     }
-    lcm_t *l = lcm_create(url);
-    if (!l) {
-        fprintf(stderr, "rtd-lcm-send: cannot open LCM at %s\n", url ? url : "the default URL");
+    lcm_t *l = open_lcm(url);
+    if (!l)
         return 1;
-    }
     const int64_t t0 = mono_ns(), end = t0 + (int64_t)(seconds * 1e9);
     uint64_t sent, failed;
     flood_bursts(l, !strcmp(kind, "names"), buf, len, rate, t0, end, &sent, &failed);
@@ -287,11 +294,9 @@ static int publish(const char *url, const message_t *msg)
         fprintf(stderr, "rtd-lcm-send: could not encode the message\n");
         return 1;
     }
-    lcm_t *l = lcm_create(url);
-    if (!l) {
-        fprintf(stderr, "rtd-lcm-send: cannot open LCM at %s\n", url ? url : "the default URL");
+    lcm_t *l = open_lcm(url);
+    if (!l)
         return 1;
-    }
     const int r = lcm_publish(l, msg->channel, msg->buf, (unsigned)msg->len);
     lcm_destroy(l);
     if (r != 0) {
