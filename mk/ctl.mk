@@ -83,7 +83,7 @@ $(B)/tests/test_opts: $(CTL_HOST_LIB)
 # The programs that read configurations get it with them, so that `make test` (which builds
 # them, not `all`) and a user's `make rtd-ctl` find the shipped Panda's file.
 ALL_TARGETS += build/robots
-$(CTL_BIN) $(SIM_LCM): | build/robots
+$(CTL_BIN): | build/robots
 build/robots: | $(URDF_VENV_OK)
 	@echo '  LN      $@ -> $(ERD_ROBOTS)'
 	$(Q)ln -sfn $(patsubst build/%,%,$(ERD_ROBOTS)) $@

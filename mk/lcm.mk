@@ -66,6 +66,7 @@ $(SIM_LCM): $(B)/obj/sim/lcm/rtd-sim-lcm.o $(SIM_LCM_OBJ) $(B)/obj/sim/sim_confi
 	$(Q)$(CC) $(SAN_FLAGS) $^ -o $@ $(LCM_LDLIBS) $(CTL_URDF_LDLIBS) $(LDLIBS)
 
 -include $(B)/obj/sim/lcm/rtd-sim-lcm.d $(SIM_LCM_OBJ:.o=.d)
+$(SIM_LCM): | build/robots # mk/ctl.mk: the shipped configurations' URDF files
 
 # The operator's side: one trajectory, setpoint, mode command or raw message to rtd-ctl.
 $(LCM_SEND): src/app/rtd-lcm-send.c $(CTL_HOST_LIB) $(LCM_LIB) $(LIB) $(LCM_GEN)/c/.ok
