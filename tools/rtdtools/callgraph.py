@@ -62,7 +62,7 @@ exit status: 0 no recursion and no unresolved indirect call (--no-recursion), or
 (--stack); 1 a recursion or a call through a pointer, named; 2 a command-line error."""
 
 
-def main():
+def parse_args():
     ap = Parser(prog="check-callgraph", formatter_class=argparse.RawDescriptionHelpFormatter, description=__doc__,
                 epilog=EPILOG)
     mode = ap.add_mutually_exclusive_group(required=True)
@@ -76,15 +76,21 @@ def main():
                     help="call graphs of tables generated with kernels (rtd/kernels.h): an indirect call in rtd_NAME "
                          "(the entry points' dispatch to a table's kernels) is resolved to every *_kernels_NAME "
                          "function in them, whose own graphs are then checked and measured")
-    a = ap.parse_args()
-    files = a.no_recursion or a.stack
-    kernel_files = a.kernels
-    frames, calls, where = load(files + kernel_files)
-    kernels = {}  # NAME -> the kernel functions an indirect call in rtd_NAME may reach
+    return ap.parse_args()
+
+
+def find_kernels(frames):
+    """NAME -> the kernel functions an indirect call in rtd_NAME may reach."""
+    kernels = {}
     for title in frames:
         m = re.search(r"_kernels_(\w+)$", title)
         if m:
             kernels.setdefault(m.group(1), set()).add(title)
+    return kernels
+
+
+def resolve_dispatch(calls, kernels, kernel_files):
+    """Replace the entry points' indirect calls by the kernels they dispatch to (in place)."""
     for src, ds in calls.items():
         name = src[4:] if src.startswith("rtd_") else None
         if name in kernels and any("indirect" in d for d in ds):
@@ -93,20 +99,27 @@ def main():
             # every table of this build is compiled alone (RTD_TABLE_ONLY): no table has kernels,
             # so the entry points' dispatch to them is never taken
             calls[src] = {d for d in ds if "indirect" not in d}
-    if a.no_recursion:
-        indirect = sorted(s for s, ds in calls.items() for d in ds if "indirect" in d)
-        if indirect:
-            print("check-recursion: calls through pointers in: " + ", ".join(indirect))
-            return 1
-        cyc = find_cycle(calls)
-        if cyc:
-            print("check-recursion: recursion: " + " -> ".join(cyc))
-            return 1
-        n_k = sum(len(v) for v in kernels.values())
-        print(f"check-recursion: {len(frames)} core functions, no recursion, no indirect calls"
-              + (f" but the dispatch to {n_k} kernels of {len(kernel_files)} tables" if n_k else "")
-              + (" (the tables of this build carry no kernels: their dispatch is never taken)" if kernel_files and not n_k else ""))
-        return 0
+
+
+def check_no_recursion(frames, calls, kernels, kernel_files):
+    """--no-recursion: name an indirect call or a cycle (1), or print the summary (0)."""
+    indirect = sorted(s for s, ds in calls.items() for d in ds if "indirect" in d)
+    if indirect:
+        print("check-recursion: calls through pointers in: " + ", ".join(indirect))
+        return 1
+    cyc = find_cycle(calls)
+    if cyc:
+        print("check-recursion: recursion: " + " -> ".join(cyc))
+        return 1
+    n_k = sum(len(v) for v in kernels.values())
+    print(f"check-recursion: {len(frames)} core functions, no recursion, no indirect calls"
+          + (f" but the dispatch to {n_k} kernels of {len(kernel_files)} tables" if n_k else "")
+          + (" (the tables of this build carry no kernels: their dispatch is never taken)" if kernel_files and not n_k else ""))
+    return 0
+
+
+def print_stack(frames, calls):
+    """--stack: each public function's worst-case stack bytes."""
     worst = {}
 
     def depth(fn):  # the graph is acyclic (checked above), so plain memoised recursion is safe
@@ -125,3 +138,15 @@ def main():
         print(f"  {fn:28s} {depth(fn):6d}   own {frames[fn][0]:4d} ({kind})"
               + (f"   library: {' '.join(leaves)}" if leaves else ""))
     return 0
+
+
+def main():
+    a = parse_args()
+    files = a.no_recursion or a.stack
+    kernel_files = a.kernels
+    frames, calls, where = load(files + kernel_files)
+    kernels = find_kernels(frames)
+    resolve_dispatch(calls, kernels, kernel_files)
+    if a.no_recursion:
+        return check_no_recursion(frames, calls, kernels, kernel_files)
+    return print_stack(frames, calls)
