@@ -101,16 +101,20 @@ def joint_panels(plt, t, n, series, status, title, path):
     plt.close(fig)
 
 
-def main():
+def parse_args():
     ap = Parser(prog="rtd-plot", formatter_class=argparse.RawDescriptionHelpFormatter, description=__doc__,
                 epilog=EPILOG)
     ap.add_argument("log", metavar="LOG", help="the LCM log (lcm-logger -f)")
     ap.add_argument("-o", "--out", metavar="DIR", help="output folder (default: LOG without its extension, plus '-plots')")
     ap.add_argument("--types", metavar="DIR", help="folder with lcm-gen's Python types (default: build/lcm/python)")
     ap.add_argument("--summary", action="store_true", help="print the summary only, no plots")
-    a = ap.parse_args()
+    return ap.parse_args()
+
+
+def load_decoders(types_dir):
+    """{fingerprint: class} of lcm-gen's Python types in types_dir (default build/lcm/python)."""
     here = TOOLS
-    types = a.types or os.path.join(here, "..", "build", "lcm", "python")
+    types = types_dir or os.path.join(here, "..", "build", "lcm", "python")
     if not os.path.isdir(os.path.join(types, "rtd")):
         sys.exit(f"rtd-plot: no generated Python types in {types} (run: make lcm-plot LOG=..., or lcm-gen -p)")
     sys.path.insert(0, types)
@@ -121,11 +125,15 @@ def main():
                  "mode_command_t"):
         cls = getattr(rtd, name)
         decoders[cls._get_packed_fingerprint()] = cls
-    if not os.path.isfile(a.log):
-        sys.exit(f"rtd-plot: {a.log}: no such file")
+    return decoders
+
+
+def decode_log(path, decoders):
+    """Decode the log: per channel [type name, decoded, not decoded], the status and the command messages
+    (each as (timestamp_us, message))."""
     per_channel = {}
     status, commands = [], []
-    for t_us, ch, data in read_events(a.log):
+    for t_us, ch, data in read_events(path):
         cls = decoders.get(data[:8])
         entry = per_channel.setdefault(ch, [None, 0, 0])
         if cls is None:
@@ -142,58 +150,59 @@ def main():
             status.append((t_us, msg))
         elif cls.__name__ == "joint_command_t":
             commands.append((t_us, msg))
-    if not per_channel:
-        sys.exit(f"rtd-plot: {a.log}: no events")
+    return per_channel, status, commands
+
+
+def state_name(s):
+    return STATE_NAMES[s] if 0 <= s < 4 else s
+
+
+def first_faults(status):
+    """{fault name: the period it was first seen latched}."""
+    first = {}
+    for _, m in status:
+        for bit, nm in FAULT_NAMES.items():
+            if m.faults & bit and nm not in first:
+                first[nm] = m.period
+    return first
+
+
+def print_summary(per_channel, status):
+    """One line per channel, then the faults, states and counters of the status messages."""
     for ch, (tname, ok, bad) in sorted(per_channel.items()):
         print(f"{ch}: {tname or '?'}: {ok} decoded, {bad} not decoded")
-    if status:
-        last = status[-1][1]
-        faults = [nm for bit, nm in FAULT_NAMES.items() if last.faults & bit]
-        first = {}
-        for _, m in status:
-            for bit, nm in FAULT_NAMES.items():
-                if m.faults & bit and nm not in first:
-                    first[nm] = m.period
-        print("faults first seen: " + (", ".join(f"{nm} at period {k}" for nm, k in sorted(first.items(), key=lambda x: x[1]))
-                                       or "none"))
-        seen = sorted({m.state for _, m in status})
-        print("states seen: " + ",".join(STATE_NAMES[s] if 0 <= s < 4 else str(s) for s in seen))
-        print(f"status: {len(status)} messages, periods {status[0][1].period}..{last.period}, final state "
-              f"{STATE_NAMES[last.state] if 0 <= last.state < 4 else last.state}, faults {faults or 'none'}, "
-              f"monitor dropped {last.mon_dropped}, commands rejected {last.cmd_rejected}")
-    if a.summary:
-        return 0
     if not status:
-        sys.exit("rtd-plot: no rtd.controller_status_t in the log: nothing to plot")
+        return
+    last = status[-1][1]
+    faults = [nm for bit, nm in FAULT_NAMES.items() if last.faults & bit]
+    first = first_faults(status)
+    print("faults first seen: " + (", ".join(f"{nm} at period {k}" for nm, k in sorted(first.items(), key=lambda x: x[1]))
+                                   or "none"))
+    seen = sorted({m.state for _, m in status})
+    print("states seen: " + ",".join(str(state_name(s)) for s in seen))
+    print(f"status: {len(status)} messages, periods {status[0][1].period}..{last.period}, final state "
+          f"{state_name(last.state)}, faults {faults or 'none'}, "
+          f"monitor dropped {last.mon_dropped}, commands rejected {last.cmd_rejected}")
 
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    out = a.out or os.path.splitext(a.log)[0] + "-plots"
-    os.makedirs(out, exist_ok=True)
-    # x axis: the period index (the loop's own time: a lockstep run goes faster than real time)
-    t = [m.period for _, m in status]
-    n = max(m.n for _, m in status)
-
-    joint_panels(plt, t, n, [("q_des", lambda m, j: m.q_des[j], {"linestyle": "--"}),
-                             ("q", lambda m, j: m.q[j], {})], status, "tracking: q and q_des (rad or m)",
-                 os.path.join(out, "tracking.png"))
-    joint_panels(plt, t, n, [("sent (t_ff)", lambda m, j: m.tau_cmd[j], {}),
-                             ("measured", lambda m, j: m.tau_meas[j], {"alpha": 0.7})], status, "torques, N m (N)",
-                 os.path.join(out, "torques.png"))
-
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 7))
+def loop_intervals(status, commands):
+    """The intervals in ms to histogram, and what they are: between the joint commands sent when the
+    log has them, else between status messages per period."""
     if len(commands) > 2:
         iv = [(commands[i][1].utime - commands[i - 1][1].utime) * 1e-3 for i in range(1, len(commands))]
-        what = "interval between joint commands sent"
-    else:
-        iv = []
-        for i in range(1, len(status)):
-            dk = status[i][1].period - status[i - 1][1].period
-            if dk > 0:
-                iv.append((status[i][1].utime - status[i - 1][1].utime) * 1e-3 / dk)
-        what = "interval between status messages / periods between them"
+        return iv, "interval between joint commands sent"
+    iv = []
+    for i in range(1, len(status)):
+        dk = status[i][1].period - status[i - 1][1].period
+        if dk > 0:
+            iv.append((status[i][1].utime - status[i - 1][1].utime) * 1e-3 / dk)
+    return iv, "interval between status messages / periods between them"
+
+
+def plot_timing(plt, t, status, commands, path):
+    """timing.png: the histogram of the loop's intervals and its p50 / p99 / max over time."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 7))
+    iv, what = loop_intervals(status, commands)
     if iv:
         ax1.hist(iv, bins=100, log=True)
     ax1.set_xlabel(f"{what}, ms")
@@ -207,9 +216,12 @@ def main():
     ax2.legend(fontsize=7, ncol=2)
     ax2.grid(True, alpha=0.3)
     fig.suptitle("loop timing")
-    fig.savefig(os.path.join(out, "timing.png"), dpi=80)
+    fig.savefig(path, dpi=80)
     plt.close(fig)
 
+
+def plot_events(plt, t, status, path):
+    """events.png: the supervisor's state with each new fault named, and the counters."""
     fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(9, 6))
     ax1.step(t, [m.state for _, m in status], where="post")
     ax1.set_yticks(range(4))
@@ -230,7 +242,44 @@ def main():
     ax2.legend(fontsize=7, ncol=3)
     ax2.grid(True, alpha=0.3)
     fig.suptitle("supervisor events and counters")
-    fig.savefig(os.path.join(out, "events.png"), dpi=80)
+    fig.savefig(path, dpi=80)
     plt.close(fig)
+
+
+def write_plots(out, status, commands):
+    """The four PNG files into out."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    os.makedirs(out, exist_ok=True)
+    # x axis: the period index (the loop's own time: a lockstep run goes faster than real time)
+    t = [m.period for _, m in status]
+    n = max(m.n for _, m in status)
+
+    joint_panels(plt, t, n, [("q_des", lambda m, j: m.q_des[j], {"linestyle": "--"}),
+                             ("q", lambda m, j: m.q[j], {})], status, "tracking: q and q_des (rad or m)",
+                 os.path.join(out, "tracking.png"))
+    joint_panels(plt, t, n, [("sent (t_ff)", lambda m, j: m.tau_cmd[j], {}),
+                             ("measured", lambda m, j: m.tau_meas[j], {"alpha": 0.7})], status, "torques, N m (N)",
+                 os.path.join(out, "torques.png"))
+    plot_timing(plt, t, status, commands, os.path.join(out, "timing.png"))
+    plot_events(plt, t, status, os.path.join(out, "events.png"))
     print(f"plots: {out}/tracking.png torques.png timing.png events.png")
+
+
+def main():
+    a = parse_args()
+    decoders = load_decoders(a.types)
+    if not os.path.isfile(a.log):
+        sys.exit(f"rtd-plot: {a.log}: no such file")
+    per_channel, status, commands = decode_log(a.log, decoders)
+    if not per_channel:
+        sys.exit(f"rtd-plot: {a.log}: no events")
+    print_summary(per_channel, status)
+    if a.summary:
+        return 0
+    if not status:
+        sys.exit("rtd-plot: no rtd.controller_status_t in the log: nothing to plot")
+    write_plots(a.out or os.path.splitext(a.log)[0] + "-plots", status, commands)
     return 0
