@@ -202,6 +202,10 @@ static void test_ctl_config_bad_values(void **state)
     static const bad_case_t cases[] = {
         { 12, "kp = 1O", NULL, "t.conf:12: key 'kp': not a finite number: '1O'", NULL },
         { 12, "kp = nan", NULL, "t.conf:12: key 'kp': not a finite number", NULL },
+        { 12, "kp = 0x10", NULL, "t.conf:12: key 'kp': not a finite number: '0x10'", NULL },
+        { 12, "kp = 0x1p4", NULL, "t.conf:12: key 'kp': not a finite number: '0x1p4'", NULL },
+        { 9, "bus = vcan0 vcan1", NULL, "t.conf:9: key 'bus': 'vcan0 vcan1' is not one interface name", NULL },
+        { 9, "bus = ..", NULL, "t.conf:9: key 'bus': '..' is not one interface name", NULL },
         { 12, "kp = -3", NULL, "t.conf:12: key 'kp': -3 must be >= 0", NULL },
         { 2, "rate_hz = 0", NULL, "t.conf:2: key 'rate_hz': 0 is out of range 1..100000", NULL },
         { 2, "rate_hz = 1e3", NULL, "t.conf:2: key 'rate_hz': not an integer: '1e3'", NULL },

@@ -532,7 +532,8 @@ static int read_num(parse_t *P, const entry_t *e, const keydef_t *k, double *out
     char *end;
     errno = 0;
     const double d = strtod(e->val, &end);
-    if (end == e->val || *trim(end) || errno == ERANGE || !isfinite(d)) {
+    if (end == e->val || *trim(end) || errno == ERANGE || !isfinite(d) || strpbrk(e->val, "xXpP")) {
+        /* strtod takes C's hexadecimal floats (0x10, 0x1p4): a number key is decimal */
         return fail(P, e->line, k->key, "not a finite number: '%s'", e->val);
     }
     if (k->hi < INF && !(d >= k->lo && d <= k->hi)) return fail(P, e->line, k->key, "%s must be in %g..%g", e->val, k->lo, k->hi);
@@ -761,6 +762,10 @@ static int apply_bus(parse_t *P, const entry_t *e, rtd_ctl_config_t *c)
 {
     if (strlen(e->val) >= RTD_CAN_IFNAME_MAX) {
         return fail(P, e->line, KEY(e), "interface name longer than %d characters", RTD_CAN_IFNAME_MAX - 1);
+    }
+    /* Linux's rule for an interface name: no white space, no '/', no ':', not "." or ".." */
+    if (strpbrk(e->val, " \t/:") || !strcmp(e->val, ".") || !strcmp(e->val, "..")) {
+        return fail(P, e->line, KEY(e), "'%s' is not one interface name (one bus per joint: e.g. can0)", e->val);
     }
     const int b = bus_index(c, e->val);
     if (b < 0) return fail(P, e->line, KEY(e), "more than %d buses", RTD_CAN_MAX_BUSES);
